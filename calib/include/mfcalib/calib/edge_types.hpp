@@ -1,0 +1,31 @@
+#pragma once
+// LiDAR edge points, as the three extractors produce them and the beam model and matcher use them.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace mfcalib::calib {
+
+enum class EdgeType : int { kDepthContinuous = 0, kDepthDiscontinuous = 1, kIntensity = 2 };
+constexpr int kNumEdgeTypes = 3;
+std::string edgeTypeName(EdgeType t);  ///< "depth_continuous", "depth_discontinuous", "intensity"
+
+struct LidarEdgePoint {
+  Eigen::Vector3d point;       ///< LiDAR frame, metres (as extracted: still inflated for depth jumps)
+  EdgeType type = EdgeType::kDepthContinuous;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  ///< unit tangent of the 3D edge line (zero if unknown)
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();     ///< N: normal of the (foreground) plane the edge lies on
+  /// Depth-discontinuous only: unit vector perpendicular to the LiDAR ray, pointing from the
+  /// foreground across the edge toward the background: the direction in which the beam inflates
+  /// the foreground (the paper's V = N x L, Sec. III-C). Zero for the other types.
+  Eigen::Vector3d outward = Eigen::Vector3d::Zero();
+  double range = 0.0;          ///< metres from the LiDAR origin
+  double intensity = 0.0;      ///< mean intensity of the supporting points (0-255)
+};
+
+struct LidarEdges {
+  std::vector<LidarEdgePoint> points;
+  std::size_t count(EdgeType t) const;
+};
+
+}  // namespace mfcalib::calib

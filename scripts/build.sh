@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures and builds MFCalib-Sim (Release) into build/. Usage: scripts/build.sh [extra cmake args]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${JOBS:-$(nproc)}
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"
+cmake --build build --parallel "$JOBS"

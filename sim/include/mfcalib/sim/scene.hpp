@@ -1,0 +1,92 @@
+#pragma once
+// A simulation scene: triangle meshes from glTF 2.0 (.gltf/.glb), their materials, the sensor rig,
+// and an Embree BVH built once. Thread-safe for concurrent ray queries after load().
+//
+// Scene conventions (docs/scenes.md):
+//   - world frame = the glTF frame (y up, metres, right-handed), node transforms applied;
+//   - rig: nodes named "lidar" and "camera" (or a rig YAML beside the scene, which wins). The lidar
+//     node's frame is the LiDAR frame (x forward, y left, z up); the camera node follows glTF's camera
+//     convention (looks down -z, y up) and is converted to the computer-vision camera frame
+//     (z forward, y down) on load;
+//   - material extras: "lidar_reflectivity" in [0,1] (else derived from the base colour's luminance),
+//     "retroreflective": bool, "reflectivity_from_texture": bool (default true: the base colour
+//     texture modulates reflectivity, so paint makes intensity edges).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mfcalib/core/se3.hpp"
+
+namespace mfcalib::sim {
+
+struct SceneLoadOptions {
+  std::filesystem::path rig_yaml;  ///< optional rig file; empty = look for SCENE.rig.yaml, then glTF nodes
+  bool require_rig = true;         ///< a scene with no rig is an error (the simulator needs one)
+  void check() const {}
+};
+
+struct Rig {
+  Isometry3d T_world_lidar = Isometry3d::Identity();
+  Isometry3d T_world_camera = Isometry3d::Identity();  ///< computer-vision camera frame (z forward, y down)
+  Isometry3d T_camera_lidar() const { return T_world_camera.inverse() * T_world_lidar; }
+  bool valid = false;
+};
+
+/// One ray query. Origins and directions in the world frame; direction need not be normalised.
+struct Ray {
+  Eigen::Vector3f origin;
+  Eigen::Vector3f direction;
+  float tnear = 0.0f;
+  float tfar = 1e30f;
+};
+
+/// The result of a ray query. distance is along the normalised direction (metres).
+struct Hit {
+  bool hit = false;
+  float distance = 0.0f;
+  Eigen::Vector3f normal = Eigen::Vector3f::Zero();  ///< unit geometric normal, facing the ray
+  Eigen::Vector2f uv = Eigen::Vector2f::Zero();      ///< interpolated TEXCOORD_0 (0 when absent)
+  std::uint32_t object_id = 0;    ///< 1-based mesh-instance id (0 = no hit)
+  std::uint32_t material_id = 0;
+  std::uint32_t primitive_id = 0;
+};
+
+struct SceneStats {
+  std::size_t triangles = 0, instances = 0, materials = 0, textures = 0;
+  std::vector<std::string> warnings;  ///< e.g. missing texture, skipped non-triangle primitive
+};
+
+class Scene {
+ public:
+  static Scene load(const std::filesystem::path& file, const SceneLoadOptions& options = {});
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  ~Scene();
+
+  /// Closest hits for a batch of rays (coherent packets where possible). Thread-safe.
+  void intersect(const Ray* rays, Hit* hits, std::size_t count) const;
+  /// True when anything blocks the segment (shadow rays). Thread-safe.
+  void occluded(const Ray* rays, bool* blocked, std::size_t count) const;
+
+  /// Linear RGB albedo at a hit (base colour factor x texture, bilinear filtered).
+  Eigen::Vector3f albedo(const Hit& hit) const;
+  /// Diffuse LiDAR reflectivity in [0,1] at a hit; *retro set for retroreflective materials.
+  float reflectivity(const Hit& hit, bool* retro = nullptr) const;
+
+  const Rig& rig() const;
+  const SceneStats& stats() const;
+  Eigen::AlignedBox3f bounds() const;
+  /// Object names by id (index = object_id), for labels and docs.
+  const std::vector<std::string>& objectNames() const;
+
+ private:
+  struct Impl;
+  explicit Scene(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mfcalib::sim

@@ -1,0 +1,32 @@
+include(GoogleTest)
+# One executable per test file: tests/<area>/test_<stage>.cpp.
+# Tests that need the shared real captures find them through MFCALIB_SHARED_DIR and skip when absent.
+set(MFCALIB_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding shared/data/real")
+
+function(mfcalib_add_tests area)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${area}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${target} PRIVATE
+      MFCALIB_SHARED_DIR="${MFCALIB_SHARED_DIR}"
+      MFCALIB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      MFCALIB_BINARY="$<TARGET_FILE:mfcalib>")
+    mfcalib_set_warnings(${target})
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  endforeach()
+endfunction()
+
+mfcalib_add_tests(core mfcalib::core ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp)
+if(TARGET mfcalib_sim)
+  mfcalib_add_tests(sim mfcalib::sim)
+endif()
+if(TARGET mfcalib_calib)
+  mfcalib_add_tests(calib mfcalib::calib ${OpenCV_LIBS})
+endif()
+if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
+  mfcalib_add_tests(validate mfcalib::sim mfcalib::calib)
+endif()

@@ -1,0 +1,13 @@
+# One executable, one file per subcommand (cmd_*.cpp registers itself). No algorithm lives here.
+file(GLOB MFCALIB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mfcalib/*.cpp)
+add_executable(mfcalib ${MFCALIB_CLI_SOURCES})
+target_link_libraries(mfcalib PRIVATE mfcalib::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(TARGET mfcalib_sim)
+  target_link_libraries(mfcalib PRIVATE mfcalib::sim)
+  target_compile_definitions(mfcalib PRIVATE MFCALIB_HAVE_SIM=1)
+endif()
+if(TARGET mfcalib_calib)
+  target_link_libraries(mfcalib PRIVATE mfcalib::calib)
+  target_compile_definitions(mfcalib PRIVATE MFCALIB_HAVE_CALIB=1)
+endif()
+mfcalib_set_warnings(mfcalib)
