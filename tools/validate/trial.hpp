@@ -1,0 +1,52 @@
+#pragma once
+// One validation trial: what was run (TrialSpec) and what came out (TrialRecord). A sweep is a
+// deterministic list of specs; every spec is a pure function of the plan, so a sweep split into
+// shards and merged gives the same records as a single run.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace mfcalib::validate {
+
+struct TrialSpec {
+  std::string scene;            ///< bundled scene name (file stem) or capture folder
+  std::string lidar_model = "avia";
+  double integration_s = 10.0;  ///< simulated accumulation time, seconds
+  std::string config;           ///< calibrator configuration name (see ConfigSpec)
+  int trial = 0;                ///< index within (scene, config, perturbation)
+  double perturb_deg = 5.0;     ///< exact initial rotation error, degrees
+  double perturb_cm = 10.0;     ///< exact initial translation error, centimetres
+  std::uint64_t seed = 0;       ///< perturbation seed (derived from the plan seed and the indices)
+  std::string study;            ///< which comparison produced it: "table", "ablation", "beam", "basin", "time"
+
+  /// Stable key, e.g. "office|avia|10|all|5|10|3" (used to match shards and cached results).
+  std::string key() const;
+};
+
+struct TrialRecord {
+  TrialSpec spec;
+  bool ran = false;                 ///< false when the trial could not run (error in `reason`)
+  bool calibrator_converged = false;
+  bool converged = false;           ///< calibrator_converged AND errors under the plan's bounds
+  std::string reason;               ///< calibrator's verdict or the error message
+  double initial_rotation_deg = 0, initial_translation_cm = 0;
+  double rotation_deg = 0, translation_cm = 0;  ///< final error against ground truth
+  /// Final minus ground truth in the camera frame: rx ry rz (deg, small-angle tangent), tx ty tz (cm).
+  std::array<double, 6> delta{};
+  std::array<int, 3> edge_points{};  ///< per edge type: depth-continuous, depth-discontinuous, intensity
+  std::array<int, 3> matches{};
+  int iterations = 0;
+  double time_s = 0;
+};
+
+std::string csvHeader();
+std::string toCsvRow(const TrialRecord& r);
+
+/// JSON Lines (one record per line): the shard format and the merge input.
+std::string toJsonLine(const TrialRecord& r);
+TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& file, int line_number);
+std::vector<TrialRecord> readJsonLines(const std::filesystem::path& file);
+
+}  // namespace mfcalib::validate
