@@ -1,0 +1,216 @@
+#include "validate/beam_study.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+#include <unordered_map>
+
+#include "mfcalib/core/error.hpp"
+#include "validate/plot.hpp"
+
+namespace mfcalib::validate {
+
+void BeamStudyOptions::check() const {
+  if (!(range_bin_m > 0)) throw Error("beam study: range_bin_m must be positive");
+  if (orientation_bins < 1) throw Error("beam study: orientation_bins must be at least 1");
+  if (!(quantile > 0 && quantile <= 1)) throw Error("beam study: quantile must be in (0, 1]");
+  if (max_points < 1) throw Error("beam study: max_points must be positive");
+}
+
+namespace {
+
+// Directions of an object's true-surface points on a coarse azimuth/elevation grid, for the
+// nearest-neighbour start of the bisection.
+struct DirectionGrid {
+  double cell = 0.2 * M_PI / 180.0;
+  std::unordered_map<long long, std::vector<Eigen::Vector3d>> cells;
+  static double az(const Eigen::Vector3d& u) { return std::atan2(u.y(), u.x()); }
+  static double el(const Eigen::Vector3d& u) { return std::asin(std::clamp(u.z(), -1.0, 1.0)); }
+  long long key(int i, int j) const { return (static_cast<long long>(i) << 32) ^ static_cast<unsigned>(j); }
+  void add(const Eigen::Vector3d& u) {
+    cells[key(static_cast<int>(std::floor(az(u) / cell)), static_cast<int>(std::floor(el(u) / cell)))].push_back(u);
+  }
+  bool nearest(const Eigen::Vector3d& u, Eigen::Vector3d* best) const {
+    const int i0 = static_cast<int>(std::floor(az(u) / cell)), j0 = static_cast<int>(std::floor(el(u) / cell));
+    double best_dot = -2;
+    for (int di = -2; di <= 2; ++di)
+      for (int dj = -2; dj <= 2; ++dj) {
+        const auto it = cells.find(key(i0 + di, j0 + dj));
+        if (it == cells.end()) continue;
+        for (const auto& v : it->second)
+          if (v.dot(u) > best_dot) {
+            best_dot = v.dot(u);
+            *best = v;
+          }
+      }
+    return best_dot > -2;
+  }
+};
+
+double quantileOf(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+}
+
+// Angle of the (ray-perpendicular) outward direction from the footprint's vertical axis, folded to [0, 90] deg.
+double angleFromVerticalDeg(const Eigen::Vector3d& ray, const Eigen::Vector3d& outward, const BeamModel& beam) {
+  const Eigen::Vector3d r = ray.normalized();
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ() - r.z() * r;
+  if (up.norm() < 1e-9) up = Eigen::Vector3d::UnitX() - r.x() * r;
+  up.normalize();
+  const Eigen::Vector3d side = r.cross(up);
+  const double o = beam.orientation_deg * M_PI / 180.0;
+  const Eigen::Vector3d v = std::cos(o) * up + std::sin(o) * side;
+  const Eigen::Vector3d w = r.cross(v);
+  const double a = std::atan2(std::abs(outward.dot(w)), std::abs(outward.dot(v)));
+  return a * 180.0 / M_PI;
+}
+
+}  // namespace
+
+BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
+                                 const BeamModel& beam, const calib::BeamCorrectionOptions& prediction,
+                                 const BeamStudyOptions& options) {
+  options.check();
+  const PointField* label = cloud.field("label");
+  const PointField* object = cloud.field("object");
+  const PointField *x0 = cloud.field("x0"), *y0 = cloud.field("y0"), *z0 = cloud.field("z0");
+  if (!label || !object || !x0 || !y0 || !z0)
+    throw Error("beam study: the cloud lacks the simulator's fields (label, object, x0 y0 z0)");
+
+  BeamStudyResult result;
+  std::map<std::uint32_t, DirectionGrid> truth;
+  std::vector<size_t> inflation;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const int l = static_cast<int>(label->values[i]);
+    const Eigen::Vector3d p(x0->values[i], y0->values[i], z0->values[i]);
+    if (!p.allFinite() || p.norm() < 1e-6) continue;
+    const auto o = static_cast<std::uint32_t>(object->values[i]);
+    if (l == 0) truth[o].add(p.normalized());
+    if (l == 1) inflation.push_back(i);
+  }
+  result.inflation_points = static_cast<int>(inflation.size());
+  const size_t stride = std::max<size_t>(1, inflation.size() / static_cast<size_t>(options.max_points));
+
+  const Eigen::Vector3d origin = T_world_lidar.translation();
+  const Eigen::Matrix3d R = T_world_lidar.linear();
+  // Does the central ray along LiDAR-frame direction u hit object o at about `range`?
+  auto hitsObject = [&](const Eigen::Vector3d& u, std::uint32_t o) {
+    sim::Ray ray;
+    ray.origin = origin.cast<float>();
+    ray.direction = (R * u).normalized().cast<float>();
+    sim::Hit hit;
+    caster.intersect(&ray, &hit, 1);
+    return hit.hit && hit.object_id == o;
+  };
+
+  for (size_t k = 0; k < inflation.size(); k += stride) {
+    const size_t i = inflation[k];
+    const auto o = static_cast<std::uint32_t>(object->values[i]);
+    const Eigen::Vector3d p(x0->values[i], y0->values[i], z0->values[i]);
+    const double range = p.norm();
+    const Eigen::Vector3d u_out = p / range;
+    const auto grid = truth.find(o);
+    Eigen::Vector3d u_in;
+    if (grid == truth.end() || !grid->second.nearest(u_out, &u_in)) continue;
+    if (!hitsObject(u_in, o) || hitsObject(u_out, o)) continue;
+    // Bisect along the great circle between the inside and the outside direction.
+    Eigen::Vector3d a = u_in, b = u_out;
+    for (int it = 0; it < 30; ++it) {
+      const Eigen::Vector3d m = (a + b).normalized();
+      (hitsObject(m, o) ? a : b) = m;
+    }
+    const double angle = std::acos(std::clamp(a.dot(u_out), -1.0, 1.0));
+    Eigen::Vector3d outward = u_out - a;
+    outward -= outward.dot(u_out) * u_out;
+    if (outward.norm() < 1e-12) continue;
+    outward.normalize();
+    BeamSample s;
+    s.range_m = range;
+    s.measured_m = angle * range;
+    s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
+    s.predicted_m = calib::predictedInflation(range, outward, u_out, beam, prediction);
+    result.samples.push_back(s);
+  }
+  result.measured_points = static_cast<int>(result.samples.size());
+
+  // Bin by range and orientation.
+  std::map<std::pair<int, int>, std::pair<std::vector<double>, std::vector<double>>> bins;
+  const double abin = 90.0 / options.orientation_bins;
+  for (const auto& s : result.samples) {
+    const int ri = static_cast<int>(std::floor(s.range_m / options.range_bin_m));
+    const int ai = std::min(options.orientation_bins - 1, static_cast<int>(s.angle_from_vertical_deg / abin));
+    bins[{ai, ri}].first.push_back(s.measured_m);
+    bins[{ai, ri}].second.push_back(s.predicted_m);
+  }
+  for (const auto& [key, v] : bins) {
+    if (static_cast<int>(v.first.size()) < options.min_points_per_bin) continue;
+    BeamBin b;
+    b.angle_lo_deg = key.first * abin;
+    b.angle_hi_deg = (key.first + 1) * abin;
+    b.range_lo_m = key.second * options.range_bin_m;
+    b.range_hi_m = (key.second + 1) * options.range_bin_m;
+    b.points = static_cast<int>(v.first.size());
+    b.measured_m = quantileOf(v.first, options.quantile);
+    b.predicted_m = quantileOf(v.second, options.quantile);
+    result.worst_ratio_error = std::max(result.worst_ratio_error, std::abs(b.ratio() - 1.0));
+    result.bins.push_back(b);
+  }
+  return result;
+}
+
+std::string beamBinsMarkdown(const BeamStudyResult& r) {
+  std::ostringstream os;
+  os << "| outward angle from vertical axis | range [m] | points | measured [mm] | predicted [mm] | predicted/measured |\n"
+        "|---|---|---|---|---|---|\n";
+  char buf[256];
+  for (const auto& b : r.bins) {
+    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f |\n", b.angle_lo_deg,
+                  b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m, 1000 * b.predicted_m,
+                  b.ratio());
+    os << buf;
+  }
+  return os.str();
+}
+
+void writeBeamPlot(const std::filesystem::path& file, const BeamStudyResult& r, const std::string& title) {
+  std::map<double, std::pair<PlotSeries, PlotSeries>> by_angle;
+  int k = 0;
+  for (const auto& b : r.bins) {
+    auto it = by_angle.find(b.angle_lo_deg);
+    if (it == by_angle.end()) {
+      char name[64];
+      std::snprintf(name, sizeof(name), "%.0f-%.0f deg", b.angle_lo_deg, b.angle_hi_deg);
+      PlotSeries m, p;
+      m.name = std::string("measured ") + name;
+      p.name = std::string("predicted ") + name;
+      m.color = p.color = paletteColor(k++);
+      m.line = false;
+      p.markers = false;
+      it = by_angle.emplace(b.angle_lo_deg, std::make_pair(m, p)).first;
+    }
+    const double mid = 0.5 * (b.range_lo_m + b.range_hi_m);
+    it->second.first.x.push_back(mid);
+    it->second.first.y.push_back(1000 * b.measured_m);
+    it->second.second.x.push_back(mid);
+    it->second.second.y.push_back(1000 * b.predicted_m);
+  }
+  std::vector<PlotSeries> series;
+  for (auto& [a, pair] : by_angle) {
+    series.push_back(pair.first);
+    series.push_back(pair.second);
+  }
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "range [m]";
+  o.y_label = "inflation offset [mm]";
+  o.y_min = 0;
+  writeLinePlot(file, series, o);
+}
+
+}  // namespace mfcalib::validate
