@@ -11,6 +11,19 @@
 //   - material extras: "lidar_reflectivity" in [0,1] (else derived from the base colour's luminance),
 //     "retroreflective": bool, "reflectivity_from_texture": bool (default true: the base colour
 //     texture modulates reflectivity, so paint makes intensity edges).
+//   - primitives without a material get a neutral grey (linear 0.5), not glTF's white;
+//   - object ids: one per node that carries a mesh (1-based, in traversal order of the default scene).
+//
+// Rig YAML (SCENE.rig.yaml beside SCENE.glb, or SceneLoadOptions::rig_yaml). Each sensor given in
+// the file replaces the one from the glTF nodes; poses are in the world (glTF) frame, metres:
+//   lidar:                       # T_world_lidar, LiDAR frame x forward, y left, z up
+//     translation: [x, y, z]
+//     rotation_xyzw: [qx, qy, qz, qw]     # unit quaternion (or `matrix:` 16 numbers, row-major 4x4)
+//   camera:                      # T_world_camera
+//     translation: [x, y, z]
+//     rotation_xyzw: [qx, qy, qz, qw]     # (or `matrix:`)
+//     frame: cv                  # "cv" (z forward, y down; default) or "gltf" (looks down -z, y up)
+//   T_camera_lidar: [16 numbers] # alternative to `camera:`: row-major 4x4, camera = lidar * T^-1
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -26,7 +39,7 @@ namespace mfcalib::sim {
 struct SceneLoadOptions {
   std::filesystem::path rig_yaml;  ///< optional rig file; empty = look for SCENE.rig.yaml, then glTF nodes
   bool require_rig = true;         ///< a scene with no rig is an error (the simulator needs one)
-  void check() const {}
+  void check() const;
 };
 
 struct Rig {
@@ -34,6 +47,9 @@ struct Rig {
   Isometry3d T_world_camera = Isometry3d::Identity();  ///< computer-vision camera frame (z forward, y down)
   Isometry3d T_camera_lidar() const { return T_world_camera.inverse() * T_world_lidar; }
   bool valid = false;
+  double camera_yfov = 0.0;    ///< radians, from a glTF perspective camera on the camera node (0 = none)
+  double camera_aspect = 0.0;  ///< width / height from that camera (0 = not given)
+  std::string source;          ///< "gltf nodes", the YAML path, or "gltf nodes + YAML"
 };
 
 /// One ray query. Origins and directions in the world frame; direction need not be normalised.
@@ -58,6 +74,8 @@ struct Hit {
 struct SceneStats {
   std::size_t triangles = 0, instances = 0, materials = 0, textures = 0;
   std::vector<std::string> warnings;  ///< e.g. missing texture, skipped non-triangle primitive
+  double load_seconds = 0.0;          ///< parsing and flattening the glTF
+  double bvh_seconds = 0.0;           ///< building the Embree BVH
 };
 
 class Scene {
@@ -74,6 +92,8 @@ class Scene {
 
   /// Linear RGB albedo at a hit (base colour factor x texture, bilinear filtered).
   Eigen::Vector3f albedo(const Hit& hit) const;
+  /// True when the hit's material has a base-colour texture (callers may then filter over a footprint).
+  bool textured(const Hit& hit) const;
   /// Diffuse LiDAR reflectivity in [0,1] at a hit; *retro set for retroreflective materials.
   float reflectivity(const Hit& hit, bool* retro = nullptr) const;
 
