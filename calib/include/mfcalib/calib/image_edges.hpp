@@ -1,0 +1,66 @@
+#pragma once
+// Image edges (Sec. III-A / III-D-1 of the paper): Canny on the camera image, small components dropped,
+// the surviving edge pixels put in a 2D nearest-neighbour index (for the kappa-NN line fit of the
+// matcher) and a distance transform (for the coarse stage's alignment score).
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "mfcalib/core/image_io.hpp"
+
+namespace mfcalib::calib {
+
+struct ImageEdgeOptions {
+  double canny_low = 40.0;        ///< hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
+  double canny_high = 100.0;      ///< hysteresis high threshold, same units
+  double blur_sigma_px = 1.0;     ///< Gaussian blur before Canny, pixels; 0 = no blur
+  bool l2_gradient = true;        ///< exact gradient magnitude instead of |gx| + |gy|
+  int min_component_px = 30;      ///< drop 8-connected edge components with fewer pixels than this
+  void check() const;
+};
+
+/// A fixed-grid nearest-neighbour index over 2D points: exact k-NN, O(k) cells per query for
+/// edge-pixel densities. Chosen over a KD-tree because the points are integer pixels in a bounded image.
+class PixelIndex {
+ public:
+  void build(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell_px = 8);
+  /// The up-to-k nearest points within max_radius (pixels) of q, nearest first; returns how many.
+  int knn(const Eigen::Vector2d& q, int k, double max_radius, int* indices, double* sq_dists) const;
+  std::size_t size() const { return points_.size(); }
+  const Eigen::Vector2d& point(int i) const { return points_[static_cast<std::size_t>(i)]; }
+
+ private:
+  std::vector<Eigen::Vector2d> points_;  ///< own copy, so the index stays valid when its owner moves
+  int cell_ = 8, cols_ = 0, rows_ = 0;
+  std::vector<int> cell_start_;  ///< CSR: points of cell c are order_[cell_start_[c] .. cell_start_[c+1])
+  std::vector<int> order_;
+};
+
+struct ImageEdges {
+  int width = 0, height = 0;
+  std::vector<Eigen::Vector2d> pixels;  ///< edge pixel centres, (u, v) pixels
+  std::vector<std::uint8_t> mask;       ///< width*height, 255 on edge pixels
+  std::vector<float> distance;          ///< width*height, Euclidean distance to the nearest edge pixel, pixels
+  PixelIndex index;                     ///< over `pixels`
+
+  /// Distance transform at a (rounded) pixel; `outside` for points off the image.
+  float distanceAt(double u, double v, float outside) const;
+};
+
+struct ImageEdgeResult {
+  ImageEdges edges;
+  std::size_t canny_pixels = 0;        ///< edge pixels Canny found
+  std::size_t components = 0;          ///< 8-connected components before filtering
+  std::size_t dropped_components = 0;  ///< components smaller than min_component_px
+  double time_ms = 0.0;
+};
+
+/// Canny + component filter + index + distance transform. Accepts grey or colour 8-bit images.
+/// Throws mfcalib::Error for an empty image or invalid options.
+ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& options);
+
+/// Builds ImageEdges from a binary mask (non-zero = edge), as tests and synthetic scenes need.
+ImageEdges imageEdgesFromMask(int width, int height, const std::vector<std::uint8_t>& mask);
+
+}  // namespace mfcalib::calib

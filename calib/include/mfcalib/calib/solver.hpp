@@ -1,0 +1,57 @@
+#pragma once
+// The fine optimisation (Sec. III-D-3): minimise sum_i rho((z_i / sigma_i)^2) over T_camera_lidar with
+//   z_i = n_i^T (pi(T (P_i - E_i)) - q_i)                                        (Eq. 9)
+// on SE(3), parameterised about the current estimate by the paper's boxplus T = Exp(dT) * T_hat (Eq. 7),
+// with Ceres (automatic derivatives through CameraModel::project<T>, distortion included).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "mfcalib/core/camera_model.hpp"
+#include "mfcalib/core/se3.hpp"
+
+namespace mfcalib::calib {
+
+enum class RobustLoss { kNone, kHuber, kCauchy };
+std::string robustLossName(RobustLoss l);                ///< "none", "huber", "cauchy"
+RobustLoss parseRobustLoss(const std::string& name);     ///< throws mfcalib::Error on unknown names
+
+struct SolverOptions {
+  RobustLoss loss = RobustLoss::kHuber;
+  double loss_scale = 2.0;       ///< robust loss scale, in units of the residual's sigma_i (whitened)
+  int max_iterations = 20;       ///< Levenberg-Marquardt iterations per call
+  int num_threads = 2;           ///< Ceres evaluation threads (results do not depend on it)
+  void check() const;
+};
+
+/// One point-to-line residual.
+struct LineResidual {
+  int camera = 0;                                  ///< index into the camera list (one per capture)
+  Eigen::Vector3d P = Eigen::Vector3d::Zero();     ///< P_i - E_i, LiDAR frame, metres
+  Eigen::Vector2d q = Eigen::Vector2d::Zero();     ///< point on the image line, px
+  Eigen::Vector2d n = Eigen::Vector2d::UnitX();    ///< unit line normal
+  double sigma_px = 1.0;                           ///< residual standard deviation (noise model), px
+};
+
+struct SolverResult {
+  Isometry3d T_camera_lidar = Isometry3d::Identity();
+  double initial_cost = 0.0;     ///< Ceres cost (1/2 sum rho) before
+  double final_cost = 0.0;       ///< and after
+  int iterations = 0;            ///< LM iterations taken
+  bool usable = false;           ///< Ceres returned a usable solution
+  std::string message;           ///< Ceres's termination message
+  Matrix6d JtJ = Matrix6d::Zero();  ///< Gauss-Newton Hessian of the whitened, loss-corrected residuals at the
+                                    ///< solution, in the boxplus tangent (rotation, translation)
+  double sum_sq_whitened = 0.0;  ///< sum (z_i / sigma_i)^2 at the solution (no loss)
+  double time_ms = 0.0;
+};
+
+/// One Levenberg-Marquardt solve from T0. Throws mfcalib::Error for bad options or an empty problem.
+SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                       const Isometry3d& T0, const SolverOptions& options);
+
+/// z_i (pixels, unweighted) of each residual at T; NaN when the point does not project.
+std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                                  const Isometry3d& T);
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,135 @@
+// Ceres point-to-line optimisation on SE(3) (see solver.hpp; paper Eqs. 7 and 9).
+#include "mfcalib/calib/solver.hpp"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "mfcalib/core/error.hpp"
+#include "se3_manifold.hpp"
+
+namespace mfcalib::calib {
+
+std::string robustLossName(RobustLoss l) {
+  switch (l) {
+    case RobustLoss::kNone: return "none";
+    case RobustLoss::kHuber: return "huber";
+    case RobustLoss::kCauchy: return "cauchy";
+  }
+  return "none";
+}
+
+RobustLoss parseRobustLoss(const std::string& name) {
+  if (name == "none") return RobustLoss::kNone;
+  if (name == "huber") return RobustLoss::kHuber;
+  if (name == "cauchy") return RobustLoss::kCauchy;
+  throw Error("solver: unknown robust loss '" + name + "' (known: none, huber, cauchy)");
+}
+
+void SolverOptions::check() const {
+  if (!(loss_scale > 0.0)) throw Error("solver: loss_scale must be > 0");
+  if (max_iterations < 1 || max_iterations > 1000) throw Error("solver: max_iterations must be in [1, 1000]");
+  if (num_threads < 1 || num_threads > 256) throw Error("solver: num_threads must be in [1, 256]");
+}
+
+namespace {
+
+// z_i / sigma_i with z_i of Eq. (9); P is already bias-corrected (P_i - E_i).
+struct LineCost {
+  LineCost(const LineResidual& r, const CameraModel* cam) : res(r), camera(cam) {}
+
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    const Eigen::Quaternion<T> q(x[3], x[0], x[1], x[2]);
+    const Eigen::Matrix<T, 3, 1> Pc = q * res.P.cast<T>() + Eigen::Matrix<T, 3, 1>(x[4], x[5], x[6]);
+    T uv[2];
+    if (!camera->project(Pc.data(), uv)) return false;  // behind the camera: Ceres rejects the step
+    residual[0] = (T(res.n.x()) * (uv[0] - T(res.q.x())) + T(res.n.y()) * (uv[1] - T(res.q.y()))) / T(res.sigma_px);
+    return true;
+  }
+
+  LineResidual res;
+  const CameraModel* camera;
+};
+
+}  // namespace
+
+std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                                  const Isometry3d& T) {
+  std::vector<double> out(residuals.size(), std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    const auto& r = residuals[i];
+    bool ok = false;
+    const Eigen::Vector2d uv = cameras[static_cast<std::size_t>(r.camera)].project(T * r.P, &ok);
+    if (ok) out[i] = r.n.dot(uv - r.q);
+  }
+  return out;
+}
+
+SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                       const Isometry3d& T0, const SolverOptions& options) {
+  options.check();
+  if (residuals.empty()) throw Error("solver: no residuals");
+  const auto t0 = std::chrono::steady_clock::now();
+  double x[7];
+  poseToParams(T0, x);
+
+  ceres::Problem::Options popts;
+  popts.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  popts.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;  // one loss shared by all blocks
+  ceres::Problem problem(popts);
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (options.loss == RobustLoss::kHuber) loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+  if (options.loss == RobustLoss::kCauchy) loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+  for (const auto& r : residuals) {
+    if (r.camera < 0 || static_cast<std::size_t>(r.camera) >= cameras.size()) throw Error("solver: residual camera index out of range");
+    if (!(r.sigma_px > 0.0)) throw Error("solver: residual sigma must be > 0");
+    auto* cost = new ceres::AutoDiffCostFunction<LineCost, 1, 7>(new LineCost(r, &cameras[static_cast<std::size_t>(r.camera)]));
+    problem.AddResidualBlock(cost, loss.get(), x);
+  }
+  problem.SetManifold(x, new Se3LeftManifold);
+
+  ceres::Solver::Options sopts;
+  sopts.linear_solver_type = ceres::DENSE_QR;
+  sopts.max_num_iterations = options.max_iterations;
+  sopts.num_threads = options.num_threads;
+  sopts.function_tolerance = 1e-10;
+  sopts.parameter_tolerance = 1e-10;
+  sopts.gradient_tolerance = 1e-12;
+  sopts.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(sopts, &problem, &summary);
+
+  SolverResult result;
+  result.T_camera_lidar = paramsToPose(x);
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result.usable = summary.IsSolutionUsable();
+  result.message = summary.message;
+
+  // Gauss-Newton Hessian in the tangent space (Ceres applies the manifold and the loss's correction).
+  ceres::Problem::EvaluateOptions eopts;
+  eopts.num_threads = options.num_threads;
+  double cost = 0.0;
+  std::vector<double> res_values;
+  ceres::CRSMatrix J;
+  problem.Evaluate(eopts, &cost, &res_values, nullptr, &J);
+  Matrix6d H = Matrix6d::Zero();
+  for (int row = 0; row < J.num_rows; ++row) {
+    Vector6d g = Vector6d::Zero();
+    for (int k = J.rows[static_cast<std::size_t>(row)]; k < J.rows[static_cast<std::size_t>(row) + 1]; ++k)
+      g[J.cols[static_cast<std::size_t>(k)]] = J.values[static_cast<std::size_t>(k)];
+    H += g * g.transpose();
+  }
+  result.JtJ = H;
+  const std::vector<double> z = lineResiduals(residuals, cameras, result.T_camera_lidar);
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (std::isfinite(z[i])) result.sum_sq_whitened += (z[i] / residuals[i].sigma_px) * (z[i] / residuals[i].sigma_px);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace mfcalib::calib
