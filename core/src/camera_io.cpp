@@ -133,9 +133,11 @@ namespace {
 bool isNumberTable(const fs::path& file, const std::vector<LabelledLine>& lines) {
   if (lines.empty()) return false;
   for (const auto& l : lines) {
-    if (l.label.empty()) return false;
+    // KITTI and OpenCalib rows hold several blank-separated numbers and never brackets or commas;
+    // that keeps YAML such as "size: [640, 480]" or "fx: 300" out.
+    if (l.label.empty() || l.rest.find_first_of("[],{}") != std::string::npos) return false;
     try {
-      if (parseNumberList(file, l.rest, l.label).empty()) return false;
+      if (parseNumberList(file, l.rest, l.label).size() < 2) return false;
     } catch (const Error&) {
       return false;
     }
