@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "file_format_util.hpp"
@@ -49,6 +50,13 @@ std::string apart(const Isometry3d& a, const Isometry3d& b) {
   return os.str();
 }
 
+std::string threeDigits(double v) {
+  std::ostringstream os;
+  os.precision(3);
+  os << v;
+  return os.str();
+}
+
 bool agree(const Isometry3d& a, const Isometry3d& b) {
   return rotationAngleBetween(a.linear(), b.linear()) <= kAgreeRotationRad &&
          (a.translation() - b.translation()).norm() <= kAgreeTranslationM;
@@ -76,8 +84,11 @@ Extrinsic readCanonical(const fs::path& file, const YAML::Node& root) {
     candidates.emplace_back("T_lidar_camera", rigid(file, fourByFour(file, root["T_lidar_camera"], "T_lidar_camera"),
                                                     "T_lidar_camera")
                                                   .inverse());
-  const bool has_t = static_cast<bool>(root["translation"]), has_q = static_cast<bool>(root["quaternion"]);
-  if (has_q) {
+  // translation and quaternion each state one half of the transform; they are checked on that half.
+  std::optional<Eigen::Vector3d> t;
+  std::optional<Eigen::Matrix3d> R;
+  if (root["translation"]) t = vec3(file, root["translation"], "translation");
+  if (root["quaternion"]) {
     const YAML::Node q = root["quaternion"];
     const Eigen::Quaterniond quat(number(file, require(file, q, "w", "quaternion"), "quaternion.w"),
                                   number(file, require(file, q, "x", "quaternion"), "quaternion.x"),
@@ -85,28 +96,34 @@ Extrinsic readCanonical(const fs::path& file, const YAML::Node& root) {
                                   number(file, require(file, q, "z", "quaternion"), "quaternion.z"));
     if (std::fabs(quat.norm() - 1.0) > 1e-3)
       throw Error(file, "quaternion is not of unit length (|q| = " + formatNumber(quat.norm()) + ")");
-    Isometry3d T = Isometry3d::Identity();
-    T.linear() = quat.normalized().toRotationMatrix();
-    if (has_t) T.translation() = vec3(file, root["translation"], "translation");
-    candidates.emplace_back(has_t ? "translation + quaternion" : "quaternion", T);
-  } else if (has_t) {
-    if (candidates.empty()) throw Error(file, "translation without quaternion (the rotation is missing)");
-    Isometry3d T = candidates.front().second;
-    T.translation() = vec3(file, root["translation"], "translation");
-    candidates.emplace_back("translation", T);
+    R = quat.normalized().toRotationMatrix();
   }
-  if (candidates.empty())
-    throw Error(file, "missing key 'T_camera_lidar' (or T_lidar_camera, or translation + quaternion)");
+  if (candidates.empty()) {
+    if (!t && !R) throw Error(file, "missing key 'T_camera_lidar' (or T_lidar_camera, or translation + quaternion)");
+    if (!R) throw Error(file, "translation without quaternion (the rotation is missing)");
+    if (!t) throw Error(file, "quaternion without translation (the translation is missing)");
+    Isometry3d T = Isometry3d::Identity();
+    T.linear() = *R;
+    T.translation() = *t;
+    e.T_camera_lidar = T;
+    return e;
+  }
 
+  const Isometry3d& primary = candidates[0].second;
+  const std::string& primary_name = candidates[0].first;
   std::string disagreements;
-  for (std::size_t i = 1; i < candidates.size(); ++i) {
-    if (agree(candidates[0].second, candidates[i].second)) continue;
-    // A quaternion without translation only states the rotation: compare only that.
-    if (candidates[i].first == "quaternion" &&
-        rotationAngleBetween(candidates[0].second.linear(), candidates[i].second.linear()) <= kAgreeRotationRad)
-      continue;
-    disagreements += (disagreements.empty() ? "" : "; ") + candidates[i].first + " disagrees with " +
-                     candidates[0].first + " (" + apart(candidates[0].second, candidates[i].second) + ")";
+  auto disagree = [&](const std::string& key, const std::string& how) {
+    disagreements += (disagreements.empty() ? "" : "; ") + key + " disagrees with " + primary_name + " (" + how + ")";
+  };
+  for (std::size_t i = 1; i < candidates.size(); ++i)
+    if (!agree(primary, candidates[i].second)) disagree(candidates[i].first, apart(primary, candidates[i].second));
+  if (R) {
+    const double angle = rotationAngleBetween(primary.linear(), *R);
+    if (angle > kAgreeRotationRad) disagree("quaternion", threeDigits(angle * 180.0 / M_PI) + " deg apart");
+  }
+  if (t) {
+    const double d = (primary.translation() - *t).norm();
+    if (d > kAgreeTranslationM) disagree("translation", threeDigits(d) + " m apart");
   }
   if (!disagreements.empty()) throw Error(file, disagreements);
   e.T_camera_lidar = candidates[0].second;
