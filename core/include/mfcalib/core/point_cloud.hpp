@@ -11,9 +11,15 @@
 
 namespace mfcalib {
 
-enum class FieldType { kU8, kU16, kU32, kI8, kI16, kI32, kF32, kF64 };
-std::string fieldTypeName(FieldType t);  ///< "uint8", ..., "float64"
+/// kI64/kU64 exist so that PCD files with 64-bit integer fields (e.g. uint64 nanosecond stamps) keep
+/// their declared type; their values are held as double, so they are exact only up to 2^53.
+enum class FieldType { kU8, kU16, kU32, kI8, kI16, kI32, kF32, kF64, kI64, kU64 };
+std::string fieldTypeName(FieldType t);  ///< "uint8", ..., "float64", "int64", "uint64"
 int fieldTypeSize(FieldType t);          ///< bytes
+bool fieldTypeIsInteger(FieldType t);
+/// True when `v` is exactly representable in `t` (integral and in range for the integer types;
+/// any value, NaN included, for the float types). The writers refuse values that are not.
+bool fieldValueFits(FieldType t, double v);
 
 struct PointField {
   std::string name;
