@@ -8,3 +8,5 @@ target_link_libraries(mfcalib_calib
   PRIVATE Ceres::ceres ${OpenCV_LIBS} ${PCL_LIBRARIES} TBB::tbb nlohmann_json::nlohmann_json)
 target_include_directories(mfcalib_calib SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 mfcalib_set_warnings(mfcalib_calib)
+# yaml-cpp: the calibrator's --config files (calibrator_config.cpp).
+target_link_libraries(mfcalib_calib PRIVATE yaml-cpp)

@@ -1,0 +1,108 @@
+#pragma once
+// What a calibration run returns and writes: the extrinsic with its verdict (converged, and why or why
+// not), counts and residuals per edge type, the covariance and its 1-sigma, timings and the effective
+// configuration. `writeCalibrationOutputs` writes result.json always and the extrinsic files only when
+// the run converged, so a failed run can never be mistaken for a result.
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mfcalib/calib/coarse_search.hpp"
+#include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "mfcalib/core/se3.hpp"
+
+namespace mfcalib::calib {
+
+/// Why a run did not converge ("" when it did). Stable strings, for scripts.
+enum class FailureReason {
+  kNone,
+  kTooFewEdges,      ///< too few LiDAR or image edges to start
+  kNotVisible,       ///< no LiDAR edge projects into the image with the initial guess
+  kTooFewMatches,    ///< matching found too few pairs
+  kUnconstrained,    ///< a direction of the pose is not determined (covariance above the bound)
+  kDiverged,         ///< the pose ran away from the initial guess
+  kPoorFit,          ///< residuals too large at the end
+  kMaxIterations,    ///< the pose still moved when the iteration budget ran out
+  kSolverFailed,     ///< Ceres returned no usable solution
+};
+std::string failureReasonName(FailureReason r);  ///< "", "too_few_edges", "not_visible", ...
+
+struct EdgeTypeStats {
+  std::size_t edge_points = 0;   ///< extracted (all captures)
+  std::size_t used_points = 0;   ///< after type selection and subsampling
+  std::size_t matches = 0;       ///< matched at the final pose
+  double residual_mean_px = 0.0;    ///< of z_i at the final pose (signed)
+  double residual_rms_px = 0.0;
+  double residual_median_abs_px = 0.0;
+  double residual_p90_abs_px = 0.0;
+};
+
+struct IterationRecord {
+  int iteration = 0;
+  double max_distance_px = 0.0;
+  std::size_t matches = 0;
+  double initial_cost = 0.0, final_cost = 0.0;  ///< Ceres cost of this round
+  int solver_iterations = 0;
+  double rotation_change_deg = 0.0, translation_change_cm = 0.0;  ///< pose change this round
+};
+
+struct StageTiming {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct CalibrationResult {
+  bool converged = false;
+  FailureReason failure = FailureReason::kNone;
+  std::string reason;  ///< one sentence: why it converged, or why not (with the figures)
+
+  Isometry3d T_camera_lidar = Isometry3d::Identity();  ///< the estimate (meaningful only when converged)
+  Isometry3d T_initial = Isometry3d::Identity();       ///< the guess it started from
+  Isometry3d T_coarse = Isometry3d::Identity();        ///< after the coarse stage
+  CoarseResult coarse;
+
+  int iterations = 0;          ///< outer match/solve rounds
+  int solver_iterations = 0;   ///< Levenberg-Marquardt iterations, all rounds
+  double final_cost = 0.0;     ///< Ceres cost of the last round (1/2 sum rho(z^2/sigma^2))
+  std::size_t matches = 0;     ///< final matches, all types
+  std::array<EdgeTypeStats, kNumEdgeTypes> per_type{};
+  std::vector<IterationRecord> history;
+
+  Matrix6d covariance = Matrix6d::Zero();  ///< tangent (rotation rad, translation m) of the boxplus, Eq. (7)
+  double residual_variance = 0.0;          ///< sum (z/sigma)^2 / (m - 6), the covariance's scale
+  double covariance_inflation = 1.0;       ///< matches / independent image cells (correlated neighbours)
+  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();     ///< 1-sigma about x, y, z
+  Eigen::Vector3d sigma_translation_cm = Eigen::Vector3d::Zero();   ///< 1-sigma along x, y, z
+  double worst_direction_ratio = 0.0;  ///< largest 1-sigma / bound over all pose directions (> 1: unconstrained)
+  Vector6d worst_direction = Vector6d::Zero();  ///< that direction (unit, in bound-scaled tangent units)
+
+  std::vector<StageTiming> timings;  ///< wall time per stage
+  double total_seconds = 0.0;
+  std::string options_json;          ///< the effective configuration
+  std::vector<std::string> warnings;
+  std::vector<std::string> captures; ///< names (folders) of the captures used
+
+  std::optional<PoseError> error_initial;  ///< vs ground truth, when the capture has it
+  std::optional<PoseError> error_final;
+
+  void addTiming(const std::string& stage, double seconds) { timings.push_back({stage, seconds}); }
+};
+
+/// The result as JSON text (pretty-printed).
+std::string resultToJson(const CalibrationResult& result);
+
+struct WrittenOutputs {
+  std::filesystem::path result_json;
+  std::optional<std::filesystem::path> extrinsic;  ///< only when converged
+  std::optional<std::filesystem::path> exports;    ///< ROS 2 / URDF / KITTI lines, only when converged
+};
+
+/// Writes OUT/result.json always; OUT/extrinsic.yaml and OUT/extrinsic_exports.txt only when converged
+/// (and removes stale ones from an earlier run otherwise). Atomic writes.
+WrittenOutputs writeCalibrationOutputs(const std::filesystem::path& out_dir, const CalibrationResult& result);
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,82 @@
+#pragma once
+// The registration stage of MFCalib on prepared edges: bias correction (Sec. III-C), coarse stage,
+// then rounds of matching (Sec. III-D-1) and Ceres optimisation (Sec. III-D-3) while the match distance
+// shrinks, the covariance from the final Hessian, and the verdict. Several captures of one rig are
+// calibrated jointly: every view adds its residuals to one shared T_camera_lidar.
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/calibration_result.hpp"
+#include "mfcalib/calib/coarse_search.hpp"
+#include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/calib/matcher.hpp"
+#include "mfcalib/calib/noise_model.hpp"
+#include "mfcalib/calib/solver.hpp"
+#include "mfcalib/core/camera_model.hpp"
+#include "mfcalib/core/lidar_model.hpp"
+
+namespace mfcalib::calib {
+
+struct CalibratorOptions {
+  ImageEdgeOptions image_edges;
+  BeamCorrectionOptions beam;
+  NoiseModelOptions noise;
+  MatcherOptions matcher;
+  SolverOptions solver;
+  CoarseOptions coarse;
+  /// Edge types used for registration, indexed by EdgeType (depth-continuous, depth-discontinuous, intensity).
+  std::array<bool, kNumEdgeTypes> use_types{true, true, true};
+
+  int max_iterations = 30;                 ///< match/solve rounds at most
+  double initial_max_distance_px = 20.0;   ///< match distance of the first round, pixels
+  double final_max_distance_px = 4.0;      ///< it shrinks to this, pixels
+  double distance_shrink = 0.7;            ///< factor per round
+  double converge_rotation_deg = 1e-3;     ///< converged when a round at the final distance moves less...
+  double converge_translation_cm = 1e-2;   ///< ...than both of these
+  std::size_t max_points_per_type = 15000; ///< per capture, evenly subsampled for matching and solving
+
+  std::size_t min_edge_points = 100;       ///< fewer LiDAR edge points (all used types): kTooFewEdges
+  std::size_t min_image_edge_pixels = 200; ///< fewer image edge pixels in a capture: kTooFewEdges
+  std::size_t min_matches = 100;           ///< fewer final matches: kTooFewMatches
+  double max_sigma_rotation_deg = 0.1;     ///< any direction's 1-sigma above this: kUnconstrained
+  double max_sigma_translation_cm = 1.0;   ///< (rotation and translation scaled by their bounds)
+  double max_jump_rotation_deg = 15.0;     ///< farther from the initial guess: kDiverged
+  double max_jump_translation_cm = 50.0;
+  double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
+  double independence_cell_px = 4.0;       ///< matches in one image cell share kappa-neighbours: counted once for the covariance
+  void check() const;
+};
+
+/// One capture, prepared: its camera, its LiDAR edges, its image edges and its beam.
+struct CalibrationView {
+  std::string name;
+  CameraModel camera;
+  LidarEdges lidar_edges;
+  ImageEdges image_edges;
+  BeamModel beam;               ///< for the bias correction (options.beam.beam overrides it)
+  double range_sigma_m = 0.02;  ///< the LiDAR's range noise (options.noise.range_sigma_m >= 0 overrides it)
+};
+
+/// Progress messages for a terminal; the library never prints.
+using ProgressFn = std::function<void(const std::string&)>;
+
+/// What the pictures and the coloured cloud need from a finished run (per view).
+struct ViewDiagnostics {
+  std::vector<MatchPoint> points;  ///< the used, bias-corrected points
+  MatchResult matches;             ///< at the final pose
+};
+
+/// Runs the registration. Data problems a user must fix (no views, a camera that does not check)
+/// throw mfcalib::Error; everything else ends in result.converged with its reason.
+CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Isometry3d& T_initial,
+                            const CalibratorOptions& options, const ProgressFn& progress = {},
+                            std::vector<ViewDiagnostics>* diagnostics = nullptr);
+
+/// The effective options as JSON text; and back from YAML/JSON text (unknown keys throw mfcalib::Error).
+std::string optionsToJson(const CalibratorOptions& options);
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,54 @@
+#pragma once
+// The coarse stage: brings an initial guess several degrees off into the fine stage's basin. The
+// score of a pose is the mean, over (a deterministic subsample of) the projected LiDAR edge points, of
+// the image edges' distance transform truncated at tau pixels (points off the image count tau), so it
+// is robust to unmatched points and does not reward pushing points out of view. A rotation grid around
+// the guess picks the best starts; a 6-DoF pattern search (rotation and translation steps, halved when
+// no neighbour improves, with tau shrinking alongside) polishes each; the best pose wins.
+#include <cstddef>
+#include <vector>
+
+#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/core/camera_model.hpp"
+#include "mfcalib/core/se3.hpp"
+
+namespace mfcalib::calib {
+
+struct CoarseOptions {
+  bool enabled = true;
+  double rotation_range_deg = 6.0;   ///< rotation grid half-width about each axis, degrees
+  double rotation_step_deg = 2.0;    ///< rotation grid step, degrees
+  int starts = 4;                    ///< best grid poses refined by the pattern search
+  double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
+  double min_rotation_step_deg = 0.05;  ///< pattern search stops below this rotation step
+  double tau_px = 40.0;              ///< initial truncation of the distance score, pixels
+  double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
+  std::size_t max_points = 4000;     ///< LiDAR edge points used for the score (evenly subsampled)
+  int max_evaluations = 20000;       ///< hard budget on score evaluations
+  void check() const;
+};
+
+/// One view of the scene for the score: the points (bias-corrected, LiDAR frame) and what they project onto.
+struct CoarseView {
+  const std::vector<Eigen::Vector3d>* points = nullptr;
+  const CameraModel* camera = nullptr;
+  const ImageEdges* edges = nullptr;
+};
+
+struct CoarseResult {
+  Isometry3d T_camera_lidar = Isometry3d::Identity();
+  double initial_score = 0.0;  ///< mean truncated distance at the initial guess (min_tau_px truncation), px
+  double final_score = 0.0;    ///< same at the result, px
+  std::size_t points_used = 0;
+  std::size_t visible_initial = 0;  ///< of those, projecting into the image at the initial guess
+  int evaluations = 0;
+  double time_ms = 0.0;
+};
+
+/// Mean truncated distance (px) of the views' points at T; also counts the points in the image.
+double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T, double tau_px,
+                      std::size_t* visible = nullptr);
+
+CoarseResult coarseSearch(const std::vector<CoarseView>& views, const Isometry3d& T0, const CoarseOptions& options);
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,128 @@
+// result.json and the extrinsic files of a calibration run (see calibration_result.hpp).
+#include "mfcalib/calib/calibration_result.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <Eigen/Geometry>
+#include <system_error>
+
+#include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/extrinsic_io.hpp"
+
+namespace mfcalib::calib {
+
+std::string failureReasonName(FailureReason r) {
+  switch (r) {
+    case FailureReason::kNone: return "";
+    case FailureReason::kTooFewEdges: return "too_few_edges";
+    case FailureReason::kNotVisible: return "not_visible";
+    case FailureReason::kTooFewMatches: return "too_few_matches";
+    case FailureReason::kUnconstrained: return "unconstrained";
+    case FailureReason::kDiverged: return "diverged";
+    case FailureReason::kPoorFit: return "poor_fit";
+    case FailureReason::kMaxIterations: return "max_iterations";
+    case FailureReason::kSolverFailed: return "solver_failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using nlohmann::json;
+
+json poseJson(const Isometry3d& T) {
+  json rows = json::array();
+  for (int i = 0; i < 4; ++i) rows.push_back({T.matrix()(i, 0), T.matrix()(i, 1), T.matrix()(i, 2), T.matrix()(i, 3)});
+  const Eigen::Quaterniond q(T.linear());
+  return {{"T_camera_lidar", rows},
+          {"translation", {{"x", T.translation().x()}, {"y", T.translation().y()}, {"z", T.translation().z()}}},
+          {"quaternion", {{"w", q.w()}, {"x", q.x()}, {"y", q.y()}, {"z", q.z()}}}};
+}
+
+json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+std::string resultToJson(const CalibrationResult& r) {
+  json j;
+  j["format"] = "mfcalib-result/1";
+  j["converged"] = r.converged;
+  j["failure"] = failureReasonName(r.failure);
+  j["reason"] = r.reason;
+  j["captures"] = r.captures;
+  // The estimate is only written under "extrinsic" when it converged; a failed run keeps its last
+  // pose under a name nobody can mistake for a result.
+  if (r.converged) j["extrinsic"] = poseJson(r.T_camera_lidar);
+  else j["last_pose_not_a_result"] = poseJson(r.T_camera_lidar);
+  j["initial"] = poseJson(r.T_initial);
+  j["after_coarse"] = poseJson(r.T_coarse);
+  j["coarse"] = {{"initial_score_px", r.coarse.initial_score}, {"final_score_px", r.coarse.final_score},
+                 {"points_used", r.coarse.points_used}, {"visible_initial", r.coarse.visible_initial},
+                 {"evaluations", r.coarse.evaluations}};
+  j["iterations"] = r.iterations;
+  j["solver_iterations"] = r.solver_iterations;
+  j["final_cost"] = r.final_cost;
+  j["matches"] = r.matches;
+  json types = json::object();
+  for (int t = 0; t < kNumEdgeTypes; ++t) {
+    const EdgeTypeStats& s = r.per_type[static_cast<std::size_t>(t)];
+    types[edgeTypeName(static_cast<EdgeType>(t))] = {
+        {"edge_points", s.edge_points}, {"used_points", s.used_points}, {"matches", s.matches},
+        {"residual_mean_px", s.residual_mean_px}, {"residual_rms_px", s.residual_rms_px},
+        {"residual_median_abs_px", s.residual_median_abs_px}, {"residual_p90_abs_px", s.residual_p90_abs_px}};
+  }
+  j["edge_types"] = types;
+  json hist = json::array();
+  for (const auto& h : r.history)
+    hist.push_back({{"iteration", h.iteration}, {"max_distance_px", h.max_distance_px}, {"matches", h.matches},
+                    {"initial_cost", h.initial_cost}, {"final_cost", h.final_cost}, {"solver_iterations", h.solver_iterations},
+                    {"rotation_change_deg", h.rotation_change_deg}, {"translation_change_cm", h.translation_change_cm}});
+  j["history"] = hist;
+  json cov = json::array();
+  for (int i = 0; i < 6; ++i) {
+    json row = json::array();
+    for (int k = 0; k < 6; ++k) row.push_back(r.covariance(i, k));
+    cov.push_back(row);
+  }
+  j["covariance"] = {{"tangent", "boxplus T = Exp(d) * T_hat, d = (rotation rad, translation m)"},
+                     {"matrix", cov},
+                     {"residual_variance", r.residual_variance},
+                     {"inflation", r.covariance_inflation},
+                     {"sigma_rotation_deg", vec3(r.sigma_rotation_deg)},
+                     {"sigma_translation_cm", vec3(r.sigma_translation_cm)},
+                     {"worst_direction_ratio", r.worst_direction_ratio}};
+  json tm = json::object();
+  for (const auto& s : r.timings) tm[s.stage] = tm.contains(s.stage) ? tm[s.stage].get<double>() + s.seconds : s.seconds;
+  tm["total"] = r.total_seconds;
+  j["timings_s"] = tm;
+  j["warnings"] = r.warnings;
+  if (r.error_initial) j["error_initial"] = {{"rotation_deg", r.error_initial->rotation_deg}, {"translation_cm", r.error_initial->translation_cm}};
+  if (r.error_final) j["error_vs_ground_truth"] = {{"rotation_deg", r.error_final->rotation_deg}, {"translation_cm", r.error_final->translation_cm}};
+  j["options"] = r.options_json.empty() ? json::object() : json::parse(r.options_json);
+  return j.dump(2) + "\n";
+}
+
+WrittenOutputs writeCalibrationOutputs(const std::filesystem::path& out_dir, const CalibrationResult& r) {
+  WrittenOutputs w;
+  w.result_json = out_dir / "result.json";
+  writeTextAtomic(w.result_json, resultToJson(r));
+  const auto extrinsic = out_dir / "extrinsic.yaml";
+  const auto exports = out_dir / "extrinsic_exports.txt";
+  if (!r.converged) {
+    // A stale extrinsic from an earlier successful run next to a failed result.json would mislead.
+    std::error_code ec;
+    std::filesystem::remove(extrinsic, ec);
+    std::filesystem::remove(exports, ec);
+    return w;
+  }
+  Extrinsic e;
+  e.T_camera_lidar = r.T_camera_lidar;
+  writeExtrinsicFile(extrinsic, e);
+  w.extrinsic = extrinsic;
+  writeTextAtomic(exports, "# ROS 2\n" + toRos2StaticTransform(e) + "\n\n# URDF\n" + toUrdfJoint(e) + "\n\n# KITTI\n" +
+                               toKittiLine(e) + "\n");
+  w.exports = exports;
+  return w;
+}
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,241 @@
+// The registration loop: bias correction, coarse stage, alternating matching and Ceres (see calibrator.hpp).
+#include "mfcalib/calib/calibrator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "verdict.hpp"
+
+namespace mfcalib::calib {
+
+void CalibratorOptions::check() const {
+  image_edges.check();
+  beam.check();
+  noise.check();
+  matcher.check();
+  solver.check();
+  coarse.check();
+  if (max_iterations < 1 || max_iterations > 1000) throw Error("calibrator: max_iterations must be in [1, 1000]");
+  if (!(final_max_distance_px > 0.0) || initial_max_distance_px < final_max_distance_px)
+    throw Error("calibrator: need 0 < final_max_distance_px <= initial_max_distance_px");
+  if (!(distance_shrink > 0.0 && distance_shrink < 1.0)) throw Error("calibrator: distance_shrink must be in (0, 1)");
+  if (!(converge_rotation_deg > 0.0) || !(converge_translation_cm > 0.0))
+    throw Error("calibrator: convergence thresholds must be > 0");
+  if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
+  if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))
+    throw Error("calibrator: covariance bounds must be > 0");
+  if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("calibrator: jump bounds must be > 0");
+  if (!(max_rms_residual_px > 0.0)) throw Error("calibrator: max_rms_residual_px must be > 0");
+  if (!(independence_cell_px >= 0.0)) throw Error("calibrator: independence_cell_px must be >= 0");
+  if (!use_types[0] && !use_types[1] && !use_types[2]) throw Error("calibrator: no edge type selected");
+}
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// The used points of one view: type selection, even subsampling per type, bias correction P_i - E_i.
+std::vector<MatchPoint> preparePoints(const CalibrationView& v, const CalibratorOptions& o, CalibrationResult& r) {
+  const BeamModel& beam = o.beam.beam ? *o.beam.beam : v.beam;
+  std::vector<MatchPoint> out;
+  for (int t = 0; t < kNumEdgeTypes; ++t) {
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < v.lidar_edges.points.size(); ++i)
+      if (static_cast<int>(v.lidar_edges.points[i].type) == t) idx.push_back(i);
+    r.per_type[static_cast<std::size_t>(t)].edge_points += idx.size();
+    if (!o.use_types[static_cast<std::size_t>(t)] || idx.empty()) continue;
+    const double step = std::max(1.0, static_cast<double>(idx.size()) / static_cast<double>(o.max_points_per_type));
+    for (double f = 0.0; f < static_cast<double>(idx.size()); f += step) {
+      const LidarEdgePoint& p = v.lidar_edges.points[idx[static_cast<std::size_t>(f)]];
+      if (!p.point.allFinite()) continue;
+      MatchPoint m;
+      m.P = p.point - inflationBias(p, beam, o.beam);
+      m.direction = p.direction.allFinite() ? p.direction : Eigen::Vector3d::Zero();
+      m.type = p.type;
+      m.source = static_cast<int>(idx[static_cast<std::size_t>(f)]);
+      out.push_back(m);
+    }
+  }
+  for (const auto& m : out) ++r.per_type[static_cast<std::size_t>(m.type)].used_points;
+  return out;
+}
+
+// Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
+void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
+                  const Isometry3d& T, const CalibratorOptions& o, std::vector<LineResidual>* out) {
+  const double range_sigma = o.noise.range_sigma_m >= 0.0 ? o.noise.range_sigma_m : v.range_sigma_m;
+  for (const auto& m : mr.matches) {
+    LineResidual r;
+    r.camera = camera;
+    r.P = pts[static_cast<std::size_t>(m.point)].P;
+    r.q = m.q;
+    r.n = m.n;
+    r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, o.noise);
+    out->push_back(r);
+  }
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Isometry3d& T_initial,
+                            const CalibratorOptions& o, const ProgressFn& progress,
+                            std::vector<ViewDiagnostics>* diagnostics) {
+  o.check();
+  if (views.empty()) throw Error("calibrator: no capture given");
+  const auto t_start = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) { if (progress) progress(s); };
+  CalibrationResult r;
+  r.T_initial = T_initial;
+  r.T_camera_lidar = T_initial;
+  r.T_coarse = T_initial;
+  r.options_json = optionsToJson(o);
+  std::vector<CameraModel> cameras;
+  for (const auto& v : views) {
+    r.captures.push_back(v.name);
+    cameras.push_back(v.camera);
+    if (v.image_edges.width != v.camera.width || v.image_edges.height != v.camera.height)
+      throw Error(v.name + ": image is " + std::to_string(v.image_edges.width) + "x" + std::to_string(v.image_edges.height) +
+                  " but the camera model says " + std::to_string(v.camera.width) + "x" + std::to_string(v.camera.height));
+  }
+
+  // Bias correction and selection (Sec. III-C, E_i of Eq. 9).
+  auto t = std::chrono::steady_clock::now();
+  std::vector<std::vector<MatchPoint>> points;
+  std::vector<std::vector<Eigen::Vector3d>> coarse_points(views.size());
+  std::size_t used = 0;
+  for (const auto& v : views) {
+    points.push_back(preparePoints(v, o, r));
+    for (const auto& m : points.back()) coarse_points[points.size() - 1].push_back(m.P);
+    used += points.back().size();
+  }
+  r.addTiming("beam_correction", secondsSince(t));
+  say("edge points used: " + std::to_string(used) + " (depth-continuous " + std::to_string(r.per_type[0].used_points) +
+      ", depth-discontinuous " + std::to_string(r.per_type[1].used_points) + ", intensity " +
+      std::to_string(r.per_type[2].used_points) + ")" + (o.beam.enabled ? ", beam correction on" : ", beam correction off"));
+  auto finish = [&](FailureReason f, const std::string& why) {
+    r.converged = f == FailureReason::kNone;
+    r.failure = f;
+    r.reason = why;
+    r.total_seconds = secondsSince(t_start);
+    if (diagnostics) {
+      diagnostics->clear();
+      for (std::size_t i = 0; i < views.size(); ++i)
+        diagnostics->push_back({points[i], matchEdges(points[i], views[i].camera, views[i].image_edges, r.T_camera_lidar,
+                                                      o.final_max_distance_px, o.matcher)});
+    }
+    return r;
+  };
+  if (used < o.min_edge_points)
+    return finish(FailureReason::kTooFewEdges, "too few LiDAR edge points: " + std::to_string(used) + " of the selected types (need " +
+                                                   std::to_string(o.min_edge_points) + ")");
+  for (const auto& v : views)
+    if (v.image_edges.pixels.size() < o.min_image_edge_pixels)
+      return finish(FailureReason::kTooFewEdges, v.name + ": too few image edges: " + std::to_string(v.image_edges.pixels.size()) +
+                                                     " edge pixels (need " + std::to_string(o.min_image_edge_pixels) +
+                                                     "); is the image blank or out of focus?");
+
+  // Coarse stage.
+  t = std::chrono::steady_clock::now();
+  std::vector<CoarseView> cviews;
+  for (std::size_t i = 0; i < views.size(); ++i) cviews.push_back({&coarse_points[i], &views[i].camera, &views[i].image_edges});
+  r.coarse = coarseSearch(cviews, T_initial, o.coarse);
+  r.addTiming("coarse", secondsSince(t));
+  if (r.coarse.visible_initial < 10)
+    return finish(FailureReason::kNotVisible, "with the initial guess only " + std::to_string(r.coarse.visible_initial) + " of " +
+                                                  std::to_string(r.coarse.points_used) +
+                                                  " sampled LiDAR edge points project into the image: check the initial extrinsic");
+  r.T_coarse = r.coarse.T_camera_lidar;
+  r.T_camera_lidar = r.T_coarse;
+  {
+    std::ostringstream s;
+    s.precision(3);
+    s << "coarse stage: score " << r.coarse.initial_score << " -> " << r.coarse.final_score << " px ("
+      << r.coarse.evaluations << " evaluations, " << r.coarse.points_used << " points), moved "
+      << rotationErrorDeg(r.T_coarse, T_initial) << " deg / " << translationErrorCm(r.T_coarse, T_initial) << " cm";
+    say(s.str());
+  }
+
+  // Fine stage: alternate matching and optimisation while the match distance shrinks (Sec. III-D).
+  double match_s = 0.0, solve_s = 0.0;
+  double max_dist = o.initial_max_distance_px;
+  bool settled = false;
+  SolverResult last;
+  std::vector<LineResidual> residuals;
+  std::vector<MatchResult> matches(views.size());
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    t = std::chrono::steady_clock::now();
+    residuals.clear();
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, r.T_camera_lidar, max_dist, o.matcher);
+      addResiduals(points[i], matches[i], views[i], static_cast<int>(i), r.T_camera_lidar, o, &residuals);
+    }
+    match_s += secondsSince(t);
+    r.iterations = it;
+    if (residuals.size() < o.min_matches) {
+      r.addTiming("matching", match_s);
+      r.addTiming("optimisation", solve_s);
+      return finish(FailureReason::kTooFewMatches, "too few matches: " + std::to_string(residuals.size()) + " at " +
+                                                       std::to_string(max_dist) + " px (need " + std::to_string(o.min_matches) + ")");
+    }
+    t = std::chrono::steady_clock::now();
+    last = solvePose(residuals, cameras, r.T_camera_lidar, o.solver);
+    solve_s += secondsSince(t);
+    if (!last.usable) {
+      r.addTiming("matching", match_s);
+      r.addTiming("optimisation", solve_s);
+      return finish(FailureReason::kSolverFailed, "the optimiser returned no usable solution: " + last.message);
+    }
+    IterationRecord rec;
+    rec.iteration = it;
+    rec.max_distance_px = max_dist;
+    rec.matches = residuals.size();
+    rec.initial_cost = last.initial_cost;
+    rec.final_cost = last.final_cost;
+    rec.solver_iterations = last.iterations;
+    rec.rotation_change_deg = rotationErrorDeg(last.T_camera_lidar, r.T_camera_lidar);
+    rec.translation_change_cm = translationErrorCm(last.T_camera_lidar, r.T_camera_lidar);
+    r.history.push_back(rec);
+    r.solver_iterations += last.iterations;
+    r.final_cost = last.final_cost;
+    r.T_camera_lidar = last.T_camera_lidar;
+    {
+      std::ostringstream s;
+      s.precision(3);
+      s << "round " << it << ": " << residuals.size() << " matches within " << max_dist << " px, cost " << last.initial_cost
+        << " -> " << last.final_cost << ", moved " << rec.rotation_change_deg << " deg / " << rec.translation_change_cm << " cm";
+      say(s.str());
+    }
+    if (rotationErrorDeg(r.T_camera_lidar, T_initial) > o.max_jump_rotation_deg ||
+        translationErrorCm(r.T_camera_lidar, T_initial) > o.max_jump_translation_cm) {
+      r.addTiming("matching", match_s);
+      r.addTiming("optimisation", solve_s);
+      std::ostringstream s;
+      s << "diverged: the pose moved " << rotationErrorDeg(r.T_camera_lidar, T_initial) << " deg / "
+        << translationErrorCm(r.T_camera_lidar, T_initial) << " cm from the initial guess (bounds " << o.max_jump_rotation_deg
+        << " deg / " << o.max_jump_translation_cm << " cm)";
+      return finish(FailureReason::kDiverged, s.str());
+    }
+    const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
+    if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
+      settled = true;
+      break;
+    }
+    max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
+  }
+  r.addTiming("matching", match_s);
+  r.addTiming("optimisation", solve_s);
+
+  // Statistics, covariance and the verdict at the final pose.
+  t = std::chrono::steady_clock::now();
+  const Verdict verdict = judge(views, points, matches, residuals, last, settled, o, r);
+  r.addTiming("covariance", secondsSince(t));
+  return finish(verdict.failure, verdict.reason);
+}
+
+}  // namespace mfcalib::calib

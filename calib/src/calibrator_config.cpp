@@ -1,0 +1,247 @@
+// Options <-> JSON/YAML for the calibrator (see calibrator_config.hpp and calibrator.hpp).
+#include "mfcalib/calib/calibrator_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/error.hpp"
+
+namespace mfcalib::calib {
+
+using nlohmann::json;
+
+namespace {
+
+// Every scalar option once, by its dotted key; the same list serves writing and reading.
+template <class F>
+void bindAll(CalibratorOptions& o, F&& f) {
+  f("image_edges.canny_low", o.image_edges.canny_low);
+  f("image_edges.canny_high", o.image_edges.canny_high);
+  f("image_edges.blur_sigma_px", o.image_edges.blur_sigma_px);
+  f("image_edges.l2_gradient", o.image_edges.l2_gradient);
+  f("image_edges.min_component_px", o.image_edges.min_component_px);
+  f("beam.enabled", o.beam.enabled);
+  f("beam.detection_fraction", o.beam.detection_fraction);
+  f("noise.enabled", o.noise.enabled);
+  f("noise.range_sigma_m", o.noise.range_sigma_m);
+  f("noise.bearing_sigma_deg", o.noise.bearing_sigma_deg);
+  f("noise.pixel_sigma_px", o.noise.pixel_sigma_px);
+  f("matcher.kappa", o.matcher.kappa);
+  f("matcher.max_line_ratio", o.matcher.max_line_ratio);
+  f("matcher.min_line_extent_px", o.matcher.min_line_extent_px);
+  f("matcher.max_angle_deg", o.matcher.max_angle_deg);
+  f("matcher.border_margin_px", o.matcher.border_margin_px);
+  f("solver.loss_scale", o.solver.loss_scale);
+  f("solver.max_iterations", o.solver.max_iterations);
+  f("solver.num_threads", o.solver.num_threads);
+  f("coarse.enabled", o.coarse.enabled);
+  f("coarse.rotation_range_deg", o.coarse.rotation_range_deg);
+  f("coarse.rotation_step_deg", o.coarse.rotation_step_deg);
+  f("coarse.starts", o.coarse.starts);
+  f("coarse.translation_step_m", o.coarse.translation_step_m);
+  f("coarse.min_rotation_step_deg", o.coarse.min_rotation_step_deg);
+  f("coarse.tau_px", o.coarse.tau_px);
+  f("coarse.min_tau_px", o.coarse.min_tau_px);
+  f("coarse.max_points", o.coarse.max_points);
+  f("coarse.max_evaluations", o.coarse.max_evaluations);
+  f("max_iterations", o.max_iterations);
+  f("initial_max_distance_px", o.initial_max_distance_px);
+  f("final_max_distance_px", o.final_max_distance_px);
+  f("distance_shrink", o.distance_shrink);
+  f("converge_rotation_deg", o.converge_rotation_deg);
+  f("converge_translation_cm", o.converge_translation_cm);
+  f("max_points_per_type", o.max_points_per_type);
+  f("min_edge_points", o.min_edge_points);
+  f("min_image_edge_pixels", o.min_image_edge_pixels);
+  f("min_matches", o.min_matches);
+  f("max_sigma_rotation_deg", o.max_sigma_rotation_deg);
+  f("max_sigma_translation_cm", o.max_sigma_translation_cm);
+  f("max_jump_rotation_deg", o.max_jump_rotation_deg);
+  f("max_jump_translation_cm", o.max_jump_translation_cm);
+  f("max_rms_residual_px", o.max_rms_residual_px);
+  f("independence_cell_px", o.independence_cell_px);
+}
+
+json::json_pointer pointer(const std::string& dotted) {
+  std::string p = "/" + dotted;
+  for (char& c : p)
+    if (c == '.') c = '/';
+  return json::json_pointer(p);
+}
+
+struct Writer {
+  json* j;
+  template <class T>
+  void operator()(const char* key, T& v) const { (*j)[pointer(key)] = v; }
+};
+
+struct Reader {
+  const json* j;
+  const std::string* source;
+  int* used;
+  template <class T>
+  void operator()(const char* key, T& v) const {
+    const auto p = pointer(key);
+    if (!j->contains(p)) return;
+    ++*used;
+    const json& x = (*j)[p];
+    if constexpr (std::is_same_v<T, bool>) {
+      if (!x.is_boolean()) throw Error(*source, std::string("'") + key + "' must be true or false");
+    } else {
+      if (!x.is_number()) throw Error(*source, std::string("'") + key + "' must be a number");
+      if constexpr (std::is_integral_v<T>)
+        if (!x.is_number_integer() || (std::is_unsigned_v<T> && x.get<long long>() < 0))
+          throw Error(*source, std::string("'") + key + "' must be a non-negative integer");
+    }
+    v = x.get<T>();
+  }
+};
+
+json yamlToJson(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: {
+      json j = json::object();
+      for (const auto& kv : n) j[kv.first.as<std::string>()] = yamlToJson(kv.second);
+      return j;
+    }
+    case YAML::NodeType::Sequence: {
+      json j = json::array();
+      for (const auto& e : n) j.push_back(yamlToJson(e));
+      return j;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string s = n.Scalar();
+      if (n.Tag() == "!") return s;  // quoted: a string
+      if (s == "true" || s == "True" || s == "yes") return true;
+      if (s == "false" || s == "False" || s == "no") return false;
+      try {
+        std::size_t pos = 0;
+        const long long i = std::stoll(s, &pos);
+        if (pos == s.size()) return i;
+        const double d = std::stod(s, &pos);
+        if (pos == s.size()) return d;
+      } catch (const std::exception&) {
+      }
+      return s;
+    }
+    default: return nullptr;
+  }
+}
+
+// Counts the leaves of a JSON object, so keys that no option consumed can be reported.
+void leaves(const json& j, const std::string& prefix, std::vector<std::string>* out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) leaves(*it, key, out);
+    else out->push_back(key);
+  }
+}
+
+}  // namespace
+
+std::array<bool, kNumEdgeTypes> parseEdgeTypeList(const std::string& list) {
+  std::array<bool, kNumEdgeTypes> use{false, false, false};
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item == "dc" || item == "depth_continuous") use[0] = true;
+    else if (item == "dd" || item == "depth_discontinuous") use[1] = true;
+    else if (item == "int" || item == "intensity") use[2] = true;
+    else if (!item.empty())
+      throw Error("unknown edge type '" + item + "' (known: dc, dd, int, or depth_continuous, depth_discontinuous, intensity)");
+  }
+  if (!use[0] && !use[1] && !use[2]) throw Error("no edge type selected in '" + list + "'");
+  return use;
+}
+
+std::string optionsToJson(const CalibratorOptions& options) {
+  CalibratorOptions o = options;
+  json j = json::object();
+  bindAll(o, Writer{&j});
+  j["beam"]["model"] = beamBiasModelName(o.beam.model);
+  if (o.beam.beam) {
+    j["beam"]["divergence_vertical_deg"] = o.beam.beam->divergence_vertical_deg;
+    j["beam"]["divergence_horizontal_deg"] = o.beam.beam->divergence_horizontal_deg;
+    j["beam"]["orientation_deg"] = o.beam.beam->orientation_deg;
+    j["beam"]["divergence_is_fwhm"] = o.beam.beam->divergence_is_fwhm;
+  }
+  j["solver"]["loss"] = robustLossName(o.solver.loss);
+  json types = json::array();
+  for (int t = 0; t < kNumEdgeTypes; ++t)
+    if (o.use_types[static_cast<std::size_t>(t)]) types.push_back(edgeTypeName(static_cast<EdgeType>(t)));
+  j["edge_types"] = types;
+  return j.dump();
+}
+
+void applyCalibratorConfig(const std::string& text, const std::string& source, CalibratorOptions* options) {
+  json j;
+  try {
+    const YAML::Node root = YAML::Load(text);
+    if (root.IsNull()) return;
+    if (!root.IsMap()) throw Error(source, "a configuration must be a mapping of option names");
+    j = yamlToJson(root);
+  } catch (const YAML::Exception& e) {
+    throw Error(source, std::string("not valid YAML: ") + e.what());
+  }
+  j.erase("lidar_edges");  // not ours: the LiDAR edge extractor's options
+  int used = 0;
+  CalibratorOptions o = *options;
+  bindAll(o, Reader{&j, &source, &used});
+  std::vector<std::string> keys;
+  leaves(j, "", &keys);
+  std::size_t special = 0;
+  if (j.contains("beam") && j["beam"].contains("model")) {
+    o.beam.model = parseBeamBiasModel(j["beam"]["model"].get<std::string>());
+    ++special;
+  }
+  if (j.contains("solver") && j["solver"].contains("loss")) {
+    o.solver.loss = parseRobustLoss(j["solver"]["loss"].get<std::string>());
+    ++special;
+  }
+  if (j.contains("edge_types")) {
+    if (!j["edge_types"].is_array()) throw Error(source, "'edge_types' must be a list");
+    std::string list;
+    for (const auto& e : j["edge_types"]) list += e.get<std::string>() + ",";
+    o.use_types = parseEdgeTypeList(list);
+    ++special;
+  }
+  for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm"}) {
+    if (!j.contains("beam") || !j["beam"].contains(k)) continue;
+    if (!o.beam.beam) o.beam.beam = BeamModel{};
+    const json& v = j["beam"][k];
+    if (std::string(k) == "divergence_is_fwhm") o.beam.beam->divergence_is_fwhm = v.get<bool>();
+    else if (!v.is_number()) throw Error(source, std::string("'beam.") + k + "' must be a number");
+    else if (std::string(k) == "divergence_vertical_deg") o.beam.beam->divergence_vertical_deg = v.get<double>();
+    else if (std::string(k) == "divergence_horizontal_deg") o.beam.beam->divergence_horizontal_deg = v.get<double>();
+    else o.beam.beam->orientation_deg = v.get<double>();
+    ++special;
+  }
+  if (keys.size() != static_cast<std::size_t>(used) + special) {
+    // Find the first key no option took, for the message.
+    CalibratorOptions probe;
+    json known = json::parse(optionsToJson(probe));
+    for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm"})
+      known["beam"][k] = 0;
+    for (const auto& k : keys)
+      if (k != "edge_types" && !known.contains(pointer(k))) throw Error(source, "unknown option '" + k + "'");
+    throw Error(source, "an option is given in an unexpected form");
+  }
+  o.check();
+  *options = o;
+}
+
+std::string applyCalibratorConfigFile(const std::filesystem::path& file, CalibratorOptions* options) {
+  const std::string text = readText(file);
+  applyCalibratorConfig(text, file.string(), options);
+  try {
+    const YAML::Node root = YAML::Load(text);
+    if (root.IsMap() && root["lidar_edges"]) return yamlToJson(root["lidar_edges"]).dump();
+  } catch (const YAML::Exception&) {
+  }
+  return "";
+}
+
+}  // namespace mfcalib::calib

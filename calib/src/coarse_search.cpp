@@ -1,0 +1,152 @@
+// Coarse stage: rotation grid + 6-DoF pattern search on a truncated distance-transform score
+// (see coarse_search.hpp).
+#include "mfcalib/calib/coarse_search.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "mfcalib/core/error.hpp"
+
+namespace mfcalib::calib {
+
+void CoarseOptions::check() const {
+  if (!(rotation_range_deg >= 0.0 && rotation_range_deg <= 45.0)) throw Error("coarse: rotation_range_deg must be in [0, 45]");
+  if (!(rotation_step_deg > 0.0)) throw Error("coarse: rotation_step_deg must be > 0");
+  if (rotation_range_deg / rotation_step_deg > 12.0) throw Error("coarse: rotation grid too fine (range / step > 12)");
+  if (starts < 1 || starts > 64) throw Error("coarse: starts must be in [1, 64]");
+  if (!(translation_step_m >= 0.0 && translation_step_m <= 1.0)) throw Error("coarse: translation_step_m must be in [0, 1]");
+  if (!(min_rotation_step_deg > 0.0)) throw Error("coarse: min_rotation_step_deg must be > 0");
+  if (!(tau_px > 0.0) || !(min_tau_px > 0.0) || min_tau_px > tau_px) throw Error("coarse: need 0 < min_tau_px <= tau_px");
+  if (max_points < 10) throw Error("coarse: max_points must be >= 10");
+  if (max_evaluations < 1) throw Error("coarse: max_evaluations must be >= 1");
+}
+
+double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T, double tau_px, std::size_t* visible) {
+  double sum = 0.0;
+  std::size_t n = 0, in_image = 0;
+  const float tau = static_cast<float>(tau_px);
+  for (const auto& v : views) {
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    for (const auto& P : *v.points) {
+      ++n;
+      const Eigen::Vector3d Pc = R * P + t;
+      bool ok = false;
+      const Eigen::Vector2d uv = v.camera->project(Pc, &ok);
+      if (!ok || !v.camera->inImage(uv)) {
+        sum += tau;
+        continue;
+      }
+      ++in_image;
+      sum += std::min(tau, v.edges->distanceAt(uv.x(), uv.y(), tau));
+    }
+  }
+  if (visible) *visible = in_image;
+  return n ? sum / static_cast<double>(n) : tau_px;
+}
+
+namespace {
+
+struct Candidate {
+  Isometry3d T;
+  double score;
+  int evaluations;
+};
+
+// Pattern search: try +-step on each tangent axis, move to the best improvement, else shrink.
+Candidate patternSearch(const std::vector<CoarseView>& views, const Isometry3d& T0, const CoarseOptions& o, int budget) {
+  Isometry3d T = T0;
+  double rot = o.rotation_step_deg / 2.0 * M_PI / 180.0, trans = o.translation_step_m;
+  const double min_rot = o.min_rotation_step_deg * M_PI / 180.0;
+  double tau = o.tau_px;
+  int evals = 0;
+  double best = alignmentScore(views, T, tau);
+  ++evals;
+  while (rot >= min_rot && evals < budget) {
+    Isometry3d best_T = T;
+    double best_score = best;
+    for (int axis = 0; axis < 6; ++axis) {
+      const double step = axis < 3 ? rot : trans;
+      if (step <= 0.0) continue;
+      for (int sign : {-1, 1}) {
+        Vector6d d = Vector6d::Zero();
+        d[axis] = sign * step;
+        const Isometry3d Tc = boxplus(T, d);
+        const double s = alignmentScore(views, Tc, tau);
+        ++evals;
+        if (s < best_score - 1e-9) {
+          best_score = s;
+          best_T = Tc;
+        }
+      }
+    }
+    if (best_score < best) {
+      T = best_T;
+      best = best_score;
+    } else {
+      rot /= 2.0;
+      trans /= 2.0;
+      tau = std::max(o.min_tau_px, tau * 0.7);
+      best = alignmentScore(views, T, tau);  // scores with different truncation do not compare
+      ++evals;
+    }
+  }
+  return {T, alignmentScore(views, T, o.min_tau_px), evals + 1};
+}
+
+}  // namespace
+
+CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometry3d& T0, const CoarseOptions& o) {
+  o.check();
+  const auto t0 = std::chrono::steady_clock::now();
+  // Even subsample, proportional over views, so the score costs the same for any cloud size.
+  std::size_t total = 0;
+  for (const auto& v : views_in) total += v.points->size();
+  if (total == 0) throw Error("coarse: no LiDAR edge points");
+  const std::size_t stride = std::max<std::size_t>(1, (total + o.max_points - 1) / o.max_points);
+  std::vector<std::vector<Eigen::Vector3d>> sub(views_in.size());
+  std::vector<CoarseView> views = views_in;
+  CoarseResult result;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    for (std::size_t j = 0; j < views_in[i].points->size(); j += stride) sub[i].push_back((*views_in[i].points)[j]);
+    views[i].points = &sub[i];
+    result.points_used += sub[i].size();
+  }
+  result.initial_score = alignmentScore(views, T0, o.min_tau_px, &result.visible_initial);
+  if (!o.enabled) {
+    result.T_camera_lidar = T0;
+    result.final_score = result.initial_score;
+    return result;
+  }
+  // Rotation grid about the camera centre (left perturbations): image motion is then depth-independent.
+  const int half = static_cast<int>(std::floor(o.rotation_range_deg / o.rotation_step_deg + 1e-9));
+  std::vector<Candidate> grid;
+  for (int a = -half; a <= half; ++a)
+    for (int b = -half; b <= half; ++b)
+      for (int c = -half; c <= half; ++c) {
+        Vector6d d = Vector6d::Zero();
+        d.head<3>() = Eigen::Vector3d(a, b, c) * (o.rotation_step_deg * M_PI / 180.0);
+        grid.push_back({boxplus(T0, d), 0.0, 1});
+      }
+  tbb::parallel_for(std::size_t(0), grid.size(), [&](std::size_t i) { grid[i].score = alignmentScore(views, grid[i].T, o.tau_px); });
+  result.evaluations = static_cast<int>(grid.size()) + 1;
+  std::stable_sort(grid.begin(), grid.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
+  const std::size_t nstarts = std::min<std::size_t>(static_cast<std::size_t>(o.starts), grid.size());
+  const int budget = std::max(1, (o.max_evaluations - result.evaluations) / static_cast<int>(nstarts));
+  std::vector<Candidate> refined(nstarts);
+  tbb::parallel_for(std::size_t(0), nstarts, [&](std::size_t i) { refined[i] = patternSearch(views, grid[i].T, o, budget); });
+  Candidate best{T0, result.initial_score, 0};
+  for (const auto& c : refined) {
+    result.evaluations += c.evaluations;
+    if (c.score < best.score) best = c;
+  }
+  result.T_camera_lidar = best.T;
+  result.final_score = best.score;
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace mfcalib::calib
