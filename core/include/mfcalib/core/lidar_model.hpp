@@ -16,6 +16,10 @@ struct RisleyPrism {
   double refractive_index = 1.51;  ///< at 905 nm
   double rate_hz = 0.0;            ///< rotation rate, revolutions per second (sign = direction)
   double phase_deg = 0.0;          ///< rotation angle at t = 0, degrees
+  /// Face order along the light path. true (the default, and what reproduces the datasheet fields
+  /// of view with the HELIOS++ wedge angles): the inclined face meets the light first, the exit face
+  /// is perpendicular to the optical axis. false: flat entrance face, inclined exit face.
+  bool inclined_face_first = true;
 };
 
 /// The beam's footprint: an elliptical Gaussian. Divergences are full angles; `divergence_is_fwhm`
@@ -48,6 +52,9 @@ struct LidarModel {
   double min_range_m = 1.0;           ///< blind zone
   double max_range_m = 200.0;
   double pulse_width_ns = 4.0;        ///< FWHM of the emitted pulse; sets the two-echo separation c*tau/2
+  /// Detection limit: the datasheet range at which a 10% Lambertian target is still detected. The
+  /// simulator's detection threshold is the echo energy of that target there, 0.1 / range^2.
+  double detection_range_10pct_m = 100.0;
   BeamModel beam;
 
   // Risley scanners: prisms in the order the light crosses them, and the incident beams
@@ -58,6 +65,16 @@ struct LidarModel {
   // Spinning scanners: ring elevations (degrees, top to bottom) and rotation rate.
   std::vector<double> ring_elevations_deg;
   double rotation_hz = 10.0;
+
+  /// Where the figures come from, and which of them are assumptions (for docs and `mfcalib info`).
+  std::string sources;
+
+  /// Pulse resolution in range, c * tau / 2 (metres): closer surfaces merge into one echo.
+  double pulseResolutionM() const;
+  /// Number of laser channels (incident beams or rings).
+  int channels() const;
+  /// Throws mfcalib::Error naming the model and the problem (empty prisms, non-positive rate, ...).
+  void check() const;
 };
 
 /// The built-in table. Throws mfcalib::Error listing the known names for an unknown one.

@@ -1,0 +1,56 @@
+#pragma once
+// The divergent beam: an elliptical Gaussian footprint (core's BeamModel) sampled by N sub-rays.
+//
+// Sampling: a Fibonacci spiral on the unit disc whose radii go through the inverse CDF of the 2-D
+// standard normal's radius (Rayleigh: rho = sqrt(-2 ln(1 - u))), so the N sub-rays are equal-weight,
+// low-discrepancy samples of the Gaussian; each pulse rotates the spiral by a random angle drawn
+// from (seed, pulse index), so edges are not always cut by the same sub-rays. The samples are then
+// scaled by the footprint's 1-sigma angles along its vertical and horizontal axes.
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "mfcalib/core/lidar_model.hpp"
+
+namespace mfcalib::sim {
+
+struct BeamSamplingOptions {
+  int sub_rays = 32;             ///< per pulse (32 default, 256 for reference runs); 1 = central ray only
+  bool rotate_per_pulse = true;  ///< random rotation of the sample spiral per pulse
+  void check() const;            ///< sub_rays in [1, 4096]
+};
+
+/// One sub-ray: angular offsets from the central ray (radians) along the footprint's vertical and
+/// horizontal axes, and its share of the pulse energy (the weights sum to 1).
+struct SubRayOffset {
+  double along_vertical = 0.0;
+  double along_horizontal = 0.0;
+  double weight = 0.0;
+};
+
+class BeamSampler {
+ public:
+  BeamSampler(const BeamModel& beam, const BeamSamplingOptions& options);
+  int size() const { return static_cast<int>(unit_.size()); }
+  const BeamModel& beam() const { return beam_; }
+
+  /// The offsets of pulse `pulse_index` (size() of them) into `out`.
+  void offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayOffset* out) const;
+
+  /// Unit footprint axes for a central direction d (LiDAR frame): `vertical` lies in the plane of
+  /// d and z (elevation direction, towards +z), `horizontal` = vertical x d; both then turned by the
+  /// beam's orientation about d. Falls back to the x axis as "up" when d is parallel to z.
+  void axes(const Eigen::Vector3d& d, Eigen::Vector3d* vertical, Eigen::Vector3d* horizontal) const;
+
+  /// Sub-ray unit directions and weights for central direction d (LiDAR frame).
+  void directions(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index,
+                  Eigen::Vector3d* dirs, double* weights) const;
+
+ private:
+  BeamModel beam_;
+  BeamSamplingOptions options_;
+  std::vector<Eigen::Vector2d> unit_;  // standard-normal samples (vertical, horizontal), unrotated
+  double sigma_v_ = 0.0, sigma_h_ = 0.0, cos_o_ = 1.0, sin_o_ = 0.0;
+};
+
+}  // namespace mfcalib::sim

@@ -1,0 +1,82 @@
+#pragma once
+// The LiDAR simulator: scan pattern x divergent beam x waveform echo, traced with TBB over pulses.
+//
+// Per pulse i (time t = i / rate): the pattern gives the central direction; the beam sampler gives
+// N sub-rays around it; the central ray and the sub-rays are traced (16 pulses' central rays form
+// one packet, each pulse's sub-rays are consecutive, so Embree gets coherent 16-wide packets); each
+// sub-ray's energy is weight x reflectivity x cos(incidence) / range^2 (retroreflectors:
+// weight x reflectivity x retro_gain / range^2); the echoes of the waveform are found
+// (echo.hpp) and the return mode picks which become points. A point lies on the CENTRAL ray at its
+// echo's range, plus Gaussian range noise: that is what makes inflation and bleeding points, nothing
+// paints them on.
+//
+// Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
+//   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
+//                   footprint's range spread on that surface (r sigma_beam tan(incidence));
+//   1 inflation     the echo's range matches (within tol) a sub-ray hit nearer than the central ray's
+//                   hit, or the central ray hits nothing: the surface is seen beyond its edge;
+//   3 erosion       it matches a sub-ray hit farther than the central ray's hit (a brighter
+//                   background wins over the central ray's foreground);
+//   2 bleeding      it matches no sub-ray hit within tol (a merged echo between surfaces).
+//
+// Determinism: every random draw comes from RandomStream(seed, pulse index, purpose), and blocks
+// of pulses are concatenated in pulse order, so any thread count gives the identical cloud.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/core/point_cloud.hpp"
+#include "mfcalib/core/se3.hpp"
+#include "mfcalib/sim/echo.hpp"
+#include "mfcalib/sim/ray_caster.hpp"
+#include "mfcalib/sim/scan_pattern.hpp"
+
+namespace mfcalib::sim {
+
+enum PointLabel : int { kLabelTrue = 0, kLabelInflation = 1, kLabelBleeding = 2, kLabelErosion = 3 };
+std::string pointLabelName(int label);  ///< "true", "inflation", "bleeding", "erosion"
+
+struct LidarSimOptions {
+  double integration_time_s = 10.0;   ///< seconds of scanning (pulses = floor(time x rate))
+  std::uint64_t first_pulse = 0;      ///< index of the first pulse (continue a capture)
+  int sub_rays = 32;                  ///< sub-rays per pulse (1 = ideal thin beam)
+  bool rotate_beam_per_pulse = true;
+  ReturnMode return_mode = ReturnMode::kStrongest;
+  double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
+  std::uint64_t seed = 1;
+  double detection_threshold = -1.0;  ///< peak amplitude; < 0: 0.1 / detection_range_10pct_m^2
+  double pulse_width_ns = -1.0;       ///< < 0: the model's
+  double retro_gain = 20.0;           ///< retroreflector brightness over a perfect diffuser (assumption)
+  double label_tolerance_m = 0.02;    ///< range match tolerance for the labels
+  int pulses_per_task = 4096;         ///< TBB grain (a multiple of 16)
+  /// Called with the fraction done (0..1), from worker threads but never concurrently; may be empty.
+  std::function<void(double)> progress;
+  void check() const;  ///< throws mfcalib::Error
+};
+
+struct LidarSimResult {
+  PointCloud cloud;  ///< LiDAR frame; fields below
+  std::uint64_t pulses = 0;          ///< fired
+  std::uint64_t pulses_blocked = 0;  ///< no light out of the optics (total internal reflection)
+  std::uint64_t pulses_no_echo = 0;  ///< nothing detected (sky, too dark, blind zone)
+  std::uint64_t pulses_multi_echo = 0;
+  std::uint64_t rays_traced = 0;     ///< central rays + sub-rays
+  std::array<std::uint64_t, 4> label_counts{};  ///< by PointLabel
+  double detection_threshold = 0.0;  ///< the threshold used
+  double range_sigma_m = 0.0;        ///< the noise used
+  double wall_s = 0.0;
+  double rays_per_second = 0.0, pulses_per_second = 0.0;
+  int threads = 0;
+};
+
+/// Simulates `model` scanning through `caster` from pose T_world_lidar along `pattern`.
+/// Point fields: intensity (Livox byte 0..255, echo.hpp); "label" u8; "x0","y0","z0" (noise-free
+/// point) f32; "xs","ys","zs" (central ray's true surface point, NaN when it hits nothing) f32;
+/// "object" u32 (object of the echo); "echoes" u8 (detected echoes of the pulse); "return_index"
+/// u8 (0-based among the pulse's reported returns); "channel" u8; "time" f64 (seconds).
+LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
+                             const Isometry3d& T_world_lidar, const LidarSimOptions& options);
+
+}  // namespace mfcalib::sim

@@ -1,0 +1,81 @@
+// Sub-ray sampling of the elliptical Gaussian footprint (beam.hpp).
+#include "mfcalib/sim/beam.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/sim/random.hpp"
+
+namespace mfcalib::sim {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kGoldenAngle = kPi * (3.0 - 2.23606797749979);  // 2 pi / phi^2
+}  // namespace
+
+void BeamSamplingOptions::check() const {
+  if (sub_rays < 1 || sub_rays > 4096) throw Error("beam: sub_rays must be in [1, 4096]");
+}
+
+BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& options)
+    : beam_(beam), options_(options) {
+  options_.check();
+  sigma_v_ = beam.sigmaVerticalRad();
+  sigma_h_ = beam.sigmaHorizontalRad();
+  const double o = beam.orientation_deg * kPi / 180.0;
+  cos_o_ = std::cos(o);
+  sin_o_ = std::sin(o);
+  const int n = options_.sub_rays;
+  if (n == 1) {
+    unit_.push_back(Eigen::Vector2d::Zero());
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    // Equal-probability radial strata: P(radius < rho) = 1 - exp(-rho^2 / 2) = (i + 0.5) / n.
+    const double u = (i + 0.5) / n;
+    const double rho = std::sqrt(-2.0 * std::log(1.0 - u));
+    const double phi = i * kGoldenAngle;
+    unit_.emplace_back(rho * std::cos(phi), rho * std::sin(phi));
+  }
+}
+
+void BeamSampler::offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayOffset* out) const {
+  double c = 1.0, s = 0.0;
+  if (options_.rotate_per_pulse && unit_.size() > 1) {
+    RandomStream rng(seed, pulse_index, /*purpose=*/1);
+    const double a = 2.0 * kPi * rng.uniform();
+    c = std::cos(a);
+    s = std::sin(a);
+  }
+  const double w = 1.0 / static_cast<double>(unit_.size());
+  for (std::size_t i = 0; i < unit_.size(); ++i) {
+    const Eigen::Vector2d& p = unit_[i];
+    out[i].along_vertical = sigma_v_ * (c * p.x() - s * p.y());
+    out[i].along_horizontal = sigma_h_ * (s * p.x() + c * p.y());
+    out[i].weight = w;
+  }
+}
+
+void BeamSampler::axes(const Eigen::Vector3d& d, Eigen::Vector3d* vertical, Eigen::Vector3d* horizontal) const {
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ() - d.z() * d;
+  if (up.squaredNorm() < 1e-12) up = Eigen::Vector3d::UnitX() - d.x() * d;
+  up.normalize();
+  const Eigen::Vector3d side = up.cross(d);  // d = x, up = z  ->  side = y (left)
+  *vertical = cos_o_ * up + sin_o_ * side;
+  *horizontal = -sin_o_ * up + cos_o_ * side;
+}
+
+void BeamSampler::directions(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index,
+                             Eigen::Vector3d* dirs, double* weights) const {
+  Eigen::Vector3d v, h;
+  axes(d, &v, &h);
+  thread_local std::vector<SubRayOffset> offs;
+  offs.resize(unit_.size());
+  offsets(seed, pulse_index, offs.data());
+  for (std::size_t i = 0; i < unit_.size(); ++i) {
+    dirs[i] = (d + std::tan(offs[i].along_vertical) * v + std::tan(offs[i].along_horizontal) * h).normalized();
+    weights[i] = offs[i].weight;
+  }
+}
+
+}  // namespace mfcalib::sim
