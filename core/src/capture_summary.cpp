@@ -28,18 +28,23 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 
-Json extrinsicJson(const ExtrinsicView& v, std::size_t cloud_size) {
-  const Isometry3d& T = v.extrinsic.T_camera_lidar;
+Json poseJson(const Isometry3d& T) {
   const Eigen::Vector3d t = T.translation();
   const Eigen::Vector3d rpy = rpyFromRotation(T.linear()) * kDeg;
+  return {{"translation_m", {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}}},
+          {"rpy_deg", {{"roll", rpy.x()}, {"pitch", rpy.y()}, {"yaw", rpy.z()}}}};
+}
+
+Json extrinsicJson(const ExtrinsicView& v, bool have_cloud) {
+  const Isometry3d& T = v.extrinsic.T_camera_lidar;
   Json j;
   j["source"] = v.source;
   j["file"] = v.file.string();
   j["format"] = v.extrinsic.format;
-  j["translation_m"] = {{"x", t.x()}, {"y", t.y()}, {"z", t.z()}};
-  j["rotation_rpy_deg"] = {{"roll", rpy.x()}, {"pitch", rpy.y()}, {"yaw", rpy.z()}};
+  j["T_camera_lidar"] = poseJson(T);
+  j["T_lidar_camera"] = poseJson(T.inverse());
   j["rotation_angle_deg"] = so3Log(T.linear()).norm() * kDeg;
-  if (cloud_size > 0) j["points_in_image"] = v.points_in_image;
+  if (have_cloud) j["points_in_image"] = v.points_in_image;
   return j;
 }
 
@@ -82,7 +87,7 @@ Json summaryJson(const Capture& c) {
   camera["distortion"] = dist;
   j["camera"] = camera;
   Json ext = Json::array();
-  for (const auto& v : c.extrinsic_views) ext.push_back(extrinsicJson(v, c.cloud.size()));
+  for (const auto& v : c.extrinsic_views) ext.push_back(extrinsicJson(v, !c.cloud.empty()));
   j["extrinsics"] = ext;
   j["warnings"] = c.warnings;
   j["notes"] = c.notes;
@@ -148,12 +153,16 @@ std::string formatCaptureSummary(const Capture& c) {
   for (const auto& e : j["extrinsics"]) {
     os << "extrinsic   " << e["source"].get<std::string>() << ": " << e["file"].get<std::string>() << " ("
        << e["format"].get<std::string>() << ")\n";
-    const Json& t = e["translation_m"];
-    const Json& r = e["rotation_rpy_deg"];
-    os << pad << "translation x " << fixed(t["x"], 4) << "  y " << fixed(t["y"], 4) << "  z " << fixed(t["z"], 4)
-       << " m\n"
-       << pad << "rotation roll " << fixed(r["roll"], 3) << "  pitch " << fixed(r["pitch"], 3) << "  yaw "
-       << fixed(r["yaw"], 3) << " deg (URDF rpy), " << fixed(e["rotation_angle_deg"], 3) << " deg in all\n";
+    for (const char* key : {"T_camera_lidar", "T_lidar_camera"}) {
+      const Json& t = e[key]["translation_m"];
+      const Json& r = e[key]["rpy_deg"];
+      os << pad << key << "  t (" << fixed(t["x"], 4) << ", " << fixed(t["y"], 4) << ", " << fixed(t["z"], 4)
+         << ") m  rpy (" << fixed(r["roll"], 3) << ", " << fixed(r["pitch"], 3) << ", " << fixed(r["yaw"], 3)
+         << ") deg\n";
+    }
+    os << pad << "rotation " << fixed(e["rotation_angle_deg"], 3)
+       << " deg in all; rpy is URDF's R = Rz(yaw) Ry(pitch) Rx(roll). A camera looking along the\n"
+       << pad << "LiDAR's x axis has T_lidar_camera rpy near (-90, 0, -90)\n";
     if (e.contains("points_in_image"))
       os << pad << thousands(e["points_in_image"].get<std::size_t>()) << " points land in the image\n";
   }

@@ -18,10 +18,11 @@ using detail::formatNumber;
 
 Eigen::Vector3d rpyFromRotation(const Eigen::Matrix3d& R) {
   // R = Rz(y) Ry(p) Rx(r): R(2,0) = -sin p, R(2,1) = cos p sin r, R(2,2) = cos p cos r,
-  // R(1,0) = sin y cos p, R(0,0) = cos y cos p.
-  const double sp = std::clamp(-R(2, 0), -1.0, 1.0);
-  const double pitch = std::asin(sp);
-  if (std::fabs(sp) > 1.0 - 1e-12) {
+  // R(1,0) = sin y cos p, R(0,0) = cos y cos p. Pitch through atan2, not asin: a camera-from-LiDAR
+  // rotation sits next to pitch = -90 deg, where asin loses half the digits.
+  const double cp = std::hypot(R(0, 0), R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cp);
+  if (cp < 1e-12) {
     // Gimbal lock: only yaw - roll (pitch = +90 deg) or yaw + roll (-90 deg) is defined; put it in yaw.
     // With roll = 0: R(0,1) = -sin y, R(1,1) = cos y.
     return {0.0, pitch, std::atan2(-R(0, 1), R(1, 1))};

@@ -229,7 +229,8 @@ TEST_F(ExtrinsicIo, UrdfRpyReproducesTheRotation) {
   std::uniform_real_distribution<double> u(-M_PI, M_PI);
   std::vector<Eigen::Matrix3d> rotations = {typicalRig().linear(), Eigen::Matrix3d::Identity(),
                                             Rz(0.3) * Ry(M_PI / 2) * Rx(0.2),    // gimbal lock, pitch +90
-                                            Rz(-1.0) * Ry(-M_PI / 2) * Rx(0.5)};  // gimbal lock, pitch -90
+                                            Rz(-1.0) * Ry(-M_PI / 2) * Rx(0.5),   // gimbal lock, pitch -90
+                                            Rz(2.0) * Ry(-M_PI / 2 + 1e-7) * Rx(-0.4)};  // next to it
   for (int i = 0; i < 200; ++i)
     rotations.push_back(Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix());
   const std::regex rpy_re("rpy=\"([^\"]+)\"");
