@@ -41,7 +41,8 @@ void readPixels(const fs::path& file, OIIO::ImageInput& in, OIIO::TypeDesc type,
 void writeWithOiio(const fs::path& file, int width, int height, int channels, OIIO::TypeDesc type,
                    const void* data) {
   writeFileAtomic(file, [&](const fs::path& tmp) {
-    auto out = OIIO::ImageOutput::create(file.extension().string());
+    // By file name: OIIO looks the writer up by extension without the dot (".png" is not found).
+    auto out = OIIO::ImageOutput::create(file.filename().string());
     if (!out) throw Error(file, "no image writer for extension '" + file.extension().string() + "'");
     OIIO::ImageSpec spec(width, height, channels, type);
     if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close())
