@@ -72,23 +72,23 @@ std::size_t fileSizeChecked(const fs::path& file) {
   return static_cast<std::size_t>(size);
 }
 
-std::string readFileBytes(const fs::path& file, std::size_t max_bytes) {
-  const std::size_t size = fileSizeChecked(file);
+FileBytes readFileBytes(const fs::path& file, std::size_t max_bytes) {
+  const std::size_t size = std::min(fileSizeChecked(file), max_bytes);
   std::ifstream in(file, std::ios::binary);
   if (!in) throw Error(file, "cannot open for reading");
-  std::string bytes(std::min(size, max_bytes), '\0');
-  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (static_cast<std::size_t>(in.gcount()) != bytes.size()) throw Error(file, "read failed");
-  return bytes;
+  std::unique_ptr<char[]> buf(new char[size]);  // deliberately not value-initialised
+  in.read(buf.get(), static_cast<std::streamsize>(size));
+  if (static_cast<std::size_t>(in.gcount()) != size) throw Error(file, "read failed");
+  return FileBytes(std::move(buf), size);
 }
 
-ContentKind sniffContent(const std::string& head) {
+ContentKind sniffContent(std::string_view head) {
   if (head.rfind("ply\n", 0) == 0 || head.rfind("ply\r\n", 0) == 0) return ContentKind::kPly;
   // A PCD file opens with optional '#' comments, then VERSION or FIELDS (COLUMNS in old files).
   std::size_t pos = 0;
   for (int line = 0; line < 8 && pos < head.size() && pos < 4096; ++line) {
     const std::size_t eol = head.find('\n', pos);
-    const std::string text = head.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    const std::string text(head.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos));
     pos = eol == std::string::npos ? head.size() : eol + 1;
     const std::size_t start = text.find_first_not_of(" \t\r");
     if (start == std::string::npos) continue;

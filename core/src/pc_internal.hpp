@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mfcalib/core/point_cloud.hpp"
@@ -16,15 +18,29 @@ namespace mfcalib::detail {
 
 namespace fs = std::filesystem;
 
+/// File contents in a buffer that is not zero-filled first (for 100+ MB clouds the extra pass
+/// and its page faults cost as much as the read itself).
+class FileBytes {
+ public:
+  FileBytes(std::unique_ptr<char[]> buf, std::size_t size) : buf_(std::move(buf)), size_(size) {}
+  const char* data() const { return buf_.get(); }
+  std::size_t size() const { return size_; }
+  std::string_view view() const { return {buf_.get(), size_}; }
+
+ private:
+  std::unique_ptr<char[]> buf_;
+  std::size_t size_ = 0;
+};
+
 /// The whole file (or its first `max_bytes`). Throws Error(file, ...) when it is missing, a
 /// folder, unreadable or empty.
-std::string readFileBytes(const fs::path& file, std::size_t max_bytes = static_cast<std::size_t>(-1));
+FileBytes readFileBytes(const fs::path& file, std::size_t max_bytes = static_cast<std::size_t>(-1));
 /// Size in bytes; throws like readFileBytes.
 std::size_t fileSizeChecked(const fs::path& file);
 
 /// What the first bytes look like, so that a .pcd holding PLY (or the reverse) gets a clear message.
 enum class ContentKind { kPcd, kPly, kOther };
-ContentKind sniffContent(const std::string& head);
+ContentKind sniffContent(std::string_view head);
 const char* contentKindName(ContentKind k);
 
 /// Priority of a column name as the intensity channel: 0 "intensity", 1 "reflectivity",

@@ -33,7 +33,7 @@ struct PcdHeader {
 /// Parses the header found at the start of `head` (the first bytes of the file). Throws
 /// Error(file, "header: ...") naming the problem: inconsistent FIELDS/SIZE/TYPE/COUNT, an unknown
 /// TYPE, POINTS != WIDTH*HEIGHT, no x/y/z, an unknown DATA kind, a header without DATA, ...
-PcdHeader parsePcdHeader(const std::filesystem::path& file, const std::string& head);
+PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view head);
 
 /// PCD letter and size for a field type ('F', 4), and back (throws on an invalid pair).
 char pcdTypeLetter(FieldType t);

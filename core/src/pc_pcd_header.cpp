@@ -94,7 +94,7 @@ std::vector<std::string> PcdHeader::fieldNames() const {
   return names;
 }
 
-PcdHeader parsePcdHeader(const std::filesystem::path& file, const std::string& head) {
+PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view head) {
   auto fail = [&](const std::string& what) { throw Error(file, "PCD header: " + what); };
   PcdHeader h;
   std::vector<std::string> names, types;
@@ -105,7 +105,7 @@ PcdHeader parsePcdHeader(const std::filesystem::path& file, const std::string& h
   std::size_t pos = 0, line_no = 0;
   while (pos < head.size() && !have_data) {
     const std::size_t eol = head.find('\n', pos);
-    const std::string line = head.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos);
+    const std::string line(head.substr(pos, eol == std::string::npos ? std::string::npos : eol - pos));
     pos = eol == std::string::npos ? head.size() : eol + 1;
     ++line_no;
     const std::vector<std::string> w = splitWords(line);

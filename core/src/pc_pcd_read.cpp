@@ -42,7 +42,7 @@ std::string printable(const char* p, const char* end) {
 }
 
 PointCloud readAsciiBody(const fs::path& file, const PcdHeader& h) {
-  const std::string bytes = readFileBytes(file);
+  const FileBytes bytes = readFileBytes(file);
   const std::vector<ColumnSpec> cols = h.columns();
   const char* p = bytes.data() + h.data_offset;
   const char* const end = bytes.data() + bytes.size();
@@ -52,7 +52,7 @@ PointCloud readAsciiBody(const fs::path& file, const PcdHeader& h) {
                           std::to_string(end - p) + " bytes");
   CloudBuilder b(file, cols, h.points);
   std::size_t line_no = 1;
-  for (std::size_t k = 0; k < h.data_offset; ++k) line_no += bytes[k] == '\n';
+  for (std::size_t k = 0; k < h.data_offset; ++k) line_no += bytes.data()[k] == '\n';
   std::size_t i = 0;
   auto isBlank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   for (; p < end; ++line_no) {
@@ -152,7 +152,7 @@ PointCloud readBinaryBodyWithPcl(const fs::path& file, const PcdHeader& h) {
 
 PointCloud readPcd(const fs::path& file, PointCloudReadReport* report) {
   const std::size_t file_size = fileSizeChecked(file);
-  const PcdHeader h = parsePcdHeader(file, readFileBytes(file, 1u << 16));
+  const PcdHeader h = parsePcdHeader(file, readFileBytes(file, 1u << 16).view());
   const std::string format = std::string("pcd ") + encodingName(h.encoding);
   PointCloud cloud;
   if (h.points == 0) {

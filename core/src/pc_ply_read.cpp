@@ -48,7 +48,7 @@ bool plyType(const std::string& s, FieldType& t) {
   return false;
 }
 
-PlyHeader parseHeader(const fs::path& file, const std::string& bytes) {
+PlyHeader parseHeader(const fs::path& file, std::string_view bytes) {
   auto fail = [&](const std::string& what) { throw Error(file, "PLY header: " + what); };
   PlyHeader h;
   bool have_format = false, have_end = false;
@@ -56,7 +56,7 @@ PlyHeader parseHeader(const fs::path& file, const std::string& bytes) {
   while (pos < bytes.size() && !have_end) {
     const std::size_t eol = bytes.find('\n', pos);
     if (eol == std::string::npos) break;
-    std::string line = bytes.substr(pos, eol - pos);
+    std::string line(bytes.substr(pos, eol - pos));
     pos = eol + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -119,7 +119,7 @@ std::vector<ColumnSpec> vertexColumns(const PlyElement& v) {
 }
 
 /// Binary body: skip the elements before the vertex element, then read it.
-PointCloud readBinary(const fs::path& file, const std::string& bytes, const PlyHeader& h, std::size_t vi) {
+PointCloud readBinary(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi) {
   const bool swap = h.format == PlyFormat::kBig;
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t end = bytes.size();
@@ -177,7 +177,7 @@ PointCloud readBinary(const fs::path& file, const std::string& bytes, const PlyH
   return b.take();
 }
 
-PointCloud readAscii(const fs::path& file, const std::string& bytes, const PlyHeader& h, std::size_t vi) {
+PointCloud readAscii(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi) {
   const char* p = bytes.data() + h.body;
   const char* const end = bytes.data() + bytes.size();
   auto next = [&](const PlyElement& e, std::size_t item) {
@@ -239,8 +239,8 @@ PointCloud readAscii(const fs::path& file, const std::string& bytes, const PlyHe
 }  // namespace
 
 PointCloud readPly(const fs::path& file, PointCloudReadReport* report) {
-  const std::string bytes = readFileBytes(file);
-  const PlyHeader h = parseHeader(file, bytes);
+  const FileBytes bytes = readFileBytes(file);
+  const PlyHeader h = parseHeader(file, bytes.view());
   std::size_t vi = h.elements.size();
   for (std::size_t k = 0; k < h.elements.size(); ++k)
     if (h.elements[k].name == "vertex") vi = k;

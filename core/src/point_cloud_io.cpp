@@ -15,7 +15,7 @@ namespace detail {
 
 // KITTI velodyne scans: packed little-endian float32 x y z reflectance, 16 bytes per point.
 PointCloud readKittiBin(const fs::path& file, PointCloudReadReport* report) {
-  const std::string bytes = readFileBytes(file);
+  const FileBytes bytes = readFileBytes(file);
   if (bytes.size() % 16 != 0)
     throw Error(file, "KITTI .bin size " + std::to_string(bytes.size()) +
                           " bytes is not a multiple of 16 (float32 x y z intensity per point)");
@@ -35,7 +35,7 @@ PointCloud readPointCloud(const fs::path& file, PointCloudReadReport* report) {
   for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
     throw Error(file, "unknown point cloud extension '" + ext + "' (expected .pcd, .ply or .bin)");
-  const detail::ContentKind kind = detail::sniffContent(detail::readFileBytes(file, 4096));
+  const detail::ContentKind kind = detail::sniffContent(detail::readFileBytes(file, 4096).view());
   const detail::ContentKind expected = ext == ".pcd"   ? detail::ContentKind::kPcd
                                        : ext == ".ply" ? detail::ContentKind::kPly
                                                        : detail::ContentKind::kOther;

@@ -217,6 +217,45 @@ TEST_F(PointCloudIo, OrganizedPcdWithNaNsIsCompacted) {
   EXPECT_EQ(c.field("ring")->values[7], 2.0);
 }
 
+TEST_F(PointCloudIo, PcdCountAndPaddingFields) {
+  // "_" is PCL's padding (skipped); a field with COUNT 2 becomes hist_0 and hist_1.
+  std::string body;
+  for (int i = 0; i < 3; ++i) {
+    const float xyz[3] = {static_cast<float>(i), 0.5f, -1.0f};
+    const std::int16_t hist[2] = {static_cast<std::int16_t>(-i), static_cast<std::int16_t>(100 + i)};
+    body.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+    body.append(4, '\x7f');
+    body.append(reinterpret_cast<const char*>(hist), sizeof(hist));
+  }
+  const fs::path file = path("count.pcd");
+  writeBytes(file, "VERSION .7\r\nFIELDS x y z _ hist\r\nSIZE 4 4 4 1 2\r\nTYPE F F F U I\r\nCOUNT 1 1 1 4 2\r\n"
+                   "WIDTH 3\r\nHEIGHT 1\r\nPOINTS 3\r\nDATA binary\r\n" + body);
+  PointCloudReadReport report;
+  const PointCloud c = readPointCloud(file, &report);
+  ASSERT_EQ(c.size(), 3u);
+  ASSERT_EQ(c.fields.size(), 2u);
+  EXPECT_EQ(c.fields[0].name, "hist_0");
+  EXPECT_EQ(c.fields[1].name, "hist_1");
+  EXPECT_EQ(c.fields[1].type, FieldType::kI16);
+  EXPECT_EQ(c.fields[0].values[2], -2.0);
+  EXPECT_EQ(c.fields[1].values[2], 102.0);
+  EXPECT_EQ(c.points[2], Eigen::Vector3f(2.0f, 0.5f, -1.0f));
+  EXPECT_EQ(report.field_names, (std::vector<std::string>{"x", "y", "z", "_", "hist"}));
+}
+
+TEST_F(PointCloudIo, EmptyCloudRoundTrips) {
+  PointCloud empty;
+  empty.addField("ring", FieldType::kU16);
+  for (PcdEncoding e : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    writePcd(path("empty.pcd"), empty, e);
+    const PointCloud back = readPointCloud(path("empty.pcd"));
+    EXPECT_TRUE(back.empty());
+    ASSERT_NE(back.field("ring"), nullptr);
+  }
+  writePly(path("empty.ply"), empty);
+  EXPECT_TRUE(readPointCloud(path("empty.ply")).empty());
+}
+
 TEST_F(PointCloudIo, WriterRefusesValuesThatDoNotFit) {
   PointCloud c = makeRichCloud(4);
   c.field("ring")->values[2] = 70000;  // uint16

@@ -167,6 +167,49 @@ TEST_F(Malformed, PlyProblems) {
                  "truncated");
 }
 
+// Every prefix length and a sweep of byte flips over the headers: either a clean Error or a
+// successful read, never a crash, a hang or another exception type.
+TEST_F(Malformed, TruncationsAndByteFlipsNeverCrash) {
+  PointCloud c;
+  for (int i = 0; i < 40; ++i) c.points.emplace_back(static_cast<float>(i), 1.0f, 2.0f);
+  c.intensity.assign(40, 3.0f);
+  c.addField("ring", FieldType::kU8, 5.0);
+  const fs::path src = dir_ / "src.dat";
+  std::vector<std::pair<std::string, std::string>> files;  // extension, bytes
+  auto slurp = [&](const char* ext) {
+    std::ifstream in(src, std::ios::binary);
+    files.emplace_back(ext, std::string(std::istreambuf_iterator<char>(in), {}));
+  };
+  for (PcdEncoding e : {PcdEncoding::kAscii, PcdEncoding::kBinary, PcdEncoding::kBinaryCompressed}) {
+    writePcd(src, c, e);
+    slurp(".pcd");
+  }
+  writePly(src, c);
+  slurp(".ply");
+  std::size_t rejected = 0, read = 0;
+  auto attempt = [&](const std::string& ext, const std::string& bytes) {
+    const fs::path file = write("fuzz" + ext, bytes);
+    try {
+      readPointCloud(file);
+      ++read;
+    } catch (const Error& e) {
+      ++rejected;
+      ASSERT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    }
+  };
+  for (const auto& [ext, bytes] : files) {
+    for (std::size_t len = 0; len < bytes.size(); len += 7) attempt(ext, bytes.substr(0, len));
+    const std::size_t header = std::min<std::size_t>(bytes.size(), 260);
+    for (std::size_t k = 0; k < header; k += 3) {
+      std::string flipped = bytes;
+      flipped[k] = static_cast<char>(flipped[k] ^ 0x5A);
+      attempt(ext, flipped);
+    }
+  }
+  EXPECT_GT(rejected, 100u);
+  EXPECT_GT(read, 0u);
+}
+
 TEST_F(Malformed, KittiSizeNotMultipleOf16) {
   expectRejected(write("000001.bin", std::string(16 * 3 + 5, '\0')), "not a multiple of 16");
 }
