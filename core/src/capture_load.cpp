@@ -110,7 +110,7 @@ void checkExtrinsics(Capture& c, bool have_cloud) {
 void describeLidar(Capture& c) {
   const CaptureManifest& m = c.manifest;
   if (m.lidar_model.empty()) {
-    c.notes.push_back("no LiDAR model named: the beam correction needs one (lidar_model in capture.yaml)");
+    c.notes.push_back("no LiDAR model named: the beam correction will need one, or the beam divergence");
   } else if (m.lidar_model == "custom") {
     if (!m.custom_beam) throw Error(m.dir / "capture.yaml", "lidar_model is custom but no beam is given");
     c.lidar_description = "custom beam, divergence " + detail::formatNumber(m.custom_beam->divergence_vertical_deg) +

@@ -392,6 +392,22 @@ TEST_F(CameraIo, MalformedInputsNameTheFile) {
   expectError(write("six.txt", "K: 900 0 480 0 905 270 0 0 1\nD: 1 2 3 4 5 6\n"), "has 6 coefficients");
   expectError(write("bad_T.txt", "K: 900 0 480 0 905 270 0 0 1\nD: 0 0 0 0\nT: 2 0 0 0 0 1 0 0 0 0 1 0\n"),
               "not a rotation");
+  const std::string cv_head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
+  expectError(write("cv_nok.yml", cv_head + "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 4\n"
+                                            "   dt: d\n   data: [0, 0, 0, 0]\n"),
+              "missing key 'camera_matrix'");
+  expectError(write("cv_32.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 2\n   dt: d\n"
+                                           "   data: [500, 0, 0, 500, 0, 0]\n"),
+              "camera_matrix must be 3x3, got 3x2");
+  expectError(write("cv_text.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                             "   data: [500, 0, 320, 0, 500, x240, 0, 0, 1]\n"),
+              "camera_matrix.data[5] is not a number (got 'x240')");
+  expectError(write("cv_model.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+                                              "   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
+                                              "distortion_model: mei\n"),
+              "unknown distortion model 'mei'");
+  expectError(write("kitti_tr.txt", "P2: 700 0 600 0 0 700 170 0 0 0 1 0\nTr_velo_to_cam: 1 0 0 0 0 1 0 0 0 0 3 0\n"),
+              "Tr_velo_to_cam: upper-left 3x3 is not a rotation");
   expectError(write("kitti_short.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1\n"), "P2 must hold 12 numbers");
   expectError(write("kalibr.yaml", "cam0:\n  intrinsics: [1, 2, 3]\n  distortion_model: radtan\n"
                                    "  distortion_coeffs: [0, 0, 0, 0]\n  resolution: [640, 480]\n"),
