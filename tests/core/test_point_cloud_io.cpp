@@ -256,6 +256,22 @@ TEST_F(PointCloudIo, EmptyCloudRoundTrips) {
   EXPECT_TRUE(readPointCloud(path("empty.ply")).empty());
 }
 
+TEST_F(PointCloudIo, AsciiPcdNaNAndInfAreDropped) {
+  const fs::path file = path("nan.pcd");
+  writeBytes(file, "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z intensity t\nSIZE 4 4 4 4 8\nTYPE F F F F F\n"
+                   "WIDTH 5\nHEIGHT 1\nPOINTS 5\nDATA ascii\n"
+                   "1 2 3 4 0.1\nnan nan nan 0 0.2\n\n  -1.5e2\t+2 3 nan 0.3\n4 -inf 6 7 0.4\n8 9 10 11 nan\n");
+  PointCloudReadReport report;
+  const PointCloud c = readPointCloud(file, &report);
+  EXPECT_EQ(report.points_in_file, 5u);
+  EXPECT_EQ(report.dropped_non_finite, 3u);  // xyz NaN, intensity NaN, y -inf
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c.points[0], Eigen::Vector3f(1, 2, 3));
+  EXPECT_EQ(c.field("t")->values[0], 0.1);
+  EXPECT_TRUE(std::isnan(c.field("t")->values[1]));  // a NaN field value alone keeps the point
+  EXPECT_EQ(c.intensity[1], 11.0f);
+}
+
 TEST_F(PointCloudIo, WriterRefusesValuesThatDoNotFit) {
   PointCloud c = makeRichCloud(4);
   c.field("ring")->values[2] = 70000;  // uint16
