@@ -1,0 +1,56 @@
+#pragma once
+// Planes inside one voxel, for the depth-continuous edges (after Yuan et al. 2021, the paper's
+// ref. [pixel-level]): greedy RANSAC, one plane after the other, each refitted by PCA on its
+// inliers. Kept apart from the edge sampler so it can be tested and tuned on its own.
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace mfcalib::calib {
+
+struct PlaneFitOptions {
+  int min_points = 50;            ///< inliers a plane needs (after the PCA refit)
+  double thickness = 0.02;        ///< m: largest point-to-plane distance of an inlier
+  int max_planes = 4;             ///< planes sought per voxel
+  int iterations = 64;            ///< RANSAC hypotheses per plane
+  int score_points = 256;         ///< hypotheses are scored on at most this many points (speed)
+  void check() const;             ///< throws mfcalib::Error
+};
+
+struct VoxelPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit; oriented toward the LiDAR origin
+  double offset = 0.0;            ///< plane: normal . p = offset (m)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  int inliers = 0;
+  double rms = 0.0;               ///< m, RMS point-to-plane distance of the inliers
+};
+
+/// Reusable buffers, one per thread, so that the per-voxel work allocates nothing once warm.
+struct PlaneFitScratch {
+  std::vector<std::uint32_t> candidates;
+  std::vector<std::uint32_t> inliers;
+  std::vector<std::uint32_t> global;
+  std::vector<std::uint8_t> taken;
+};
+
+/// Fits up to `max_planes` planes to the points `points[idx[0..n)]`. `seed` fixes the random
+/// stream (derive it from the voxel, never from the thread). Appends to `planes`.
+void fitVoxelPlanes(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n,
+                    const PlaneFitOptions& options, std::uint64_t seed,
+                    std::vector<VoxelPlane>& planes, PlaneFitScratch& scratch);
+
+/// Least-squares plane of the points (PCA): returns false when fewer than 3 points or degenerate
+/// (all on a line). `extent2` receives the middle eigenvalue (m^2), a measure of 2D spread.
+bool fitPlanePca(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n,
+                 VoxelPlane& plane, double* extent2 = nullptr);
+
+/// SplitMix64: a tiny counter-based generator; hash(seed, i) gives independent streams.
+inline std::uint64_t splitMix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace mfcalib::calib

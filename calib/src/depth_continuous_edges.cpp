@@ -1,0 +1,336 @@
+// Depth-continuous edges from plane pairs in voxels (depth_continuous_edges.hpp).
+#include "mfcalib/calib/depth_continuous_edges.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include "mfcalib/core/error.hpp"
+
+namespace mfcalib::calib {
+
+void DepthContinuousOptions::check() const {
+  const char* who = "DepthContinuousOptions";
+  plane.check();
+  if (!(voxel_size > 0.0)) throw Error(who, "voxel_size must be > 0 m");
+  if (!(voxel_margin >= 0.0 && voxel_margin < 0.5 * voxel_size))
+    throw Error(who, "voxel_margin must be in [0, voxel_size / 2)");
+  if (!(min_angle_deg > 0.0 && min_angle_deg < max_angle_deg && max_angle_deg < 180.0))
+    throw Error(who, "need 0 < min_angle_deg < max_angle_deg < 180");
+  if (!(sample_step > 0.0 && sample_step < voxel_size))
+    throw Error(who, "sample_step must be in (0, voxel_size) m");
+  if (!(support_radius > 0.0)) throw Error(who, "support_radius must be > 0 m");
+  if (min_support_points < 1) throw Error(who, "min_support_points must be >= 1");
+  if (!(min_segment_length >= 0.0)) throw Error(who, "min_segment_length must be >= 0 m");
+  if (max_points != 0 && max_points < 1000) throw Error(who, "max_points must be 0 or >= 1000");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// 21 bits per axis, offset so that negative voxel coordinates pack too (+-1e6 voxels).
+constexpr std::int64_t kKeyOffset = 1 << 20;
+constexpr std::int64_t kKeyLimit = (1 << 20) - 2;
+std::uint64_t packKey(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return (static_cast<std::uint64_t>(x + kKeyOffset) << 42) |
+         (static_cast<std::uint64_t>(y + kKeyOffset) << 21) |
+         static_cast<std::uint64_t>(z + kKeyOffset);
+}
+Eigen::Vector3i unpackKey(std::uint64_t k) {
+  const auto m = (std::uint64_t{1} << 21) - 1;
+  return {static_cast<int>(static_cast<std::int64_t>((k >> 42) & m) - kKeyOffset),
+          static_cast<int>(static_cast<std::int64_t>((k >> 21) & m) - kKeyOffset),
+          static_cast<int>(static_cast<std::int64_t>(k & m) - kKeyOffset)};
+}
+
+struct Membership {
+  std::uint64_t key;
+  std::uint32_t point;  // index into the compact point array
+  bool operator<(const Membership& o) const {
+    return key != o.key ? key < o.key : point < o.point;
+  }
+};
+
+struct Support {
+  float t;          // position along the line (m)
+  float intensity;
+  bool operator<(const Support& o) const { return t < o.t; }
+};
+
+struct Scratch {
+  PlaneFitScratch fit;
+  std::vector<Support> si, sj;
+  std::vector<double> prefix_i, prefix_j;
+  std::vector<std::uint8_t> keep;
+};
+
+// Number of supports with t in [lo, hi] and the sum of their intensities.
+std::pair<int, double> window(const std::vector<Support>& s, const std::vector<double>& prefix,
+                              float lo, float hi) {
+  const auto a = std::lower_bound(s.begin(), s.end(), Support{lo, 0.f}) - s.begin();
+  const auto b = std::upper_bound(s.begin(), s.end(), Support{hi, 0.f}) - s.begin();
+  return {static_cast<int>(b - a), prefix[static_cast<std::size_t>(b)] - prefix[static_cast<std::size_t>(a)]};
+}
+
+void prefixSums(const std::vector<Support>& s, std::vector<double>& prefix) {
+  prefix.resize(s.size() + 1);
+  prefix[0] = 0.0;
+  for (std::size_t k = 0; k < s.size(); ++k) prefix[k + 1] = prefix[k] + s[k].intensity;
+}
+
+}  // namespace
+
+DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
+                                                  const DepthContinuousOptions& opt,
+                                                  double min_range, double max_range) {
+  opt.check();
+  DepthContinuousResult result;
+  DepthContinuousStats& st = result.stats;
+  const auto t0 = Clock::now();
+  const bool has_i = cloud.hasIntensity();
+  const double v = opt.voxel_size;
+
+  // 1. Range filter and pseudo-random subsampling: keep point i when hash(seed, i) falls under
+  //    the quota (a stride would alias with the Livox's interleaved laser channels).
+  const double rmin2 = min_range * min_range;
+  const double rmax2 = max_range > 0.0 ? max_range * max_range : INFINITY;
+  auto valid = [&](const Eigen::Vector3f& p) {
+    if (!p.allFinite()) return false;
+    const double r2 = p.cast<double>().squaredNorm();
+    return r2 >= rmin2 && r2 <= rmax2 &&
+           std::abs(p.x()) < kKeyLimit * v && std::abs(p.y()) < kKeyLimit * v &&
+           std::abs(p.z()) < kKeyLimit * v;
+  };
+  std::size_t n_valid = 0;
+  for (const auto& p : cloud.points) n_valid += valid(p) ? 1 : 0;
+  const double keep_fraction =
+      (opt.max_points == 0 || n_valid <= opt.max_points) ? 1.0
+                                                         : double(opt.max_points) / double(n_valid);
+  const auto quota = static_cast<std::uint64_t>(keep_fraction * 18446744073709551615.0);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<float> inten;
+  pts.reserve(std::min(n_valid, opt.max_points ? opt.max_points + opt.max_points / 50 + 64 : n_valid));
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (!valid(cloud.points[i])) continue;
+    if (keep_fraction < 1.0 && splitMix64(opt.seed * 0x9E3779B97F4A7C15ULL + i) > quota) continue;
+    pts.push_back(cloud.points[i]);
+    inten.push_back(has_i ? cloud.intensity[i] : 0.f);
+  }
+  st.points_used = pts.size();
+
+  // 2. Voxel memberships (a point near a face also belongs to the neighbour), sorted by key.
+  std::vector<Membership> memb;
+  memb.reserve(pts.size() * 3 / 2);
+  const double margin = opt.voxel_margin;
+  for (std::uint32_t k = 0; k < pts.size(); ++k) {
+    std::int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      const double x = pts[k][a];
+      const auto c = static_cast<std::int64_t>(std::floor(x / v));
+      const double f = x - static_cast<double>(c) * v;  // in [0, v)
+      lo[a] = f < margin ? c - 1 : c;
+      hi[a] = v - f <= margin ? c + 1 : c;
+    }
+    for (auto x = lo[0]; x <= hi[0]; ++x)
+      for (auto y = lo[1]; y <= hi[1]; ++y)
+        for (auto z = lo[2]; z <= hi[2]; ++z) memb.push_back({packKey(x, y, z), k});
+  }
+  tbb::parallel_sort(memb.begin(), memb.end());
+  std::vector<std::uint32_t> member_idx(memb.size());
+  std::vector<std::size_t> begin;  // run starts, plus the end
+  std::vector<std::uint64_t> keys;
+  for (std::size_t m = 0; m < memb.size(); ++m) {
+    member_idx[m] = memb[m].point;
+    if (m == 0 || memb[m].key != memb[m - 1].key) {
+      begin.push_back(m);
+      keys.push_back(memb[m].key);
+    }
+  }
+  begin.push_back(memb.size());
+  memb.clear();
+  memb.shrink_to_fit();
+  const std::size_t nvox = keys.size();
+  st.voxels = nvox;
+  st.voxelize_s = since(t0);
+
+  // 3. Planes per voxel (only voxels that can hold two planes).
+  const auto t1 = Clock::now();
+  const std::size_t min_pts = static_cast<std::size_t>(opt.plane.min_points);
+  std::vector<std::vector<VoxelPlane>> planes(nvox);
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvox, 8), [&](const auto& r) {
+    Scratch& s = scratch.local();
+    for (std::size_t vi = r.begin(); vi != r.end(); ++vi) {
+      const std::size_t n = begin[vi + 1] - begin[vi];
+      if (n < 2 * min_pts) continue;
+      fitVoxelPlanes(pts.data(), member_idx.data() + begin[vi], n, opt.plane,
+                     splitMix64(opt.seed ^ keys[vi]), planes[vi], s.fit);
+    }
+  });
+  for (std::size_t vi = 0; vi < nvox; ++vi) {
+    if (begin[vi + 1] - begin[vi] >= 2 * min_pts) ++st.voxels_fitted;
+    st.planes += planes[vi].size();
+  }
+  st.planes_s = since(t1);
+
+  // 4. Lines of plane pairs, sampled inside the voxel, kept where both planes support them.
+  const auto t2 = Clock::now();
+  struct VoxelOut {
+    std::vector<LidarEdgePoint> pts;
+    std::size_t pairs = 0, tested = 0;
+  };
+  std::vector<VoxelOut> out(nvox);
+  const double cos_min = std::cos(opt.min_angle_deg * M_PI / 180.0);
+  const double cos_max = std::cos(opt.max_angle_deg * M_PI / 180.0);
+  const double thick = opt.plane.thickness;
+  const double step = opt.sample_step;
+  const float half_window = static_cast<float>(std::max(step, 0.5 * opt.support_radius));
+  const double tau = 0.5 * opt.voxel_margin;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, nvox, 8), [&](const auto& r) {
+    Scratch& s = scratch.local();
+    for (std::size_t vi = r.begin(); vi != r.end(); ++vi) {
+      const auto& pl = planes[vi];
+      if (pl.size() < 2) continue;
+      const Eigen::Vector3i cell = unpackKey(keys[vi]);
+      const Eigen::Vector3d lo = cell.cast<double>() * v;
+      const std::uint32_t* idx = member_idx.data() + begin[vi];
+      const std::size_t n = begin[vi + 1] - begin[vi];
+      for (std::size_t a = 0; a < pl.size(); ++a)
+        for (std::size_t b = a + 1; b < pl.size(); ++b) {
+          const double c = pl[a].normal.dot(pl[b].normal);
+          if (c > cos_min || c < cos_max) continue;
+          ++out[vi].pairs;
+          Eigen::Vector3d dir = pl[a].normal.cross(pl[b].normal).normalized();
+          int big = 0;
+          dir.cwiseAbs().maxCoeff(&big);
+          if (dir(big) < 0) dir = -dir;  // canonical sign: same line, same direction
+          Eigen::Matrix3d A;
+          A << pl[a].normal.transpose(), pl[b].normal.transpose(), dir.transpose();
+          const Eigen::Vector3d x0 = A.inverse() * Eigen::Vector3d(pl[a].offset, pl[b].offset, 0.0);
+          // Clip to the voxel's box grown by `tau` (slabs): an edge on a voxel face is fitted
+          // slightly differently by each voxel around it, and each might place it just outside
+          // its own box; the overlap is removed afterwards (dedupe below).
+          double tmin = -INFINITY, tmax = INFINITY;
+          bool inside = true;
+          for (int k = 0; k < 3 && inside; ++k) {
+            if (std::abs(dir(k)) < 1e-12) {
+              inside = x0(k) >= lo(k) - tau && x0(k) < lo(k) + v + tau;
+            } else {
+              double ta = (lo(k) - tau - x0(k)) / dir(k), tb = (lo(k) + v + tau - x0(k)) / dir(k);
+              if (ta > tb) std::swap(ta, tb);
+              tmin = std::max(tmin, ta);
+              tmax = std::min(tmax, tb);
+            }
+          }
+          if (!inside || !(tmin < tmax)) continue;
+          // Support points: on one plane, off the other by more than the thickness (so that the
+          // band near the line, where a point may belong to either, does not count), and within
+          // support_radius beyond that band.
+          const double sin_angle = std::sqrt(std::max(1e-12, 1.0 - c * c));
+          const double r_perp = opt.support_radius + thick / sin_angle;
+          s.si.clear();
+          s.sj.clear();
+          for (std::size_t m = 0; m < n; ++m) {
+            const Eigen::Vector3d p = pts[idx[m]].cast<double>();
+            const double da = pl[a].normal.dot(p) - pl[a].offset;
+            const double db = pl[b].normal.dot(p) - pl[b].offset;
+            const double t = dir.dot(p - x0);
+            if ((p - x0 - t * dir).squaredNorm() > r_perp * r_perp) continue;
+            const Support sup{static_cast<float>(t), inten[idx[m]]};
+            if (std::abs(da) <= thick && std::abs(db) > thick) s.si.push_back(sup);
+            else if (std::abs(db) <= thick && std::abs(da) > thick) s.sj.push_back(sup);
+          }
+          if (s.si.size() < static_cast<std::size_t>(opt.min_support_points) ||
+              s.sj.size() < static_cast<std::size_t>(opt.min_support_points))
+            continue;
+          std::sort(s.si.begin(), s.si.end());
+          std::sort(s.sj.begin(), s.sj.end());
+          prefixSums(s.si, s.prefix_i);
+          prefixSums(s.sj, s.prefix_j);
+          // Samples on a grid of the line's own parameter (t from the point nearest the origin),
+          // so that neighbouring voxels continue the same spacing.
+          const double x0t = dir.dot(x0);  // ~0 by construction
+          const auto k0 = static_cast<long>(std::ceil((tmin + x0t) / step));
+          const auto k1 = static_cast<long>(std::floor((tmax + x0t) / step));
+          if (k1 < k0) continue;
+          const std::size_t ns = static_cast<std::size_t>(k1 - k0 + 1);
+          s.keep.assign(ns, 0);
+          std::vector<LidarEdgePoint> cand(ns);
+          for (std::size_t q = 0; q < ns; ++q) {
+            const double t = static_cast<double>(k0 + static_cast<long>(q)) * step - x0t;
+            const Eigen::Vector3d sp = x0 + t * dir;
+            ++out[vi].tested;
+            const float tf = static_cast<float>(t);
+            const auto wa = window(s.si, s.prefix_i, tf - half_window, tf + half_window);
+            const auto wb = window(s.sj, s.prefix_j, tf - half_window, tf + half_window);
+            if (wa.first < opt.min_support_points || wb.first < opt.min_support_points) continue;
+            s.keep[q] = 1;
+            LidarEdgePoint& e = cand[q];
+            e.point = sp;
+            e.type = EdgeType::kDepthContinuous;
+            e.direction = dir;
+            e.range = sp.norm();
+            const Eigen::Vector3d ray = sp / std::max(e.range, 1e-9);
+            e.normal = std::abs(pl[a].normal.dot(ray)) >= std::abs(pl[b].normal.dot(ray))
+                           ? pl[a].normal
+                           : pl[b].normal;
+            e.intensity = (wa.second + wb.second) / double(wa.first + wb.first);
+          }
+          // Drop short runs (specks), unless they reach the clip ends (they may go on next door).
+          std::size_t q = 0;
+          while (q < ns) {
+            if (!s.keep[q]) { ++q; continue; }
+            std::size_t e = q;
+            while (e + 1 < ns && s.keep[e + 1]) ++e;
+            const double len = static_cast<double>(e - q) * step;
+            const bool at_end = q == 0 || e + 1 == ns;
+            if (len + 1e-9 >= opt.min_segment_length || at_end)
+              for (std::size_t u = q; u <= e; ++u) out[vi].pts.push_back(cand[u]);
+            q = e + 1;
+          }
+        }
+    }
+  });
+  // 5. Where the grown boxes overlap, neighbouring voxels report the same edge: keep the first
+  //    sample (voxel key order) and drop later ones within `dedupe` of a kept one.
+  const double dedupe = std::max(0.6 * step, 0.5 * thick);
+  std::unordered_multimap<std::uint64_t, std::uint32_t> kept_cells;
+  auto cellKey = [&](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+    return packKey(static_cast<std::int64_t>(std::floor(p.x() / dedupe)) + dx,
+                   static_cast<std::int64_t>(std::floor(p.y() / dedupe)) + dy,
+                   static_cast<std::int64_t>(std::floor(p.z() / dedupe)) + dz);
+  };
+  for (auto& o : out) {
+    st.plane_pairs += o.pairs;
+    st.samples_tested += o.tested;
+    for (const auto& e : o.pts) {
+      bool dup = false;
+      for (int dx = -1; dx <= 1 && !dup; ++dx)
+        for (int dy = -1; dy <= 1 && !dup; ++dy)
+          for (int dz = -1; dz <= 1 && !dup; ++dz) {
+            const auto range = kept_cells.equal_range(cellKey(e.point, dx, dy, dz));
+            for (auto it = range.first; it != range.second && !dup; ++it)
+              dup = (result.points[it->second].point - e.point).squaredNorm() < dedupe * dedupe;
+          }
+      if (dup) continue;
+      kept_cells.emplace(cellKey(e.point, 0, 0, 0), static_cast<std::uint32_t>(result.points.size()));
+      result.points.push_back(e);
+    }
+  }
+  st.samples_kept = result.points.size();
+  st.edges_s = since(t2);
+  return result;
+}
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,374 @@
+// Depth-discontinuous and intensity edges from the spherical image (spherical_edges.hpp).
+#include "mfcalib/calib/spherical_edges.hpp"
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "mfcalib/core/error.hpp"
+
+namespace mfcalib::calib {
+
+void DepthDiscontinuousOptions::check() const {
+  const char* who = "DepthDiscontinuousOptions";
+  if (!(jump_min > 0.0)) throw Error(who, "jump_min must be > 0 m");
+  if (!(jump_relative >= 0.0 && jump_relative < 1.0)) throw Error(who, "jump_relative must be in [0, 1)");
+  if (outermost_points < 1) throw Error(who, "outermost_points must be >= 1");
+  if (normal_window_px < 1 || normal_window_px > 20) throw Error(who, "normal_window_px must be in [1, 20]");
+  if (!(planar_rms > 0.0) || !(planar_rms_relative >= 0.0))
+    throw Error(who, "planar_rms must be > 0 m and planar_rms_relative >= 0");
+}
+
+void IntensityEdgeOptions::check() const {
+  const char* who = "IntensityEdgeOptions";
+  if (!(canny_low > 0.0 && canny_low <= canny_high))
+    throw Error(who, "need 0 < canny_low <= canny_high");
+  if (!(blur_sigma_px >= 0.0 && blur_sigma_px <= 10.0)) throw Error(who, "blur_sigma_px must be in [0, 10]");
+  if (planar_window_px < 1 || planar_window_px > 20) throw Error(who, "planar_window_px must be in [1, 20]");
+  if (!(planar_rms > 0.0) || !(planar_rms_relative >= 0.0))
+    throw Error(who, "planar_rms must be > 0 m and planar_rms_relative >= 0");
+  if (depth_edge_clearance_px < 0 || depth_edge_clearance_px > 20)
+    throw Error(who, "depth_edge_clearance_px must be in [0, 20]");
+}
+
+void SphericalEdgeOptions::check() const {
+  image.check();
+  depth.check();
+  intensity.check();
+  const char* who = "SphericalEdgeOptions";
+  if (min_component_px < 1) throw Error(who, "min_component_px must be >= 1");
+  if (tangent_window_px < 1 || tangent_window_px > 20) throw Error(who, "tangent_window_px must be in [1, 20]");
+  if (border_margin_px < 0 || border_margin_px > 50) throw Error(who, "border_margin_px must be in [0, 50]");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr int kDx[4] = {1, -1, 0, 0};
+constexpr int kDy[4] = {0, 0, 1, -1};
+
+struct Pca {
+  Eigen::Vector3d mean, axis0, axis2;  // axis0: smallest eigenvalue (normal), axis2: largest
+  Eigen::Vector3d ev;                  // ascending
+  int n = 0;
+};
+
+bool pca(const std::vector<Eigen::Vector3d>& pts, Pca& out) {
+  out.n = static_cast<int>(pts.size());
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) m += p;
+  m /= double(pts.size());
+  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) c.noalias() += (p - m) * (p - m).transpose();
+  c /= double(pts.size());
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(c);
+  out.mean = m;
+  out.ev = es.eigenvalues().cwiseMax(0.0);
+  out.axis0 = es.eigenvectors().col(0).normalized();
+  out.axis2 = es.eigenvectors().col(2).normalized();
+  return true;
+}
+
+Eigen::Vector3d canonicalSign(Eigen::Vector3d d) {
+  int big = 0;
+  d.cwiseAbs().maxCoeff(&big);
+  return d(big) < 0 ? Eigen::Vector3d(-d) : d;
+}
+
+struct Ctx {
+  const PointCloud& cloud;
+  const SphericalImage& img;
+  const SphericalEdgeOptions& opt;
+  int W, H;
+  double thr(double d) const { return std::max(opt.depth.jump_min, opt.depth.jump_relative * d); }
+  bool inside(int c, int r) const { return c >= 0 && r >= 0 && c < W && r < H; }
+  Eigen::Vector3d fg(int p) const { return img.fg_centroid[p].cast<double>(); }
+};
+
+// Is the step from the nearer pixel a to the farther pixel b (adjacent, along (dx, dy)) a real
+// depth jump? Not when b continues the surface through a' (the pixel before a) and a: a slanted
+// plane seen at a grazing angle jumps in range too, but its points stay on one line.
+bool realJump(const Ctx& x, int ac, int ar, int dx, int dy) {
+  const int pc = ac - dx, pr = ar - dy;
+  if (!x.inside(pc, pr)) return true;
+  const int a = x.img.pixel(ac, ar), b = x.img.pixel(ac + dx, ar + dy), ap = x.img.pixel(pc, pr);
+  if (!x.img.filled(ap)) return true;
+  const Eigen::Vector3d A = x.fg(a), B = x.fg(b), Ap = x.fg(ap);
+  const Eigen::Vector3d u = A - Ap;
+  const double len = u.norm();
+  if (!(len > 1e-9)) return true;
+  const Eigen::Vector3d uh = u / len, w = B - A;
+  const double along = w.dot(uh);
+  const double off = (w - along * uh).norm();
+  return !(along > 0.0 && off < x.thr(x.img.min_range[a]));
+}
+
+}  // namespace
+
+SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const SphericalEdgeOptions& opt,
+                                          double min_range, double max_range) {
+  opt.check();
+  SphericalEdgeResult res;
+  SphericalEdgeStats& st = res.stats;
+  auto t0 = Clock::now();
+  const SphericalImage img = buildSphericalImage(cloud, opt.image, min_range, max_range,
+                                                 0.5 * opt.depth.jump_min, 0.5 * opt.depth.jump_relative);
+  const int W = img.width, H = img.height, npix = W * H;
+  st.grid = img.grid;
+  st.width = W;
+  st.height = H;
+  st.points_mapped = img.points_mapped;
+  st.filled_pixels = img.filled_pixels;
+  const Ctx x{cloud, img, opt, W, H};
+
+  // Support: filled pixels (single holes closed), away from empty regions and the image border.
+  cv::Mat filled(H, W, CV_8U);
+  for (int p = 0; p < npix; ++p) filled.data[p] = img.filled(p) ? 255 : 0;
+  cv::Mat support;
+  cv::morphologyEx(filled, support, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8U));
+  const int mh = opt.border_margin_px;
+  const int mv = img.grid == ImageGrid::kRing ? std::min(mh, 1) : mh;
+  if (mh > 0 || mv > 0)
+    cv::erode(support, support, cv::Mat::ones(2 * mv + 1, 2 * mh + 1, CV_8U), cv::Point(-1, -1), 1,
+              cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::bitwise_and(support, filled, support);
+  st.image_s = since(t0);
+
+  // --- Depth jumps: foreground side, 4-neighbourhood (one pixel thick).
+  t0 = Clock::now();
+  cv::Mat depth_mask = cv::Mat::zeros(H, W, CV_8U);
+  std::vector<Eigen::Vector3f> grad(npix, Eigen::Vector3f::Zero());  // toward the background
+  if (opt.depth.enabled) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const auto& r) {
+      for (int row = r.begin(); row != r.end(); ++row)
+        for (int col = 0; col < W; ++col) {
+          const int p = img.pixel(col, row);
+          if (!support.data[p]) continue;
+          const double dp = img.min_range[p];
+          bool jump = false, nearer = false;
+          Eigen::Vector3d g = Eigen::Vector3d::Zero();
+          const Eigen::Vector3d rp = x.fg(p).normalized();
+          for (int k = 0; k < 4; ++k) {
+            const int c = col + kDx[k], rr = row + kDy[k];
+            if (!x.inside(c, rr)) continue;
+            const int q = img.pixel(c, rr);
+            if (!img.filled(q)) continue;
+            const double dq = img.min_range[q];
+            if (dq > dp + x.thr(dp) && realJump(x, col, row, kDx[k], kDy[k])) {
+              jump = true;
+              g += x.fg(q).normalized() - rp;
+            } else if (dp > dq + x.thr(dq) && realJump(x, c, rr, -kDx[k], -kDy[k])) {
+              nearer = true;
+            }
+          }
+          if (jump && !nearer) {
+            depth_mask.data[p] = 255;
+            grad[p] = g.cast<float>();
+          }
+        }
+    });
+  }
+  st.depth_pixels = static_cast<std::size_t>(cv::countNonZero(depth_mask));
+  st.depth_s = since(t0);
+
+  // --- Intensity edges: Canny, then planar and clear of depth edges.
+  t0 = Clock::now();
+  cv::Mat inten_mask = cv::Mat::zeros(H, W, CV_8U);
+  std::vector<Eigen::Vector3f> inten_normal(npix, Eigen::Vector3f::Zero());
+  const bool use_intensity = opt.intensity.enabled && cloud.hasIntensity();
+  if (use_intensity) {
+    float imax = 0.f;
+    for (int p = 0; p < npix; ++p) imax = std::max(imax, img.intensity[p]);
+    const float scale = imax <= 1.0f ? 255.f : 1.f;  // normalised intensities -> 0..255
+    cv::Mat I(H, W, CV_32F), M(H, W, CV_32F);
+    for (int p = 0; p < npix; ++p) {
+      I.ptr<float>()[p] = img.filled(p) ? img.intensity[p] * scale : 0.f;
+      M.ptr<float>()[p] = img.filled(p) ? 1.f : 0.f;
+    }
+    // Fill holes with the mean of their filled neighbours, so that Canny does not outline them.
+    cv::Mat Is, Ms;
+    cv::boxFilter(I, Is, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
+    cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
+    cv::Mat I8(H, W, CV_8U);
+    for (int p = 0; p < npix; ++p) {
+      const float v = img.filled(p) ? I.ptr<float>()[p]
+                      : Ms.ptr<float>()[p] > 0.f ? Is.ptr<float>()[p] / Ms.ptr<float>()[p] : 0.f;
+      I8.data[p] = cv::saturate_cast<std::uint8_t>(v);
+    }
+    if (opt.intensity.blur_sigma_px > 0.0)
+      cv::GaussianBlur(I8, I8, cv::Size(0, 0), opt.intensity.blur_sigma_px);
+    cv::Mat canny;
+    cv::Canny(I8, canny, opt.intensity.canny_low, opt.intensity.canny_high, 3, true);
+    cv::Mat near_depth;
+    const int cl = opt.intensity.depth_edge_clearance_px;
+    cv::dilate(depth_mask, near_depth, cv::Mat::ones(2 * cl + 1, 2 * cl + 1, CV_8U));
+    std::vector<std::size_t> canny_row(H, 0), rej_d(H, 0), rej_p(H, 0);
+    tbb::enumerable_thread_specific<std::vector<Eigen::Vector3d>> bufs;
+    const int w = opt.intensity.planar_window_px;
+    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const auto& r) {
+      auto& pts = bufs.local();
+      for (int row = r.begin(); row != r.end(); ++row)
+        for (int col = 0; col < W; ++col) {
+          const int p = img.pixel(col, row);
+          if (!canny.data[p] || !support.data[p]) continue;
+          ++canny_row[row];
+          if (near_depth.data[p]) { ++rej_d[row]; continue; }
+          pts.clear();
+          for (int dy = -w; dy <= w; ++dy)
+            for (int dx = -w; dx <= w; ++dx) {
+              if (!x.inside(col + dx, row + dy)) continue;
+              const int q = img.pixel(col + dx, row + dy);
+              if (img.filled(q)) pts.push_back(x.fg(q));
+            }
+          Pca pc;
+          const double d = img.min_range[p];
+          const double tol = std::max(opt.intensity.planar_rms, opt.intensity.planar_rms_relative * d);
+          if (!pca(pts, pc) || pc.n < 6 || std::sqrt(pc.ev(0)) > tol || pc.ev(1) < 4.0 * pc.ev(0)) {
+            ++rej_p[row];
+            continue;
+          }
+          Eigen::Vector3d nrm = pc.axis0;
+          if (nrm.dot(pc.mean) > 0.0) nrm = -nrm;
+          inten_mask.data[p] = 255;
+          inten_normal[p] = nrm.cast<float>();
+        }
+    });
+    for (int r = 0; r < H; ++r) {
+      st.canny_pixels += canny_row[r];
+      st.intensity_rejected_depth += rej_d[r];
+      st.intensity_rejected_nonplanar += rej_p[r];
+    }
+  }
+  st.intensity_s = since(t0);
+
+  // --- Clean lines: drop short chains (8-connected), then 3D points per pixel.
+  t0 = Clock::now();
+  cv::Mat labels[2];
+  cv::Mat* masks[2] = {&depth_mask, &inten_mask};
+  for (int k = 0; k < 2; ++k) {
+    cv::Mat stats, centroids;
+    const int nl = cv::connectedComponentsWithStats(*masks[k], labels[k], stats, centroids, 8, CV_32S);
+    for (int p = 0; p < npix; ++p) {
+      const int l = labels[k].ptr<int>()[p];
+      if (l > 0 && stats.at<int>(l, cv::CC_STAT_AREA) < opt.min_component_px) {
+        masks[k]->data[p] = 0;
+        labels[k].ptr<int>()[p] = 0;
+        ++st.speck_pixels;
+      }
+    }
+    (void)nl;
+  }
+
+  struct RowOut {
+    std::vector<LidarEdgePoint> depth, inten;
+  };
+  std::vector<RowOut> rows(H);
+  struct Buf {
+    std::vector<Eigen::Vector3d> pts;
+    std::vector<std::pair<double, std::uint32_t>> proj;
+  };
+  tbb::enumerable_thread_specific<Buf> bufs2;
+  const int tw = opt.tangent_window_px, nw = opt.depth.normal_window_px;
+  tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const auto& r) {
+    Buf& b = bufs2.local();
+    for (int row = r.begin(); row != r.end(); ++row)
+      for (int col = 0; col < W; ++col) {
+        const int p = img.pixel(col, row);
+        for (int k = 0; k < 2; ++k) {
+          const int label = labels[k].ptr<int>()[p];
+          if (label == 0) continue;
+          // Tangent: principal axis of the same chain's pixels nearby.
+          b.pts.clear();
+          for (int dy = -tw; dy <= tw; ++dy)
+            for (int dx = -tw; dx <= tw; ++dx)
+              if (x.inside(col + dx, row + dy) &&
+                  labels[k].ptr<int>()[img.pixel(col + dx, row + dy)] == label)
+                b.pts.push_back(x.fg(img.pixel(col + dx, row + dy)));
+          Pca pc;
+          Eigen::Vector3d tangent = Eigen::Vector3d::Zero();
+          if (pca(b.pts, pc) && pc.ev(2) > 4.0 * pc.ev(1)) tangent = canonicalSign(pc.axis2);
+          const Eigen::Vector3d ray = x.fg(p).normalized();
+          LidarEdgePoint e;
+          e.direction = tangent;
+          if (k == 1) {
+            e.type = EdgeType::kIntensity;
+            e.point = x.fg(p);
+            e.normal = inten_normal[p].cast<double>();
+            e.intensity = img.intensity[p];
+            e.range = e.point.norm();
+            rows[row].inten.push_back(e);
+            continue;
+          }
+          e.type = EdgeType::kDepthDiscontinuous;
+          // Outward: perpendicular to the ray and to the edge, toward the background.
+          const Eigen::Vector3d g = grad[p].cast<double>();
+          Eigen::Vector3d out = ray.cross(tangent);
+          if (out.norm() > 0.1) {
+            out.normalize();
+            if (out.dot(g) < 0.0) out = -out;
+          } else {
+            out = g - g.dot(ray) * ray;
+            if (out.norm() < 1e-12) continue;
+            out.normalize();
+          }
+          e.outward = out;
+          // Position: the mean of the outermost foreground points of the pixel.
+          const double d = img.min_range[p];
+          const float lim = static_cast<float>(d + 0.5 * x.thr(d));
+          b.proj.clear();
+          for (std::uint32_t q = img.offsets[p]; q < img.offsets[p + 1]; ++q) {
+            const std::uint32_t i = img.indices[q];
+            if (img.point_range[i] <= lim)
+              b.proj.push_back({cloud.points[i].cast<double>().dot(out), i});
+          }
+          const std::size_t m = std::min<std::size_t>(b.proj.size(), opt.depth.outermost_points);
+          std::partial_sort(b.proj.begin(), b.proj.begin() + static_cast<std::ptrdiff_t>(m), b.proj.end(),
+                            [](const auto& a, const auto& c) {
+                              return a.first != c.first ? a.first > c.first : a.second < c.second;
+                            });
+          Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+          double isum = 0.0;
+          for (std::size_t j = 0; j < m; ++j) {
+            pos += cloud.points[b.proj[j].second].cast<double>();
+            if (cloud.hasIntensity()) isum += cloud.intensity[b.proj[j].second];
+          }
+          e.point = pos / double(m);
+          e.intensity = isum / double(m);
+          e.range = e.point.norm();
+          // Normal of the foreground surface: PCA of the nearby pixels at about the same range.
+          b.pts.clear();
+          for (int dy = -nw; dy <= nw; ++dy)
+            for (int dx = -nw; dx <= nw; ++dx) {
+              if (!x.inside(col + dx, row + dy)) continue;
+              const int q = img.pixel(col + dx, row + dy);
+              if (img.filled(q) && std::abs(img.min_range[q] - d) < x.thr(d)) b.pts.push_back(x.fg(q));
+            }
+          const double tol = std::max(opt.depth.planar_rms, opt.depth.planar_rms_relative * d);
+          if (pca(b.pts, pc) && pc.n >= 6 && std::sqrt(pc.ev(0)) < tol && pc.ev(1) > 4.0 * pc.ev(0)) {
+            e.normal = pc.axis0.dot(pc.mean) > 0.0 ? Eigen::Vector3d(-pc.axis0) : pc.axis0;
+          }
+          rows[row].depth.push_back(e);
+        }
+      }
+  });
+  for (const auto& r : rows) res.points.insert(res.points.end(), r.depth.begin(), r.depth.end());
+  st.depth_points = res.points.size();
+  for (const auto& r : rows) res.points.insert(res.points.end(), r.inten.begin(), r.inten.end());
+  st.intensity_points = res.points.size() - st.depth_points;
+  st.points_s = since(t0);
+  return res;
+}
+
+}  // namespace mfcalib::calib

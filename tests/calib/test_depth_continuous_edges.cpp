@@ -1,0 +1,141 @@
+// Depth-continuous edges against analytic ground truth: planes meeting along known lines.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "calib/synthetic_scan.hpp"
+#include "mfcalib/calib/depth_continuous_edges.hpp"
+#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/core/error.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::calib;
+using mfcalib::test::Rect;
+
+namespace {
+
+// A room corner: floor z = -1.5, front wall x = 6 (for y < 3), side wall y = 3 (for x < 6).
+// The front wall lies exactly on a voxel face (x = 6 with 1 m voxels): the margin logic must cope.
+std::vector<Rect> roomCorner() {
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
+                        Z = Eigen::Vector3d::UnitZ();
+  return {
+      {{4.0, 0.0, -1.5}, X, Y, 2.0, 3.0, 40.f},    // floor x in [2, 6], y in [-3, 3]
+      {{6.0, 0.0, 0.0}, Y, Z, 3.0, 1.5, 80.f},     // front wall y in [-3, 3], z in [-1.5, 1.5]
+      {{4.0, 3.0, 0.0}, X, Z, 2.0, 1.5, 120.f},    // side wall x in [2, 6], z in [-1.5, 1.5]
+  };
+}
+
+struct Line {
+  Eigen::Vector3d a, d;
+  double lo, hi;  // extent along d (t of a + t d)
+};
+
+// The three lines where the corner's planes meet.
+std::vector<Line> cornerLines() {
+  return {{{6, 0, -1.5}, {0, 1, 0}, -3.0, 3.0},
+          {{6, 3, 0}, {0, 0, 1}, -1.5, 1.5},
+          {{4, 3, -1.5}, {1, 0, 0}, -2.0, 2.0}};
+}
+
+PointCloud cornerCloud() {
+  test::ScanSpec s;
+  s.az_min_deg = -35;
+  s.az_max_deg = 60;
+  s.el_min_deg = -40;
+  s.el_max_deg = 15;
+  s.step_deg = 0.08;
+  return test::scan(roomCorner(), s);
+}
+
+}  // namespace
+
+TEST(DepthContinuousEdges, RoomCornerLinesAccurateAndCovered) {
+  const PointCloud cloud = cornerCloud();
+  ASSERT_GT(cloud.size(), 300000u);
+  DepthContinuousOptions opt;
+  const auto res = extractDepthContinuousEdges(cloud, opt, 0.1, 0.0);
+  ASSERT_GT(res.points.size(), 500u);
+  EXPECT_GE(res.stats.planes, 3u);
+
+  const auto lines = cornerLines();
+  std::vector<std::set<int>> covered(lines.size());  // 5 cm bins hit along each line
+  std::size_t close = 0;
+  for (const auto& e : res.points) {
+    EXPECT_EQ(e.type, EdgeType::kDepthContinuous);
+    double best = 1e9;
+    std::size_t which = 0;
+    for (std::size_t l = 0; l < lines.size(); ++l) {
+      const double dl = test::lineDistance(e.point, lines[l].a, lines[l].d);
+      if (dl < best) { best = dl; which = l; }
+    }
+    // Every point is on one of the true lines (no edges on the flat parts) ...
+    ASSERT_LT(best, 0.02) << "edge point off every true line: " << e.point.transpose();
+    if (best < 0.005) ++close;
+    // ... with the line's direction, and a normal of one of the two planes (away from the corner
+    // where the three lines meet and the nearest line is ambiguous).
+    if ((e.point - Eigen::Vector3d(6, 3, -1.5)).norm() < 0.05) continue;
+    EXPECT_GT(std::abs(e.direction.dot(lines[which].d)), 0.999) << e.point.transpose();
+    EXPECT_NEAR(e.direction.norm(), 1.0, 1e-9);
+    EXPECT_LT(std::abs(e.normal.dot(lines[which].d)), 0.01);
+    EXPECT_NEAR(e.range, e.point.norm(), 1e-9);
+    covered[which].insert(static_cast<int>(std::floor((e.point - lines[which].a).dot(lines[which].d) / 0.05)));
+  }
+  EXPECT_GT(double(close) / double(res.points.size()), 0.95);
+  for (std::size_t l = 0; l < lines.size(); ++l) {
+    const double bins = (lines[l].hi - lines[l].lo) / 0.05;
+    EXPECT_GT(double(covered[l].size()) / bins, 0.85) << "line " << l << " poorly covered";
+  }
+}
+
+TEST(DepthContinuousEdges, FlatWallGivesNothing) {
+  const Eigen::Vector3d Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  test::ScanSpec s;
+  s.step_deg = 0.08;
+  s.range_sigma = 0.005;
+  const PointCloud cloud = test::scan({{{5.3, 0.0, 0.2}, Y, Z, 4.0, 3.0, 70.f}}, s);
+  const auto res = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  EXPECT_GT(res.stats.planes, 10u);
+  EXPECT_EQ(res.points.size(), 0u);
+}
+
+TEST(DepthContinuousEdges, GapBetweenPlanesGivesNothing) {
+  // A wall that stops 0.3 m above the floor: the planes' line exists but no surface meets there.
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
+                        Z = Eigen::Vector3d::UnitZ();
+  test::ScanSpec s;
+  s.el_min_deg = -40;
+  s.step_deg = 0.08;
+  const PointCloud cloud = test::scan({{{4.0, 0.0, -1.5}, X, Y, 2.5, 3.0, 40.f},
+                                       {{5.55, 0.0, 0.15}, Y, Z, 3.0, 1.35, 80.f}}, s);
+  const auto res = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  EXPECT_EQ(res.points.size(), 0u);
+}
+
+TEST(DepthContinuousEdges, DeterministicAndSubsampled) {
+  const PointCloud cloud = cornerCloud();
+  DepthContinuousOptions opt;
+  opt.max_points = 300000;  // forces the pseudo-random subset (the cloud has ~800 k points)
+  const auto a = extractDepthContinuousEdges(cloud, opt, 0.1, 0.0);
+  const auto b = extractDepthContinuousEdges(cloud, opt, 0.1, 0.0);
+  EXPECT_EQ(a.stats.points_used, b.stats.points_used);
+  EXPECT_LE(a.stats.points_used, 303000u);
+  EXPECT_GE(a.stats.points_used, 297000u);
+  ASSERT_EQ(a.points.size(), b.points.size());
+  ASSERT_GT(a.points.size(), 300u);
+  for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_EQ(a.points[i].point, b.points[i].point);
+}
+
+TEST(DepthContinuousEdges, OptionsChecked) {
+  DepthContinuousOptions opt;
+  opt.voxel_size = 0.0;
+  EXPECT_THROW(opt.check(), Error);
+  opt = {};
+  opt.min_angle_deg = 100;
+  opt.max_angle_deg = 90;
+  EXPECT_THROW(opt.check(), Error);
+  opt = {};
+  opt.plane.thickness = -1;
+  EXPECT_THROW(opt.check(), Error);
+}
