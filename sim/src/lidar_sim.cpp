@@ -95,6 +95,7 @@ void processPulse(const Context& c, std::uint64_t index, const PulseDirection& p
     const double rho = c.caster.reflectivity(h, &retro);
     const double r = h.distance;
     const double cos_i = std::abs(h.normal.dot(sub_rays[k].direction));
+    // Equal-weight sampling (beam.hpp): every pulse has the same weights, 1 / N.
     const double e = s.weights[k] * (retro ? rho * c.options.retro_gain : rho * cos_i) / (r * r);
     if (e > 0.0) s.returns.push_back({r, e, h.object_id, k});
   }
@@ -132,7 +133,8 @@ void processPulse(const Context& c, std::uint64_t index, const PulseDirection& p
 void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutput& out) {
   Scratch s;
   const int n_sub = c.sampler.size();
-  s.rays.resize(static_cast<std::size_t>(kPacket) * (1 + n_sub));
+  const Ray blank{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), 0.0f, 1e30f};
+  s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + n_sub), blank);
   s.hits.resize(s.rays.size());
   s.dirs.resize(static_cast<std::size_t>(n_sub));
   s.weights.resize(static_cast<std::size_t>(n_sub));
@@ -174,7 +176,6 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
     c.caster.intersect(s.rays.data(), s.hits.data(), count);
     out.rays += count;
     for (int k = 0; k < n; ++k) {
-      // Weights are per pulse; recompute them only if the sampler ever makes them pulse-dependent.
       const std::size_t base = n + static_cast<std::size_t>(k) * n_sub;
       processPulse(c, indices[k], pulses[k], s.hits[static_cast<std::size_t>(k)], s.rays.data() + base,
                    s.hits.data() + base, n_sub, s, out);
