@@ -156,14 +156,17 @@ const char* kKnownFormats =
     "mfcalib camera.yaml";
 
 CameraFile readByContent(const fs::path& file) {
-  const std::string raw = readText(file);
+  const std::string raw = readSmallText(file, "camera intrinsics");
   const char first = firstNonBlank(raw);
   if (first == '\0') throw Error(file, "file is empty (expected camera intrinsics)");
 
   if (first == '{' || first == '[') {
     const YAML::Node root = jsonToYaml(parseJson(file, raw));
-    if (root.IsMap() && root.size() == 1 && root.begin()->second.IsMap() && root.begin()->second["param"])
+    if (root.IsMap() && root.size() == 1 && root.begin()->second.IsMap() && root.begin()->second["param"]) {
+      if (root.begin()->second["param"]["sensor_calib"])
+        throw Error(file, "an OpenCalib extrinsic file (param.sensor_calib), not camera intrinsics");
       return readOpenCalibJsonCamera(file, root);
+    }
     if (root.IsMap() && (root["fx"] || root["format"])) return readCanonicalCamera(file, root);
     throw Error(file, std::string("JSON that is not camera intrinsics this tool reads (expected ") + kKnownFormats + ")");
   }
@@ -183,6 +186,8 @@ CameraFile readByContent(const fs::path& file) {
   if (root["cam0"]) return readKalibrCamera(file, root);
   if (root["camera_matrix"] || root["image_width"]) return readRosCamera(file, root);
   if (root["fx"] || root["format"] || root["model"]) return readCanonicalCamera(file, root);
+  if (root["T_camera_lidar"] || root["T_lidar_camera"])
+    throw Error(file, "an extrinsic file (T_camera_lidar), not camera intrinsics");
   throw Error(file, std::string("YAML that is not camera intrinsics this tool reads (expected ") + kKnownFormats + ")");
 }
 

@@ -75,7 +75,7 @@ CaptureManifest readCaptureManifest(const fs::path& dir) {
     m.dir = dir;
   }
   if (!fs::exists(file)) throw Error(file, "file does not exist (a capture folder needs a capture.yaml manifest)");
-  const YAML::Node root = parseYaml(file, normaliseYamlText(readText(file)));
+  const YAML::Node root = parseYaml(file, normaliseYamlText(readSmallText(file, "a capture manifest")));
   if (root.IsNull()) throw Error(file, "file is empty (expected format, cloud, image, camera, ...)");
   if (!root.IsMap()) throw Error(file, "expected a map of keys (format, cloud, image, camera, ...)");
   if (root["format"]) {

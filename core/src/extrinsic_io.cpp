@@ -222,13 +222,16 @@ bool allUnlabelledNumbers(const fs::path& file, const std::vector<LabelledLine>&
 }  // namespace
 
 Extrinsic readExtrinsicFile(const fs::path& file) {
-  const std::string raw = readText(file);
+  const std::string raw = readSmallText(file, "an extrinsic file");
   const char first = firstNonBlank(raw);
   if (first == '\0') throw Error(file, "file is empty (expected an extrinsic)");
   if (first == '{') {
     const YAML::Node root = jsonToYaml(parseJson(file, raw));
-    if (root.IsMap() && root.size() == 1 && root.begin()->second.IsMap() && root.begin()->second["param"])
+    if (root.IsMap() && root.size() == 1 && root.begin()->second.IsMap() && root.begin()->second["param"]) {
+      if (root.begin()->second["param"]["cam_K"])
+        throw Error(file, "OpenCalib camera intrinsics (param.cam_K), not an extrinsic file");
       return readOpenCalibJson(file, root);
+    }
     return readCanonical(file, root);
   }
   const std::vector<LabelledLine> lines = labelledLines(raw);

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/se3.hpp"
 
@@ -77,6 +78,17 @@ YAML::Node jsonToYaml(const nlohmann::json& j) {
     case nlohmann::json::value_t::null:
     default: return YAML::Node(YAML::NodeType::Null);
   }
+}
+
+std::string readSmallText(const fs::path& file, const std::string& what) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(file, ec);
+  constexpr std::uintmax_t kMax = 4u << 20;
+  if (!ec && bytes > kMax)
+    throw Error(file, "too large for " + what + " (" + std::to_string(bytes >> 20) + " MB): is it the right file?");
+  std::string t = readText(file);
+  if (t.find('\0') != std::string::npos) throw Error(file, "binary file, not " + what);
+  return t;
 }
 
 char firstNonBlank(const std::string& text) {

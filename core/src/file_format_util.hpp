@@ -27,6 +27,11 @@ nlohmann::json parseJson(const std::filesystem::path& file, const std::string& t
 /// serves both syntaxes.
 YAML::Node jsonToYaml(const nlohmann::json& j);
 
+/// The whole of a small text file (a calibration file, a manifest). A binary file (NUL bytes in its
+/// first kilobytes) or one over 4 MB is refused with "FILE: binary file, not WHAT" so that a cloud
+/// or an image given by mistake gets a clear message instead of a parser's confusion.
+std::string readSmallText(const std::filesystem::path& file, const std::string& what);
+
 /// First non-blank character of the text, or '\0'.
 char firstNonBlank(const std::string& text);
 

@@ -423,6 +423,11 @@ TEST_F(CameraIo, MalformedInputsNameTheFile) {
   expectError(write("json_syntax.json", "{\"a\": [1, 2,"), "JSON syntax error");
   expectError(write("yaml_syntax.yaml", "image_width: [640\nimage_height: 480\n"), "YAML syntax error");
   expectError(write("other.yaml", "hello: world\n"), "not camera intrinsics");
+  expectError(write("binary.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)), "binary file, not camera intrinsics");
+  expectError(write("extrinsic.yaml", "T_camera_lidar: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"),
+              "an extrinsic file");
+  expectError(write("x-to-y-extrinsic.json", R"({"x-to-y-extrinsic": {"param": {"sensor_calib": {}}}})"),
+              "an OpenCalib extrinsic file");
   expectError(write("canonical_extra.yaml", "model: plumb_bob\nwidth: 640\nheight: 480\nfx: 300\nfy: 301\n"
                                             "cx: 320\ncy: 240\ndistortion: {k1: 0, k2: 0, p1: 0, p2: 0, k3: 0, k9: 1}\n"),
               "distortion.k9 is not a coefficient of plumb_bob");

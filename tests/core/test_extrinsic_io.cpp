@@ -195,6 +195,8 @@ TEST_F(ExtrinsicIo, MalformedMatrices) {
       {"rows": 3, "cols": 3, "data": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}}}})"),
               "sensor_calib must be Nx4, got 3x3");
   expectError(dir_ / "absent.yaml", "does not exist");
+  expectError(write("cloud.bin", std::string("\0\0\x80?\0\0\0@", 8)), "binary file, not an extrinsic file");
+  expectError(write("c-intrinsic.json", R"({"c-intrinsic": {"param": {"cam_K": {}}}})"), "not an extrinsic file");
 }
 
 TEST_F(ExtrinsicIo, RealRoadBOpenCalibJson) {
