@@ -53,6 +53,13 @@ void setDistortionByCount(const fs::path& file, std::vector<double> coeffs, cons
 
 void setDistortionByName(const fs::path& file, const std::string& name, std::vector<double> coeffs,
                          CameraModel* camera) {
+  if (name.empty()) {  // some ROS drivers publish distortion_model "" with all-zero coefficients
+    bool zero = true;
+    for (double c : coeffs) zero = zero && c == 0.0;
+    if (zero) coeffs.clear();
+    setDistortionByCount(file, std::move(coeffs), "distortion coefficients", camera);
+    return;
+  }
   DistortionModel m;
   try {
     m = parseDistortionModel(name);

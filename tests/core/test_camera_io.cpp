@@ -1,92 +1,18 @@
 // Camera intrinsics readers: every format on a small file written here (every parameter compared),
-// recognition by content, the real OpenCalib files, and malformed inputs (one Error naming the file).
+// recognition by content, and the real OpenCalib files. Malformed inputs: test_camera_io_malformed.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <Eigen/Dense>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 
-#include "mfcalib/core/camera_io.hpp"
-#include "mfcalib/core/error.hpp"
+#include "core/camera_io_fixture.hpp"
 
 using namespace mfcalib;
+using namespace mfcalib::test;
 namespace fs = std::filesystem;
 
-namespace {
-
-class CameraIo : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mfcalib_camera_io_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  // The reader must throw one mfcalib::Error that names the file and contains `problem`.
-  void expectError(const fs::path& file, const std::string& problem) {
-    try {
-      readCameraFile(file);
-      ADD_FAILURE() << file << ": no error, expected '" << problem << "'";
-    } catch (const Error& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(file.filename().string()), std::string::npos) << what;
-      EXPECT_NE(what.find(problem), std::string::npos) << "expected '" << problem << "' in: " << what;
-      EXPECT_EQ(what.find('\n'), std::string::npos) << "more than one line: " << what;
-    }
-  }
-  fs::path dir_;
-};
-
-void expectCoeffs(const CameraModel& c, const std::vector<double>& d) {
-  ASSERT_EQ(c.distortion.size(), d.size());
-  for (std::size_t i = 0; i < d.size(); ++i) EXPECT_DOUBLE_EQ(c.distortion[i], d[i]) << "coefficient " << i;
-}
-
-const char* kRos =
-    "image_width: 640\n"
-    "image_height: 480\n"
-    "camera_name: narrow_stereo\n"
-    "camera_matrix:\n"
-    "  rows: 3\n"
-    "  cols: 3\n"
-    "  data: [412.5, 0, 318.25, 0, 413.75, 241.5, 0, 0, 1]\n"
-    "distortion_model: plumb_bob\n"
-    "distortion_coefficients:\n"
-    "  rows: 1\n"
-    "  cols: 5\n"
-    "  data: [-0.28, 0.07, 0.0012, -0.0004, 0.01]\n"
-    "rectification_matrix:\n"
-    "  rows: 3\n"
-    "  cols: 3\n"
-    "  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
-    "projection_matrix:\n"
-    "  rows: 3\n"
-    "  cols: 4\n"
-    "  data: [412.5, 0, 318.25, 0, 0, 413.75, 241.5, 0, 0, 0, 1, 0]\n";
-
-void expectRosValues(const CameraFile& f) {
-  EXPECT_EQ(f.format, "ros");
-  EXPECT_TRUE(f.size_known);
-  EXPECT_EQ(f.camera.width, 640);
-  EXPECT_EQ(f.camera.height, 480);
-  EXPECT_DOUBLE_EQ(f.camera.fx, 412.5);
-  EXPECT_DOUBLE_EQ(f.camera.fy, 413.75);
-  EXPECT_DOUBLE_EQ(f.camera.cx, 318.25);
-  EXPECT_DOUBLE_EQ(f.camera.cy, 241.5);
-  EXPECT_EQ(f.camera.model, DistortionModel::kPlumbBob);
-  expectCoeffs(f.camera, {-0.28, 0.07, 0.0012, -0.0004, 0.01});
-  EXPECT_FALSE(f.T_camera_lidar.has_value());
-}
-
-}  // namespace
 
 TEST_F(CameraIo, RosCameraInfo) { expectRosValues(readCameraFile(write("ost.yaml", kRos))); }
 
@@ -111,6 +37,15 @@ TEST_F(CameraIo, RosRationalAndEquidistant) {
   const CameraFile f = readCameraFile(write("fisheye.yaml", fisheye));
   EXPECT_EQ(f.camera.model, DistortionModel::kEquidistant);
   expectCoeffs(f.camera, {0.1, -0.02, 0.003, -0.0004});
+}
+
+TEST_F(CameraIo, RosEmptyModelName) {
+  std::string none = kRos;
+  none.replace(none.find("distortion_model: plumb_bob"), 27, "distortion_model: \"\"");
+  none.replace(none.find("[-0.28, 0.07, 0.0012, -0.0004, 0.01]"), 36, "[0, 0, 0, 0, 0]");
+  const CameraFile f = readCameraFile(write("none.yaml", none));
+  EXPECT_EQ(f.camera.model, DistortionModel::kNone);
+  EXPECT_TRUE(f.camera.distortion.empty());
 }
 
 TEST_F(CameraIo, OpenCvFileStorageWrittenByOpenCv) {
@@ -350,88 +285,4 @@ TEST_F(CameraIo, RealRoadBJsonStatesWrongSize) {
   EXPECT_DOUBLE_EQ(f.camera.cx, 949.828);
   EXPECT_DOUBLE_EQ(f.camera.cy, 576.237);
   expectCoeffs(f.camera, {-0.10814499855041504, 0.1386680006980896, -0.0037975700106471777, -0.004841269925236702, 0.0});
-}
-
-TEST_F(CameraIo, MalformedInputsNameTheFile) {
-  expectError(write("empty.yaml", ""), "empty");
-  expectError(write("blank.yaml", "  \n\n"), "empty");
-  expectError(dir_ / "missing.yaml", "does not exist");
-
-  std::string no_width = kRos;
-  no_width.erase(0, no_width.find('\n') + 1);
-  expectError(write("no_width.yaml", no_width), "image_width");
-
-  std::string shape32 = kRos;
-  shape32.replace(shape32.find("cols: 3"), 7, "cols: 2");
-  shape32.replace(shape32.find("[412.5, 0, 318.25, 0, 413.75, 241.5, 0, 0, 1]"), 45, "[412.5, 0, 318.25, 0, 413.75, 241.5]");
-  expectError(write("shape32.yaml", shape32), "camera_matrix must be 3x3, got 3x2");
-
-  std::string lying = kRos;  // rows/cols say 3x3 but the data holds 6 numbers
-  lying.replace(lying.find("[412.5, 0, 318.25, 0, 413.75, 241.5, 0, 0, 1]"), 45, "[412.5, 0, 318.25, 0, 413.75, 241.5]");
-  expectError(write("lying.yaml", lying), "holds 6 numbers");
-
-  std::string text = kRos;
-  text.replace(text.find("412.5"), 5, "fourhundred");
-  expectError(write("nonnumeric.yaml", text), "is not a number (got 'fourhundred')");
-
-  std::string unknown = kRos;
-  unknown.replace(unknown.find("plumb_bob"), 9, "division");
-  expectError(write("unknown_model.yaml", unknown), "unknown distortion model 'division'");
-
-  std::string count = kRos;
-  count.replace(count.find("distortion_model: plumb_bob"), 27, "distortion_model: equidistant");
-  expectError(write("count.yaml", count), "takes 4 coefficients, got 5");
-
-  std::string negative = kRos;
-  negative.replace(negative.find("412.5"), 5, "-412.5");
-  expectError(write("negative_f.yaml", negative), "focal lengths must be positive");
-
-  expectError(write("skew.txt", "K: 900 5 480 0 905 270 0 0 1\nD: 0 0 0 0\n"), "skew");
-  expectError(write("k_rows.txt", "K: 900 0 480 0 905 270\nD: 0 0 0 0\n"), "K must hold 9 numbers");
-  expectError(write("no_d.txt", "K: 900 0 480 0 905 270 0 0 1\n"), "missing line 'D:'");
-  expectError(write("six.txt", "K: 900 0 480 0 905 270 0 0 1\nD: 1 2 3 4 5 6\n"), "has 6 coefficients");
-  expectError(write("bad_T.txt", "K: 900 0 480 0 905 270 0 0 1\nD: 0 0 0 0\nT: 2 0 0 0 0 1 0 0 0 0 1 0\n"),
-              "not a rotation");
-  const std::string cv_head = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n";
-  expectError(write("cv_nok.yml", cv_head + "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 4\n"
-                                            "   dt: d\n   data: [0, 0, 0, 0]\n"),
-              "missing key 'camera_matrix'");
-  expectError(write("cv_32.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 2\n   dt: d\n"
-                                           "   data: [500, 0, 0, 500, 0, 0]\n"),
-              "camera_matrix must be 3x3, got 3x2");
-  expectError(write("cv_text.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
-                                             "   data: [500, 0, 320, 0, 500, x240, 0, 0, 1]\n"),
-              "camera_matrix.data[5] is not a number (got 'x240')");
-  expectError(write("cv_model.yml", cv_head + "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
-                                              "   data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
-                                              "distortion_model: mei\n"),
-              "unknown distortion model 'mei'");
-  expectError(write("kitti_tr.txt", "P2: 700 0 600 0 0 700 170 0 0 0 1 0\nTr_velo_to_cam: 1 0 0 0 0 1 0 0 0 0 3 0\n"),
-              "Tr_velo_to_cam: upper-left 3x3 is not a rotation");
-  expectError(write("kitti_short.txt", "P2: 1 0 0 0 0 1 0 0 0 0 1\n"), "P2 must hold 12 numbers");
-  expectError(write("kalibr.yaml", "cam0:\n  intrinsics: [1, 2, 3]\n  distortion_model: radtan\n"
-                                   "  distortion_coeffs: [0, 0, 0, 0]\n  resolution: [640, 480]\n"),
-              "cam0.intrinsics must be [fu, fv, pu, pv]");
-  expectError(write("kalibr_omni.yaml", "cam0:\n  camera_model: omni\n  intrinsics: [1, 2, 3, 4, 5]\n"),
-              "camera_model 'omni' is not supported");
-  expectError(write("kalibr_noresolution.yaml", "cam0:\n  intrinsics: [400, 400, 320, 240]\n"
-                                                "  distortion_model: radtan\n  distortion_coeffs: [0, 0, 0, 0]\n"),
-              "missing key 'cam0.resolution'");
-  expectError(write("json_missing.json", R"({"c-intrinsic": {"param": {"cam_K": {"rows": 3, "cols": 3,
-      "data": [[1, 0, 1], [0, 1, 1], [0, 0, 1]]}}}})"),
-              "missing key 'c-intrinsic.param.cam_dist'");
-  expectError(write("json_syntax.json", "{\"a\": [1, 2,"), "JSON syntax error");
-  expectError(write("yaml_syntax.yaml", "image_width: [640\nimage_height: 480\n"), "YAML syntax error");
-  expectError(write("other.yaml", "hello: world\n"), "not camera intrinsics");
-  expectError(write("binary.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16)), "binary file, not camera intrinsics");
-  expectError(write("extrinsic.yaml", "T_camera_lidar: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n"),
-              "an extrinsic file");
-  expectError(write("x-to-y-extrinsic.json", R"({"x-to-y-extrinsic": {"param": {"sensor_calib": {}}}})"),
-              "an OpenCalib extrinsic file");
-  expectError(write("canonical_extra.yaml", "model: plumb_bob\nwidth: 640\nheight: 480\nfx: 300\nfy: 301\n"
-                                            "cx: 320\ncy: 240\ndistortion: {k1: 0, k2: 0, p1: 0, p2: 0, k3: 0, k9: 1}\n"),
-              "distortion.k9 is not a coefficient of plumb_bob");
-  expectError(write("canonical_missing.yaml", "model: plumb_bob\nwidth: 640\nheight: 480\nfx: 300\nfy: 301\n"
-                                              "cx: 320\ncy: 240\ndistortion: {k1: 0, k2: 0, p1: 0, k3: 0}\n"),
-              "missing key 'distortion.p2'");
 }
