@@ -1,6 +1,7 @@
 // The elliptical-beam inflation model (see beam_correction.hpp; paper Sec. III-C, Eq. 9's E_i).
 #include "mfcalib/calib/beam_correction.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "mfcalib/core/error.hpp"

@@ -3,6 +3,7 @@
 
 #include <ceres/ceres.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -130,6 +131,42 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
     if (std::isfinite(z[i])) result.sum_sq_whitened += (z[i] / residuals[i].sigma_px) * (z[i] / residuals[i].sigma_px);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                        const Isometry3d& T, const SolverOptions& options) {
+  const double h = 1e-6;  // rad / m: well inside the linear range, well above rounding
+  std::array<Isometry3d, 12> Ts;
+  for (int c = 0; c < 6; ++c) {
+    Vector6d d = Vector6d::Zero();
+    d[c] = h;
+    Ts[static_cast<std::size_t>(2 * c)] = boxplus(T, d);
+    Ts[static_cast<std::size_t>(2 * c + 1)] = boxplus(T, -d);
+  }
+  const std::vector<double> z0 = lineResiduals(residuals, cameras, T);
+  Matrix6d H = Matrix6d::Zero();
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    const LineResidual& r = residuals[i];
+    const CameraModel& cam = cameras[static_cast<std::size_t>(r.camera)];
+    if (!std::isfinite(z0[i])) continue;
+    Vector6d g;
+    bool ok = true;
+    for (int c = 0; c < 6 && ok; ++c) {
+      bool okp = false, okm = false;
+      const Eigen::Vector2d up = cam.project(Ts[static_cast<std::size_t>(2 * c)] * r.P, &okp);
+      const Eigen::Vector2d um = cam.project(Ts[static_cast<std::size_t>(2 * c + 1)] * r.P, &okm);
+      ok = okp && okm;
+      g[c] = r.n.dot(up - um) / (2.0 * h) / r.sigma_px;
+    }
+    if (!ok) continue;
+    // IRLS weight of the robust loss at this residual (rho'(s) for s = (z / sigma)^2).
+    const double s = (z0[i] / r.sigma_px) * (z0[i] / r.sigma_px), a2 = options.loss_scale * options.loss_scale;
+    double w = 1.0;
+    if (options.loss == RobustLoss::kHuber && s > a2) w = std::sqrt(a2 / s);
+    if (options.loss == RobustLoss::kCauchy) w = 1.0 / (1.0 + s / a2);
+    H += w * g * g.transpose();
+  }
+  return H;
 }
 
 }  // namespace mfcalib::calib

@@ -7,6 +7,8 @@
 #include <set>
 #include <sstream>
 
+#include "mfcalib/calib/noise_model.hpp"
+
 namespace mfcalib::calib {
 
 Matrix6d covarianceFromHessian(const Matrix6d& JtJ, double scale) {
@@ -84,7 +86,23 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
   const double m = static_cast<double>(residuals.size());
   r.residual_variance = m > 6.0 ? last.sum_sq_whitened / (m - 6.0) : 1e12;
   r.covariance_inflation = cells > 0 ? std::max(1.0, m / static_cast<double>(cells)) : 1.0;
-  r.covariance = covarianceFromHessian(last.JtJ, r.residual_variance * r.covariance_inflation);
+  // The Hessian for the covariance uses the LiDAR edge's own projected direction for the line normal
+  // where it is known: the fitted image normals are quantised by the pixel grid, and that quantisation
+  // would otherwise "constrain" motion along a line (e.g. translation along parallel edges).
+  std::vector<LineResidual> geometric = residuals;
+  std::size_t g = 0;
+  for (std::size_t i = 0; i < matches.size(); ++i)
+    for (const auto& m : matches[i].matches) {
+      LineResidual& lr = geometric[g++];
+      const Eigen::Vector3d& dir = points[i][static_cast<std::size_t>(m.point)].direction;
+      Eigen::Matrix<double, 2, 3> J;
+      if (dir.squaredNorm() < 0.5 || !projectionJacobian(views[i].camera, r.T_camera_lidar * lr.P, &J)) continue;
+      const Eigen::Vector2d d_img = J * (r.T_camera_lidar.linear() * dir);
+      if (d_img.norm() < 0.05 * J.norm()) continue;
+      lr.n = Eigen::Vector2d(-d_img.y(), d_img.x()).normalized();
+    }
+  r.covariance = covarianceFromHessian(tangentHessian(geometric, cameras, r.T_camera_lidar, o.solver),
+                                       r.residual_variance * r.covariance_inflation);
   for (int a = 0; a < 3; ++a) {
     r.sigma_rotation_deg[a] = std::sqrt(std::max(0.0, r.covariance(a, a))) * 180.0 / M_PI;
     r.sigma_translation_cm[a] = std::sqrt(std::max(0.0, r.covariance(3 + a, 3 + a))) * 100.0;

@@ -1,0 +1,150 @@
+// The registration stage on an analytic scene with exact ground truth: recovery from the paper's
+// 5 degree / 10 cm protocol, the beam correction's effect, the covariance on a well-constrained and an
+// unconstrained scene, the coarse stage, and honest failures.
+#include <gtest/gtest.h>
+
+#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "synthetic_scene.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::calib;
+
+namespace {
+
+CalibratorOptions fastOptions() {
+  CalibratorOptions o;
+  o.solver.num_threads = 1;
+  return o;
+}
+
+}  // namespace
+
+TEST(Calibrator, RecoversThePoseFromFiveDegreesAndTenCentimetres) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(5.0, 0.10, seed));
+    const CalibrationResult r = calibrate(views, T0, fastOptions());
+    EXPECT_TRUE(r.converged) << "seed " << seed << ": " << r.reason;
+    const PoseError e = poseError(r.T_camera_lidar, T_true);
+    EXPECT_LT(e.rotation_deg, 0.05) << "seed " << seed;
+    EXPECT_LT(e.translation_cm, 0.5) << "seed " << seed;
+    EXPECT_GT(r.matches, 1000u);
+    EXPECT_GT(r.per_type[1].matches, 100u);
+    EXPECT_LT(r.per_type[0].residual_rms_px, 1.0);
+    // The covariance is small and its 1-sigma consistent with the achieved error's order.
+    EXPECT_LT(r.sigma_rotation_deg.maxCoeff(), 0.05);
+    EXPECT_LT(r.sigma_translation_cm.maxCoeff(), 0.5);
+    EXPECT_LT(r.worst_direction_ratio, 1.0);
+  }
+}
+
+TEST(Calibrator, CoarseStageBringsAFiveDegreeStartIntoTheBasin) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 12)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(5.0, 0.10, 4));
+  CalibratorOptions o = fastOptions();
+  o.max_iterations = 1;  // stop right after the first fine round: look at the coarse result
+  const CalibrationResult r = calibrate(views, T0, o);
+  EXPECT_LT(r.coarse.final_score, r.coarse.initial_score);
+  const PoseError e = poseError(r.T_coarse, T_true);
+  EXPECT_LT(e.rotation_deg, 1.0);  // from 5 degrees: inside the fine stage's basin
+  EXPECT_LT(e.translation_cm, 10.0);
+}
+
+TEST(Calibrator, BeamCorrectionRemovesTheInflationBias) {
+  // Top edges of every box are inflated upward (the wide axis of the Avia beam): the bias does not cancel.
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 13, /*inflate=*/true)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(2.0, 0.05, 5));
+  CalibratorOptions on = fastOptions();
+  CalibratorOptions off = on;
+  off.beam.enabled = false;
+  const CalibrationResult r_on = calibrate(views, T0, on);
+  const CalibrationResult r_off = calibrate(views, T0, off);
+  ASSERT_TRUE(r_on.converged) << r_on.reason;
+  const PoseError e_on = poseError(r_on.T_camera_lidar, T_true);
+  const PoseError e_off = poseError(r_off.T_camera_lidar, T_true);
+  EXPECT_LT(e_on.rotation_deg, 0.05);
+  EXPECT_LT(e_on.translation_cm, 0.5);
+  // Off: the depth-discontinuous residuals carry the bias; the error is measurably larger.
+  EXPECT_GT(e_off.rotation_deg + e_off.translation_cm, 2.0 * (e_on.rotation_deg + e_on.translation_cm) + 0.02);
+  EXPECT_GT(std::abs(r_off.per_type[1].residual_mean_px), std::abs(r_on.per_type[1].residual_mean_px));
+}
+
+TEST(Calibrator, ParallelLinesLeaveADirectionUnconstrained) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::parallelScene(), 14)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(0.5, 0.02, 6));
+  const CalibrationResult r = calibrate(views, T0, fastOptions());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.failure, FailureReason::kUnconstrained) << r.reason;
+  EXPECT_GT(r.worst_direction_ratio, 1.0);
+}
+
+TEST(Calibrator, JointCalibrationOfTwoCaptures) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  // Each capture alone is degenerate (parallel lines), the two orientations together are not.
+  std::vector<synth::Segment> vertical;
+  for (int i = 0; i < 8; ++i) {
+    const double x = 5.0 + 0.6 * i, y = -1.5 + 0.4 * i;
+    vertical.push_back({Eigen::Vector3d(x, y, -30.0), Eigen::Vector3d(x, y, 30.0), EdgeType::kDepthContinuous, 1});
+  }
+  std::vector<synth::Segment> mixed = synth::parallelScene();
+  mixed.insert(mixed.end(), vertical.begin(), vertical.end());
+  const std::vector<CalibrationView> views{synth::makeView(synth::parallelScene(), 15), synth::makeView(vertical, 16)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(1.0, 0.03, 7));
+  const CalibrationResult single = calibrate({views[0]}, T0, fastOptions());
+  EXPECT_FALSE(single.converged);
+  const CalibrationResult joint = calibrate(views, T0, fastOptions());
+  EXPECT_TRUE(joint.converged) << joint.reason;
+  const PoseError e = poseError(joint.T_camera_lidar, T_true);
+  EXPECT_LT(e.rotation_deg, 0.05);
+  EXPECT_LT(e.translation_cm, 0.5);
+  EXPECT_EQ(joint.captures.size(), 2u);
+}
+
+TEST(Calibrator, HonestFailures) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  CalibrationView v = synth::makeView(synth::boxScene(), 17);
+  // Blank image: no image edges.
+  CalibrationView blank = v;
+  blank.image_edges = imageEdgesFromMask(v.camera.width, v.camera.height,
+                                         std::vector<std::uint8_t>(static_cast<std::size_t>(v.camera.width) * v.camera.height, 0));
+  CalibrationResult r = calibrate({blank}, T_true, fastOptions());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.failure, FailureReason::kTooFewEdges);
+  // Too few LiDAR edges.
+  CalibrationView sparse = v;
+  sparse.lidar_edges.points.resize(20);
+  r = calibrate({sparse}, T_true, fastOptions());
+  EXPECT_EQ(r.failure, FailureReason::kTooFewEdges);
+  // Everything behind the camera with this guess.
+  const Isometry3d T_away = makeIsometry(so3Exp(Eigen::Vector3d(0, M_PI, 0)), Eigen::Vector3d::Zero()) * T_true;
+  r = calibrate({v}, T_away, fastOptions());
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.failure, FailureReason::kNotVisible) << r.reason;
+  // Camera model that disagrees with the image size: a data error.
+  CalibrationView wrong = v;
+  wrong.camera.width = 640;
+  wrong.camera.cx = 320;
+  EXPECT_THROW(calibrate({wrong}, T_true, fastOptions()), Error);
+  EXPECT_THROW(calibrate({}, T_true, fastOptions()), Error);
+  // NaN edge points are skipped, the rest calibrates.
+  CalibrationView nans = v;
+  for (std::size_t i = 0; i < nans.lidar_edges.points.size(); i += 7) nans.lidar_edges.points[i].point.x() = std::nan("");
+  r = calibrate({nans}, applyPerturbation(T_true, makePerturbation(1.0, 0.02, 8)), fastOptions());
+  EXPECT_TRUE(r.converged) << r.reason;
+}
+
+TEST(Calibrator, DivergenceIsReported) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  CalibratorOptions o = fastOptions();
+  o.max_jump_rotation_deg = 0.5;  // the 5-degree correction counts as a runaway under this bound
+  const CalibrationResult r =
+      calibrate({synth::makeView(synth::boxScene(), 18)}, applyPerturbation(T_true, makePerturbation(5.0, 0.05, 9)), o);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.failure, FailureReason::kDiverged) << r.reason;
+}

@@ -1,0 +1,106 @@
+// Image edges: Canny on drawn shapes, the component filter, the exact k-NN of the pixel index, and the
+// distance transform.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/core/error.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::calib;
+
+namespace {
+Image8 blank(int w, int h, std::uint8_t v) {
+  Image8 im;
+  im.width = w;
+  im.height = h;
+  im.channels = 1;
+  im.data.assign(static_cast<std::size_t>(w) * h, v);
+  return im;
+}
+}  // namespace
+
+TEST(ImageEdges, RectangleEdgesLieOnItsBoundary) {
+  Image8 im = blank(200, 150, 40);
+  for (int y = 50; y < 100; ++y)
+    for (int x = 60; x < 140; ++x) im.data[static_cast<std::size_t>(y) * 200 + x] = 200;
+  im.data[10 * 200 + 10] = 255;  // a lone bright pixel: a tiny component that must be dropped
+  const ImageEdgeResult r = extractImageEdges(im, ImageEdgeOptions{});
+  ASSERT_GT(r.edges.pixels.size(), 300u);  // perimeter about 2 * (80 + 50)
+  EXPECT_GE(r.dropped_components, 1u);
+  for (const auto& p : r.edges.pixels) {
+    // Every edge pixel within 1.5 px of the rectangle outline (x = 59.5 / 139.5, y = 49.5 / 99.5).
+    const double dx = std::min(std::abs(p.x() - 59.5), std::abs(p.x() - 139.5));
+    const double dy = std::min(std::abs(p.y() - 49.5), std::abs(p.y() - 99.5));
+    const bool on_vertical = dx <= 1.5 && p.y() >= 48 && p.y() <= 101;
+    const bool on_horizontal = dy <= 1.5 && p.x() >= 58 && p.x() <= 141;
+    EXPECT_TRUE(on_vertical || on_horizontal) << p.transpose();
+  }
+  EXPECT_NEAR(r.edges.distanceAt(100, 20, 99.f), 29.5f, 1.6f);
+  EXPECT_EQ(r.edges.distanceAt(-5, 20, 99.f), 99.f);
+}
+
+TEST(ImageEdges, UniformImageHasNoEdges) {
+  const ImageEdgeResult r = extractImageEdges(blank(64, 48, 128), ImageEdgeOptions{});
+  EXPECT_TRUE(r.edges.pixels.empty());
+  EXPECT_EQ(r.edges.index.size(), 0u);
+  int idx[4];
+  double d2[4];
+  EXPECT_EQ(r.edges.index.knn({10, 10}, 4, 50, idx, d2), 0);
+}
+
+TEST(ImageEdges, ColourInputAndBadOptions) {
+  Image8 im;
+  im.width = 32;
+  im.height = 32;
+  im.channels = 3;
+  im.data.assign(32 * 32 * 3, 0);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 16; x < 32; ++x)
+      for (int c = 0; c < 3; ++c) im.data[(static_cast<std::size_t>(y) * 32 + x) * 3 + c] = 255;
+  ImageEdgeOptions o;
+  o.min_component_px = 5;
+  EXPECT_GT(extractImageEdges(im, o).edges.pixels.size(), 20u);
+  o.canny_low = 200;
+  o.canny_high = 100;
+  EXPECT_THROW(extractImageEdges(im, o), Error);
+  EXPECT_THROW(extractImageEdges(Image8{}, ImageEdgeOptions{}), Error);
+}
+
+TEST(PixelIndex, KnnIsExact) {
+  std::mt19937_64 rng(1);
+  std::uniform_int_distribution<int> ux(0, 299), uy(0, 199);
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 3000; ++i) pts.emplace_back(ux(rng), uy(rng));
+  PixelIndex index;
+  index.build(pts, 300, 200);
+  std::uniform_real_distribution<double> qx(-20, 320), qy(-20, 220);
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::Vector2d q(qx(rng), qy(rng));
+    const double radius = 25.0;
+    int idx[7];
+    double d2[7];
+    const int n = index.knn(q, 7, radius, idx, d2);
+    std::vector<double> all;
+    for (const auto& p : pts)
+      if ((p - q).norm() <= radius) all.push_back((p - q).squaredNorm());
+    std::sort(all.begin(), all.end());
+    ASSERT_EQ(n, static_cast<int>(std::min<std::size_t>(7, all.size())));
+    for (int k = 0; k < n; ++k) {
+      EXPECT_DOUBLE_EQ(d2[k], all[static_cast<std::size_t>(k)]);
+      EXPECT_DOUBLE_EQ((index.point(idx[k]) - q).squaredNorm(), d2[k]);
+    }
+  }
+}
+
+TEST(ImageEdges, FromMaskAndDistanceTransform) {
+  std::vector<std::uint8_t> mask(100 * 80, 0);
+  for (int y = 0; y < 80; ++y) mask[static_cast<std::size_t>(y) * 100 + 30] = 1;  // a vertical line at x = 30
+  const ImageEdges e = imageEdgesFromMask(100, 80, mask);
+  EXPECT_EQ(e.pixels.size(), 80u);
+  EXPECT_NEAR(e.distanceAt(50, 40, 0.f), 20.f, 0.01f);
+  EXPECT_NEAR(e.distanceAt(30, 10, 9.f), 0.f, 1e-6f);
+  EXPECT_THROW(imageEdgesFromMask(100, 79, mask), Error);
+}
