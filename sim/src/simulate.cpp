@@ -1,0 +1,230 @@
+// One simulated capture (simulate.hpp): scene -> LiDAR + camera -> capture folder.
+#include "mfcalib/sim/simulate.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/camera_io.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/extrinsic_io.hpp"
+#include "mfcalib/core/point_cloud_io.hpp"
+
+namespace mfcalib::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::vector<double> defaultCoefficients(DistortionModel m) {
+  switch (m) {
+    case DistortionModel::kNone: return {};
+    case DistortionModel::kPlumbBob: return {-0.12, 0.06, 5e-4, -3e-4, 0.0};
+    case DistortionModel::kRationalPolynomial: return {-0.12, 0.06, 5e-4, -3e-4, 0.0, 0.02, 0.0, 0.0};
+    case DistortionModel::kEquidistant: return {0.02, -0.005, 0.001, 0.0};
+  }
+  return {};
+}
+
+nlohmann::json matrixJson(const Isometry3d& T) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  return rows;
+}
+
+nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const CameraModel& cam,
+                          const LidarSimResult& lidar) {
+  nlohmann::json j;
+  j["scene"] = o.scene.string();
+  j["rig_yaml"] = o.rig_yaml.string();
+  const LidarSimOptions& l = o.lidar;
+  j["lidar"] = {{"model", m.name},
+                {"integration_time_s", l.integration_time_s},
+                {"first_pulse", l.first_pulse},
+                {"sub_rays", l.sub_rays},
+                {"rotate_beam_per_pulse", l.rotate_beam_per_pulse},
+                {"return_mode", returnModeName(l.return_mode)},
+                {"range_sigma_m", lidar.range_sigma_m},
+                {"seed", l.seed},
+                {"detection_threshold", lidar.detection_threshold},
+                {"pulse_width_ns", l.pulse_width_ns > 0 ? l.pulse_width_ns : m.pulse_width_ns},
+                {"retro_gain", l.retro_gain},
+                {"label_tolerance_m", l.label_tolerance_m},
+                {"points_per_second", m.points_per_second},
+                {"beam", {{"divergence_vertical_deg", m.beam.divergence_vertical_deg},
+                          {"divergence_horizontal_deg", m.beam.divergence_horizontal_deg},
+                          {"orientation_deg", m.beam.orientation_deg},
+                          {"divergence_is_fwhm", m.beam.divergence_is_fwhm}}},
+                {"min_range_m", m.min_range_m},
+                {"max_range_m", m.max_range_m},
+                {"sources", m.sources}};
+  const CameraRenderOptions& r = o.render;
+  j["camera"] = {{"enabled", o.camera.enabled},
+                 {"distortion", distortionModelName(cam.model)},
+                 {"width", cam.width},
+                 {"height", cam.height},
+                 {"fx", cam.fx},
+                 {"fy", cam.fy},
+                 {"cx", cam.cx},
+                 {"cy", cam.cy},
+                 {"coefficients", cam.distortion},
+                 {"samples_per_pixel", r.samples_per_pixel},
+                 {"seed", r.seed},
+                 {"sun_direction", {r.sun_direction.x(), r.sun_direction.y(), r.sun_direction.z()}},
+                 {"sun_irradiance", r.sun_irradiance},
+                 {"ambient", r.ambient},
+                 {"shadows", r.shadows},
+                 {"exposure", r.exposure},
+                 {"noise", r.noise},
+                 {"full_well", r.full_well},
+                 {"read_noise", r.read_noise},
+                 {"gamma", r.gamma},
+                 {"channels", r.channels}};
+  return j;
+}
+
+}  // namespace
+
+void SimulateCameraOptions::check() const {
+  if (width <= 0 || height <= 0) throw Error("camera: width and height must be positive");
+  if (!(focal_px >= 0.0) || !std::isfinite(focal_px)) throw Error("camera: focal_px must be >= 0");
+  const DistortionModel m = parseDistortionModel(distortion);
+  if (!coefficients.empty() && static_cast<int>(coefficients.size()) != distortionSize(m))
+    throw Error("camera: " + distortion + " takes " + std::to_string(distortionSize(m)) + " coefficients, got " +
+                std::to_string(coefficients.size()));
+}
+
+void SimulateOptions::check() const {
+  if (scene.empty()) throw Error("simulate: no scene file given", ExitCode::kUsage);
+  if (output_dir.empty()) throw Error("simulate: no output folder given", ExitCode::kUsage);
+  lidarModel(lidar_model);  // throws for unknown names
+  lidar.check();
+  camera.check();
+  if (camera.enabled) render.check();
+}
+
+CameraModel makeSimulatedCamera(const SimulateCameraOptions& o, double scene_yfov_rad) {
+  o.check();
+  CameraModel c;
+  c.width = o.width;
+  c.height = o.height;
+  double f = o.focal_px;
+  if (f == 0.0) f = scene_yfov_rad > 0.0 ? 0.5 * o.height / std::tan(0.5 * scene_yfov_rad) : 900.0;
+  c.fx = c.fy = f;
+  c.cx = 0.5 * (o.width - 1);
+  c.cy = 0.5 * (o.height - 1);
+  c.model = parseDistortionModel(o.distortion);
+  c.distortion = o.coefficients.empty() ? defaultCoefficients(c.model) : o.coefficients;
+  c.check();
+  return c;
+}
+
+std::string SimulateResult::toJson() const {
+  nlohmann::json j;
+  j["capture_dir"] = capture_dir.string();
+  j["lidar_model"] = lidar_model;
+  j["T_camera_lidar"] = matrixJson(T_camera_lidar);
+  j["points"] = points;
+  j["labels"] = {{"true", label_counts[kLabelTrue]},
+                 {"inflation", label_counts[kLabelInflation]},
+                 {"bleeding", label_counts[kLabelBleeding]},
+                 {"erosion", label_counts[kLabelErosion]}};
+  j["pulses"] = pulses;
+  j["pulses_no_echo"] = pulses_no_echo;
+  j["rays_traced"] = rays_traced;
+  j["lidar_seconds"] = lidar_seconds;
+  j["lidar_rays_per_second"] = lidar_rays_per_second;
+  j["lidar_pulses_per_second"] = lidar_pulses_per_second;
+  j["camera_rays"] = camera_rays;
+  j["camera_seconds"] = camera_seconds;
+  j["load_seconds"] = load_seconds;
+  j["write_seconds"] = write_seconds;
+  j["wall_seconds"] = wall_seconds;
+  j["warnings"] = warnings;
+  return j.dump(2) + "\n";
+}
+
+SimulateResult simulateCapture(const SimulateOptions& o) {
+  o.check();
+  const auto t_start = Clock::now();
+  auto progress = [&](const char* stage, double f) {
+    if (o.progress) o.progress(stage, f);
+  };
+  SimulateResult res;
+  res.capture_dir = o.output_dir;
+  res.lidar_model = o.lidar_model;
+
+  progress("load", 0.0);
+  SceneLoadOptions so;
+  so.rig_yaml = o.rig_yaml;
+  so.require_rig = true;
+  const Scene scene = Scene::load(o.scene, so);
+  res.warnings = scene.stats().warnings;
+  const Rig& rig = scene.rig();
+  res.T_camera_lidar = rig.T_camera_lidar();
+  res.load_seconds = since(t_start);
+  progress("load", 1.0);
+
+  const LidarModel& model = lidarModel(o.lidar_model);
+  const auto pattern = ScanPattern::create(model);
+  LidarSimOptions lo = o.lidar;
+  lo.progress = [&](double f) { progress("lidar", f); };
+  LidarSimResult lidar = simulateLidar(SceneRayCaster(scene), model, *pattern, rig.T_world_lidar, lo);
+  res.points = lidar.cloud.size();
+  res.label_counts = lidar.label_counts;
+  res.pulses = lidar.pulses;
+  res.pulses_no_echo = lidar.pulses_no_echo;
+  res.rays_traced = lidar.rays_traced;
+  res.lidar_seconds = lidar.wall_s;
+  res.lidar_rays_per_second = lidar.rays_per_second;
+  res.lidar_pulses_per_second = lidar.pulses_per_second;
+
+  res.camera = makeSimulatedCamera(o.camera, rig.camera_yfov);
+  CameraRenderResult render;
+  if (o.camera.enabled) {
+    progress("camera", 0.0);
+    render = renderCamera(scene, res.camera, rig.T_world_camera, o.render);
+    res.camera_rays = render.primary_rays + render.shadow_rays;
+    res.camera_seconds = render.ray_table_seconds + render.render_seconds;
+    progress("camera", 1.0);
+  }
+
+  progress("write", 0.0);
+  const auto t_write = Clock::now();
+  const std::filesystem::path& dir = o.output_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir, "cannot create the output folder: " + ec.message());
+  writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
+  progress("write", 0.5);
+  if (o.camera.enabled) {
+    CameraRenderFiles files;
+    files.image8 = dir / "image.png";
+    files.depth = dir / "depth.exr";
+    if (o.write_object_id) files.object_id = dir / "object_id.exr";
+    writeCameraRender(render, files);
+  }
+  writeCameraYaml(dir / "camera.yaml", res.camera);
+  Extrinsic gt;
+  gt.T_camera_lidar = res.T_camera_lidar;
+  writeExtrinsicFile(dir / "ground_truth.yaml", gt);
+  writeTextAtomic(dir / "config.json", configJson(o, model, res.camera, lidar).dump(2) + "\n");
+  CaptureManifest m;
+  m.dir = dir;
+  m.lidar_model = model.name;
+  m.cloud = "cloud.pcd";
+  if (o.camera.enabled) m.image = "image.png";
+  m.camera = "camera.yaml";
+  m.ground_truth = std::filesystem::path("ground_truth.yaml");
+  m.integration_time_s = o.lidar.integration_time_s;
+  writeCaptureManifest(m);
+  res.write_seconds = since(t_write);
+  res.wall_seconds = since(t_start);
+  writeTextAtomic(dir / "simulation.json", res.toJson());
+  progress("write", 1.0);
+  return res;
+}
+
+}  // namespace mfcalib::sim

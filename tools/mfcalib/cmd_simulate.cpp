@@ -1,0 +1,117 @@
+// mfcalib simulate: scan a glTF scene with a simulated LiDAR, render the camera, write a capture
+// folder with exact ground truth. Thin: flags -> SimulateOptions -> simulateCapture() -> summary.
+#if defined(MFCALIB_HAVE_SIM)
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "command.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/sim/simulate.hpp"
+
+namespace {
+
+using mfcalib::Error;
+using mfcalib::ExitCode;
+
+struct SimulateFlags {
+  mfcalib::sim::SimulateOptions options;
+  std::string scene, output, rig, return_mode = "strongest";
+  bool no_image = false, list_models = false;
+};
+
+/// A one-line progress bar on stderr, redrawn when the percentage changes.
+class ProgressBar {
+ public:
+  void update(const std::string& stage, double f) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const int percent = static_cast<int>(f * 100.0 + 0.5);
+    if (stage == stage_ && percent == percent_) return;
+    stage_ = stage;
+    percent_ = percent;
+    const int width = 30, filled = percent * width / 100;
+    std::fprintf(stderr, "\r%-7s [%s%s] %3d%%", stage.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), percent);
+    if (stage == "write" && percent == 100) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::string stage_;
+  int percent_ = -1;
+};
+
+void printSummary(const mfcalib::sim::SimulateResult& r) {
+  const auto& l = r.label_counts;
+  std::printf("%s: %zu points from %llu pulses (%s, %llu without echo); labels: %llu true, %llu inflation, "
+              "%llu bleeding, %llu erosion\n",
+              r.capture_dir.string().c_str(), r.points, static_cast<unsigned long long>(r.pulses), r.lidar_model.c_str(),
+              static_cast<unsigned long long>(r.pulses_no_echo), static_cast<unsigned long long>(l[0]),
+              static_cast<unsigned long long>(l[1]), static_cast<unsigned long long>(l[2]),
+              static_cast<unsigned long long>(l[3]));
+  std::printf("lidar %.2f s (%.2f M rays/s, %.0f k pulses/s), camera %.2f s, load %.2f s, write %.2f s, wall %.2f s\n",
+              r.lidar_seconds, r.lidar_rays_per_second / 1e6, r.lidar_pulses_per_second / 1e3, r.camera_seconds,
+              r.load_seconds, r.write_seconds, r.wall_seconds);
+  for (const std::string& w : r.warnings) std::printf("warning: %s\n", w.c_str());
+}
+
+mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags& common) {
+  auto f = std::make_shared<SimulateFlags>();
+  auto& o = f->options;
+  sub.add_option("scene", f->scene, "Scene (.glb or .gltf) with a lidar and a camera node (or a rig YAML)");
+  sub.add_option("-o,--output", f->output, "Capture folder to write (created if missing)");
+  sub.add_option("--rig", f->rig, "Rig YAML (default: SCENE.rig.yaml if present, else the glTF nodes)");
+  sub.add_option("--lidar", o.lidar_model, "LiDAR model (see --list-models)")->capture_default_str();
+  sub.add_option("--time", o.lidar.integration_time_s, "Integration time, seconds (the paper accumulates 30 s)")
+      ->capture_default_str();
+  sub.add_option("--sub-rays", o.lidar.sub_rays, "Sub-rays per pulse (256 for reference runs; 1 = thin beam)")
+      ->capture_default_str();
+  sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
+  sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")
+      ->capture_default_str();
+  sub.add_option("--seed", o.lidar.seed, "Random seed (LiDAR and camera noise)")->capture_default_str();
+  sub.add_option("--camera-model", o.camera.distortion, "none | plumb_bob | rational_polynomial | equidistant")
+      ->capture_default_str();
+  sub.add_option("--distortion", o.camera.coefficients, "Distortion coefficients, OpenCV order (default: documented)");
+  sub.add_option("--width", o.camera.width, "Image width, pixels")->capture_default_str();
+  sub.add_option("--height", o.camera.height, "Image height, pixels")->capture_default_str();
+  sub.add_option("--focal", o.camera.focal_px, "Focal length, pixels (0: from the scene's camera, else 900)")
+      ->capture_default_str();
+  sub.add_option("--spp", o.render.samples_per_pixel, "Camera samples per pixel")->capture_default_str();
+  sub.add_flag("--no-image", f->no_image, "LiDAR only: no camera image");
+  sub.add_flag("--list-models", f->list_models, "List the LiDAR models and exit");
+  const mfcalib::cli::CommonFlags* flags = &common;
+  return [f, flags]() {
+    if (f->list_models) {
+      for (const std::string& name : mfcalib::lidarModelNames())
+        std::printf("%-8s %s\n", name.c_str(), mfcalib::lidarModel(name).description.c_str());
+      return 0;
+    }
+    if (f->scene.empty()) throw Error("give a SCENE file (.glb or .gltf)", ExitCode::kUsage);
+    if (f->output.empty()) throw Error("give the capture folder with -o DIR", ExitCode::kUsage);
+    auto& o = f->options;
+    o.scene = f->scene;
+    o.output_dir = f->output;
+    o.rig_yaml = f->rig;
+    o.lidar.return_mode = mfcalib::sim::parseReturnMode(f->return_mode);
+    o.render.seed = o.lidar.seed;
+    o.camera.enabled = !f->no_image;
+    ProgressBar bar;
+    if (!flags->quiet && ::isatty(STDERR_FILENO))
+      o.progress = [&bar](const std::string& stage, double fraction) { bar.update(stage, fraction); };
+    const mfcalib::sim::SimulateResult r = mfcalib::sim::simulateCapture(o);
+    printSummary(r);
+    return 0;
+  };
+}
+
+}  // namespace
+
+MFCALIB_REGISTER_COMMAND("simulate", "Simulate a LiDAR + camera capture of a glTF scene, with exact ground truth", 30,
+                         setupSimulate);
+#endif
