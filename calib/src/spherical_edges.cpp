@@ -347,6 +347,9 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           e.point = pos / double(m);
           e.intensity = isum / double(m);
           e.range = e.point.norm();
+          // Perpendicular to the ray of the point itself (not only of the pixel's centroid).
+          const Eigen::Vector3d ray_e = e.point / std::max(e.range, 1e-12);
+          e.outward = (out - out.dot(ray_e) * ray_e).normalized();
           // Normal of the foreground surface: PCA of the nearby pixels at about the same range.
           b.pts.clear();
           for (int dy = -nw; dy <= nw; ++dy)

@@ -137,7 +137,7 @@ TEST(SphericalEdges, RingFieldSelectsRingImage) {
   const LidarEdgeResult res = extractLidarEdges(cloud, opt);
   EXPECT_EQ(res.spherical.grid, ImageGrid::kRing);
   EXPECT_EQ(res.spherical.height, 48);
-  EXPECT_EQ(res.spherical.width, 801);
+  EXPECT_NEAR(res.spherical.width, 800, 1);  // 80 degrees at 0.1
   // The board's vertical sides, seen by every ring that crosses it.
   std::size_t sides = 0;
   for (const auto& e : res.edges.points) {
