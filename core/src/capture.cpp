@@ -87,7 +87,7 @@ CaptureManifest readCaptureManifest(const fs::path& dir) {
     if (std::find(kKnownKeys.begin(), kKnownKeys.end(), key) == kKnownKeys.end()) m.unknown_keys.push_back(key);
   }
   m.cloud = path(file, root, "cloud");
-  m.image = path(file, root, "image");
+  if (root["image"]) m.image = path(file, root, "image");  // a LiDAR-only simulation has none
   m.camera = path(file, root, "camera");
   if (root["initial_extrinsic"]) m.initial_extrinsic = path(file, root, "initial_extrinsic");
   if (root["ground_truth"]) m.ground_truth = path(file, root, "ground_truth");
@@ -104,8 +104,7 @@ CaptureManifest readCaptureManifest(const fs::path& dir) {
 
 void writeCaptureManifest(const CaptureManifest& m) {
   const fs::path file = (m.dir.empty() ? fs::path(".") : m.dir) / kManifestName;
-  if (m.cloud.empty() || m.image.empty() || m.camera.empty())
-    throw Error(file, "a capture needs a cloud, an image and a camera file");
+  if (m.cloud.empty() || m.camera.empty()) throw Error(file, "a capture needs a cloud and a camera file");
   std::ostringstream os;
   os << "# A capture for mfcalib (see docs/file-formats.md). Paths are relative to this folder.\n"
      << "format: " << kFormat << "\n";
@@ -118,7 +117,7 @@ void writeCaptureManifest(const CaptureManifest& m) {
        << ", divergence_is_fwhm: " << (b.divergence_is_fwhm ? "true" : "false") << "}\n";
   }
   os << "cloud: " << quoted(manifestPath(m.dir, m.cloud)) << "\n"
-     << "image: " << quoted(manifestPath(m.dir, m.image)) << "\n"
+     << (m.image.empty() ? "" : "image: " + quoted(manifestPath(m.dir, m.image)) + "\n")
      << "camera: " << quoted(manifestPath(m.dir, m.camera)) << "\n";
   if (m.initial_extrinsic) os << "initial_extrinsic: " << quoted(manifestPath(m.dir, *m.initial_extrinsic)) << "\n";
   if (m.ground_truth) os << "ground_truth: " << quoted(manifestPath(m.dir, *m.ground_truth)) << "\n";

@@ -151,24 +151,29 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
                            "(road paint, signs)");
   }
 
-  const fs::path image_file = manifest.resolve(manifest.image);
-  const ImageInfo info = readImageInfo(image_file);
-  c.image_width = info.width;
-  c.image_height = info.height;
-  c.image_channels = info.channels;
-  c.image_bits = info.bits_per_channel;
-  c.image_format = info.format;
-  if (info.bits_per_channel > 8)
-    c.notes.push_back("the image has " + std::to_string(info.bits_per_channel) +
-                      " bits per channel; edges are found on an 8-bit copy");
-
   const fs::path camera_file = manifest.resolve(manifest.camera);
   c.camera = readCameraFile(camera_file);
   if (c.camera.size_known) {
     c.camera_stated_width = c.camera.camera.width;
     c.camera_stated_height = c.camera.camera.height;
   }
-  reconcileImageSize(c, camera_file);
+  if (manifest.image.empty()) {
+    c.warnings.push_back("the capture has no image: it can be inspected and used for LiDAR studies, not calibrated");
+    if (!c.camera.size_known)
+      throw Error(camera_file, "states no image size and the capture has no image to take it from");
+  } else {
+    const fs::path image_file = manifest.resolve(manifest.image);
+    const ImageInfo info = readImageInfo(image_file);
+    c.image_width = info.width;
+    c.image_height = info.height;
+    c.image_channels = info.channels;
+    c.image_bits = info.bits_per_channel;
+    c.image_format = info.format;
+    if (info.bits_per_channel > 8)
+      c.notes.push_back("the image has " + std::to_string(info.bits_per_channel) +
+                        " bits per channel; edges are found on an 8-bit copy");
+    reconcileImageSize(c, camera_file);
+  }
 
   if (manifest.initial_extrinsic) {
     const fs::path f = manifest.resolve(*manifest.initial_extrinsic);

@@ -66,8 +66,11 @@ Json summaryJson(const Capture& c) {
     cloud["has_intensity"] = c.cloud.hasIntensity();
   }
   j["cloud"] = cloud;
-  j["image"] = {{"file", m.resolve(m.image).string()}, {"width", c.image_width},   {"height", c.image_height},
-                {"channels", c.image_channels},         {"bits", c.image_bits},      {"format", c.image_format}};
+  if (m.image.empty())
+    j["image"] = nullptr;
+  else
+    j["image"] = {{"file", m.resolve(m.image).string()}, {"width", c.image_width}, {"height", c.image_height},
+                  {"channels", c.image_channels},         {"bits", c.image_bits},   {"format", c.image_format}};
   const CameraModel& cam = c.camera.camera;
   Json camera;
   camera["file"] = m.resolve(m.camera).string();
@@ -128,9 +131,12 @@ std::string formatCaptureSummary(const Capture& c) {
   } else {
     os << " (not loaded)\n";
   }
-  os << "image       " << j["image"]["file"].get<std::string>() << "\n"
-     << pad << c.image_width << "x" << c.image_height << ", " << c.image_channels << " channel"
-     << (c.image_channels == 1 ? "" : "s") << ", " << c.image_bits << " bits, " << c.image_format << "\n";
+  if (j["image"].is_null())
+    os << "image       none\n";
+  else
+    os << "image       " << j["image"]["file"].get<std::string>() << "\n"
+       << pad << c.image_width << "x" << c.image_height << ", " << c.image_channels << " channel"
+       << (c.image_channels == 1 ? "" : "s") << ", " << c.image_bits << " bits, " << c.image_format << "\n";
   const Json& cam = j["camera"];
   os << "camera      " << cam["file"].get<std::string>() << " (" << c.camera.format << ")\n"
      << pad << cam["model"].get<std::string>() << ", " << c.camera.camera.width << "x" << c.camera.camera.height;

@@ -154,6 +154,24 @@ TEST_F(CaptureTest, SizeFromImageWhenTheFormatHasNone) {
   EXPECT_EQ(c.extrinsic_views[0].points_in_image, points_);
 }
 
+TEST_F(CaptureTest, CaptureWithoutImage) {
+  writeSmallCapture();
+  CaptureManifest m = smallManifest();
+  m.image.clear();  // a LiDAR-only simulation
+  writeCaptureManifest(m);
+  const CaptureManifest r = readCaptureManifest(dir_);
+  EXPECT_TRUE(r.image.empty());
+  const Capture c = loadCapture(r);
+  EXPECT_EQ(c.image_width, 0);
+  EXPECT_EQ(c.camera.camera.width, 640);  // from camera.yaml
+  EXPECT_TRUE(contains(c.warnings, "no image")) << joined(c.warnings);
+  EXPECT_NE(formatCaptureSummary(c).find("image       none"), std::string::npos);
+  // Without an image, a camera file without a size cannot be completed.
+  write("calib.txt", "K: 500 0 319.5 0 500 239.5 0 0 1\nD: 0 0 0 0\n");
+  m.camera = "calib.txt";
+  EXPECT_THROW(loadCapture(m), Error);
+}
+
 TEST_F(CaptureTest, MissingFilesAndBadModelThrow) {
   writeSmallCapture();
   CaptureManifest m = smallManifest();

@@ -4,7 +4,7 @@
 //   format: mfcalib-capture/1
 //   lidar_model: avia            # key of core/lidar_model.hpp, or "custom" with beam: {...}
 //   cloud: cloud.pcd             # any cloud the core reads (PCD, PLY, KITTI .bin)
-//   image: image.png
+//   image: image.png             # optional (a LiDAR-only simulation), but a calibration needs it
 //   camera: camera.yaml          # any intrinsics file the core reads
 //   initial_extrinsic: initial.yaml       # optional: the guess to start from (CAD)
 //   ground_truth: ground_truth.yaml       # optional: exact T_camera_lidar (simulated captures)
@@ -32,6 +32,7 @@ struct CaptureManifest {
   std::filesystem::path dir;  ///< folder the relative paths resolve against
   std::string lidar_model;    ///< empty when unknown
   /// As written in the manifest (relative to dir, or absolute); open them through resolve().
+  /// `image` is empty for a capture without one.
   std::filesystem::path cloud, image, camera;
   std::optional<std::filesystem::path> initial_extrinsic, ground_truth;
   std::optional<double> integration_time_s;
