@@ -129,7 +129,7 @@ CameraRenderResult renderCamera(const Scene& scene, const CameraRayTable& table,
       for (int x = 0; x < W; ++x) {
         // A zero direction makes no query (pixel outside the model's valid region).
         setRay(&rays[static_cast<size_t>(x)], origin,
-               table.pixelValid(x, y) ? Eigen::Vector3f(R * table.ray(x, y, 0.5f, 0.5f)) : Eigen::Vector3f::Zero());
+               table.pixelValid(x, y) ? Eigen::Vector3f(R * table.centreRay(x, y)) : Eigen::Vector3f::Zero());
       }
       scene.intersect(rays.data(), hits.data(), static_cast<size_t>(W));
       n_primary += static_cast<size_t>(W);
@@ -138,7 +138,7 @@ CameraRenderResult renderCamera(const Scene& scene, const CameraRayTable& table,
         if (!h.hit) continue;
         const size_t p = static_cast<size_t>(y) * W + x;
         // Depth along the optical axis: distance x (camera-frame unit ray).z.
-        r.depth.data[p] = h.distance * table.ray(x, y, 0.5f, 0.5f).z();
+        r.depth.data[p] = h.distance * table.centreRay(x, y).z();
         r.object_id.data[p] = static_cast<float>(h.object_id);
       }
       for (int x = 0; x < W; ++x) {

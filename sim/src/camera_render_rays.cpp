@@ -40,14 +40,19 @@ CameraRayTable::CameraRayTable(const CameraModel& camera) : width_(camera.width)
     }
   });
   valid_.assign(static_cast<size_t>(width_) * height_, 0);
-  for (int y = 0; y < height_; ++y) {
+  centres_.assign(valid_.size(), Eigen::Vector3f::Zero());
+  tbb::parallel_for(0, height_, [&](int y) {
     for (int x = 0; x < width_; ++x) {
       const size_t k = static_cast<size_t>(y) * cw + x;
-      const bool ok = corner_ok[k] && corner_ok[k + 1] && corner_ok[k + cw] && corner_ok[k + cw + 1];
-      valid_[static_cast<size_t>(y) * width_ + x] = ok ? 1 : 0;
-      if (!ok) ++invalid_;
+      const size_t p = static_cast<size_t>(y) * width_ + x;
+      bool ok = corner_ok[k] && corner_ok[k + 1] && corner_ok[k + cw] && corner_ok[k + cw + 1];
+      Eigen::Vector3d r;
+      ok = ok && camera.unproject(Eigen::Vector2d(x, y), &r) && r.allFinite();
+      if (ok) centres_[p] = r.normalized().cast<float>();
+      valid_[p] = ok ? 1 : 0;
     }
-  }
+  });
+  for (std::uint8_t v : valid_) invalid_ += v == 0 ? 1 : 0;
 }
 
 Eigen::Vector3f CameraRayTable::ray(int x, int y, float fx, float fy) const {

@@ -8,7 +8,8 @@
 // camera); a sub-sample's ray is the bilinear blend of its pixel's four corner rays, renormalised.
 // The blend's error is second order in the pixel size (about 1e-4 px for the models of the core),
 // and it spares ~20 M iterative undistortions per image. A pixel whose corners are not all in the
-// model's valid region is left black, with depth and id 0.
+// model's valid region is left black, with depth and id 0. The ground truth (depth, object id) uses
+// a second table of exact pixel-centre rays.
 //
 // Determinism: each pixel draws its jitter and its noise from streams derived from (seed, pixel
 // index), so the image does not depend on the thread count or the tile order.
@@ -59,11 +60,14 @@ class CameraRayTable {
   bool pixelValid(int x, int y) const { return valid_[static_cast<size_t>(y) * width_ + x] != 0; }
   /// Ray through (x + fx - 0.5, y + fy - 0.5): fx, fy in [0, 1] inside pixel (x, y). Unit length.
   Eigen::Vector3f ray(int x, int y, float fx, float fy) const;
+  /// The exact (unprojected, not blended) unit ray through the pixel centre, for the ground truth.
+  const Eigen::Vector3f& centreRay(int x, int y) const { return centres_[static_cast<size_t>(y) * width_ + x]; }
   std::size_t invalidPixels() const { return invalid_; }
 
  private:
   int width_ = 0, height_ = 0;
   std::vector<Eigen::Vector3f> corners_;  ///< (W+1) x (H+1), row-major
+  std::vector<Eigen::Vector3f> centres_;  ///< W x H, row-major
   std::vector<std::uint8_t> valid_;       ///< W x H
   std::size_t invalid_ = 0;
 };
