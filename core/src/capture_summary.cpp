@@ -166,12 +166,13 @@ std::string formatCaptureSummary(const Capture& c) {
          << ") m  rpy (" << fixed(r["roll"], 3) << ", " << fixed(r["pitch"], 3) << ", " << fixed(r["yaw"], 3)
          << ") deg\n";
     }
-    os << pad << "rotation " << fixed(e["rotation_angle_deg"], 3)
-       << " deg in all; rpy is URDF's R = Rz(yaw) Ry(pitch) Rx(roll). A camera looking along the\n"
-       << pad << "LiDAR's x axis has T_lidar_camera rpy near (-90, 0, -90)\n";
+    os << pad << "rotation " << fixed(e["rotation_angle_deg"], 3) << " deg in all\n";
     if (e.contains("points_in_image"))
       os << pad << thousands(e["points_in_image"].get<std::size_t>()) << " points land in the image\n";
   }
+  if (!c.extrinsic_views.empty())
+    os << pad << "(rpy: URDF's R = Rz(yaw) Ry(pitch) Rx(roll); a camera looking along the LiDAR's x axis\n"
+       << pad << "has T_lidar_camera rpy near (-90, 0, -90))\n";
   if (!c.warnings.empty()) {
     os << "warnings\n";
     for (const auto& w : c.warnings) os << "  - " << w << "\n";

@@ -1,5 +1,5 @@
 #pragma once
-// Camera intrinsics files. readCameraFile() picks the reader by content, not only by name:
+// Camera intrinsics files. readCameraFile() picks the reader by content, not by name:
 //   ROS camera_info YAML          (image_width, camera_matrix.data, distortion_model, distortion_coefficients)
 //   OpenCV FileStorage YAML       (%YAML:1.0, !!opencv-matrix camera_matrix / distortion_coefficients)
 //   Kalibr camchain YAML          (cam0: intrinsics [fu fv pu pv], distortion_model radtan|equidistant, resolution)
@@ -9,6 +9,9 @@
 //   canonical camera.yaml         (this project's format; see docs/file-formats.md)
 // Some formats carry no image size (OpenCalib calib.txt, KITTI): then width/height stay 0 and
 // CameraFile::size_known is false, so the caller can take the size from the image.
+// Distortion by count where the format does not name it: 4 = plumb_bob with k3 = 0, 5 = plumb_bob,
+// 8 = rational_polynomial. KITTI's extrinsic is camera 2's own: [I | K^-1 P2(:,3)] R0_rect Tr_velo_to_cam,
+// so that K * T_camera_lidar * X reproduces P2 R0_rect Tr_velo_to_cam X.
 #include <filesystem>
 #include <optional>
 #include <string>
