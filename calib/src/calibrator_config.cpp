@@ -47,6 +47,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("coarse.min_tau_px", o.coarse.min_tau_px);
   f("coarse.max_points", o.coarse.max_points);
   f("coarse.max_evaluations", o.coarse.max_evaluations);
+  f("coarse.min_improvement", o.coarse.min_improvement);
   f("max_iterations", o.max_iterations);
   f("initial_max_distance_px", o.initial_max_distance_px);
   f("final_max_distance_px", o.final_max_distance_px);

@@ -22,6 +22,7 @@ void CoarseOptions::check() const {
   if (!(tau_px > 0.0) || !(min_tau_px > 0.0) || min_tau_px > tau_px) throw Error("coarse: need 0 < min_tau_px <= tau_px");
   if (max_points < 10) throw Error("coarse: max_points must be >= 10");
   if (max_evaluations < 1) throw Error("coarse: max_evaluations must be >= 1");
+  if (!(min_improvement >= 0.0 && min_improvement < 1.0)) throw Error("coarse: min_improvement must be in [0, 1)");
 }
 
 double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T, double tau_px, std::size_t* visible) {
@@ -143,6 +144,7 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     result.evaluations += c.evaluations;
     if (c.score < best.score) best = c;
   }
+  if (best.score > result.initial_score * (1.0 - o.min_improvement)) best = {T0, result.initial_score, 0};
   result.T_camera_lidar = best.T;
   result.final_score = best.score;
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -28,7 +28,7 @@ TEST(ImageEdges, RectangleEdgesLieOnItsBoundary) {
     for (int x = 60; x < 140; ++x) im.data[static_cast<std::size_t>(y) * 200 + x] = 200;
   im.data[10 * 200 + 10] = 255;  // a lone bright pixel: a tiny component that must be dropped
   const ImageEdgeResult r = extractImageEdges(im, ImageEdgeOptions{});
-  ASSERT_GT(r.edges.pixels.size(), 300u);  // perimeter about 2 * (80 + 50)
+  ASSERT_GT(r.edges.pixels.size(), 240u);  // a one-pixel outline: perimeter about 2 * (80 + 50)
   EXPECT_GE(r.dropped_components, 1u);
   for (const auto& p : r.edges.pixels) {
     // Every edge pixel within 1.5 px of the rectangle outline (x = 59.5 / 139.5, y = 49.5 / 99.5).

@@ -25,6 +25,9 @@ struct CoarseOptions {
   double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
   std::size_t max_points = 4000;     ///< LiDAR edge points used for the score (evenly subsampled)
   int max_evaluations = 20000;       ///< hard budget on score evaluations
+  /// Leave the initial guess only for a score at least this much (relative) better: on sparse or
+  /// cluttered scenes a flat score would otherwise move a good guess by noise.
+  double min_improvement = 0.05;
   void check() const;
 };
 

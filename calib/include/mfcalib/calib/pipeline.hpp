@@ -1,0 +1,43 @@
+#pragma once
+// The whole MFCalib pipeline on loaded capture folders: per capture, LiDAR edges (lidar_edges.hpp),
+// image edges, the beam from the capture's LiDAR model; then the joint registration (calibrator.hpp)
+// and the comparison with ground truth where the capture has it. The CLI and the validation suite
+// call this; tests of the stages call them directly.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/image_io.hpp"
+
+namespace mfcalib::calib {
+
+struct PipelineOptions {
+  LidarEdgeOptions lidar_edges;
+  CalibratorOptions calibrator;
+  void check() const;
+};
+
+/// Everything a run produced, for the result files and the pictures.
+struct PipelineRun {
+  CalibrationResult result;
+  std::vector<CalibrationView> views;        ///< prepared captures (edges, camera, beam)
+  std::vector<ViewDiagnostics> diagnostics;  ///< used points and final matches per capture
+  std::vector<Image8> images;                ///< the camera images as loaded
+};
+
+/// Runs the pipeline. `T_initial` is the start (the caller resolves --initial, the capture's guess, or
+/// a perturbation). Data errors (empty cloud, camera model whose size disagrees with the image,
+/// unreadable files) throw mfcalib::Error; a run that cannot be trusted returns converged = false.
+PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& T_initial, const PipelineOptions& options,
+                        const ProgressFn& progress = {});
+
+/// One capture made ready for registration (exposed for the benchmark and tests). `warnings` gets
+/// plain-language notes (no intensity, no LiDAR model, ...); `timings` the stage times.
+CalibrationView prepareView(const Capture& capture, const Image8& image, const PipelineOptions& options,
+                            std::vector<std::string>* warnings, std::vector<StageTiming>* timings,
+                            const ProgressFn& progress = {});
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,136 @@
+// The pipeline on capture folders (see pipeline.hpp).
+#include "mfcalib/calib/pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/metrics.hpp"
+
+namespace mfcalib::calib {
+
+void PipelineOptions::check() const {
+  lidar_edges.check();
+  calibrator.check();
+}
+
+namespace {
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+CalibrationView prepareView(const Capture& c, const Image8& image, const PipelineOptions& options,
+                            std::vector<std::string>* warnings, std::vector<StageTiming>* timings, const ProgressFn& progress) {
+  auto say = [&](const std::string& s) { if (progress) progress(s); };
+  const std::string name = c.manifest.dir.string();
+  CalibrationView v;
+  v.name = name;
+  if (c.cloud.empty()) throw Error(c.manifest.resolve(c.manifest.cloud), "the point cloud is empty");
+  // A camera model made for another image size does not describe this image: calibrating with it
+  // would give a confident wrong answer.
+  // The exception: a size that is evidently a typo (the principal point fits the real image better and
+  // the image is not a uniformly scaled copy), which loadCapture already explains in its warning.
+  const bool mismatch = c.camera_stated_width > 0 &&
+                        (c.camera_stated_width != c.image_width || c.camera_stated_height != c.image_height);
+  bool typo = false;
+  if (mismatch) {
+    const CameraModel& k = c.camera.camera;
+    const double sx = static_cast<double>(c.image_width) / c.camera_stated_width;
+    const double sy = static_cast<double>(c.image_height) / c.camera_stated_height;
+    const double d_actual = std::hypot(k.cx - (c.image_width - 1) / 2.0, k.cy - (c.image_height - 1) / 2.0);
+    const double d_stated = std::hypot(k.cx - (c.camera_stated_width - 1) / 2.0, k.cy - (c.camera_stated_height - 1) / 2.0);
+    typo = std::abs(sx - sy) > 1e-9 && d_actual < d_stated;
+    if (typo)
+      warnings->push_back(name + ": the camera file states " + std::to_string(c.camera_stated_width) + "x" +
+                          std::to_string(c.camera_stated_height) + " but the image is " + std::to_string(c.image_width) + "x" +
+                          std::to_string(c.image_height) + "; the principal point fits the image, so the stated size is taken "
+                          "as a typo and the image size is used");
+  }
+  if (mismatch && !typo)
+    throw Error(c.manifest.resolve(c.manifest.camera),
+                "the camera model is " + std::to_string(c.camera_stated_width) + "x" + std::to_string(c.camera_stated_height) +
+                    " but the image is " + std::to_string(c.image_width) + "x" + std::to_string(c.image_height) +
+                    ": fix the intrinsics (or the size in the file) before calibrating");
+  if (image.width != c.image_width || image.height != c.image_height)
+    throw Error(c.manifest.resolve(c.manifest.image), "the image changed size between reading its header and its pixels");
+  v.camera = c.camera.camera;
+
+  // The beam: a user-given divergence wins, then the capture's custom beam, then its LiDAR model.
+  if (options.calibrator.beam.beam) {
+    v.beam = *options.calibrator.beam.beam;
+  } else if (c.manifest.custom_beam) {
+    v.beam = *c.manifest.custom_beam;
+  } else if (!c.manifest.lidar_model.empty()) {
+    const LidarModel& m = lidarModel(c.manifest.lidar_model);
+    v.beam = m.beam;
+    v.range_sigma_m = m.range_sigma_m;
+  } else if (options.calibrator.beam.enabled) {
+    warnings->push_back(name + ": no LiDAR model and no beam divergence given: depth-discontinuous edges are not "
+                               "bias-corrected (give beam.divergence_vertical_deg/_horizontal_deg in --config)");
+  }
+  LidarEdgeOptions lo = options.lidar_edges;
+  lo.depth_continuous.enabled = lo.depth_continuous.enabled && options.calibrator.use_types[0];
+  lo.spherical.depth.enabled = lo.spherical.depth.enabled && options.calibrator.use_types[1];
+  lo.spherical.intensity.enabled = lo.spherical.intensity.enabled && options.calibrator.use_types[2];
+  if (!c.cloud.hasIntensity() && lo.spherical.intensity.enabled) {
+    warnings->push_back(name + ": the cloud has no intensity field: intensity edges switched off, depth edges still used");
+    lo.spherical.intensity.enabled = false;
+  }
+  auto t = std::chrono::steady_clock::now();
+  LidarEdgeResult le = extractLidarEdges(c.cloud, lo);
+  timings->push_back({"lidar_edges", secondsSince(t)});
+  for (const auto& w : le.warnings) warnings->push_back(name + ": " + w);
+  v.lidar_edges = std::move(le.edges);
+  {
+    std::ostringstream s;
+    s << "LiDAR edges: " << v.lidar_edges.points.size() << " (depth-continuous " << le.count(EdgeType::kDepthContinuous)
+      << ", depth-discontinuous " << le.count(EdgeType::kDepthDiscontinuous) << ", intensity "
+      << le.count(EdgeType::kIntensity) << ") from " << c.cloud.size() << " points in " << timings->back().seconds << " s";
+    say(s.str());
+  }
+
+  t = std::chrono::steady_clock::now();
+  ImageEdgeResult ie = extractImageEdges(image, options.calibrator.image_edges);
+  timings->push_back({"image_edges", secondsSince(t)});
+  {
+    std::ostringstream s;
+    s << "image edges: " << ie.edges.pixels.size() << " pixels (" << ie.components - ie.dropped_components << " of "
+      << ie.components << " components kept) in " << timings->back().seconds << " s";
+    say(s.str());
+  }
+  if (ie.edges.pixels.empty()) warnings->push_back(name + ": the image has no edges (is it blank, one colour, or black?)");
+  v.image_edges = std::move(ie.edges);
+  return v;
+}
+
+PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& T_initial, const PipelineOptions& options,
+                        const ProgressFn& progress) {
+  options.check();
+  if (captures.empty()) throw Error("calibrate: no capture given");
+  const auto t0 = std::chrono::steady_clock::now();
+  PipelineRun run;
+  std::vector<std::string> warnings;
+  std::vector<StageTiming> timings;
+  for (const auto& c : captures) {
+    if (progress) progress("capture " + c.manifest.dir.string());
+    auto t = std::chrono::steady_clock::now();
+    run.images.push_back(readImage8(c.manifest.resolve(c.manifest.image)));
+    timings.push_back({"read_image", secondsSince(t)});
+    run.views.push_back(prepareView(c, run.images.back(), options, &warnings, &timings, progress));
+  }
+  run.result = calibrate(run.views, T_initial, options.calibrator, progress, &run.diagnostics);
+  CalibrationResult& r = run.result;
+  r.timings.insert(r.timings.begin(), timings.begin(), timings.end());
+  r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
+  if (captures.front().ground_truth) {
+    const Isometry3d& gt = captures.front().ground_truth->T_camera_lidar;
+    r.error_initial = poseError(T_initial, gt);
+    r.error_final = poseError(r.T_camera_lidar, gt);
+  }
+  r.total_seconds = secondsSince(t0);
+  return run;
+}
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,153 @@
+// mfcalib calibrate: CAPTURE... -> extrinsic. Thin: flags -> PipelineOptions -> runPipeline() -> files.
+// Exit codes: 0 converged, 3 ran but not converged (result.json says why; no extrinsic is written),
+// 1 bad input, 2 bad command line.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "command.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/extrinsic_io.hpp"
+#include "mfcalib/core/metrics.hpp"
+
+#ifdef MFCALIB_HAVE_CALIB
+#include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/overlay.hpp"
+#include "mfcalib/calib/pipeline.hpp"
+
+namespace {
+
+struct CalibrateFlags {
+  std::vector<std::string> captures;
+  std::string output, initial, config, edges;
+  bool no_beam = false, no_pictures = false, no_coarse = false;
+  double perturb_deg = 0.0, perturb_cm = 0.0;
+  std::uint64_t seed = 0;
+};
+
+std::string poseLine(const mfcalib::Isometry3d& T) {
+  std::ostringstream s;
+  const Eigen::Quaterniond q(T.linear());
+  s << std::fixed << std::setprecision(5) << "t = [" << T.translation().x() << ", " << T.translation().y() << ", "
+    << T.translation().z() << "] m, q (w x y z) = [" << q.w() << ", " << q.x() << ", " << q.y() << ", " << q.z() << "]";
+  return s.str();
+}
+
+int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& common) {
+  using namespace mfcalib;
+  namespace fs = std::filesystem;
+  const bool quiet = common.quiet;
+  auto say = [&](const std::string& s) { if (!quiet) std::cout << "  " << s << "\n" << std::flush; };
+
+  calib::PipelineOptions options;
+  if (!f.config.empty()) {
+    const std::string lidar_json = calib::applyCalibratorConfigFile(f.config, &options.calibrator);
+    if (!lidar_json.empty())
+      throw Error(f.config, "lidar_edges options in a configuration file are not supported yet; remove the block");
+  }
+  if (f.no_beam) options.calibrator.beam.enabled = false;
+  if (f.no_coarse) options.calibrator.coarse.enabled = false;
+  if (!f.edges.empty()) options.calibrator.use_types = calib::parseEdgeTypeList(f.edges);
+  options.check();
+
+  std::vector<Capture> captures;
+  for (const auto& dir : f.captures) {
+    if (!quiet) std::cout << "loading " << dir << "\n" << std::flush;
+    captures.push_back(loadCapture(readCaptureManifest(dir)));
+    const Capture& c = captures.back();
+    say(std::to_string(c.cloud.size()) + " points, image " + std::to_string(c.image_width) + "x" +
+        std::to_string(c.image_height) + ", LiDAR model " + (c.manifest.lidar_model.empty() ? "unknown" : c.manifest.lidar_model));
+    for (const auto& w : c.warnings) std::cerr << "mfcalib: warning: " << dir << ": " << w << "\n";
+  }
+
+  // The start: --initial, else the capture's guess; a perturbation applies to it (or to the ground truth).
+  const Capture& first = captures.front();
+  std::optional<Isometry3d> base;
+  std::string base_name;
+  if (!f.initial.empty()) {
+    base = readExtrinsicFile(f.initial).T_camera_lidar;
+    base_name = f.initial;
+  } else if (first.initial) {
+    base = first.initial->T_camera_lidar;
+    base_name = "the capture's initial extrinsic";
+  }
+  const bool perturb = f.perturb_deg > 0.0 || f.perturb_cm > 0.0;
+  if (!base && perturb && first.ground_truth) {
+    base = first.ground_truth->T_camera_lidar;
+    base_name = "the ground truth";
+  }
+  if (!base)
+    throw Error("no initial extrinsic: give --initial FILE, add initial_extrinsic to capture.yaml, or use --perturb-deg/--perturb-cm on a capture with ground truth",
+                ExitCode::kUsage);
+  Isometry3d T0 = *base;
+  if (perturb) {
+    if (f.perturb_deg < 0.0 || f.perturb_cm < 0.0) throw Error("--perturb-deg and --perturb-cm must be >= 0", ExitCode::kUsage);
+    T0 = applyPerturbation(*base, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));
+    std::ostringstream s;
+    s << "start: " << base_name << " perturbed by " << f.perturb_deg << " deg / " << f.perturb_cm << " cm (seed " << f.seed << ")";
+    say(s.str());
+  } else {
+    say("start: " + base_name);
+  }
+
+  if (!quiet) std::cout << "calibrating\n" << std::flush;
+  const calib::PipelineRun run = calib::runPipeline(captures, T0, options, say);
+  const calib::CalibrationResult& r = run.result;
+  for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
+
+  const fs::path out(f.output);
+  const calib::WrittenOutputs written = calib::writeCalibrationOutputs(out, r);
+  if (!f.no_pictures) {
+    for (std::size_t i = 0; i < run.views.size(); ++i) {
+      const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
+      calib::writePictures(out, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
+                           r.T_camera_lidar);
+    }
+  }
+
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3);
+  if (r.converged) {
+    s << "converged: " << r.reason << "\n";
+    s << "T_camera_lidar: " << poseLine(r.T_camera_lidar) << "\n";
+    s << "1-sigma: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation " << r.sigma_translation_cm.transpose()
+      << " cm\n";
+  } else {
+    s << "NOT CONVERGED (" << calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
+  }
+  if (r.error_final) {
+    s << "vs ground truth: start " << r.error_initial->rotation_deg << " deg / " << r.error_initial->translation_cm
+      << " cm, " << (r.converged ? "result " : "last pose ") << r.error_final->rotation_deg << " deg / "
+      << r.error_final->translation_cm << " cm\n";
+  }
+  s << "wrote " << written.result_json.string();
+  if (written.extrinsic) s << ", " << written.extrinsic->string() << ", " << written.exports->string();
+  else s << " (no extrinsic file: the run did not converge)";
+  s << " in " << std::setprecision(2) << r.total_seconds << " s\n";
+  (r.converged ? std::cout : std::cerr) << s.str() << std::flush;
+  return static_cast<int>(r.converged ? ExitCode::kOk : ExitCode::kNotConverged);
+}
+
+mfcalib::cli::RunFn setupCalibrate(CLI::App& sub, const mfcalib::cli::CommonFlags& common) {
+  auto f = std::make_shared<CalibrateFlags>();
+  sub.add_option("captures", f->captures, "Capture folders of one rig (calibrated jointly into one extrinsic)")->required();
+  sub.add_option("-o,--output", f->output, "Output folder: result.json, extrinsic.yaml (only when converged), pictures")->required();
+  sub.add_option("--initial", f->initial, "Initial extrinsic T_camera_lidar (default: the capture's initial_extrinsic)");
+  sub.add_option("--config", f->config, "YAML file of calibrator options (see docs/calibrator.md)");
+  sub.add_flag("--no-beam-correction", f->no_beam, "Do not correct the beam-divergence inflation of depth edges");
+  sub.add_flag("--no-coarse", f->no_coarse, "Skip the coarse stage (start the fine stage at the initial guess)");
+  sub.add_option("--edges", f->edges, "Edge types to use: comma list of dc, dd, int (default all)");
+  sub.add_option("--perturb-deg", f->perturb_deg, "Perturb the start by exactly this rotation (degrees, random axis)");
+  sub.add_option("--perturb-cm", f->perturb_cm, "Perturb the start by exactly this translation (cm, random direction)");
+  sub.add_option("--seed", f->seed, "Seed of the perturbation");
+  sub.add_flag("--no-pictures", f->no_pictures, "Do not write the overlay pictures and the coloured cloud");
+  const mfcalib::cli::CommonFlags* flags = &common;
+  return [f, flags]() { return runCalibrate(*f, *flags); };
+}
+
+}  // namespace
+
+MFCALIB_REGISTER_COMMAND("calibrate", "Calibrate T_camera_lidar from one or more captures (MFCalib)", 40, setupCalibrate);
+#endif
