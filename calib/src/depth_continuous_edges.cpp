@@ -112,28 +112,47 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
            std::abs(p.x()) < kKeyLimit * v && std::abs(p.y()) < kKeyLimit * v &&
            std::abs(p.z()) < kKeyLimit * v;
   };
+  // Fixed blocks (not threads) so that the selection and its order never depend on scheduling.
+  const std::size_t n_in = cloud.points.size();
+  constexpr std::size_t kBlock = 1 << 16;
+  const std::size_t nblocks = (n_in + kBlock - 1) / kBlock;
+  std::vector<std::size_t> block_valid(nblocks, 0);
+  tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t b) {
+    for (std::size_t i = b * kBlock; i < std::min(n_in, (b + 1) * kBlock); ++i)
+      block_valid[b] += valid(cloud.points[i]) ? 1 : 0;
+  });
   std::size_t n_valid = 0;
-  for (const auto& p : cloud.points) n_valid += valid(p) ? 1 : 0;
+  for (auto c : block_valid) n_valid += c;
   const double keep_fraction =
       (opt.max_points == 0 || n_valid <= opt.max_points) ? 1.0
                                                          : double(opt.max_points) / double(n_valid);
   const auto quota = static_cast<std::uint64_t>(keep_fraction * 18446744073709551615.0);
-  std::vector<Eigen::Vector3f> pts;
-  std::vector<float> inten;
-  pts.reserve(std::min(n_valid, opt.max_points ? opt.max_points + opt.max_points / 50 + 64 : n_valid));
-  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    if (!valid(cloud.points[i])) continue;
-    if (keep_fraction < 1.0 && splitMix64(opt.seed * 0x9E3779B97F4A7C15ULL + i) > quota) continue;
-    pts.push_back(cloud.points[i]);
-    inten.push_back(has_i ? cloud.intensity[i] : 0.f);
-  }
+  auto kept = [&](std::size_t i) {
+    return keep_fraction >= 1.0 || splitMix64(opt.seed * 0x9E3779B97F4A7C15ULL + i) <= quota;
+  };
+  std::vector<std::size_t> block_start(nblocks + 1, 0);
+  std::vector<std::uint32_t> block_kept(nblocks, 0);
+  tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t b) {
+    for (std::size_t i = b * kBlock; i < std::min(n_in, (b + 1) * kBlock); ++i)
+      block_kept[b] += (valid(cloud.points[i]) && kept(i)) ? 1 : 0;
+  });
+  for (std::size_t b = 0; b < nblocks; ++b) block_start[b + 1] = block_start[b] + block_kept[b];
+  std::vector<Eigen::Vector3f> pts(block_start[nblocks]);
+  std::vector<float> inten(block_start[nblocks], 0.f);
+  tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t b) {
+    std::size_t k = block_start[b];
+    for (std::size_t i = b * kBlock; i < std::min(n_in, (b + 1) * kBlock); ++i) {
+      if (!valid(cloud.points[i]) || !kept(i)) continue;
+      pts[k] = cloud.points[i];
+      if (has_i) inten[k] = cloud.intensity[i];
+      ++k;
+    }
+  });
   st.points_used = pts.size();
 
   // 2. Voxel memberships (a point near a face also belongs to the neighbour), sorted by key.
-  std::vector<Membership> memb;
-  memb.reserve(pts.size() * 3 / 2);
   const double margin = opt.voxel_margin;
-  for (std::uint32_t k = 0; k < pts.size(); ++k) {
+  auto memberships = [&](std::uint32_t k, auto&& emit) {
     std::int64_t lo[3], hi[3];
     for (int a = 0; a < 3; ++a) {
       const double x = pts[k][a];
@@ -144,8 +163,25 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
     }
     for (auto x = lo[0]; x <= hi[0]; ++x)
       for (auto y = lo[1]; y <= hi[1]; ++y)
-        for (auto z = lo[2]; z <= hi[2]; ++z) memb.push_back({packKey(x, y, z), k});
-  }
+        for (auto z = lo[2]; z <= hi[2]; ++z) emit(packKey(x, y, z));
+  };
+  const std::size_t np = pts.size(), mblocks = (np + kBlock - 1) / kBlock;
+  std::vector<std::size_t> mstart(mblocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, mblocks, [&](std::size_t b) {
+    std::size_t c = 0;
+    for (std::size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock); ++k)
+      memberships(static_cast<std::uint32_t>(k), [&](std::uint64_t) { ++c; });
+    mstart[b + 1] = c;
+  });
+  for (std::size_t b = 0; b < mblocks; ++b) mstart[b + 1] += mstart[b];
+  std::vector<Membership> memb(mstart[mblocks]);
+  tbb::parallel_for(std::size_t{0}, mblocks, [&](std::size_t b) {
+    std::size_t m = mstart[b];
+    for (std::size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock); ++k)
+      memberships(static_cast<std::uint32_t>(k), [&](std::uint64_t key) {
+        memb[m++] = {key, static_cast<std::uint32_t>(k)};
+      });
+  });
   tbb::parallel_sort(memb.begin(), memb.end());
   std::vector<std::uint32_t> member_idx(memb.size());
   std::vector<std::size_t> begin;  // run starts, plus the end

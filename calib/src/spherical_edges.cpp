@@ -328,11 +328,8 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           const double d = img.min_range[p];
           const float lim = static_cast<float>(d + 0.5 * x.thr(d));
           b.proj.clear();
-          for (std::uint32_t q = img.offsets[p]; q < img.offsets[p + 1]; ++q) {
-            const std::uint32_t i = img.indices[q];
-            if (img.point_range[i] <= lim)
-              b.proj.push_back({cloud.points[i].cast<double>().dot(out), i});
-          }
+          for (std::uint32_t q = img.offsets[p]; q < img.offsets[p + 1]; ++q)
+            if (img.slot_range[q] <= lim) b.proj.push_back({img.slot_point[q].cast<double>().dot(out), q});
           const std::size_t m = std::min<std::size_t>(b.proj.size(), opt.depth.outermost_points);
           std::partial_sort(b.proj.begin(), b.proj.begin() + static_cast<std::ptrdiff_t>(m), b.proj.end(),
                             [](const auto& a, const auto& c) {
@@ -341,8 +338,8 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           Eigen::Vector3d pos = Eigen::Vector3d::Zero();
           double isum = 0.0;
           for (std::size_t j = 0; j < m; ++j) {
-            pos += cloud.points[b.proj[j].second].cast<double>();
-            if (cloud.hasIntensity()) isum += cloud.intensity[b.proj[j].second];
+            pos += img.slot_point[b.proj[j].second].cast<double>();
+            isum += img.slot_intensity[b.proj[j].second];
           }
           e.point = pos / double(m);
           e.intensity = isum / double(m);

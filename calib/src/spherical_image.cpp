@@ -65,20 +65,19 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   if (ring && ring->values.size() != n)
     throw Error("point cloud", "field '" + opt.ring_field + "' has a wrong number of values");
 
-  // 1. Bearing and range of every valid point.
+  // 1. Bearing and range of every valid point (NaN range: not mapped).
   const float rmin = static_cast<float>(min_range);
   const float rmax = max_range > 0.0 ? static_cast<float>(max_range) : INFINITY;
-  img.point_range.assign(n, NAN);
-  std::vector<float> az(n), el(n);
+  std::vector<float> rho(n, NAN), az(n), el(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
       if (!p.allFinite()) continue;
-      const float rho = p.norm();
-      if (!(rho >= rmin && rho <= rmax)) continue;
+      const float d = p.norm();
+      if (!(d >= rmin && d <= rmax)) continue;
       if (ring && !(std::isfinite(ring->values[i]) && ring->values[i] >= 0 && ring->values[i] < 65536))
         continue;
-      img.point_range[i] = rho;
+      rho[i] = d;
       az[i] = std::atan2(p.y(), p.x());
       el[i] = std::atan2(p.z(), std::hypot(p.x(), p.y()));
     }
@@ -86,7 +85,7 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   float az_min = INFINITY, az_max = -INFINITY, el_min = INFINITY, el_max = -INFINITY;
   std::size_t mapped = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (std::isnan(img.point_range[i])) continue;
+    if (std::isnan(rho[i])) continue;
     ++mapped;
     az_min = std::min(az_min, az[i]);
     az_max = std::max(az_max, az[i]);
@@ -108,7 +107,7 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
     // Rows: the rings sorted by their mean elevation, highest first.
     std::map<int, std::pair<double, std::size_t>> ring_el;  // ring -> (sum el, count)
     for (std::size_t i = 0; i < n; ++i) {
-      if (std::isnan(img.point_range[i])) continue;
+      if (std::isnan(rho[i])) continue;
       auto& e = ring_el[static_cast<int>(ring->values[i])];
       e.first += el[i];
       ++e.second;
@@ -129,11 +128,12 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
                                              " pixels (> max_pixels): coarser resolution needed");
   const int npix = img.width * img.height;
 
-  // 3. Pixel of every point, then a counting sort (stable: ascending indices within a pixel).
+  // 3. Pixel of every point, then a counting sort in a fixed number of chunks (parallel, yet
+  //    stable: indices ascend within a pixel whatever the thread count).
   std::vector<std::int32_t> pix(n, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      if (std::isnan(img.point_range[i])) continue;
+      if (std::isnan(rho[i])) continue;
       const int col = std::min(img.width - 1, static_cast<int>((az[i] - img.az0) / img.res_az));
       const int row = img.grid == ImageGrid::kSpherical
                           ? std::min(img.height - 1, static_cast<int>((img.el_top - el[i]) / img.res_el))
@@ -143,25 +143,53 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   });
   az = {};
   el = {};
+  constexpr std::size_t kChunks = 8;
+  const std::size_t chunk = (n + kChunks - 1) / kChunks;
+  std::vector<std::vector<std::uint32_t>> hist(kChunks);
+  tbb::parallel_for(std::size_t{0}, kChunks, [&](std::size_t c) {
+    hist[c].assign(static_cast<std::size_t>(npix), 0);
+    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i)
+      if (pix[i] >= 0) ++hist[c][static_cast<std::size_t>(pix[i])];
+  });
   img.offsets.assign(static_cast<std::size_t>(npix) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i)
-    if (pix[i] >= 0) ++img.offsets[static_cast<std::size_t>(pix[i]) + 1];
-  for (int p = 0; p < npix; ++p) img.offsets[p + 1] += img.offsets[p];
-  img.indices.resize(mapped);
   {
-    std::vector<std::uint32_t> cursor(img.offsets.begin(), img.offsets.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (pix[i] >= 0) img.indices[cursor[static_cast<std::size_t>(pix[i])]++] = static_cast<std::uint32_t>(i);
+    std::uint32_t run = 0;
+    for (int p = 0; p < npix; ++p) {
+      img.offsets[p] = run;
+      for (std::size_t c = 0; c < kChunks; ++c) {  // hist becomes each chunk's start cursor
+        const std::uint32_t h = hist[c][p];
+        hist[c][p] = run;
+        run += h;
+      }
+    }
+    img.offsets[npix] = run;
   }
+  img.indices.resize(mapped);
+  img.slot_point.resize(mapped);
+  img.slot_range.resize(mapped);
+  img.slot_intensity.assign(mapped, 0.f);
+  const bool has_i = cloud.hasIntensity();
+  tbb::parallel_for(std::size_t{0}, kChunks, [&](std::size_t c) {
+    auto& cur = hist[c];
+    for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
+      if (pix[i] < 0) continue;
+      const std::uint32_t s = cur[static_cast<std::size_t>(pix[i])]++;
+      img.indices[s] = static_cast<std::uint32_t>(i);
+      img.slot_point[s] = cloud.points[i];
+      img.slot_range[s] = rho[i];
+      if (has_i) img.slot_intensity[s] = cloud.intensity[i];
+    }
+  });
+  hist = {};
   pix = {};
+  rho = {};
 
-  // 4. Per-pixel statistics.
+  // 4. Per-pixel statistics (memory read in slot order).
   img.intensity.assign(npix, 0.f);
   img.min_range.assign(npix, 0.f);
   img.median_range.assign(npix, 0.f);
   img.fg_centroid.assign(npix, Eigen::Vector3f::Zero());
   img.fg_count.assign(npix, 0);
-  const bool has_i = cloud.hasIntensity();
   tbb::enumerable_thread_specific<std::vector<float>> buffers;
   tbb::parallel_for(tbb::blocked_range<int>(0, img.height), [&](const auto& r) {
     auto& buf = buffers.local();
@@ -169,16 +197,13 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
       for (int p = row * img.width; p < (row + 1) * img.width; ++p) {
         const std::uint32_t b = img.offsets[p], e = img.offsets[p + 1];
         if (b == e) continue;
-        buf.clear();
         double isum = 0.0;
         float mn = INFINITY;
         for (std::uint32_t k = b; k < e; ++k) {
-          const std::uint32_t i = img.indices[k];
-          const float rho = img.point_range[i];
-          buf.push_back(rho);
-          mn = std::min(mn, rho);
-          if (has_i) isum += cloud.intensity[i];
+          mn = std::min(mn, img.slot_range[k]);
+          isum += img.slot_intensity[k];
         }
+        buf.assign(img.slot_range.begin() + b, img.slot_range.begin() + e);
         img.intensity[p] = static_cast<float>(isum / double(e - b));
         img.min_range[p] = mn;
         const auto mid = buf.begin() + static_cast<std::ptrdiff_t>(buf.size() / 2);
@@ -188,9 +213,8 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
         Eigen::Vector3d c = Eigen::Vector3d::Zero();
         std::uint32_t fc = 0;
         for (std::uint32_t k = b; k < e; ++k) {
-          const std::uint32_t i = img.indices[k];
-          if (img.point_range[i] <= lim) {
-            c += cloud.points[i].cast<double>();
+          if (img.slot_range[k] <= lim) {
+            c += img.slot_point[k].cast<double>();
             ++fc;
           }
         }

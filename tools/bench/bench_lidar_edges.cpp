@@ -1,7 +1,7 @@
 // Benchmark of the LiDAR edge extraction (calib/lidar_edges.hpp) on a large synthetic cloud:
 // an Avia-like scan (70.4 x 77.2 degrees, directions uniform in angle, 7.2 M points = 30 s at
 // 240 k points/s) of a room with boxes and painted stripes. Prints the time per stage.
-//   bench_lidar_edges [points=7200000] [repeats=1]
+//   bench_lidar_edges [points=7200000] [repeats=1] [all|dc|sph]   (dc/sph: one path only)
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <chrono>
@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "mfcalib/calib/lidar_edges.hpp"
@@ -60,6 +61,10 @@ int main(int argc, char** argv) {
   using namespace mfcalib;
   const std::size_t n = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 7'200'000;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 1;
+  const std::string which = argc > 3 ? argv[3] : "all";
+  calib::LidarEdgeOptions options;
+  if (which == "dc") options.spherical.depth.enabled = options.spherical.intensity.enabled = false;
+  if (which == "sph") options.depth_continuous.enabled = false;
   const Box room{{-2.0, -9.0, -1.3}, {16.0, 9.0, 3.5}, 0.f};
   std::vector<Box> boxes;
   std::mt19937 rng(42);
@@ -89,7 +94,7 @@ int main(int argc, char** argv) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count());
   try {
     for (int r = 0; r < repeats; ++r) {
-      const calib::LidarEdgeResult res = calib::extractLidarEdges(cloud, calib::LidarEdgeOptions{});
+      const calib::LidarEdgeResult res = calib::extractLidarEdges(cloud, options);
       const auto& t = res.timings;
       std::printf("edges: %zu depth-continuous, %zu depth-discontinuous, %zu intensity; %zu planes\n",
                   res.count(calib::EdgeType::kDepthContinuous),

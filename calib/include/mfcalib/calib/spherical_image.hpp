@@ -38,8 +38,11 @@ struct SphericalImage {
   std::vector<int> ring_row;               ///< ring value -> row (-1: unused value)
 
   std::vector<std::uint32_t> offsets;      ///< width*height + 1; pixel p owns indices[offsets[p]..offsets[p+1])
-  std::vector<std::uint32_t> indices;      ///< cloud point indices, ascending within a pixel
-  std::vector<float> point_range;          ///< per cloud point: |p| (m), NaN if not mapped
+  // Per slot (the points grouped by pixel, so that per-pixel work reads memory in order):
+  std::vector<std::uint32_t> indices;      ///< cloud point index, ascending within a pixel
+  std::vector<Eigen::Vector3f> slot_point; ///< the point (m)
+  std::vector<float> slot_range;           ///< |point| (m)
+  std::vector<float> slot_intensity;       ///< its intensity (0 when the cloud has none)
   std::vector<float> intensity;            ///< per pixel: mean intensity (0 if empty)
   std::vector<float> min_range;            ///< per pixel (m), 0 if empty
   std::vector<float> median_range;         ///< per pixel (m), 0 if empty
