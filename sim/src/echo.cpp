@@ -12,6 +12,16 @@ namespace {
 constexpr double kSpeedOfLight = 299792458.0;
 constexpr double kFwhmToSigma = 2.3548200450309493;
 
+/// exp(-a) for a >= 0. Most sub-rays of a pulse return from one surface within a fraction of the
+/// pulse width (a < 0.5), where the degree-10 Taylor polynomial is exact to 2e-11 relative and far
+/// cheaper than libm; otherwise std::exp.
+inline double expNeg(double a) {
+  if (a >= 0.5) return std::exp(-a);
+  double t = 1.0;
+  for (int k = 10; k >= 1; --k) t = 1.0 - a * t / k;
+  return t;
+}
+
 struct Waveform {
   const SubRayReturn* r;
   int n;
@@ -21,7 +31,7 @@ struct Waveform {
     double w = 0.0;
     for (int k = 0; k < n; ++k) {
       const double u = x - r[k].range;
-      w += r[k].energy * std::exp(-u * u * inv_two_s2);
+      w += r[k].energy * expNeg(u * u * inv_two_s2);
     }
     return w;
   }
@@ -31,7 +41,7 @@ struct Waveform {
     *d2 = 0.0;
     for (int k = 0; k < n; ++k) {
       const double u = r[k].range - x;
-      const double g = r[k].energy * std::exp(-u * u * inv_two_s2);
+      const double g = r[k].energy * expNeg(u * u * inv_two_s2);
       *d1 += g * u * inv_s2;
       *d2 += g * (u * u * inv_s2 - 1.0) * inv_s2;
     }
@@ -50,6 +60,27 @@ void clusterEchoes(const SubRayReturn* r, int n, double sigma, const EchoOptions
       er += r[k].energy * r[k].range;
     }
     if (e > 0.0) out->push_back({er / e, wf.value(er / e), 0, -1});
+    return;
+  }
+  if (hi - lo < sigma) {
+    // Equal-width Gaussians whose centres lie within one sigma sum to a unimodal waveform (two
+    // of them stay unimodal up to 2 sigma apart): Newton from the energy-weighted mean finds its peak.
+    double e = 0.0, er = 0.0;
+    for (int k = 0; k < n; ++k) {
+      e += r[k].energy;
+      er += r[k].energy * r[k].range;
+    }
+    double p = er / e;
+    for (int it = 0; it < 8; ++it) {
+      double d1, d2;
+      wf.derivatives(p, &d1, &d2);
+      if (!(d2 < 0.0)) break;
+      const double np = std::clamp(p - d1 / d2, lo, hi);
+      const bool done = std::abs(np - p) < 1e-7;
+      p = np;
+      if (done) break;
+    }
+    out->push_back({p, wf.value(p), 0, -1});
     return;
   }
   // Sample the waveform between the extreme returns (every peak lies there), find local maxima,
@@ -111,8 +142,8 @@ void detectEchoes(std::vector<SubRayReturn>& returns, const EchoOptions& options
                   int max_echoes) {
   out->clear();
   if (returns.empty()) return;
-  std::sort(returns.begin(), returns.end(),
-            [](const SubRayReturn& a, const SubRayReturn& b) { return a.range < b.range; });
+  const auto by_range = [](const SubRayReturn& a, const SubRayReturn& b) { return a.range < b.range; };
+  if (!std::is_sorted(returns.begin(), returns.end(), by_range)) std::sort(returns.begin(), returns.end(), by_range);
   const double sigma = options.rangeSigmaM();
   const int n = static_cast<int>(returns.size());
   int begin = 0;
@@ -132,7 +163,7 @@ void detectEchoes(std::vector<SubRayReturn>& returns, const EchoOptions& options
     for (const SubRayReturn& r : returns) {
       const double u = r.range - echo.range;
       if (std::abs(u) > 6.0 * sigma) continue;
-      const double c = r.energy * std::exp(-u * u * inv_two_s2);
+      const double c = r.energy * expNeg(u * u * inv_two_s2);
       if (c > best) {
         best = c;
         echo.object_id = r.object_id;
