@@ -1,0 +1,193 @@
+#include "validate/runner.hpp"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "mfcalib/sim/simulate.hpp"
+
+namespace mfcalib::validate {
+
+namespace fs = std::filesystem;
+
+void SimSettings::check() const {
+  if (sub_rays < 1) throw Error("simulation: sub_rays must be at least 1");
+  if (camera_width < 16 || camera_height < 16) throw Error("simulation: camera must be at least 16x16 pixels");
+  if (samples_per_pixel < 1) throw Error("simulation: samples_per_pixel must be at least 1");
+}
+
+std::string SimSettings::tag() const {
+  const std::string text = std::to_string(sub_rays) + "|" + std::to_string(camera_width) + "x" +
+                           std::to_string(camera_height) + "|" + std::to_string(samples_per_pixel) + "|" + distortion +
+                           "|" + std::to_string(seed);
+  std::uint32_t h = 2166136261u;  // FNV-1a, 32 bits is plenty for a folder name
+  for (unsigned char c : text) h = (h ^ c) * 16777619u;
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%08x", h);
+  return buf;
+}
+
+void RunnerOptions::check() const {
+  sim.check();
+  pipeline.check();
+  if (cache_dir.empty()) throw Error("validation: no cache folder for simulated captures");
+  if (threads < 0) throw Error("validation: threads must be >= 0");
+}
+
+fs::path resolveScene(const std::string& scene, const fs::path& scenes_dir) {
+  const fs::path p(scene);
+  if (fs::is_directory(p) && fs::exists(p / "capture.yaml")) return {};
+  if (fs::is_regular_file(p)) return p;
+  const fs::path bundled = scenes_dir / (scene + ".glb");
+  if (fs::is_regular_file(bundled)) return bundled;
+  throw Error(p, "is neither a scene file, a capture folder, nor a bundled scene in " + scenes_dir.string());
+}
+
+fs::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
+                       const RunnerOptions& o) {
+  const fs::path file = resolveScene(scene, o.scenes_dir);
+  if (file.empty()) return fs::path(scene);  // an existing capture folder
+  char name[256];
+  std::snprintf(name, sizeof(name), "%s-%s-%gs-%s", file.stem().string().c_str(), model.c_str(), integration_s,
+                o.sim.tag().c_str());
+  const fs::path dir = o.cache_dir / name;
+  // simulateCapture writes capture.yaml last, so its presence means a complete capture.
+  if (fs::exists(dir / "capture.yaml")) {
+    if (o.progress) o.progress("reusing capture " + dir.string());
+    return dir;
+  }
+  if (o.progress) o.progress("simulating " + file.string() + " (" + model + ", " + std::to_string(integration_s) + " s)");
+  sim::SimulateOptions so;
+  so.scene = file;
+  so.output_dir = dir;
+  so.lidar_model = model;
+  so.lidar.integration_time_s = integration_s;
+  so.lidar.sub_rays = o.sim.sub_rays;
+  so.lidar.seed = o.sim.seed;
+  so.camera.width = o.sim.camera_width;
+  so.camera.height = o.sim.camera_height;
+  so.camera.distortion = o.sim.distortion;
+  so.render.samples_per_pixel = o.sim.samples_per_pixel;
+  so.render.seed = o.sim.seed;
+  sim::simulateCapture(so);
+  return dir;
+}
+
+calib::PipelineOptions optionsForConfig(const std::string& config, const calib::PipelineOptions& base) {
+  const ConfigSpec c = parseConfig(config);
+  calib::PipelineOptions o = base;
+  o.calibrator.use_types = {c.depth_continuous, c.depth_discontinuous, c.intensity};
+  o.calibrator.beam.enabled = c.beam_correction && base.calibrator.beam.enabled;
+  return o;
+}
+
+void fillErrors(const Isometry3d& T_initial, const Isometry3d& T_final, const Isometry3d& T_gt, TrialRecord* r) {
+  const PoseError e0 = poseError(T_initial, T_gt), e1 = poseError(T_final, T_gt);
+  r->initial_rotation_deg = e0.rotation_deg;
+  r->initial_translation_cm = e0.translation_cm;
+  r->rotation_deg = e1.rotation_deg;
+  r->translation_cm = e1.translation_cm;
+  const Eigen::Vector3d dr = so3Log(T_final.linear() * T_gt.linear().transpose()) * 180.0 / M_PI;
+  const Eigen::Vector3d dt = (T_final.translation() - T_gt.translation()) * 100.0;
+  r->delta = {dr.x(), dr.y(), dr.z(), dt.x(), dt.y(), dt.z()};
+}
+
+namespace {
+
+// A capture prepared once for all trials that use it.
+struct Prepared {
+  std::vector<calib::CalibrationView> views;
+  Isometry3d T_gt = Isometry3d::Identity();
+  std::string error;  ///< non-empty when the capture could not be prepared
+};
+
+}  // namespace
+
+std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
+                                   const RunnerOptions& o) {
+  o.check();
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+
+  // 1. Captures: simulate or reuse, then prepare (edges), one after the other (each is parallel inside).
+  std::map<std::string, Prepared> prepared;  // key: capture folder
+  std::vector<std::string> capture_of(trials.size());
+  for (size_t i = 0; i < trials.size(); ++i) {
+    const auto& t = trials[i];
+    std::string dir;
+    try {
+      dir = ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
+    } catch (const Error& e) {
+      dir = "!" + t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);
+      prepared[dir].error = e.what();
+    }
+    capture_of[i] = dir;
+    if (prepared.count(dir)) continue;
+    Prepared& p = prepared[dir];
+    try {
+      const Capture capture = loadCapture(readCaptureManifest(dir));
+      if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
+      p.T_gt = capture.ground_truth->T_camera_lidar;
+      const Image8 image = readImage8(capture.manifest.image);
+      std::vector<std::string> warnings;
+      std::vector<calib::StageTiming> timings;
+      if (o.progress) o.progress("extracting edges of " + dir);
+      p.views.push_back(calib::prepareView(capture, image, o.pipeline, &warnings, &timings));
+    } catch (const Error& e) {
+      p.error = e.what();
+    }
+  }
+
+  // 2. Trials, in parallel; each writes only its own record.
+  std::vector<TrialRecord> records(trials.size());
+  std::mutex progress_mutex;
+  size_t done = 0;
+  tbb::parallel_for(size_t(0), trials.size(), [&](size_t i) {
+    TrialRecord& r = records[i];
+    r.spec = trials[i];
+    const Prepared& p = prepared.at(capture_of[i]);
+    const auto start = std::chrono::steady_clock::now();
+    if (!p.error.empty()) {
+      r.reason = p.error;
+    } else {
+      try {
+        const Isometry3d T0 = applyPerturbation(p.T_gt, makePerturbation(r.spec.perturb_deg, r.spec.perturb_cm / 100.0,
+                                                                          r.spec.seed));
+        const calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
+        const calib::CalibrationResult res = calib::calibrate(p.views, T0, po.calibrator);
+        r.ran = true;
+        r.calibrator_converged = res.converged;
+        r.reason = res.reason;
+        r.iterations = res.iterations;
+        for (int k = 0; k < calib::kNumEdgeTypes; ++k) {
+          r.edge_points[k] = static_cast<int>(res.per_type[k].edge_points);
+          r.matches[k] = static_cast<int>(res.per_type[k].matches);
+        }
+        fillErrors(T0, res.T_camera_lidar, p.T_gt, &r);
+        r.converged = res.converged && r.rotation_deg <= plan.max_rotation_deg &&
+                      r.translation_cm <= plan.max_translation_cm;
+      } catch (const Error& e) {
+        r.reason = e.what();
+      }
+    }
+    r.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (o.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      char line[512];
+      std::snprintf(line, sizeof(line), "[%zu/%zu] %s %s trial %d: %s, %.3f deg / %.2f cm", ++done, trials.size(),
+                    r.spec.scene.c_str(), r.spec.config.c_str(), r.spec.trial,
+                    r.converged ? "converged" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
+      o.progress(line);
+    }
+  });
+  return records;
+}
+
+}  // namespace mfcalib::validate

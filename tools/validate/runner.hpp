@@ -1,0 +1,57 @@
+#pragma once
+// Runs validation trials: simulates each (scene, LiDAR model, integration time) once into a cache of
+// capture folders, prepares each capture's edges once (they do not depend on the initial guess),
+// then runs every trial's registration from its exactly perturbed guess, in parallel over trials.
+// Results are stored by trial index, so they do not depend on the number of threads.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mfcalib/calib/pipeline.hpp"
+#include "validate/plan.hpp"
+#include "validate/trial.hpp"
+
+namespace mfcalib::validate {
+
+/// How captures are simulated (the same for every scene of a run).
+struct SimSettings {
+  int sub_rays = 32;                ///< per LiDAR pulse
+  int camera_width = 1280, camera_height = 1024;
+  int samples_per_pixel = 4;        ///< camera supersampling
+  std::string distortion = "plumb_bob";
+  std::uint64_t seed = 1;           ///< simulation seed (not the perturbation seeds)
+  void check() const;
+  /// Short stable hash of the settings, part of the cache folder name.
+  std::string tag() const;
+};
+
+struct RunnerOptions {
+  std::filesystem::path scenes_dir;   ///< where bundled scenes NAME.glb live
+  std::filesystem::path cache_dir;    ///< simulated captures (reused when present)
+  SimSettings sim;
+  calib::PipelineOptions pipeline;    ///< base calibrator options; each configuration switches edges/beam
+  int threads = 0;                    ///< 0 = all cores
+  std::function<void(const std::string&)> progress;  ///< one line per event; may be empty
+  void check() const;
+};
+
+/// The scene file for a plan entry: an existing .glb/.gltf path, or scenes_dir/NAME.glb. A folder with
+/// capture.yaml is a capture (returned empty: nothing to simulate). Throws mfcalib::Error when neither.
+std::filesystem::path resolveScene(const std::string& scene, const std::filesystem::path& scenes_dir);
+
+/// Simulates (or reuses) the capture of `scene` with `model` and `integration_s`; returns its folder.
+std::filesystem::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
+                                    const RunnerOptions& options);
+
+/// Calibrator options for a configuration name (parseConfig) on top of `base`.
+calib::PipelineOptions optionsForConfig(const std::string& config, const calib::PipelineOptions& base);
+
+/// Runs the trials; a trial that throws becomes a record with ran = false and the message.
+std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
+                                   const RunnerOptions& options);
+
+/// Fills a record's error fields from an estimate and the ground truth.
+void fillErrors(const Isometry3d& T_initial, const Isometry3d& T_final, const Isometry3d& T_gt, TrialRecord* r);
+
+}  // namespace mfcalib::validate
