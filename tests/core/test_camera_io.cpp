@@ -209,6 +209,14 @@ TEST_F(CameraIo, OpenCalibJsonAndTxt) {
   Eigen::Matrix4d expected;
   expected << 0, -1, 0, 0.1, 0, 0, -1, -0.2, 1, 0, 0, -0.3, 0, 0, 0, 1;
   EXPECT_LT((t.T_camera_lidar->matrix() - expected).norm(), 1e-12);
+  // The same with Windows line ends.
+  const CameraFile crlf = readCameraFile(write("calib_crlf.txt",
+                                               "K: 900 0 480 0 905 270 0 0 1\r\nD: -0.05 0.01 0.0002 0.0003\r\n"
+                                               "T: 0 -1 0 0.1 0 0 -1 -0.2 1 0 0 -0.3\r\n"));
+  EXPECT_DOUBLE_EQ(crlf.camera.cy, 270);
+  expectCoeffs(crlf.camera, {-0.05, 0.01, 0.0002, 0.0003, 0.0});
+  ASSERT_TRUE(crlf.T_camera_lidar.has_value());
+  EXPECT_LT((crlf.T_camera_lidar->matrix() - expected).norm(), 1e-12);
 }
 
 TEST_F(CameraIo, CanonicalRoundTripEveryModel) {
