@@ -1,0 +1,157 @@
+// `mfcalib calibrate` on bad input: each case gets its clear message and exit code, and a run that
+// fails never leaves an extrinsic file. Built from the shared real capture (skipped when absent).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/camera_io.hpp"
+#include "mfcalib/core/extrinsic_io.hpp"
+#include "mfcalib/core/image_io.hpp"
+#include "mfcalib/core/point_cloud_io.hpp"
+#include "mfcalib/core/se3.hpp"
+
+namespace fs = std::filesystem;
+using namespace mfcalib;
+
+namespace {
+
+const fs::path kReal = fs::path(MFCALIB_SHARED_DIR) / "data/real/pjlab-p64-road-a";
+
+struct Edits {
+  std::function<void(PointCloud&)> cloud;
+  std::function<void(Image8&)> image;
+  std::function<void(CameraModel&)> camera;
+  std::function<void(Isometry3d&)> initial;
+  bool write_initial = true;
+};
+
+fs::path makeCapture(const std::string& name, const Edits& e) {
+  const fs::path dir = fs::temp_directory_path() / ("mfcalib_test_calibrate_cli_" + std::to_string(::getpid())) / name;
+  fs::create_directories(dir);
+  PointCloud cloud = readPointCloud(kReal / "cloud.pcd");
+  if (e.cloud) e.cloud(cloud);
+  writePcd(dir / "cloud.pcd", cloud);
+  Image8 image = readImage8(kReal / "image.jpg");
+  if (e.image) e.image(image);
+  writeImage8(dir / "image.png", image);
+  CameraFile cf = readCameraFile(kReal / "calib.txt");
+  cf.camera.width = image.width;
+  cf.camera.height = image.height;
+  if (e.camera) e.camera(cf.camera);
+  cf.camera.check();
+  writeCameraYaml(dir / "camera.yaml", cf.camera);
+  std::string manifest = "format: mfcalib-capture/1\nlidar_model: spin64\ncloud: cloud.pcd\nimage: image.png\ncamera: camera.yaml\n";
+  if (e.write_initial) {
+    Extrinsic x;
+    x.T_camera_lidar = *cf.T_camera_lidar;
+    if (e.initial) e.initial(x.T_camera_lidar);
+    writeExtrinsicFile(dir / "initial.yaml", x);
+    manifest += "initial_extrinsic: initial.yaml\n";
+  }
+  writeTextAtomic(dir / "capture.yaml", manifest);
+  return dir;
+}
+
+struct Run {
+  int code = -1;
+  std::string output;
+  fs::path out;
+};
+
+Run calibrate(const fs::path& capture, const std::string& extra = "") {
+  Run r;
+  r.out = capture.parent_path() / (capture.filename().string() + "_out");
+  const fs::path log = capture.parent_path() / (capture.filename().string() + ".log");
+  const std::string cmd = std::string(MFCALIB_BINARY) + " calibrate " + capture.string() + " -o " + r.out.string() +
+                          " --no-pictures " + extra + " > " + log.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = readText(log);
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kReal / "cloud.pcd")) GTEST_SKIP() << "shared real capture not found at " << kReal;
+  }
+};
+
+}  // namespace
+
+TEST_F(CalibrateCli, EmptyCloudIsAnInputError) {
+  const Run r = calibrate(makeCapture("empty", {[](PointCloud& c) { c = c.select({}); }, {}, {}, {}}));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "cloud")) << r.output;
+  EXPECT_FALSE(fs::exists(r.out / "extrinsic.yaml"));
+}
+
+TEST_F(CalibrateCli, NoIntensitySwitchesIntensityEdgesOffAndStillRuns) {
+  const Run r = calibrate(makeCapture("nointensity", {[](PointCloud& c) { c.intensity.clear(); }, {}, {}, {}}));
+  EXPECT_TRUE(r.code == 0 || r.code == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "no intensity")) << r.output;
+  EXPECT_TRUE(fs::exists(r.out / "result.json"));
+  EXPECT_TRUE(contains(readText(r.out / "result.json"), "\"intensity\""));
+}
+
+TEST_F(CalibrateCli, CloudOutsideTheViewIsReportedNotCalibrated) {
+  const Run r = calibrate(makeCapture("outside", {{}, {}, {}, [](Isometry3d& T) {
+    T = makeIsometry(so3Exp(Eigen::Vector3d(0, M_PI, 0)), Eigen::Vector3d::Zero()) * T;  // camera looks backwards
+  }}));
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "not_visible")) << r.output;
+  EXPECT_TRUE(contains(readText(r.out / "result.json"), "\"converged\": false"));
+  EXPECT_FALSE(fs::exists(r.out / "extrinsic.yaml"));
+}
+
+TEST_F(CalibrateCli, OneColourImageHasNoEdges) {
+  const Run r = calibrate(makeCapture("grey", {{}, [](Image8& im) { std::fill(im.data.begin(), im.data.end(), 128); }, {}, {}}));
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "too_few_edges")) << r.output;
+  EXPECT_TRUE(contains(r.output, "image")) << r.output;
+  EXPECT_FALSE(fs::exists(r.out / "extrinsic.yaml"));
+}
+
+TEST_F(CalibrateCli, NanPointsAreDroppedWithAWarning) {
+  const Run r = calibrate(makeCapture("nan", {[](PointCloud& c) {
+    for (std::size_t i = 0; i < c.size(); i += 10) c.points[i].x() = std::nanf("");
+  }, {}, {}, {}}));
+  EXPECT_TRUE(r.code == 0 || r.code == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "NaN")) << r.output;
+  EXPECT_TRUE(fs::exists(r.out / "result.json"));
+}
+
+TEST_F(CalibrateCli, CameraModelOfAnotherSizeIsAnInputError) {
+  // Intrinsics of a 1280x800 camera (the real ones scaled by 2/3) for the 1920x1200 image.
+  const Run r = calibrate(makeCapture("wrongsize", {{}, {}, [](CameraModel& k) {
+    k.width = 1280;
+    k.height = 800;
+    k.fx *= 2.0 / 3.0;
+    k.fy *= 2.0 / 3.0;
+    k.cx *= 2.0 / 3.0;
+    k.cy *= 2.0 / 3.0;
+  }, {}}));
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_TRUE(contains(r.output, "1280x800")) << r.output;
+  EXPECT_TRUE(contains(r.output, "1920x1200")) << r.output;
+}
+
+TEST_F(CalibrateCli, MissingInitialGuessIsAUsageError) {
+  Edits e;
+  e.write_initial = false;
+  const Run r = calibrate(makeCapture("noinitial", e));
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--initial")) << r.output;
+  const Run bad = calibrate(makeCapture("badedges", {}), "--edges dc,xyz");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_TRUE(contains(bad.output, "xyz")) << bad.output;
+}
