@@ -1,14 +1,17 @@
 // Benchmark of the LiDAR edge extraction (calib/lidar_edges.hpp) on a large synthetic cloud:
 // an Avia-like scan (70.4 x 77.2 degrees, directions uniform in angle, 7.2 M points = 30 s at
 // 240 k points/s) of a room with boxes and painted stripes. Prints the time per stage.
-//   bench_lidar_edges [points=7200000] [repeats=1] [all|dc|sph]   (dc/sph: one path only)
+//   bench_lidar_edges [points=7200000] [repeats=1] [all|dc|sph] [threads=0]
+// (dc/sph: one path only; threads > 0 caps TBB, e.g. 1 to measure the CPU cost on a busy machine)
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <random>
+#include <tbb/global_control.h>
 #include <string>
 #include <vector>
 
@@ -62,6 +65,10 @@ int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 7'200'000;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 1;
   const std::string which = argc > 3 ? argv[3] : "all";
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 0;
+  std::unique_ptr<tbb::global_control> cap;
+  if (threads > 0)
+    cap = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
   calib::LidarEdgeOptions options;
   if (which == "dc") options.spherical.depth.enabled = options.spherical.intensity.enabled = false;
   if (which == "sph") options.depth_continuous.enabled = false;
