@@ -39,6 +39,30 @@ CameraRayTable::CameraRayTable(const CameraModel& camera) : width_(camera.width)
       }
     }
   });
+  // The centre ray of a pixel, solved with project() (cheap) rather than unproject(): start from the
+  // blend of the four corner rays and correct with the corner table's local Jacobian (d ray / d
+  // pixel) until the ray projects onto the pixel centre within 1e-9 px (2-3 steps for smooth
+  // models); unproject() when that does not converge.
+  auto exactCentreRay = [&](int x, int y, size_t k, size_t stride, Eigen::Vector3d* out) {
+    const Eigen::Vector3d c00 = corners_[k].cast<double>(), c10 = corners_[k + 1].cast<double>();
+    const Eigen::Vector3d c01 = corners_[k + stride].cast<double>(), c11 = corners_[k + stride + 1].cast<double>();
+    const Eigen::Vector3d du = 0.5 * ((c10 - c00) + (c11 - c01)), dv = 0.5 * ((c01 - c00) + (c11 - c10));
+    Eigen::Vector3d r = (0.25 * (c00 + c10 + c01 + c11)).normalized();
+    const Eigen::Vector2d target(x, y);
+    for (int it = 0; it < 6; ++it) {
+      bool ok = false;
+      const Eigen::Vector2d err = camera.project(r, &ok) - target;
+      if (!ok) break;
+      if (err.norm() < 1e-9) {
+        *out = r;
+        return true;
+      }
+      r = (r - du * err.x() - dv * err.y()).normalized();
+    }
+    if (!camera.unproject(target, out) || !out->allFinite()) return false;
+    out->normalize();
+    return true;
+  };
   valid_.assign(static_cast<size_t>(width_) * height_, 0);
   centres_.assign(valid_.size(), Eigen::Vector3f::Zero());
   tbb::parallel_for(0, height_, [&](int y) {
@@ -47,8 +71,8 @@ CameraRayTable::CameraRayTable(const CameraModel& camera) : width_(camera.width)
       const size_t p = static_cast<size_t>(y) * width_ + x;
       bool ok = corner_ok[k] && corner_ok[k + 1] && corner_ok[k + cw] && corner_ok[k + cw + 1];
       Eigen::Vector3d r;
-      ok = ok && camera.unproject(Eigen::Vector2d(x, y), &r) && r.allFinite();
-      if (ok) centres_[p] = r.normalized().cast<float>();
+      ok = ok && exactCentreRay(x, y, k, static_cast<size_t>(cw), &r);
+      if (ok) centres_[p] = r.cast<float>();
       valid_[p] = ok ? 1 : 0;
     }
   });
