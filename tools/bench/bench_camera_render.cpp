@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
     const mfcalib::sim::Scene scene = mfcalib::sim::Scene::load(scene_file);
     std::printf("scene %s: %zu triangles, %zu objects, load %.3f s, BVH %.3f s\n", scene_file.c_str(),
                 scene.stats().triangles, scene.stats().instances, scene.stats().load_seconds, scene.stats().bvh_seconds);
+    for (const std::string& w : scene.stats().warnings) std::printf("scene warning: %s\n", w.c_str());
     const mfcalib::CameraModel cam = benchCamera(model, width, height, fx);
     mfcalib::sim::CameraRenderOptions opt;
     opt.samples_per_pixel = spp;
