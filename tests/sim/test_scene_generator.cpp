@@ -1,0 +1,240 @@
+// Scene generator: determinism and size of the bundled scenes, the rig, loading through sim::Scene,
+// the edge analysis on a hand-built scene with known answers, and the edge mix each kind claims.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <map>
+
+#include "../../sim/src/scenegen_internal.hpp"  // SceneBuilder, for the analytic edge test
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/sim/scene.hpp"
+#include "mfcalib/sim/scene_generator.hpp"
+
+namespace fs = std::filesystem;
+using namespace mfcalib;
+using namespace mfcalib::sim;
+
+namespace {
+
+std::vector<std::uint8_t> readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+const SceneEdgeStats& statsFor(const std::string& kind, std::uint64_t seed) {
+  static std::map<std::pair<std::string, std::uint64_t>, SceneEdgeStats> cache;
+  auto key = std::make_pair(kind, seed);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    SceneGeneratorOptions o;
+    o.kind = kind;
+    o.seed = seed;
+    it = cache.emplace(key, analyzeEdges(generateScene(o))).first;
+  }
+  return it->second;
+}
+
+}  // namespace
+
+TEST(SceneGenerator, BundledScenesRegenerateByteIdenticallyAndAreSmall) {
+  const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes";
+  for (const SceneKindInfo& k : sceneKinds()) {
+    SCOPED_TRACE(k.name);
+    SceneGeneratorOptions o;
+    o.kind = k.name;
+    const std::vector<std::uint8_t> bytes = encodeGlb(generateScene(o));
+    EXPECT_LT(bytes.size(), 2u * 1000u * 1000u);
+    EXPECT_EQ(bytes, encodeGlb(generateScene(o)));  // same options, same bytes
+    const fs::path file = dir / (k.name + ".glb");
+    ASSERT_TRUE(fs::exists(file)) << file << " missing: run `mfcalib scene --all -o scenes`";
+    EXPECT_EQ(fs::file_size(file), bytes.size());
+    EXPECT_TRUE(readBytes(file) == bytes) << file << " differs from its kind + seed 1";
+  }
+}
+
+TEST(SceneGenerator, AnotherSeedGivesAnotherArrangement) {
+  for (const char* kind : {"office", "lab", "street"}) {
+    SceneGeneratorOptions a, b;
+    a.kind = b.kind = kind;
+    b.seed = 2;
+    EXPECT_NE(encodeGlb(generateScene(a)), encodeGlb(generateScene(b))) << kind;
+  }
+}
+
+TEST(SceneGenerator, RigIsAnAviaBesideACamera) {
+  SceneGeneratorOptions o;
+  o.kind = "corridor";
+  const GeneratedScene s = generateScene(o);
+  const Isometry3d T = s.T_camera_lidar();
+  const double offset = T.inverse().translation().norm();  // camera centre in the LiDAR frame
+  EXPECT_GT(offset, 0.05);
+  EXPECT_LT(offset, 0.10);
+  // Camera z (optical axis) nearly along the LiDAR x (forward), rotation small but not zero.
+  const Eigen::Vector3d axis = T.inverse().linear().col(2);
+  const double angle = std::acos(axis.dot(Eigen::Vector3d::UnitX())) * 180.0 / M_PI;
+  EXPECT_GT(angle, 0.5);
+  EXPECT_LT(angle, 3.0);
+}
+
+TEST(SceneGenerator, LoadsThroughTheSimulatorWithTheSameRig) {
+  const fs::path dir = fs::path(testing::TempDir()) / "scenegen_load";
+  for (const char* kind : {"office", "street", "degenerate"}) {
+    SCOPED_TRACE(kind);
+    SceneGeneratorOptions o;
+    o.kind = kind;
+    const GeneratedScene g = generateScene(o);
+    const fs::path file = dir / (std::string(kind) + ".glb");
+    const SceneWriteResult w = writeSceneGlb(g, file);
+    Scene scene = Scene::load(file);
+    ASSERT_TRUE(scene.rig().valid);
+    EXPECT_EQ(scene.stats().triangles, w.triangles);
+    EXPECT_GE(scene.stats().materials, g.materials.size());  // the loader may add its default material
+    EXPECT_LE(scene.stats().materials, g.materials.size() + 1);
+    EXPECT_TRUE(scene.stats().warnings.empty()) << scene.stats().warnings.front();
+    const Isometry3d dT = scene.rig().T_camera_lidar().inverse() * g.T_camera_lidar();
+    EXPECT_LT(dT.translation().norm(), 1e-6);
+    EXPECT_LT(so3Log(dT.linear()).norm(), 1e-6);
+    EXPECT_NEAR(scene.rig().camera_yfov, 2.0 * std::atan(512.0 / g.camera_fx), 1e-9);
+  }
+}
+
+TEST(SceneGenerator, WallReflectivityMatchesTheTargetThroughTheTexture) {
+  // degenerate: the wall material targets 0.6 mean reflectivity through a noisy plaster texture.
+  SceneGeneratorOptions o;
+  o.kind = "degenerate";
+  const fs::path file = fs::path(testing::TempDir()) / "scenegen_refl" / "wall.glb";
+  const GeneratedScene g = generateScene(o);
+  writeSceneGlb(g, file);
+  const Scene scene = Scene::load(file);
+  const Eigen::Vector3d o_w = g.T_world_lidar.translation();
+  double sum = 0.0;
+  int n = 0;
+  for (int i = -20; i <= 20; ++i) {
+    Ray r;
+    r.origin = o_w.cast<float>();
+    r.direction = Eigen::Vector3f(0.5f * static_cast<float>(i) / 20.0f, 0.0f, -1.0f);  // a horizontal fan
+    Hit h;
+    scene.intersect(&r, &h, 1);
+    ASSERT_TRUE(h.hit);
+    EXPECT_NEAR(h.distance * std::abs(r.direction.normalized().z()), 8.0, 0.01);
+    const float refl = scene.reflectivity(h);
+    if (refl > 0.3f) {  // skip the painted stripes
+      sum += refl;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 10);
+  EXPECT_NEAR(sum / n, 0.6, 0.06);
+}
+
+TEST(SceneGenerator, EdgeAnalysisOfACubeOnTheGround) {
+  // A 2 m cube turned 45 degrees, 8 m ahead, LiDAR at 1.5 m (below the top face): two faces
+  // visible. Expected: 1 convex crease (front corner, 2 m), concave creases along the two visible
+  // bottom edges (2 x 2 m), silhouettes at the two side corners and the two visible top edges (4 x 2 m).
+  GeneratedScene s;
+  gen::SceneBuilder b(&s);
+  const int m = b.addMaterial("grey", {0.5, 0.5, 0.5}, -1, 0.5);
+  b.quad("ground", gen::at(-40, 0, 60), {80, 0, 0}, {0, 0, 63}, m);
+  b.box("cube", gen::at(0, 1, 8), {1, 1, 1}, m, M_PI / 4);
+  gen::placeRig(&s, gen::at(0, 1.5, 0), 0.0);
+  EdgeAnalysisOptions opt;
+  opt.sample_spacing_m = 0.02;
+  const SceneEdgeStats st = analyzeEdges(s, opt);
+  EXPECT_EQ(st.crease_convex.edges, 1u);
+  EXPECT_NEAR(st.crease_convex.length_m, 2.0, 0.15);
+  EXPECT_EQ(st.crease_concave.edges, 2u);
+  EXPECT_NEAR(st.crease_concave.length_m, 4.0, 0.3);
+  EXPECT_EQ(st.silhouette.edges, 4u);
+  EXPECT_NEAR(st.silhouette.length_m, 8.0, 0.5);
+  EXPECT_EQ(st.texture.edges, 0u);
+}
+
+TEST(SceneGenerator, EdgeAnalysisOfAPole) {
+  // A vertical pole 6 m ahead, 4 m tall: two contour silhouettes, but only the part of it inside
+  // the camera's view (vertical half-angle atan(512/1100) = 25 deg) above and below the rig.
+  GeneratedScene s;
+  gen::SceneBuilder b(&s);
+  const int m = b.addMaterial("grey", {0.5, 0.5, 0.5}, -1, 0.5);
+  b.quad("ground", gen::at(-40, 0, 60), {80, 0, 0}, {0, 0, 63}, m);
+  b.cylinder("pole", gen::at(0, 0, 6), gen::at(0, 4, 6), 0.05, m);
+  gen::placeRig(&s, gen::at(0, 1.5, 0), 0.0);
+  const SceneEdgeStats st = analyzeEdges(s);
+  const double half = 6.0 * 512.0 / 1100.0;  // visible half height at 6 m
+  const double visible = std::min(4.0, 1.5 + half) - std::max(0.0, 1.5 - half);
+  EXPECT_NEAR(st.silhouette.length_m, 2.0 * visible, 0.3);
+  EXPECT_LT(st.creaseLength(), 0.2);
+}
+
+TEST(SceneGenerator, EachKindHasTheEdgeMixItClaims) {
+  for (std::uint64_t seed : {1u, 2u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const SceneEdgeStats& office = statsFor("office", seed);
+    EXPECT_GT(office.creaseLength(), 30.0);
+    EXPECT_GT(office.creaseLength(), 0.45 * office.totalLength());
+    EXPECT_GT(office.creaseLength(), office.silhouette.length_m);
+    EXPECT_EQ(office.constrained_dof, 6);
+
+    const SceneEdgeStats& corridor = statsFor("corridor", seed);
+    EXPECT_GT(corridor.texture.length_m, 1.5 * corridor.creaseLength());
+    EXPECT_GT(corridor.texture.length_m, corridor.silhouette.length_m);
+    EXPECT_EQ(corridor.constrained_dof, 6);
+
+    const SceneEdgeStats& lab = statsFor("lab", seed);
+    EXPECT_GT(lab.silhouette.length_m, lab.creaseLength() + lab.texture.length_m);
+    EXPECT_EQ(lab.constrained_dof, 6);
+
+    const SceneEdgeStats& facade = statsFor("facade", seed);
+    EXPECT_GT(facade.creaseLength(), 20.0);
+    EXPECT_GT(facade.texture.length_m, 20.0);
+    EXPECT_GT(facade.silhouette.length_m, 5.0);
+    EXPECT_EQ(facade.constrained_dof, 6);
+
+    const SceneEdgeStats& street = statsFor("street", seed);
+    EXPECT_GT(street.texture.length_m, street.creaseLength());
+    EXPECT_GT(street.silhouette.length_m, street.creaseLength());
+    EXPECT_EQ(street.constrained_dof, 6);
+
+    const SceneEdgeStats& open = statsFor("open", seed);
+    EXPECT_LT(open.creaseLength(), 0.15 * open.totalLength());
+    EXPECT_GT(open.texture.length_m, 20.0);
+    EXPECT_GT(open.silhouette.length_m, 10.0);
+    EXPECT_EQ(open.constrained_dof, 6);
+
+    const SceneEdgeStats& degenerate = statsFor("degenerate", seed);
+    EXPECT_LT(degenerate.constrained_dof, 6);
+    EXPECT_LT(degenerate.constraint_eigenvalues(0), 1e-6);
+
+    const SceneEdgeStats& beam = statsFor("beam", seed);
+    EXPECT_GT(beam.silhouette.length_m, 10.0);
+    EXPECT_EQ(beam.constrained_dof, 6);
+  }
+}
+
+TEST(SceneGenerator, BeamSilhouettesAreHorizontal) {
+  // Every depth-discontinuous sample of the beam scene lies on an upper board edge: horizontal.
+  SceneGeneratorOptions o;
+  o.kind = "beam";
+  GeneratedScene s = generateScene(o);
+  std::vector<FeatureEdge> kept;
+  for (const FeatureEdge& e : s.edges)
+    if (e.kind != FeatureEdge::Kind::kTexture && std::abs((e.b - e.a).normalized().y()) > 0.1) kept.push_back(e);
+  s.edges = kept;  // only the non-horizontal geometric candidates
+  EXPECT_LT(analyzeEdges(s).silhouette.length_m, 0.2);
+}
+
+TEST(SceneGenerator, RejectsBadOptions) {
+  SceneGeneratorOptions o;
+  o.kind = "castle";
+  EXPECT_THROW(generateScene(o), Error);
+  o.kind = "office";
+  o.size = 3.0;
+  EXPECT_THROW(generateScene(o), Error);
+  o.size = 1.0;
+  o.texture_size = 8;
+  EXPECT_THROW(generateScene(o), Error);
+  EdgeAnalysisOptions e;
+  e.sample_spacing_m = 0.0;
+  EXPECT_THROW(e.check(), Error);
+}
