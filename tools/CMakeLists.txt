@@ -27,6 +27,8 @@ endif()
 if(TARGET mfcalib_validate)
   target_link_libraries(mfcalib PRIVATE mfcalib::validate)
 endif()
+# Where the bundled scenes are found by default (overridable with --scenes-dir or MFCALIB_SCENES_DIR).
+target_compile_definitions(mfcalib PRIVATE MFCALIB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 mfcalib_set_warnings(mfcalib)
 
 # Benchmarks: tools/bench/bench_<name>.cpp, one executable each (not run by ctest; figures go to docs/).

@@ -57,3 +57,9 @@ std::vector<TrialSpec> selectShard(const std::vector<TrialSpec>& all, int i, int
 std::pair<int, int> parseShard(const std::string& text);
 
 }  // namespace mfcalib::validate
+
+namespace mfcalib::validate {
+/// The plan as JSON (written beside every shard, so `merge` can check the shards belong together).
+std::string planToJson(const ValidationPlan& plan);
+ValidationPlan planFromJson(const std::string& text, const std::string& source);
+}  // namespace mfcalib::validate
