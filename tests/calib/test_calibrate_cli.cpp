@@ -59,14 +59,14 @@ fs::path makeCapture(const std::string& name, const Edits& e) {
   return dir;
 }
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string output;
   fs::path out;
 };
 
-Run calibrate(const fs::path& capture, const std::string& extra = "") {
-  Run r;
+CliRun calibrate(const fs::path& capture, const std::string& extra = "") {
+  CliRun r;
   r.out = capture.parent_path() / (capture.filename().string() + "_out");
   const fs::path log = capture.parent_path() / (capture.filename().string() + ".log");
   const std::string cmd = std::string(MFCALIB_BINARY) + " calibrate " + capture.string() + " -o " + r.out.string() +
@@ -89,14 +89,14 @@ class CalibrateCli : public ::testing::Test {
 }  // namespace
 
 TEST_F(CalibrateCli, EmptyCloudIsAnInputError) {
-  const Run r = calibrate(makeCapture("empty", {[](PointCloud& c) { c = c.select({}); }, {}, {}, {}}));
+  const CliRun r = calibrate(makeCapture("empty", {[](PointCloud& c) { c = c.select({}); }, {}, {}, {}}));
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "cloud")) << r.output;
   EXPECT_FALSE(fs::exists(r.out / "extrinsic.yaml"));
 }
 
 TEST_F(CalibrateCli, NoIntensitySwitchesIntensityEdgesOffAndStillRuns) {
-  const Run r = calibrate(makeCapture("nointensity", {[](PointCloud& c) { c.intensity.clear(); }, {}, {}, {}}));
+  const CliRun r = calibrate(makeCapture("nointensity", {[](PointCloud& c) { c.intensity.clear(); }, {}, {}, {}}));
   EXPECT_TRUE(r.code == 0 || r.code == 3) << r.output;
   EXPECT_TRUE(contains(r.output, "no intensity")) << r.output;
   EXPECT_TRUE(fs::exists(r.out / "result.json"));
@@ -104,8 +104,9 @@ TEST_F(CalibrateCli, NoIntensitySwitchesIntensityEdgesOffAndStillRuns) {
 }
 
 TEST_F(CalibrateCli, CloudOutsideTheViewIsReportedNotCalibrated) {
-  const Run r = calibrate(makeCapture("outside", {{}, {}, {}, [](Isometry3d& T) {
-    T = makeIsometry(so3Exp(Eigen::Vector3d(0, M_PI, 0)), Eigen::Vector3d::Zero()) * T;  // camera looks backwards
+  const CliRun r = calibrate(makeCapture("outside", {{}, {}, {}, [](Isometry3d& T) {
+    // A 360-degree sweep is seen whatever the rotation: move the camera 1 km ahead, so every point is behind it.
+    T = makeIsometry(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -1000)) * T;
   }}));
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_TRUE(contains(r.output, "not_visible")) << r.output;
@@ -114,7 +115,7 @@ TEST_F(CalibrateCli, CloudOutsideTheViewIsReportedNotCalibrated) {
 }
 
 TEST_F(CalibrateCli, OneColourImageHasNoEdges) {
-  const Run r = calibrate(makeCapture("grey", {{}, [](Image8& im) { std::fill(im.data.begin(), im.data.end(), 128); }, {}, {}}));
+  const CliRun r = calibrate(makeCapture("grey", {{}, [](Image8& im) { std::fill(im.data.begin(), im.data.end(), 128); }, {}, {}}));
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_TRUE(contains(r.output, "too_few_edges")) << r.output;
   EXPECT_TRUE(contains(r.output, "image")) << r.output;
@@ -122,7 +123,7 @@ TEST_F(CalibrateCli, OneColourImageHasNoEdges) {
 }
 
 TEST_F(CalibrateCli, NanPointsAreDroppedWithAWarning) {
-  const Run r = calibrate(makeCapture("nan", {[](PointCloud& c) {
+  const CliRun r = calibrate(makeCapture("nan", {[](PointCloud& c) {
     for (std::size_t i = 0; i < c.size(); i += 10) c.points[i].x() = std::nanf("");
   }, {}, {}, {}}));
   EXPECT_TRUE(r.code == 0 || r.code == 3) << r.output;
@@ -132,7 +133,7 @@ TEST_F(CalibrateCli, NanPointsAreDroppedWithAWarning) {
 
 TEST_F(CalibrateCli, CameraModelOfAnotherSizeIsAnInputError) {
   // Intrinsics of a 1280x800 camera (the real ones scaled by 2/3) for the 1920x1200 image.
-  const Run r = calibrate(makeCapture("wrongsize", {{}, {}, [](CameraModel& k) {
+  const CliRun r = calibrate(makeCapture("wrongsize", {{}, {}, [](CameraModel& k) {
     k.width = 1280;
     k.height = 800;
     k.fx *= 2.0 / 3.0;
@@ -148,10 +149,10 @@ TEST_F(CalibrateCli, CameraModelOfAnotherSizeIsAnInputError) {
 TEST_F(CalibrateCli, MissingInitialGuessIsAUsageError) {
   Edits e;
   e.write_initial = false;
-  const Run r = calibrate(makeCapture("noinitial", e));
+  const CliRun r = calibrate(makeCapture("noinitial", e));
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "--initial")) << r.output;
-  const Run bad = calibrate(makeCapture("badedges", {}), "--edges dc,xyz");
+  const CliRun bad = calibrate(makeCapture("badedges", {}), "--edges dc,xyz");
   EXPECT_NE(bad.code, 0);
   EXPECT_TRUE(contains(bad.output, "xyz")) << bad.output;
 }
