@@ -26,7 +26,8 @@ TEST(ImageEdges, RectangleEdgesLieOnItsBoundary) {
   Image8 im = blank(200, 150, 40);
   for (int y = 50; y < 100; ++y)
     for (int x = 60; x < 140; ++x) im.data[static_cast<std::size_t>(y) * 200 + x] = 200;
-  im.data[10 * 200 + 10] = 255;  // a lone bright pixel: a tiny component that must be dropped
+  for (int y = 10; y < 13; ++y)  // a 3x3 speck: Canny rings it with a tiny component that must be dropped
+    for (int x = 10; x < 13; ++x) im.data[static_cast<std::size_t>(y) * 200 + x] = 255;
   const ImageEdgeResult r = extractImageEdges(im, ImageEdgeOptions{});
   ASSERT_GT(r.edges.pixels.size(), 240u);  // a one-pixel outline: perimeter about 2 * (80 + 50)
   EXPECT_GE(r.dropped_components, 1u);
