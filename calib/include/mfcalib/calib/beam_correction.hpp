@@ -27,7 +27,7 @@ struct BeamCorrectionOptions {
   BeamBiasModel model = BeamBiasModel::kThreshold;
   /// Fraction of the beam energy that must still fall on the foreground for it to be reported
   /// (kThreshold). Smaller = brighter foreground relative to the detection threshold = wider inflation.
-  double detection_fraction = 0.05;
+  double detection_fraction = 0.1;
   /// User-given beam (real sensors); when unset the capture's lidar_model supplies it.
   std::optional<BeamModel> beam;
   void check() const;
