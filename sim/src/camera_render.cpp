@@ -113,6 +113,7 @@ CameraRenderResult renderCamera(const Scene& scene, const CameraRayTable& table,
   const bool use_sun = options.sun_irradiance > 0.0;
   const bool trace_shadows = use_sun && options.shadows;
   const float sun_e = static_cast<float>(options.sun_irradiance), amb = static_cast<float>(options.ambient);
+  const Eigen::Vector3f amb_gradient = options.ambient_gradient.cast<float>();
   std::atomic<size_t> primary{0}, shadow{0};
 
   tbb::parallel_for(tbb::blocked_range<int>(0, H, 2), [&](const tbb::blocked_range<int>& rows) {
@@ -161,7 +162,7 @@ CameraRenderResult renderCamera(const Scene& scene, const CameraRayTable& table,
             continue;
           }
           const Eigen::Vector3f a = scene.albedo(h);
-          L = amb * a;
+          L = (amb * std::max(0.1f, 1.0f + h.normal.dot(amb_gradient))) * a;
           const float ndl = h.normal.dot(sun);
           if (!use_sun || ndl <= 0.0f) continue;
           if (!trace_shadows) {

@@ -73,6 +73,7 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                  {"samples_per_pixel", r.samples_per_pixel},
                  {"seed", r.seed},
                  {"sun_direction", {r.sun_direction.x(), r.sun_direction.y(), r.sun_direction.z()}},
+                 {"ambient_gradient", {r.ambient_gradient.x(), r.ambient_gradient.y(), r.ambient_gradient.z()}},
                  {"sun_irradiance", r.sun_irradiance},
                  {"ambient", r.ambient},
                  {"shadows", r.shadows},

@@ -73,6 +73,7 @@ CameraRenderOptions flatLight() {
   CameraRenderOptions o;
   o.sun_irradiance = 0.0;
   o.ambient = 1.0;
+  o.ambient_gradient.setZero();  // uniform ambient: exact expected values
   o.sky_color = Eigen::Vector3d::Zero();
   o.exposure = 0.8;
   o.noise = false;
@@ -201,6 +202,7 @@ TEST(CameraRender, SunShadowAmbientAndSky) {
   opt.sun_direction = Eigen::Vector3d(1, 0, -1);
   opt.sun_irradiance = 0.8;
   opt.ambient = 0.3;
+  opt.ambient_gradient.setZero();
   opt.exposure = 0.9;
   opt.noise = false;
   opt.channels = 3;

@@ -35,6 +35,11 @@ struct CameraRenderOptions {
   Eigen::Vector3d sun_direction = Eigen::Vector3d(0.35, 0.85, 0.40);  ///< towards the sun, world frame
   double sun_irradiance = 1.6;   ///< relative units; 0 = no sun (and no shadow rays)
   double ambient = 0.45;         ///< sky/ambient light on every surface, relative units
+  /// Directional part of the ambient light (world frame): a surface with normal n receives
+  /// ambient x max(0.1, 1 + g.n). Real indoor light comes from windows and lamps, so faces of one
+  /// box differ in brightness and creases show in the image as they do in real photographs; a
+  /// uniform ambient would make plane-plane edges invisible to the camera. Zero = uniform.
+  Eigen::Vector3d ambient_gradient = Eigen::Vector3d(0.25, 0.35, 0.15);
   Eigen::Vector3d sky_color = Eigen::Vector3d(0.55, 0.70, 0.95);  ///< linear RGB seen by missing rays
   bool shadows = true;           ///< trace shadow rays towards the sun
 
