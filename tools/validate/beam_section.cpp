@@ -25,7 +25,7 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
       try {
         const auto dir = ensureCapture(scene, model, plan.integration_s, options);
         const CaptureManifest m = readCaptureManifest(dir);
-        const PointCloud cloud = readPointCloud(m.cloud);
+        const PointCloud cloud = readPointCloud(m.resolve(m.cloud));
         const sim::Scene s = sim::Scene::load(file);
         const sim::SceneRayCaster caster(s);
         const BeamModel beam = options.pipeline.calibrator.beam.beam.value_or(lidarModel(model).beam);

@@ -135,7 +135,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       const Capture capture = loadCapture(readCaptureManifest(dir));
       if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
       p.T_gt = capture.ground_truth->T_camera_lidar;
-      const Image8 image = readImage8(capture.manifest.image);
+      const Image8 image = readImage8(capture.manifest.resolve(capture.manifest.image));
       std::vector<std::string> warnings;
       std::vector<calib::StageTiming> timings;
       if (o.progress) o.progress("extracting edges of " + dir);

@@ -1,0 +1,59 @@
+// CI accuracy gates on small simulated captures (short integration, reduced camera resolution), so
+// they run in well under a minute. Bounds come from measured values with a stated margin: they fail
+// when accuracy regresses, and the degenerate scene must be reported as not converged.
+//
+// Measured on 2026-12-13 (office, 2 s Avia, 16 sub-rays, 640x512 camera, 3 starts at 5 deg / 10 cm):
+// every start ends at 0.255 deg / 2.96 cm. The calibrator does not yet reach the targets
+// (0.1 deg / 1 cm, converged) on these captures — see docs/validation.md; the gate below holds the
+// line where it is (bound = measured x 1.5) so that a regression is caught.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "validate/plan.hpp"
+#include "validate/runner.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::validate;
+
+namespace {
+
+RunnerOptions gateOptions() {
+  RunnerOptions o;
+  o.scenes_dir = std::filesystem::path(MFCALIB_SOURCE_DIR) / "scenes";
+  o.cache_dir = std::filesystem::temp_directory_path() / "mfcalib_gate_captures";
+  o.sim.sub_rays = 16;
+  o.sim.camera_width = 640;
+  o.sim.camera_height = 512;
+  o.sim.samples_per_pixel = 4;
+  return o;
+}
+
+std::vector<TrialRecord> run(const std::string& scene, int trials, const std::vector<std::string>& configs) {
+  ValidationPlan plan;
+  plan.scenes = {scene};
+  plan.trials = trials;
+  plan.integration_s = 2.0;
+  plan.configs = configs;
+  return runTrials(expandPlan(plan), plan, gateOptions());
+}
+
+}  // namespace
+
+TEST(Gates, OfficeImprovesFromFiveDegreesTenCentimetres) {
+  for (const auto& r : run("office", 3, {"all"})) {
+    ASSERT_TRUE(r.ran) << r.reason;
+    EXPECT_NEAR(r.initial_rotation_deg, 5.0, 1e-9);
+    EXPECT_NEAR(r.initial_translation_cm, 10.0, 1e-9);
+    EXPECT_LT(r.rotation_deg, 0.40) << r.reason;    // measured 0.255 deg
+    EXPECT_LT(r.translation_cm, 4.5) << r.reason;   // measured 2.96 cm
+  }
+}
+
+TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
+  for (const auto& r : run("degenerate", 2, {"all"})) {
+    ASSERT_TRUE(r.ran) << r.reason;
+    EXPECT_FALSE(r.calibrator_converged) << "the degenerate scene must not be reported as calibrated";
+    EXPECT_FALSE(r.reason.empty());
+  }
+}
