@@ -38,7 +38,9 @@ TEST(Plan, ExpandCountsAndSeeds) {
   for (const auto& s : specs)
     if (s.study == "ablation") {
       const std::string k = s.scene + "#" + std::to_string(s.trial);
-      if (seed_of.count(k)) EXPECT_EQ(seed_of[k], s.seed);
+      if (seed_of.count(k)) {
+        EXPECT_EQ(seed_of[k], s.seed);
+      }
       seed_of[k] = s.seed;
     }
   std::set<std::uint64_t> distinct;

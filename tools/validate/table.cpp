@@ -24,6 +24,11 @@ std::string columnOf(const TrialRecord& r, const std::string& group_by) {
 
 void add(CellStats& c, const TrialRecord& r) {
   ++c.runs;
+  if (r.ran) {
+    ++c.ran;
+    c.mean_all_rotation_deg += (r.rotation_deg - c.mean_all_rotation_deg) / c.ran;
+    c.mean_all_translation_cm += (r.translation_cm - c.mean_all_translation_cm) / c.ran;
+  }
   if (!r.converged) return;
   // Running means keep the result independent of the grouping order.
   ++c.converged;
@@ -37,7 +42,11 @@ std::string formatCell(const CellStats* c) {
   if (!c || c->runs == 0) return "";
   char buf[96];
   if (c->converged == 0) {
-    std::snprintf(buf, sizeof(buf), "failed (0/%d)", c->runs);
+    if (c->ran > 0)
+      std::snprintf(buf, sizeof(buf), "failed (0/%d; all runs %.3f/%.2f)", c->runs, c->mean_all_rotation_deg,
+                    c->mean_all_translation_cm);
+    else
+      std::snprintf(buf, sizeof(buf), "failed (0/%d)", c->runs);
   } else if (c->converged == c->runs) {
     std::snprintf(buf, sizeof(buf), "%.3f/%.2f", c->mean_rotation_deg, c->mean_translation_cm);
   } else {
@@ -81,7 +90,8 @@ std::string tableMarkdown(const ErrorTable& t) {
     os << ' ' << formatCell(it == t.average.end() ? nullptr : &it->second) << " |\n";
   }
   os << "\nCells: mean rotation error (deg) / mean translation error (cm) over converged runs; "
-        "(k/n) = converged runs when not all converged.\n";
+        "(k/n) = converged runs when not all converged; 'all runs' = mean error over every run of a cell "
+        "where none converged.\n";
   return os.str();
 }
 

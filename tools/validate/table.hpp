@@ -16,6 +16,9 @@ struct CellStats {
   double mean_translation_cm = 0;
   double max_rotation_deg = 0;   ///< over converged runs
   double max_translation_cm = 0;
+  int ran = 0;                       ///< runs that produced an estimate (converged or not)
+  double mean_all_rotation_deg = 0;  ///< over every run that ran: what a non-converged cell still achieved
+  double mean_all_translation_cm = 0;
   double rate() const { return runs ? static_cast<double>(converged) / runs : 0.0; }
 };
 
