@@ -8,6 +8,8 @@
 // line where it is (bound = measured x 1.5) so that a regression is caught.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "validate/plan.hpp"
@@ -21,7 +23,8 @@ namespace {
 RunnerOptions gateOptions() {
   RunnerOptions o;
   o.scenes_dir = std::filesystem::path(MFCALIB_SOURCE_DIR) / "scenes";
-  o.cache_dir = std::filesystem::temp_directory_path() / "mfcalib_gate_captures";
+  // A folder of this process: a capture cached by an older build must never be judged by a newer one.
+  o.cache_dir = std::filesystem::temp_directory_path() / ("mfcalib_gate_" + std::to_string(::getpid()));
   o.sim.sub_rays = 16;
   o.sim.camera_width = 640;
   o.sim.camera_height = 512;
