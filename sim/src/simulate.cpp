@@ -1,5 +1,6 @@
 // One simulated capture (simulate.hpp): scene -> LiDAR + camera -> capture folder.
 #include "mfcalib/sim/simulate.hpp"
+#include "mfcalib/sim/top_view.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -199,6 +200,7 @@ SimulateResult simulateCapture(const SimulateOptions& o) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw Error(dir, "cannot create the output folder: " + ec.message());
   writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
+  if (!lidar.cloud.empty()) writeImage8(dir / "top_view.png", renderTopView(lidar.cloud));
   progress("write", 0.5);
   if (o.camera.enabled) {
     CameraRenderFiles files;

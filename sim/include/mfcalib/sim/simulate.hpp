@@ -8,6 +8,7 @@
 //   camera.yaml        intrinsics (core canonical)   ground_truth.yaml          exact T_camera_lidar
 //   capture.yaml       the manifest (lidar_model set, integration time)
 //   config.json        the effective configuration   simulation.json            counts and timings
+//   top_view.png       the cloud from above, artefacts coloured by label (sim/top_view.hpp)
 #include <array>
 #include <filesystem>
 #include <functional>
