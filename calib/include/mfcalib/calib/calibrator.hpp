@@ -45,7 +45,10 @@ struct CalibratorOptions {
   double max_sigma_rotation_deg = 0.1;     ///< any direction's 1-sigma above this: kUnconstrained
   double max_sigma_translation_cm = 1.0;   ///< (rotation and translation scaled by their bounds)
   double max_jump_rotation_deg = 15.0;     ///< farther from the initial guess: kDiverged
-  double max_jump_translation_cm = 50.0;
+  /// A CAD guess is rarely more than 10-20 cm off; a result farther than this from the guess means
+  /// the scene did not pin the translation (measured: corridor runs drifting 40-55 cm along the
+  /// corridor while reporting small 1-sigma), so it is reported as diverged rather than returned.
+  double max_jump_translation_cm = 30.0;
   double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
   double independence_cell_px = 4.0;       ///< matches in one image cell share kappa-neighbours: counted once for the covariance
   void check() const;
