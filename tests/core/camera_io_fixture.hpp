@@ -11,38 +11,19 @@
 
 #include "mfcalib/core/camera_io.hpp"
 #include "mfcalib/core/error.hpp"
+#include "temp_dir_fixture.hpp"
 
 namespace mfcalib::test {
 
 namespace fs = std::filesystem;
 
-class CameraIo : public ::testing::Test {
+class CameraIo : public TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("mfcalib_camera_io_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
+  CameraIo() : TempDirTest("camera_io") {}
   // The reader must throw one mfcalib::Error that names the file and contains `problem`.
   void expectError(const fs::path& file, const std::string& problem) {
-    try {
-      readCameraFile(file);
-      ADD_FAILURE() << file << ": no error, expected '" << problem << "'";
-    } catch (const Error& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(file.filename().string()), std::string::npos) << what;
-      EXPECT_NE(what.find(problem), std::string::npos) << "expected '" << problem << "' in: " << what;
-      EXPECT_EQ(what.find('\n'), std::string::npos) << "more than one line: " << what;
-    }
+    expectOneLineError(file, problem, [](const fs::path& f) { readCameraFile(f); });
   }
-  fs::path dir_;
 };
 
 inline void expectCoeffs(const CameraModel& c, const std::vector<double>& d) {

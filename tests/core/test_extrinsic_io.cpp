@@ -13,37 +13,19 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/extrinsic_io.hpp"
+#include "temp_dir_fixture.hpp"
 
 using namespace mfcalib;
 namespace fs = std::filesystem;
 
 namespace {
 
-class ExtrinsicIo : public ::testing::Test {
+class ExtrinsicIo : public mfcalib::test::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("mfcalib_extrinsic_io_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
+  ExtrinsicIo() : TempDirTest("extrinsic_io") {}
   void expectError(const fs::path& file, const std::string& problem) {
-    try {
-      readExtrinsicFile(file);
-      ADD_FAILURE() << file << ": no error, expected '" << problem << "'";
-    } catch (const Error& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find(file.filename().string()), std::string::npos) << what;
-      EXPECT_NE(what.find(problem), std::string::npos) << "expected '" << problem << "' in: " << what;
-      EXPECT_EQ(what.find('\n'), std::string::npos) << "more than one line: " << what;
-    }
+    expectOneLineError(file, problem, [](const fs::path& f) { readExtrinsicFile(f); });
   }
-  fs::path dir_;
 };
 
 // A LiDAR (x forward, z up) looking along the camera's optical axis (z forward, y down), slightly
