@@ -60,3 +60,25 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
     EXPECT_FALSE(r.reason.empty());
   }
 }
+
+// The beam correction must keep helping where inflation does not cancel: on the beam scene (bright
+// boards whose only depth jumps are upper edges, inflated across the wide axis). Measured on
+// 2026-12-13 (same small captures, 3 starts): with the correction 0.238 deg / 4.37 cm, without it
+// 0.343 deg / 9.18 cm (ratios 0.69 and 0.48); gates at 0.85 and 0.70.
+TEST(Gates, BeamCorrectionHelpsOnTheBeamScene) {
+  double rot[2] = {0, 0}, trans[2] = {0, 0};
+  int n[2] = {0, 0};
+  for (const auto& r : run("beam", 3, {"all", "all-nobeam"})) {
+    ASSERT_TRUE(r.ran) << r.reason;
+    const int k = r.spec.config == "all" ? 0 : 1;
+    rot[k] += r.rotation_deg;
+    trans[k] += r.translation_cm;
+    ++n[k];
+  }
+  ASSERT_EQ(n[0], 3);
+  ASSERT_EQ(n[1], 3);
+  EXPECT_LT(rot[0], 0.85 * rot[1]) << "rotation error with / without the beam correction: " << rot[0] / 3 << " / "
+                                   << rot[1] / 3 << " deg";
+  EXPECT_LT(trans[0], 0.70 * trans[1]) << "translation error with / without: " << trans[0] / 3 << " / "
+                                       << trans[1] / 3 << " cm";
+}
