@@ -176,8 +176,6 @@ void writeStripPlots(const std::filesystem::path& file, const std::vector<std::s
     const double m = std::max(std::abs(lo), std::abs(hi));  // symmetric about 0: errors around the truth
     lo = -1.1 * std::max(m, 1e-9);
     hi = -lo;
-    PlotOptions o;
-    o.title = "";
     const int x_off = 20 + static_cast<int>(p) * panel_width;
     const Axes ax{cv::Rect(x_off + 50, 50, panel_width - 62, height - 50 - 70), -0.5,
                   static_cast<double>(categories.size()) - 0.5, lo, hi, false};

@@ -118,16 +118,24 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
 
   // 1. Captures: simulate or reuse, then prepare (edges), one after the other (each is parallel inside).
   std::map<std::string, Prepared> prepared;  // key: capture folder
+  std::map<std::string, std::string> dir_of;  // (scene, model, time) -> capture folder, resolved once
   std::vector<std::string> capture_of(trials.size());
   for (size_t i = 0; i < trials.size(); ++i) {
     const auto& t = trials[i];
+    const std::string key = t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);
+    const auto known = dir_of.find(key);
+    if (known != dir_of.end()) {
+      capture_of[i] = known->second;
+      continue;
+    }
     std::string dir;
     try {
       dir = ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
     } catch (const Error& e) {
-      dir = "!" + t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);
+      dir = "!" + key;
       prepared[dir].error = e.what();
     }
+    dir_of[key] = dir;
     capture_of[i] = dir;
     if (prepared.count(dir)) continue;
     Prepared& p = prepared[dir];
@@ -145,11 +153,24 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
     }
   }
 
-  // 2. Trials, in parallel; each writes only its own record.
+  // 2. Trials, in parallel; each writes only its own record. Studies share trials (the main table's
+  //    "all" runs are also the beam study's "all" runs): each distinct trial runs once and is copied.
+  std::vector<size_t> first_of(trials.size()), unique;
+  {
+    std::map<std::string, size_t> seen;
+    for (size_t i = 0; i < trials.size(); ++i) {
+      TrialSpec s = trials[i];
+      s.study.clear();
+      const auto [it, inserted] = seen.emplace(s.key() + "|" + std::to_string(s.seed), i);
+      first_of[i] = it->second;
+      if (inserted) unique.push_back(i);
+    }
+  }
   std::vector<TrialRecord> records(trials.size());
   std::mutex progress_mutex;
   size_t done = 0;
-  tbb::parallel_for(size_t(0), trials.size(), [&](size_t i) {
+  tbb::parallel_for(size_t(0), unique.size(), [&](size_t u) {
+    const size_t i = unique[u];
     TrialRecord& r = records[i];
     r.spec = trials[i];
     const Prepared& p = prepared.at(capture_of[i]);
@@ -181,12 +202,17 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
     if (o.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
       char line[512];
-      std::snprintf(line, sizeof(line), "[%zu/%zu] %s %s trial %d: %s, %.3f deg / %.2f cm", ++done, trials.size(),
+      std::snprintf(line, sizeof(line), "[%zu/%zu] %s %s trial %d: %s, %.3f deg / %.2f cm", ++done, unique.size(),
                     r.spec.scene.c_str(), r.spec.config.c_str(), r.spec.trial,
                     r.converged ? "converged" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
       o.progress(line);
     }
   });
+  for (size_t i = 0; i < trials.size(); ++i)
+    if (first_of[i] != i) {
+      records[i] = records[first_of[i]];
+      records[i].spec = trials[i];
+    }
   return records;
 }
 
