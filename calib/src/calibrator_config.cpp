@@ -18,6 +18,12 @@ namespace {
 // Every scalar option once, by its dotted key; the same list serves writing and reading.
 template <class F>
 void bindAll(CalibratorOptions& o, F&& f) {
+  f("image_edges.auto_thresholds", o.image_edges.auto_thresholds);
+  f("image_edges.noise_factor", o.image_edges.noise_factor);
+  f("image_edges.low_ratio", o.image_edges.low_ratio);
+  f("image_edges.min_canny_high", o.image_edges.min_canny_high);
+  f("image_edges.subpixel", o.image_edges.subpixel);
+  f("image_edges.srgb_input", o.image_edges.srgb_input);
   f("image_edges.canny_low", o.image_edges.canny_low);
   f("image_edges.canny_high", o.image_edges.canny_high);
   f("image_edges.blur_sigma_px", o.image_edges.blur_sigma_px);

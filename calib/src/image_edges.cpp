@@ -2,6 +2,7 @@
 #include "mfcalib/calib/image_edges.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +11,8 @@
 namespace mfcalib::calib {
 
 void ImageEdgeOptions::check() const {
+  if (!(noise_factor > 0.0) || !(low_ratio > 0.0 && low_ratio <= 1.0) || !(min_canny_high > 0.0))
+    throw Error("image edges: need noise_factor > 0, low_ratio in (0, 1], min_canny_high > 0");
   if (!(canny_low >= 0.0) || !(canny_high > 0.0) || canny_low > canny_high)
     throw Error("image edges: need 0 <= canny_low <= canny_high, canny_high > 0");
   if (!(blur_sigma_px >= 0.0) || blur_sigma_px > 20.0) throw Error("image edges: blur_sigma_px must be in [0, 20]");
@@ -24,12 +27,63 @@ float ImageEdges::distanceAt(double u, double v, float outside) const {
 
 namespace {
 
-// Fills pixels, index and distance transform from a finished mask.
-void finish(ImageEdges& e) {
+// Grey-level noise sigma by Immerkaer (1996): the 3x3 kernel [1 -2 1; -2 4 -2; 1 -2 1] cancels
+// planes and linear ramps, so its response on the image is mostly noise; mean |response| times
+// sqrt(pi/2)/6 is the sigma of white Gaussian noise. Edges inflate it a little, which only makes the
+// thresholds more cautious.
+double noiseSigma(const cv::Mat& grey) {
+  if (grey.rows < 3 || grey.cols < 3) return 0.0;
+  const cv::Mat k = (cv::Mat_<float>(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  cv::Mat r;
+  cv::filter2D(grey, r, CV_32F, k, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+  const cv::Mat inner = cv::abs(r(cv::Rect(1, 1, grey.cols - 2, grey.rows - 2)));
+  return std::sqrt(M_PI / 2.0) / 6.0 * cv::mean(inner)[0];
+}
+
+// 1-sigma of the Sobel x response (after the blur) to unit white noise: the L2 norm of the combined
+// kernel, found by filtering an impulse the same way the image is filtered.
+double gradientNoiseGain(double blur_sigma_px) {
+  const int n = 2 * (static_cast<int>(std::ceil(4.0 * blur_sigma_px)) + 2) + 1;
+  cv::Mat impulse = cv::Mat::zeros(n, n, CV_32F);
+  impulse.at<float>(n / 2, n / 2) = 1.0f;
+  cv::Mat b = impulse;
+  if (blur_sigma_px > 0.0) cv::GaussianBlur(impulse, b, cv::Size(0, 0), blur_sigma_px);
+  cv::Mat gx;
+  cv::Sobel(b, gx, CV_32F, 1, 0, 3);
+  return cv::norm(gx, cv::NORM_L2);
+}
+
+// Sub-pixel position of an edge pixel: along the gradient direction, a parabola through the gradient
+// magnitude at -1, 0, +1 px (bilinear samples) has its maximum at offset t in [-0.5, 0.5].
+Eigen::Vector2d subpixelPosition(const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& mag, int x, int y) {
+  const float ux = gx.at<float>(y, x), uy = gy.at<float>(y, x);
+  const double norm = std::hypot(ux, uy);
+  if (!(norm > 0.0) || x < 1 || y < 1 || x >= mag.cols - 2 || y >= mag.rows - 2) return {x, y};
+  const double dx = ux / norm, dy = uy / norm;
+  auto sample = [&](double u, double v) {
+    const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
+    const double fx = u - x0, fy = v - y0;
+    const float* r0 = mag.ptr<float>(y0);
+    const float* r1 = mag.ptr<float>(y0 + 1);
+    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+  };
+  const double m0 = mag.at<float>(y, x), mm = sample(x - dx, y - dy), mp = sample(x + dx, y + dy);
+  const double curvature = mm - 2.0 * m0 + mp;
+  if (!(curvature < 0.0)) return {x, y};
+  const double t = std::clamp(0.5 * (mm - mp) / curvature, -0.5, 0.5);
+  return {x + t * dx, y + t * dy};
+}
+
+// Fills pixels (unless given), index and distance transform from a finished mask.
+void finish(ImageEdges& e, const std::vector<Eigen::Vector2d>* positions = nullptr) {
   e.pixels.clear();
-  for (int y = 0; y < e.height; ++y)
-    for (int x = 0; x < e.width; ++x)
-      if (e.mask[static_cast<std::size_t>(y) * e.width + x]) e.pixels.emplace_back(x, y);
+  if (positions) {
+    e.pixels = *positions;
+  } else {
+    for (int y = 0; y < e.height; ++y)
+      for (int x = 0; x < e.width; ++x)
+        if (e.mask[static_cast<std::size_t>(y) * e.width + x]) e.pixels.emplace_back(x, y);
+  }
   e.index.build(e.pixels, e.width, e.height);
   e.distance.assign(static_cast<std::size_t>(e.width) * e.height, 0.0f);
   cv::Mat mask(e.height, e.width, CV_8U, e.mask.data());
@@ -69,10 +123,19 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
   } else {
     blurred = src;
   }
-  cv::Mat edges;
-  cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, options.l2_gradient);
-
   ImageEdgeResult result;
+  result.noise_sigma = noiseSigma(src);
+  result.canny_low = options.canny_low;
+  result.canny_high = options.canny_high;
+  if (options.auto_thresholds) {
+    // L2 magnitude of two independent components: its noise scale is the per-axis sigma.
+    const double gradient_sigma = result.noise_sigma * gradientNoiseGain(options.blur_sigma_px);
+    result.canny_high = std::max(options.min_canny_high, options.noise_factor * gradient_sigma);
+    result.canny_low = options.low_ratio * result.canny_high;
+  }
+  cv::Mat edges;
+  cv::Canny(blurred, edges, result.canny_low, result.canny_high, 3, options.l2_gradient);
+
   result.canny_pixels = static_cast<std::size_t>(cv::countNonZero(edges));
   // Small components are texture and noise, not structure: they attract matches without meaning.
   cv::Mat labels, stats, centroids;
@@ -87,12 +150,36 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
   e.width = grey.width;
   e.height = grey.height;
   e.mask.assign(static_cast<std::size_t>(e.width) * e.height, 0);
+  cv::Mat gx, gy, mag;
+  if (options.subpixel) {
+    // Localise in linear light: an edge is where the irradiance is halfway, and the sRGB curve moves
+    // the gradient peak of a blurred step toward the dark side (by 0.2-0.5 px on lit box edges).
+    cv::Mat lin;
+    if (options.srgb_input) {
+      cv::Mat lut(1, 256, CV_32F);
+      for (int i = 0; i < 256; ++i) {
+        const double c = i / 255.0;
+        lut.at<float>(0, i) = static_cast<float>(255.0 * (c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4)));
+      }
+      cv::LUT(src, lut, lin);
+    } else {
+      src.convertTo(lin, CV_32F);
+    }
+    if (options.blur_sigma_px > 0.0) cv::GaussianBlur(lin, lin, cv::Size(0, 0), options.blur_sigma_px);
+    cv::Sobel(lin, gx, CV_32F, 1, 0, 3);
+    cv::Sobel(lin, gy, CV_32F, 0, 1, 3);
+    cv::magnitude(gx, gy, mag);
+  }
+  std::vector<Eigen::Vector2d> positions;
   for (int y = 0; y < e.height; ++y) {
     const int* row = labels.ptr<int>(y);
     for (int x = 0; x < e.width; ++x)
-      if (row[x] > 0 && keep[static_cast<std::size_t>(row[x])]) e.mask[static_cast<std::size_t>(y) * e.width + x] = 255;
+      if (row[x] > 0 && keep[static_cast<std::size_t>(row[x])]) {
+        e.mask[static_cast<std::size_t>(y) * e.width + x] = 255;
+        positions.push_back(options.subpixel ? subpixelPosition(gx, gy, mag, x, y) : Eigen::Vector2d(x, y));
+      }
   }
-  finish(e);
+  finish(e, &positions);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -93,7 +93,11 @@ Image8 drawDepthOverlay(const Image8& image, const PointCloud& cloud, const Came
 Image8 drawMatches(const ImageEdges& edges, const std::vector<MatchPoint>& points, const MatchResult& matches,
                    const CameraModel& cam, const Isometry3d& T) {
   cv::Mat out(edges.height, edges.width, CV_8UC3, cv::Scalar(0, 0, 0));
-  for (const auto& p : edges.pixels) out.at<cv::Vec3b>(static_cast<int>(p.y()), static_cast<int>(p.x())) = cv::Vec3b(200, 200, 200);
+  for (const auto& p : edges.pixels) {
+    const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, out.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, out.rows - 1);
+    out.at<cv::Vec3b>(y, x) = cv::Vec3b(200, 200, 200);
+  }
   for (const auto& p : points) {
     cv::Point px;
     if (projectInto(cam, T, p.P, &px) && px.x >= 0 && px.y >= 0 && px.x < out.cols && px.y < out.rows)

@@ -97,7 +97,8 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
   {
     std::ostringstream s;
     s << "image edges: " << ie.edges.pixels.size() << " pixels (" << ie.components - ie.dropped_components << " of "
-      << ie.components << " components kept) in " << timings->back().seconds << " s";
+      << ie.components << " components kept; noise " << ie.noise_sigma << " grey levels, Canny " << ie.canny_low << "/"
+      << ie.canny_high << ") in " << timings->back().seconds << " s";
     say(s.str());
   }
   if (ie.edges.pixels.empty()) warnings->push_back(name + ": the image has no edges (is it blank, one colour, or black?)");

@@ -324,12 +324,17 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
             out.normalize();
           }
           e.outward = out;
-          // Position: the mean of the outermost foreground points of the pixel.
+          // Position. The foreground points of the edge pixel reach only up to the last pulse that
+          // still hit the foreground, the background's nearest points start at the next pulse: the
+          // (inflated) edge lies between them. At ~1 point per 0.1 deg pixel (30 s of Avia) the
+          // outermost point alone sits half a point spacing inside, the bias the midpoint removes.
           const double d = img.min_range[p];
           const float lim = static_cast<float>(d + 0.5 * x.thr(d));
+          const float bg_lim = static_cast<float>(d + x.thr(d));
           b.proj.clear();
           for (std::uint32_t q = img.offsets[p]; q < img.offsets[p + 1]; ++q)
             if (img.slot_range[q] <= lim) b.proj.push_back({img.slot_point[q].cast<double>().dot(out), q});
+          if (b.proj.empty()) continue;
           const std::size_t m = std::min<std::size_t>(b.proj.size(), opt.depth.outermost_points);
           std::partial_sort(b.proj.begin(), b.proj.begin() + static_cast<std::ptrdiff_t>(m), b.proj.end(),
                             [](const auto& a, const auto& c) {
@@ -341,20 +346,63 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
             pos += img.slot_point[b.proj[j].second].cast<double>();
             isum += img.slot_intensity[b.proj[j].second];
           }
-          e.point = pos / double(m);
+          pos /= double(m);
+          // Angular position along `out` (radians, small angles) of the outermost foreground point
+          // and of the nearest background point beyond it in the 3x3 neighbourhood.
+          const Eigen::Vector3d outer = img.slot_point[b.proj[0].second].cast<double>();
+          const double a_fg = outer.normalized().dot(out);
+          double a_bg = INFINITY, bg_range_sum = 0.0, bg_int_sum = 0.0;
+          int bg_pixels = 0;
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              if (!x.inside(col + dx, row + dy)) continue;
+              const int q = img.pixel(col + dx, row + dy);
+              if (!img.filled(q)) continue;
+              for (std::uint32_t s = img.offsets[q]; s < img.offsets[q + 1]; ++s) {
+                if (img.slot_range[s] <= bg_lim) continue;
+                const double a = img.slot_point[s].cast<double>().normalized().dot(out);
+                if (a > a_fg) a_bg = std::min(a_bg, a);
+              }
+              if (q != p && img.min_range[q] > bg_lim) {
+                bg_range_sum += img.median_range[q];
+                bg_int_sum += img.intensity[q];
+                ++bg_pixels;
+              }
+            }
+          const double pixel_rad = std::max(img.res_az, img.res_el);
+          if (opt.depth.midpoint && std::isfinite(a_bg) && a_bg - a_fg < 2.0 * pixel_rad) {
+            // The mean outermost point moved out to the midpoint, perpendicular to its ray.
+            const double shift = (a_fg - pos.normalized().dot(out)) + 0.5 * (a_bg - a_fg);
+            pos += out * (shift * pos.norm());
+          }
+          if (bg_pixels > 0) {
+            e.bg_range = bg_range_sum / bg_pixels;
+            e.bg_intensity = bg_int_sum / bg_pixels;
+          }
+          e.point = pos;
           e.intensity = isum / double(m);
           e.range = e.point.norm();
           // Perpendicular to the ray of the point itself (not only of the pixel's centroid).
           const Eigen::Vector3d ray_e = e.point / std::max(e.range, 1e-12);
           e.outward = (out - out.dot(ray_e) * ray_e).normalized();
-          // Normal of the foreground surface: PCA of the nearby pixels at about the same range.
+          // Normal of the foreground surface: PCA of the nearby pixels at about the same range; their
+          // mean intensity (the edge pixel excluded) is the foreground's whole-footprint intensity.
           b.pts.clear();
+          double fg_int_sum = 0.0;
+          int fg_pixels = 0;
           for (int dy = -nw; dy <= nw; ++dy)
             for (int dx = -nw; dx <= nw; ++dx) {
               if (!x.inside(col + dx, row + dy)) continue;
               const int q = img.pixel(col + dx, row + dy);
-              if (img.filled(q) && std::abs(img.min_range[q] - d) < x.thr(d)) b.pts.push_back(x.fg(q));
+              if (img.filled(q) && std::abs(img.min_range[q] - d) < x.thr(d)) {
+                b.pts.push_back(x.fg(q));
+                if (q != p && !depth_mask.data[q]) {
+                  fg_int_sum += img.intensity[q];
+                  ++fg_pixels;
+                }
+              }
             }
+          e.fg_intensity = fg_pixels > 0 ? fg_int_sum / fg_pixels : e.intensity;
           const double tol = std::max(opt.depth.planar_rms, opt.depth.planar_rms_relative * d);
           if (pca(b.pts, pc) && pc.n >= 6 && std::sqrt(pc.ev(0)) < tol && pc.ev(1) > 4.0 * pc.ev(0)) {
             e.normal = pc.axis0.dot(pc.mean) > 0.0 ? Eigen::Vector3d(-pc.axis0) : pc.axis0;

@@ -21,6 +21,12 @@ struct LidarEdgePoint {
   Eigen::Vector3d outward = Eigen::Vector3d::Zero();
   double range = 0.0;          ///< metres from the LiDAR origin
   double intensity = 0.0;      ///< mean intensity of the supporting points (0-255)
+  // Depth-discontinuous only (0 when unknown): what the beam model needs to know which echo wins
+  // at the edge. The foreground's intensity away from the edge (whole footprint on it), and the
+  // range and intensity of the background just beyond it.
+  double fg_intensity = 0.0;
+  double bg_range = 0.0;
+  double bg_intensity = 0.0;
 };
 
 struct LidarEdges {

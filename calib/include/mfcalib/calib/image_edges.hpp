@@ -1,7 +1,14 @@
 #pragma once
 // Image edges (Sec. III-A / III-D-1 of the paper): Canny on the camera image, small components dropped,
-// the surviving edge pixels put in a 2D nearest-neighbour index (for the kappa-NN line fit of the
-// matcher) and a distance transform (for the coarse stage's alignment score).
+// every surviving edge pixel moved to the sub-pixel maximum of the gradient across the edge, put in a
+// 2D nearest-neighbour index (for the kappa-NN line fit of the matcher) and a distance transform (for
+// the coarse stage's alignment score).
+//
+// Thresholds: by default they follow the image's own noise (Immerkaer's estimate of the grey-level
+// sigma, propagated through the blur and the Sobel kernel), so that a dim, low-contrast image keeps
+// its weak silhouettes and a noisy one does not fill with speckle; fixed thresholds remain an option.
+// Why sub-pixel: Canny's pixel grid puts each edge up to 0.5 px off, and at depth jumps the side it
+// picks is the same along a whole edge, a bias the registration turns into a pose error.
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -12,8 +19,15 @@
 namespace mfcalib::calib {
 
 struct ImageEdgeOptions {
-  double canny_low = 40.0;        ///< hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
-  double canny_high = 100.0;      ///< hysteresis high threshold, same units
+  /// true: canny_high = max(min_canny_high, noise_factor * gradient noise sigma), canny_low = low_ratio * canny_high.
+  bool auto_thresholds = true;
+  double noise_factor = 8.0;      ///< auto: high threshold in gradient-noise sigmas
+  double low_ratio = 0.4;         ///< auto: low threshold as a fraction of the high one
+  double min_canny_high = 12.0;   ///< auto: never below this (a noise-free image still has quantisation)
+  double canny_low = 40.0;        ///< fixed: hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
+  double canny_high = 100.0;      ///< fixed: hysteresis high threshold, same units
+  bool subpixel = true;           ///< move edge pixels to the gradient maximum across the edge (parabola fit)
+  bool srgb_input = true;         ///< the image is sRGB-encoded: sub-pixel positions are found in linear light
   double blur_sigma_px = 1.0;     ///< Gaussian blur before Canny, pixels; 0 = no blur
   bool l2_gradient = true;        ///< exact gradient magnitude instead of |gx| + |gy|
   int min_component_px = 30;      ///< drop 8-connected edge components with fewer pixels than this
@@ -39,7 +53,7 @@ class PixelIndex {
 
 struct ImageEdges {
   int width = 0, height = 0;
-  std::vector<Eigen::Vector2d> pixels;  ///< edge pixel centres, (u, v) pixels
+  std::vector<Eigen::Vector2d> pixels;  ///< edge positions (u, v), pixels: sub-pixel, or the pixel centres
   std::vector<std::uint8_t> mask;       ///< width*height, 255 on edge pixels
   std::vector<float> distance;          ///< width*height, Euclidean distance to the nearest edge pixel, pixels
   PixelIndex index;                     ///< over `pixels`
@@ -53,6 +67,8 @@ struct ImageEdgeResult {
   std::size_t canny_pixels = 0;        ///< edge pixels Canny found
   std::size_t components = 0;          ///< 8-connected components before filtering
   std::size_t dropped_components = 0;  ///< components smaller than min_component_px
+  double noise_sigma = 0.0;            ///< estimated grey-level noise (1-sigma, 8-bit units)
+  double canny_low = 0.0, canny_high = 0.0;  ///< the thresholds used
   double time_ms = 0.0;
 };
 

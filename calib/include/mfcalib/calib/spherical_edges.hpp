@@ -15,7 +15,9 @@
 // surfaces that Canny cannot see).
 //
 // Position of a depth-edge point: the mean of the `outermost_points` foreground points of the
-// edge pixel that lie farthest along `outward`: on real Livox data the outermost inflation points,
+// edge pixel that lie farthest along `outward`, moved out (angularly) to halfway between the
+// outermost of them and the nearest background point beyond: the (inflated) edge lies somewhere in
+// that gap, and its middle is the unbiased guess. On real Livox data these are inflation points,
 // which the beam model (Sec. III-C, E_i = e_i V) then moves back. Intensity-edge point: the
 // centroid of the pixel's points (on a plane, at pixel precision).
 //
@@ -34,7 +36,8 @@ struct DepthDiscontinuousOptions {
   bool enabled = true;
   double jump_min = 0.15;        ///< m: smallest range jump between neighbouring pixels
   double jump_relative = 0.01;   ///< jump threshold grows with range: max(jump_min, this * range)
-  int outermost_points = 3;      ///< the edge point is the mean of this many outermost fg points
+  int outermost_points = 3;      ///< the edge point is the mean of this many outermost fg points ...
+  bool midpoint = true;          ///< ... moved out to halfway between the outermost fg and the nearest bg point
   int normal_window_px = 3;      ///< radius of the window for the foreground plane (PCA)
   double planar_rms = 0.02;      ///< m: foreground window planar when PCA RMS below this ...
   double planar_rms_relative = 0.002;  ///< ... or this times the range

@@ -1,0 +1,103 @@
+// How biased is each edge type at the TRUE extrinsic? For a simulated capture with ground truth,
+// matches every LiDAR edge point against the image edges at T_camera_lidar = ground truth and reports,
+// per edge type, the signed point-to-line distance (Eq. 9's z_i without weights):
+//  - depth-discontinuous points: signed along the projected outward direction (positive = the point
+//    projects beyond the image silhouette, onto the background): the inflation bias in pixels, with
+//    and without the beam correction;
+//  - all types: the mean image-plane shift sum(z_i n_i)/N (px), which a registration absorbs as a
+//    pose error, and the RMS distance.
+// A calibrator started at the truth drifts by about these shifts; a type with a large mean shift is
+// the one that biases the result.
+//   bench_edge_bias CAPTURE_DIR [max_distance_px=4]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/pipeline.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/image_io.hpp"
+
+int main(int argc, char** argv) {
+  using namespace mfcalib;
+  using namespace mfcalib::calib;
+  if (argc < 2) {
+    std::cerr << "usage: bench_edge_bias CAPTURE_DIR [max_distance_px=4]\n";
+    return 2;
+  }
+  try {
+    const double max_d = argc > 2 ? std::atof(argv[2]) : 4.0;
+    const Capture cap = loadCapture(readCaptureManifest(argv[1]));
+    if (!cap.ground_truth) throw Error(argv[1], "the capture has no ground truth");
+    const Image8 image = readImage8(cap.manifest.resolve(cap.manifest.image));
+    PipelineOptions po;
+    std::vector<std::string> warnings;
+    std::vector<StageTiming> timings;
+    const CalibrationView v = prepareView(cap, image, po, &warnings, &timings);
+    const Isometry3d T = cap.ground_truth->T_camera_lidar;
+    for (int corrected = 0; corrected < 2; ++corrected) {
+      BeamCorrectionOptions bo = po.calibrator.beam;
+      bo.enabled = corrected == 1;
+      std::vector<MatchPoint> pts;
+      std::vector<Eigen::Vector3d> outward;
+      for (std::size_t i = 0; i < v.lidar_edges.points.size(); ++i) {
+        const LidarEdgePoint& p = v.lidar_edges.points[i];
+        MatchPoint m;
+        m.P = p.point - inflationBias(p, v.beam, bo);
+        m.direction = p.direction;
+        m.type = p.type;
+        m.source = static_cast<int>(i);
+        pts.push_back(m);
+        outward.push_back(p.outward);
+      }
+      const MatchResult mr = matchEdges(pts, v.camera, v.image_edges, T, max_d, po.calibrator.matcher);
+      if (const char* dump = std::getenv("EDGE_BIAS_CSV"); dump && corrected == 0) {
+        // Every match at the truth, for plotting: type, projected u v, line normal, signed distance, range.
+        std::FILE* f = std::fopen(dump, "w");
+        if (!f) throw Error(dump, "cannot write");
+        std::fprintf(f, "type,u,v,nx,ny,d,range\n");
+        for (const EdgeMatch& m : mr.matches) {
+          const MatchPoint& mp = pts[static_cast<std::size_t>(m.point)];
+          const Eigen::Vector2d uv = v.camera.project(T * mp.P);
+          std::fprintf(f, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f\n", static_cast<int>(m.type), uv.x(), uv.y(), m.n.x(), m.n.y(),
+                       m.distance_px, mp.P.norm());
+        }
+        std::fclose(f);
+      }
+      std::printf("beam correction %s, matches within %.1f px at the ground truth:\n", corrected ? "ON" : "off", max_d);
+      for (int t = 0; t < kNumEdgeTypes; ++t) {
+        Eigen::Vector2d shift = Eigen::Vector2d::Zero();
+        double sq = 0.0, out_sum = 0.0;
+        std::size_t n = 0, n_out = 0, beyond = 0;
+        for (const EdgeMatch& m : mr.matches) {
+          if (static_cast<int>(m.type) != t) continue;
+          ++n;
+          shift += m.distance_px * m.n;
+          sq += m.distance_px * m.distance_px;
+          const MatchPoint& mp = pts[static_cast<std::size_t>(m.point)];
+          const Eigen::Vector3d& o = outward[static_cast<std::size_t>(mp.source)];
+          if (o.squaredNorm() > 0.5) {
+            // Image direction of the outward vector: project a point 1 cm further out.
+            const Eigen::Vector3d Pc = T * mp.P, Po = T * (mp.P + 0.01 * o);
+            const Eigen::Vector2d a = v.camera.project(Pc), b = v.camera.project(Po);
+            const double s = (b - a).dot(m.n) >= 0.0 ? 1.0 : -1.0;
+            out_sum += s * m.distance_px;
+            ++n_out;
+            if (s * m.distance_px > 0.0) ++beyond;
+          }
+        }
+        if (n == 0) continue;
+        std::printf("  %-20s %6zu matches  rms %.2f px  mean shift (%+.3f, %+.3f) px", edgeTypeName(EdgeType(t)).c_str(), n,
+                    std::sqrt(sq / n), shift.x() / n, shift.y() / n);
+        if (n_out > 0) std::printf("  outward %+.3f px (%.0f%% beyond)", out_sum / n_out, 100.0 * beyond / n_out);
+        std::printf("\n");
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "bench_edge_bias: " << e.what() << "\n";
+    return 1;
+  }
+}
