@@ -63,12 +63,14 @@ std::string resultToJson(const CalibrationResult& r) {
   j["solver_iterations"] = r.solver_iterations;
   j["final_cost"] = r.final_cost;
   j["matches"] = r.matches;
+  j["match_fraction"] = r.match_fraction;
   json types = json::object();
   for (int t = 0; t < kNumEdgeTypes; ++t) {
     const EdgeTypeStats& s = r.per_type[static_cast<std::size_t>(t)];
     types[edgeTypeName(static_cast<EdgeType>(t))] = {
         {"edge_points", s.edge_points}, {"used_points", s.used_points}, {"matches", s.matches},
         {"residual_mean_px", s.residual_mean_px}, {"residual_rms_px", s.residual_rms_px},
+        {"visible_points", s.visible_points}, {"match_fraction", s.match_fraction},
         {"residual_median_abs_px", s.residual_median_abs_px}, {"residual_p90_abs_px", s.residual_p90_abs_px}};
   }
   j["edge_types"] = types;
@@ -90,6 +92,8 @@ std::string resultToJson(const CalibrationResult& r) {
                      {"inflation", r.covariance_inflation},
                      {"sigma_rotation_deg", vec3(r.sigma_rotation_deg)},
                      {"sigma_translation_cm", vec3(r.sigma_translation_cm)},
+                     {"jackknife_sigma_rotation_deg", vec3(r.jackknife_sigma_rotation_deg)},
+                     {"jackknife_sigma_translation_cm", vec3(r.jackknife_sigma_translation_cm)},
                      {"worst_direction_ratio", r.worst_direction_ratio}};
   json tm = json::object();
   for (const auto& s : r.timings) tm[s.stage] = tm.contains(s.stage) ? tm[s.stage].get<double>() + s.seconds : s.seconds;

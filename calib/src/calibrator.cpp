@@ -8,6 +8,7 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "jackknife.hpp"
 #include "verdict.hpp"
 
 namespace mfcalib::calib {
@@ -30,7 +31,10 @@ void CalibratorOptions::check() const {
     throw Error("calibrator: covariance bounds must be > 0");
   if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("calibrator: jump bounds must be > 0");
   if (!(max_rms_residual_px > 0.0)) throw Error("calibrator: max_rms_residual_px must be > 0");
+  if (!(min_match_fraction >= 0.0 && min_match_fraction <= 1.0)) throw Error("calibrator: min_match_fraction must be in [0, 1]");
   if (!(independence_cell_px >= 0.0)) throw Error("calibrator: independence_cell_px must be >= 0");
+  if (jackknife_groups < 0 || jackknife_groups > 32 || !(jackknife_cell_px > 0.0))
+    throw Error("calibrator: jackknife_groups must be in [0, 32] and jackknife_cell_px > 0");
   if (!use_types[0] && !use_types[1] && !use_types[2]) throw Error("calibrator: no edge type selected");
 }
 
@@ -233,6 +237,17 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
 
   // Statistics, covariance and the verdict at the final pose.
   t = std::chrono::steady_clock::now();
+  if (settled && o.jackknife_groups >= 2) {
+    const JackknifeResult jk = regionJackknife(residuals, cameras, r.T_camera_lidar, o.solver,
+                                               JackknifeOptions{o.jackknife_groups, o.jackknife_cell_px});
+    if (jk.computed) {
+      r.covariance_jackknife = jk.covariance;
+      for (int a = 0; a < 3; ++a) {
+        r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, jk.covariance(a, a))) * 180.0 / M_PI;
+        r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, jk.covariance(3 + a, 3 + a))) * 100.0;
+      }
+    }
+  }
   const Verdict verdict = judge(views, points, matches, residuals, last, settled, o, r);
   r.addTiming("covariance", secondsSince(t));
   return finish(verdict.failure, verdict.reason);

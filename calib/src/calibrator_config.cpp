@@ -31,6 +31,9 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("image_edges.min_component_px", o.image_edges.min_component_px);
   f("beam.enabled", o.beam.enabled);
   f("beam.detection_fraction", o.beam.detection_fraction);
+  f("beam.detection_range_10pct_m", o.beam.detection_range_10pct_m);
+  f("beam.min_fraction", o.beam.min_fraction);
+  f("beam.retro_max_reflectivity", o.beam.retro_max_reflectivity);
   f("noise.enabled", o.noise.enabled);
   f("noise.range_sigma_m", o.noise.range_sigma_m);
   f("noise.bearing_sigma_deg", o.noise.bearing_sigma_deg);
@@ -69,6 +72,9 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("max_jump_rotation_deg", o.max_jump_rotation_deg);
   f("max_jump_translation_cm", o.max_jump_translation_cm);
   f("max_rms_residual_px", o.max_rms_residual_px);
+  f("min_match_fraction", o.min_match_fraction);
+  f("jackknife_groups", o.jackknife_groups);
+  f("jackknife_cell_px", o.jackknife_cell_px);
   f("independence_cell_px", o.independence_cell_px);
 }
 
@@ -169,6 +175,7 @@ std::string optionsToJson(const CalibratorOptions& options) {
   json j = json::object();
   bindAll(o, Writer{&j});
   j["beam"]["model"] = beamBiasModelName(o.beam.model);
+  j["beam"]["return_mode"] = returnModeName(o.beam.return_mode);
   if (o.beam.beam) {
     j["beam"]["divergence_vertical_deg"] = o.beam.beam->divergence_vertical_deg;
     j["beam"]["divergence_horizontal_deg"] = o.beam.beam->divergence_horizontal_deg;
@@ -202,6 +209,10 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
   std::size_t special = 0;
   if (j.contains("beam") && j["beam"].contains("model")) {
     o.beam.model = parseBeamBiasModel(j["beam"]["model"].get<std::string>());
+    ++special;
+  }
+  if (j.contains("beam") && j["beam"].contains("return_mode")) {
+    o.beam.return_mode = parseReturnMode(j["beam"]["return_mode"].get<std::string>());
     ++special;
   }
   if (j.contains("solver") && j["solver"].contains("loss")) {

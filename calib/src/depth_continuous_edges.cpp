@@ -29,6 +29,8 @@ void DepthContinuousOptions::check() const {
   if (!(support_radius > 0.0)) throw Error(who, "support_radius must be > 0 m");
   if (min_support_points < 1) throw Error(who, "min_support_points must be >= 1");
   if (!(min_segment_length >= 0.0)) throw Error(who, "min_segment_length must be >= 0 m");
+  if (!(refit_margin >= 0.0) || !(refit_margin_relative >= 0.0))
+    throw Error(who, "refit_margin and refit_margin_relative must be >= 0");
   if (max_points != 0 && max_points < 1000) throw Error(who, "max_points must be 0 or >= 1000");
 }
 
@@ -247,13 +249,51 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
           const double c = pl[a].normal.dot(pl[b].normal);
           if (c > cos_min || c < cos_max) continue;
           ++out[vi].pairs;
-          Eigen::Vector3d dir = pl[a].normal.cross(pl[b].normal).normalized();
-          int big = 0;
-          dir.cwiseAbs().maxCoeff(&big);
-          if (dir(big) < 0) dir = -dir;  // canonical sign: same line, same direction
-          Eigen::Matrix3d A;
-          A << pl[a].normal.transpose(), pl[b].normal.transpose(), dir.transpose();
-          const Eigen::Vector3d x0 = A.inverse() * Eigen::Vector3d(pl[a].offset, pl[b].offset, 0.0);
+          const auto line = [](const VoxelPlane& pa, const VoxelPlane& pb, Eigen::Vector3d* d, Eigen::Vector3d* x) {
+            *d = pa.normal.cross(pb.normal).normalized();
+            int big = 0;
+            d->cwiseAbs().maxCoeff(&big);
+            if ((*d)(big) < 0) *d = -*d;  // canonical sign: same line, same direction
+            Eigen::Matrix3d A;
+            A << pa.normal.transpose(), pb.normal.transpose(), d->transpose();
+            *x = A.inverse() * Eigen::Vector3d(pa.offset, pb.offset, 0.0);
+          };
+          Eigen::Vector3d dir, x0;
+          line(pl[a], pl[b], &dir, &x0);
+          if (opt.refit_margin > 0.0) {
+            // Near the line a divergent beam's footprint covers both planes and its echo mixes
+            // them, pulling those points off either plane (by ~0.5 px in the image on a 30 s Avia
+            // capture, measured with bench_edge_bias): refit each plane without that band.
+            // The footprint stretches by 1 / cos(incidence) on each plane: a floor seen at grazing
+            // incidence is mixed with the wall it meets over tens of centimetres.
+            const Eigen::Vector3d ray0 = x0.normalized();
+            const double base = std::max(opt.refit_margin, opt.refit_margin_relative * x0.norm());
+            const double margin_a = base / std::max(0.1, std::abs(pl[a].normal.dot(ray0)));
+            const double margin_b = base / std::max(0.1, std::abs(pl[b].normal.dot(ray0)));
+            VoxelPlane ra = pl[a], rb = pl[b];
+            s.fit.inliers.clear();
+            s.fit.global.clear();
+            for (std::size_t m = 0; m < n; ++m) {
+              const Eigen::Vector3d p = pts[idx[m]].cast<double>();
+              const double t = dir.dot(p - x0);
+              const double d2 = (p - x0 - t * dir).squaredNorm();
+              if (std::abs(pl[a].normal.dot(p) - pl[a].offset) <= thick) {
+                if (d2 >= margin_a * margin_a) s.fit.inliers.push_back(idx[m]);
+              } else if (std::abs(pl[b].normal.dot(p) - pl[b].offset) <= thick) {
+                if (d2 >= margin_b * margin_b) s.fit.global.push_back(idx[m]);
+              }
+            }
+            const std::size_t need = static_cast<std::size_t>(std::max(10, opt.plane.min_points / 2));
+            if (s.fit.inliers.size() >= need && s.fit.global.size() >= need &&
+                fitPlanePca(pts.data(), s.fit.inliers.data(), s.fit.inliers.size(), ra) &&
+                fitPlanePca(pts.data(), s.fit.global.data(), s.fit.global.size(), rb)) {
+              // Keep the sensor-facing orientation of the original fit.
+              if (ra.normal.dot(pl[a].normal) < 0) { ra.normal = -ra.normal; ra.offset = -ra.offset; }
+              if (rb.normal.dot(pl[b].normal) < 0) { rb.normal = -rb.normal; rb.offset = -rb.offset; }
+              const double c2 = ra.normal.dot(rb.normal);
+              if (c2 <= cos_min && c2 >= cos_max) line(ra, rb, &dir, &x0);
+            }
+          }
           // Clip to the voxel's box grown by `tau` (slabs): an edge on a voxel face is fitted
           // slightly differently by each voxel around it, and each might place it just outside
           // its own box; the overlap is removed afterwards (dedupe below).

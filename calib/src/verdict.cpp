@@ -80,6 +80,22 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
   }
   for (int t = 0; t < kNumEdgeTypes; ++t) residualStats(per_type[static_cast<std::size_t>(t)], r.per_type[static_cast<std::size_t>(t)]);
   r.matches = residuals.size();
+  // How much of what the LiDAR sees in the camera's view found an image edge. At the right pose most
+  // edges do (measured: 0.70-0.95 on the bundled scenes); a pose that locked onto the wrong edges
+  // (rotated by degrees, the same RMS) explains only part of them.
+  std::size_t visible = 0, matched = 0;
+  for (auto& s : r.per_type) s.visible_points = 0;
+  for (const auto& mr : matches)
+    for (int t = 0; t < kNumEdgeTypes; ++t) {
+      const MatchCounts& c = mr.counts[static_cast<std::size_t>(t)];
+      r.per_type[static_cast<std::size_t>(t)].visible_points += c.points - c.outside;
+    }
+  for (auto& s : r.per_type) {
+    s.match_fraction = s.visible_points ? static_cast<double>(s.matches) / static_cast<double>(s.visible_points) : 0.0;
+    visible += s.visible_points;
+    matched += s.matches;
+  }
+  r.match_fraction = visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
 
   // Covariance (Sec. III-D's maximum-likelihood problem): (J^T W J)^-1 scaled by the residual variance,
   // inflated because neighbouring edge points share their kappa image pixels (not independent).
@@ -110,7 +126,7 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
   // Scale by the bounds so one eigen-decomposition tests every direction, mixed ones included.
   Vector6d scale;
   scale << Eigen::Vector3d::Constant(180.0 / M_PI / o.max_sigma_rotation_deg), Eigen::Vector3d::Constant(100.0 / o.max_sigma_translation_cm);
-  const Matrix6d S = scale.asDiagonal() * r.covariance * scale.asDiagonal();
+  const Matrix6d S = scale.asDiagonal() * (r.covariance + r.covariance_jackknife) * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (S + S.transpose()));
   r.worst_direction_ratio = std::sqrt(std::max(0.0, es.eigenvalues()(5)));
   r.worst_direction = es.eigenvectors().col(5);
@@ -127,6 +143,9 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
                 " the 1-sigma is " + fmt(r.worst_direction_ratio) + "x the bound (" + fmt(o.max_sigma_rotation_deg) + " deg / " +
                 fmt(o.max_sigma_translation_cm) + " cm)"};
   }
+  if (r.match_fraction < o.min_match_fraction)
+    return {FailureReason::kPoorFit, "only " + fmt(100.0 * r.match_fraction, 3) + "% of the LiDAR edge points in view match an image edge (need " +
+                                         fmt(100.0 * o.min_match_fraction, 3) + "%): the pose may have locked onto the wrong edges"};
   if (rms > o.max_rms_residual_px)
     return {FailureReason::kPoorFit, "residuals too large: RMS " + fmt(rms) + " px (bound " + fmt(o.max_rms_residual_px) + " px)"};
   if (!settled)

@@ -113,7 +113,8 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     s << "converged: " << r.reason << "\n";
     s << "T_camera_lidar: " << poseLine(r.T_camera_lidar) << "\n";
     s << "1-sigma: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation " << r.sigma_translation_cm.transpose()
-      << " cm\n";
+      << " cm (Hessian); region jackknife " << r.jackknife_sigma_rotation_deg.transpose() << " deg, "
+      << r.jackknife_sigma_translation_cm.transpose() << " cm\n";
   } else {
     s << "NOT CONVERGED (" << calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
   }

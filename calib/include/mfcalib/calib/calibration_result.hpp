@@ -35,6 +35,8 @@ struct EdgeTypeStats {
   std::size_t edge_points = 0;   ///< extracted (all captures)
   std::size_t used_points = 0;   ///< after type selection and subsampling
   std::size_t matches = 0;       ///< matched at the final pose
+  std::size_t visible_points = 0;  ///< used points that project into the image at the final pose
+  double match_fraction = 0.0;     ///< matches / visible_points
   double residual_mean_px = 0.0;    ///< of z_i at the final pose (signed)
   double residual_rms_px = 0.0;
   double residual_median_abs_px = 0.0;
@@ -69,6 +71,7 @@ struct CalibrationResult {
   int solver_iterations = 0;   ///< Levenberg-Marquardt iterations, all rounds
   double final_cost = 0.0;     ///< Ceres cost of the last round (1/2 sum rho(z^2/sigma^2))
   std::size_t matches = 0;     ///< final matches, all types
+  double match_fraction = 0.0;  ///< matched / visible used points, all types
   std::array<EdgeTypeStats, kNumEdgeTypes> per_type{};
   std::vector<IterationRecord> history;
 
@@ -77,6 +80,11 @@ struct CalibrationResult {
   double covariance_inflation = 1.0;       ///< matches / independent image cells (correlated neighbours)
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();     ///< 1-sigma about x, y, z
   Eigen::Vector3d sigma_translation_cm = Eigen::Vector3d::Zero();   ///< 1-sigma along x, y, z
+  /// Spread of leave-one-region-group-out re-solves (jackknife.hpp): the dependence on which
+  /// structures are in view, which the Hessian cannot see. The verdict bounds covariance + this.
+  Matrix6d covariance_jackknife = Matrix6d::Zero();
+  Eigen::Vector3d jackknife_sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d jackknife_sigma_translation_cm = Eigen::Vector3d::Zero();
   double worst_direction_ratio = 0.0;  ///< largest 1-sigma / bound over all pose directions (> 1: unconstrained)
   Vector6d worst_direction = Vector6d::Zero();  ///< that direction (unit, in bound-scaled tangent units)
 

@@ -50,6 +50,9 @@ struct CalibratorOptions {
   /// corridor while reporting small 1-sigma), so it is reported as diverged rather than returned.
   double max_jump_translation_cm = 30.0;
   double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
+  double min_match_fraction = 0.6;         ///< fewer of the visible used points matched at the end: kPoorFit
+  int jackknife_groups = 4;                ///< leave-one-region-group-out re-solves for the verdict (0: off)
+  double jackknife_cell_px = 160.0;        ///< size of the image regions dealt to the groups, pixels
   double independence_cell_px = 4.0;       ///< matches in one image cell share kappa-neighbours: counted once for the covariance
   void check() const;
 };

@@ -36,6 +36,11 @@ struct DepthContinuousOptions {
   double support_radius = 0.05;
   int min_support_points = 3;   ///< points of EACH plane near a sample
   double min_segment_length = 0.1;  ///< m: shorter runs of kept samples are dropped as specks
+  /// m: each plane of a pair is refitted without the points this close to their intersection line,
+  /// or refit_margin_relative times the line's range if larger (about the Avia's wide footprint
+  /// radius): there the beam mixes both planes. 0: no refit.
+  double refit_margin = 0.03;
+  double refit_margin_relative = 0.005;
   /// The planes are fitted to a pseudo-random subset of at most this many points (0: all).
   /// 2 M is ample: it still leaves > 2,000 points per m^2 at 30 m for a 30 s Avia cloud.
   std::size_t max_points = 2'000'000;
