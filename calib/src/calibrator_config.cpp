@@ -51,6 +51,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("coarse.rotation_step_deg", o.coarse.rotation_step_deg);
   f("coarse.starts", o.coarse.starts);
   f("coarse.translation_step_m", o.coarse.translation_step_m);
+  f("coarse.max_translation_m", o.coarse.max_translation_m);
   f("coarse.min_rotation_step_deg", o.coarse.min_rotation_step_deg);
   f("coarse.tau_px", o.coarse.tau_px);
   f("coarse.min_tau_px", o.coarse.min_tau_px);

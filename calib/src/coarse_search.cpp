@@ -19,6 +19,7 @@ void CoarseOptions::check() const {
   if (starts < 1 || starts > 64) throw Error("coarse: starts must be in [1, 64]");
   if (!(translation_step_m >= 0.0 && translation_step_m <= 1.0)) throw Error("coarse: translation_step_m must be in [0, 1]");
   if (!(min_rotation_step_deg > 0.0)) throw Error("coarse: min_rotation_step_deg must be > 0");
+  if (!(max_translation_m >= 0.0)) throw Error("coarse: max_translation_m must be >= 0");
   if (!(tau_px > 0.0) || !(min_tau_px > 0.0) || min_tau_px > tau_px) throw Error("coarse: need 0 < min_tau_px <= tau_px");
   if (max_points < 10) throw Error("coarse: max_points must be >= 10");
   if (max_evaluations < 1) throw Error("coarse: max_evaluations must be >= 1");
@@ -76,6 +77,7 @@ Candidate patternSearch(const std::vector<CoarseView>& views, const Isometry3d& 
         Vector6d d = Vector6d::Zero();
         d[axis] = sign * step;
         const Isometry3d Tc = boxplus(T, d);
+        if ((Tc.translation() - T0.translation()).norm() > o.max_translation_m) continue;
         const double s = alignmentScore(views, Tc, tau);
         ++evals;
         if (s < best_score - 1e-9) {

@@ -20,6 +20,10 @@ struct CoarseOptions {
   double rotation_step_deg = 2.0;    ///< rotation grid step, degrees
   int starts = 4;                    ///< best grid poses refined by the pattern search
   double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
+  /// The search never moves the translation farther than this from the guess, metres: a CAD or
+  /// tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly flat in
+  /// translation and would otherwise wander half a metre (measured).
+  double max_translation_m = 0.2;
   double min_rotation_step_deg = 0.05;  ///< pattern search stops below this rotation step
   double tau_px = 40.0;              ///< initial truncation of the distance score, pixels
   double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
