@@ -20,6 +20,7 @@ std::string failureReasonName(FailureReason r) {
     case FailureReason::kUnconstrained: return "unconstrained";
     case FailureReason::kDiverged: return "diverged";
     case FailureReason::kPoorFit: return "poor_fit";
+    case FailureReason::kAmbiguous: return "ambiguous";
     case FailureReason::kMaxIterations: return "max_iterations";
     case FailureReason::kSolverFailed: return "solver_failed";
   }
@@ -64,6 +65,8 @@ std::string resultToJson(const CalibrationResult& r) {
   j["final_cost"] = r.final_cost;
   j["matches"] = r.matches;
   j["match_fraction"] = r.match_fraction;
+  j["fine_starts"] = r.fine_starts;
+  j["chosen_start"] = r.chosen_start;
   json types = json::object();
   for (int t = 0; t < kNumEdgeTypes; ++t) {
     const EdgeTypeStats& s = r.per_type[static_cast<std::size_t>(t)];

@@ -8,6 +8,7 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "fine_stage.hpp"
 #include "jackknife.hpp"
 #include "verdict.hpp"
 
@@ -33,6 +34,9 @@ void CalibratorOptions::check() const {
   if (!(max_rms_residual_px > 0.0)) throw Error("calibrator: max_rms_residual_px must be > 0");
   if (!(min_match_fraction >= 0.0 && min_match_fraction <= 1.0)) throw Error("calibrator: min_match_fraction must be in [0, 1]");
   if (!(independence_cell_px >= 0.0)) throw Error("calibrator: independence_cell_px must be >= 0");
+  if (fine_starts < 1 || fine_starts > 8) throw Error("calibrator: fine_starts must be in [1, 8]");
+  if (!(ambiguity_rotation_deg > 0.0) || !(ambiguity_translation_cm > 0.0) || !(ambiguity_margin >= 0.0))
+    throw Error("calibrator: ambiguity thresholds must be > 0 (margin >= 0)");
   if (jackknife_groups < 0 || jackknife_groups > 32 || !(jackknife_cell_px > 0.0))
     throw Error("calibrator: jackknife_groups must be in [0, 32] and jackknife_cell_px > 0");
   if (!use_types[0] && !use_types[1] && !use_types[2]) throw Error("calibrator: no edge type selected");
@@ -68,21 +72,6 @@ std::vector<MatchPoint> preparePoints(const CalibrationView& v, const Calibrator
   }
   for (const auto& m : out) ++r.per_type[static_cast<std::size_t>(m.type)].used_points;
   return out;
-}
-
-// Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
-void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
-                  const Isometry3d& T, const CalibratorOptions& o, std::vector<LineResidual>* out) {
-  const double range_sigma = o.noise.range_sigma_m >= 0.0 ? o.noise.range_sigma_m : v.range_sigma_m;
-  for (const auto& m : mr.matches) {
-    LineResidual r;
-    r.camera = camera;
-    r.P = pts[static_cast<std::size_t>(m.point)].P;
-    r.q = m.q;
-    r.n = m.n;
-    r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, o.noise);
-    out->push_back(r);
-  }
 }
 
 }  // namespace
@@ -165,75 +154,75 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     say(s.str());
   }
 
-  // Fine stage: alternate matching and optimisation while the match distance shrinks (Sec. III-D).
+  // Fine stage (Sec. III-D) from several starts: the coarse stage's best poses and the guess. The
+  // edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
+  // windows); the fine stage's matched fraction tells them apart much better (measured: 0.70-0.95 at
+  // the right pose, 0.45-0.73 at wrong ones), and two different poses that explain about as many
+  // edges mean the scene itself is ambiguous.
+  std::vector<Isometry3d> starts{r.T_coarse};
+  auto distinct = [&](const Isometry3d& T) {
+    for (const auto& S : starts)
+      if (rotationErrorDeg(T, S) < o.ambiguity_rotation_deg && translationErrorCm(T, S) < o.ambiguity_translation_cm) return false;
+    return true;
+  };
+  for (const auto& c : r.coarse.candidates)
+    if (static_cast<int>(starts.size()) < o.fine_starts && distinct(c)) starts.push_back(c);
+  if (static_cast<int>(starts.size()) < o.fine_starts && distinct(T_initial)) starts.push_back(T_initial);
+  std::vector<FineOutcome> runs;
   double match_s = 0.0, solve_s = 0.0;
-  double max_dist = o.initial_max_distance_px;
-  bool settled = false;
-  SolverResult last;
-  std::vector<LineResidual> residuals;
-  std::vector<MatchResult> matches(views.size());
-  for (int it = 1; it <= o.max_iterations; ++it) {
-    t = std::chrono::steady_clock::now();
-    residuals.clear();
-    for (std::size_t i = 0; i < views.size(); ++i) {
-      matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, r.T_camera_lidar, max_dist, o.matcher);
-      addResiduals(points[i], matches[i], views[i], static_cast<int>(i), r.T_camera_lidar, o, &residuals);
-    }
-    match_s += secondsSince(t);
-    r.iterations = it;
-    if (residuals.size() < o.min_matches) {
-      r.addTiming("matching", match_s);
-      r.addTiming("optimisation", solve_s);
-      return finish(FailureReason::kTooFewMatches, "too few matches: " + std::to_string(residuals.size()) + " at " +
-                                                       std::to_string(max_dist) + " px (need " + std::to_string(o.min_matches) + ")");
-    }
-    t = std::chrono::steady_clock::now();
-    last = solvePose(residuals, cameras, r.T_camera_lidar, o.solver);
-    solve_s += secondsSince(t);
-    if (!last.usable) {
-      r.addTiming("matching", match_s);
-      r.addTiming("optimisation", solve_s);
-      return finish(FailureReason::kSolverFailed, "the optimiser returned no usable solution: " + last.message);
-    }
-    IterationRecord rec;
-    rec.iteration = it;
-    rec.max_distance_px = max_dist;
-    rec.matches = residuals.size();
-    rec.initial_cost = last.initial_cost;
-    rec.final_cost = last.final_cost;
-    rec.solver_iterations = last.iterations;
-    rec.rotation_change_deg = rotationErrorDeg(last.T_camera_lidar, r.T_camera_lidar);
-    rec.translation_change_cm = translationErrorCm(last.T_camera_lidar, r.T_camera_lidar);
-    r.history.push_back(rec);
-    r.solver_iterations += last.iterations;
-    r.final_cost = last.final_cost;
-    r.T_camera_lidar = last.T_camera_lidar;
-    {
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const std::string prefix = starts.size() > 1 ? "start " + std::to_string(k + 1) + ": " : "";
+    runs.push_back(fineStage(views, points, cameras, starts[k], T_initial, o,
+                             [&](const std::string& m) { say(prefix + m); }));
+    match_s += runs.back().match_s;
+    solve_s += runs.back().solve_s;
+    if (starts.size() > 1) {
       std::ostringstream s;
       s.precision(3);
-      s << "round " << it << ": " << residuals.size() << " matches within " << max_dist << " px, cost " << last.initial_cost
-        << " -> " << last.final_cost << ", moved " << rec.rotation_change_deg << " deg / " << rec.translation_change_cm << " cm";
+      s << prefix << (runs.back().failure != FailureReason::kNone ? runs.back().reason : "matched fraction " + std::to_string(runs.back().match_fraction));
       say(s.str());
     }
-    if (rotationErrorDeg(r.T_camera_lidar, T_initial) > o.max_jump_rotation_deg ||
-        translationErrorCm(r.T_camera_lidar, T_initial) > o.max_jump_translation_cm) {
-      r.addTiming("matching", match_s);
-      r.addTiming("optimisation", solve_s);
-      std::ostringstream s;
-      s << "diverged: the pose moved " << rotationErrorDeg(r.T_camera_lidar, T_initial) << " deg / "
-        << translationErrorCm(r.T_camera_lidar, T_initial) << " cm from the initial guess (bounds " << o.max_jump_rotation_deg
-        << " deg / " << o.max_jump_translation_cm << " cm)";
-      return finish(FailureReason::kDiverged, s.str());
-    }
-    const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
-    if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
-      settled = true;
-      break;
-    }
-    max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
   }
+  auto pickBest = [&]() {
+    std::size_t b = 0;
+    bool any = false;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      if (runs[k].failure != FailureReason::kNone) continue;
+      if (!any || runs[k].match_fraction > runs[b].match_fraction) b = k;
+      any = true;
+    }
+    return b;
+  };
   r.addTiming("matching", match_s);
   r.addTiming("optimisation", solve_s);
+  const std::size_t best = pickBest();
+  const FineOutcome& fo = runs[best];
+  r.T_camera_lidar = fo.T;
+  r.history = fo.history;
+  r.iterations = fo.iterations;
+  r.solver_iterations = fo.solver_iterations;
+  r.final_cost = fo.final_cost;
+  r.fine_starts = static_cast<int>(runs.size());
+  r.chosen_start = static_cast<int>(best);
+  if (fo.failure != FailureReason::kNone) return finish(fo.failure, fo.reason);
+  std::string ambiguity;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k == best || runs[k].failure != FailureReason::kNone || !runs[k].settled) continue;
+    const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) &&
+        runs[k].match_fraction >= fo.match_fraction - o.ambiguity_margin) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
+        << "% of the visible edge points matched, " << dr << " deg / " << dt << " cm apart";
+      ambiguity = s.str();
+      break;
+    }
+  }
+  const bool settled = fo.settled;
+  const SolverResult& last = fo.last;
+  const std::vector<LineResidual>& residuals = fo.residuals;
+  const std::vector<MatchResult>& matches = fo.matches;
 
   // Statistics, covariance and the verdict at the final pose.
   t = std::chrono::steady_clock::now();
@@ -250,6 +239,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   }
   const Verdict verdict = judge(views, points, matches, residuals, last, settled, o, r);
   r.addTiming("covariance", secondsSince(t));
+  if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return finish(FailureReason::kAmbiguous, ambiguity);
   return finish(verdict.failure, verdict.reason);
 }
 

@@ -74,6 +74,10 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("max_jump_translation_cm", o.max_jump_translation_cm);
   f("max_rms_residual_px", o.max_rms_residual_px);
   f("min_match_fraction", o.min_match_fraction);
+  f("fine_starts", o.fine_starts);
+  f("ambiguity_rotation_deg", o.ambiguity_rotation_deg);
+  f("ambiguity_translation_cm", o.ambiguity_translation_cm);
+  f("ambiguity_margin", o.ambiguity_margin);
   f("jackknife_groups", o.jackknife_groups);
   f("jackknife_cell_px", o.jackknife_cell_px);
   f("independence_cell_px", o.independence_cell_px);

@@ -146,6 +146,8 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     result.evaluations += c.evaluations;
     if (c.score < best.score) best = c;
   }
+  std::stable_sort(refined.begin(), refined.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
+  for (const auto& c : refined) result.candidates.push_back(c.T);
   if (best.score > result.initial_score * (1.0 - o.min_improvement)) best = {T0, result.initial_score, 0};
   result.T_camera_lidar = best.T;
   result.final_score = best.score;

@@ -28,6 +28,7 @@ enum class FailureReason {
   kPoorFit,          ///< residuals too large at the end
   kMaxIterations,    ///< the pose still moved when the iteration budget ran out
   kSolverFailed,     ///< Ceres returned no usable solution
+  kAmbiguous,        ///< fine stages from different starts end at different poses that fit about equally well
 };
 std::string failureReasonName(FailureReason r);  ///< "", "too_few_edges", "not_visible", ...
 
@@ -72,6 +73,8 @@ struct CalibrationResult {
   double final_cost = 0.0;     ///< Ceres cost of the last round (1/2 sum rho(z^2/sigma^2))
   std::size_t matches = 0;     ///< final matches, all types
   double match_fraction = 0.0;  ///< matched / visible used points, all types
+  int fine_starts = 1;          ///< fine stages run (distinct starts)
+  int chosen_start = 0;         ///< which one gave the result (0: the coarse stage's best)
   std::array<EdgeTypeStats, kNumEdgeTypes> per_type{};
   std::vector<IterationRecord> history;
 

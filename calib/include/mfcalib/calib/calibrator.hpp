@@ -51,6 +51,10 @@ struct CalibratorOptions {
   double max_jump_translation_cm = 30.0;
   double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
   double min_match_fraction = 0.6;         ///< fewer of the visible used points matched at the end: kPoorFit
+  int fine_starts = 3;                     ///< fine stage from this many distinct starts (coarse best poses, the guess)
+  double ambiguity_rotation_deg = 0.3;     ///< starts/results closer than this (and the next) count as one pose
+  double ambiguity_translation_cm = 3.0;
+  double ambiguity_margin = 0.03;          ///< another pose within this matched fraction of the best: kAmbiguous
   int jackknife_groups = 4;                ///< leave-one-region-group-out re-solves for the verdict (0: off)
   double jackknife_cell_px = 160.0;        ///< size of the image regions dealt to the groups, pixels
   double independence_cell_px = 4.0;       ///< matches in one image cell share kappa-neighbours: counted once for the covariance

@@ -48,6 +48,9 @@ struct CoarseResult {
   double final_score = 0.0;    ///< same at the result, px
   std::size_t points_used = 0;
   std::size_t visible_initial = 0;  ///< of those, projecting into the image at the initial guess
+  /// Every refined start, best score first (T_camera_lidar is the first unless the guess won): the
+  /// fine stage tries more than one basin when the score cannot tell them apart.
+  std::vector<Isometry3d> candidates;
   int evaluations = 0;
   double time_ms = 0.0;
 };

@@ -1,0 +1,37 @@
+#pragma once
+// The fine stage of the registration from one start (Sec. III-D): rounds of matching (kappa-NN
+// lines) and Ceres optimisation while the match distance shrinks. The calibrator runs it from
+// several starts (the coarse stage's best poses and the guess) and keeps the one that explains the
+// most LiDAR edges; two different poses explaining about as many mean the scene is ambiguous.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mfcalib/calib/calibrator.hpp"
+
+namespace mfcalib::calib {
+
+struct FineOutcome {
+  Isometry3d start = Isometry3d::Identity();
+  Isometry3d T = Isometry3d::Identity();  ///< the last pose
+  bool settled = false;                   ///< a round at the final distance moved less than the thresholds
+  FailureReason failure = FailureReason::kNone;  ///< a hard stop inside the rounds (too few matches, diverged, solver)
+  std::string reason;
+  SolverResult last;
+  std::vector<LineResidual> residuals;    ///< of the last round
+  std::vector<MatchResult> matches;       ///< per view, of the last round
+  std::vector<IterationRecord> history;
+  int iterations = 0, solver_iterations = 0;
+  double final_cost = 0.0;
+  double match_s = 0.0, solve_s = 0.0;    ///< wall time
+  double match_fraction = 0.0;            ///< matched / visible points of the last round
+};
+
+/// Matched / visible (projecting into the image) points over all views and types.
+double matchFraction(const std::vector<MatchResult>& matches);
+
+FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
+                      const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
+                      const CalibratorOptions& options, const std::function<void(const std::string&)>& say);
+
+}  // namespace mfcalib::calib
