@@ -2,10 +2,11 @@
 // they run in well under a minute. Bounds come from measured values with a stated margin: they fail
 // when accuracy regresses, and the degenerate scene must be reported as not converged.
 //
-// Measured on 2026-12-13 (office, 2 s Avia, 16 sub-rays, 640x512 camera, 3 starts at 5 deg / 10 cm):
-// every start ends at 0.255 deg / 2.96 cm. The calibrator does not yet reach the targets
-// (0.1 deg / 1 cm, converged) on these captures — see docs/validation.md; the gate below holds the
-// line where it is (bound = measured x 1.5) so that a regression is caught.
+// Measured on 2026-12-16 (4 s Avia, 16 sub-rays, 640x512 camera at 4 spp, 3 starts at 5 deg / 10 cm,
+// `mfcalib validate office lab --trials 3 --time 4 --sub-rays 16 --width 640 --height 512 --spp 4`):
+// office converges every time to 0.188 deg / 1.69 cm, lab to 0.064 deg / 0.54 cm. The gates demand
+// convergence and bound the errors at the measured values x 1.5. (Half-resolution images and 4 s
+// of scan are far from the 30 s / 1280x1024 captures of docs/validation.md, hence larger errors.)
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -32,26 +33,32 @@ RunnerOptions gateOptions() {
   return o;
 }
 
-std::vector<TrialRecord> run(const std::string& scene, int trials, const std::vector<std::string>& configs) {
+std::vector<TrialRecord> run(const std::string& scene, int trials, const std::vector<std::string>& configs,
+                              double integration_s = 2.0) {
   ValidationPlan plan;
   plan.scenes = {scene};
   plan.trials = trials;
-  plan.integration_s = 2.0;
+  plan.integration_s = integration_s;
   plan.configs = configs;
   return runTrials(expandPlan(plan), plan, gateOptions());
 }
 
-}  // namespace
-
-TEST(Gates, OfficeImprovesFromFiveDegreesTenCentimetres) {
-  for (const auto& r : run("office", 3, {"all"})) {
+void expectConverged(const std::string& scene, double max_rotation_deg, double max_translation_cm) {
+  for (const auto& r : run(scene, 3, {"all"}, 4.0)) {
     ASSERT_TRUE(r.ran) << r.reason;
     EXPECT_NEAR(r.initial_rotation_deg, 5.0, 1e-9);
     EXPECT_NEAR(r.initial_translation_cm, 10.0, 1e-9);
-    EXPECT_LT(r.rotation_deg, 0.40) << r.reason;    // measured 0.255 deg
-    EXPECT_LT(r.translation_cm, 4.5) << r.reason;   // measured 2.96 cm
+    EXPECT_TRUE(r.calibrator_converged) << scene << ": " << r.reason;
+    EXPECT_LT(r.rotation_deg, max_rotation_deg) << scene << ": " << r.reason;
+    EXPECT_LT(r.translation_cm, max_translation_cm) << scene << ": " << r.reason;
   }
 }
+
+}  // namespace
+
+TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.28, 2.5); }
+
+TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.10, 0.85); }
 
 TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
   for (const auto& r : run("degenerate", 2, {"all"})) {
