@@ -137,7 +137,9 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
   if (options.load_cloud) {
     PointCloudReadReport report;
     const fs::path cloud_file = manifest.resolve(manifest.cloud);
-    c.cloud = readPointCloud(cloud_file, &report);
+    PointCloudReadOptions read_options;
+    read_options.fields = options.cloud_fields;
+    c.cloud = readPointCloud(cloud_file, read_options, &report);
     c.points_in_file = report.points_in_file;
     c.dropped_non_finite = report.dropped_non_finite;
     c.cloud_format = report.format;

@@ -6,6 +6,10 @@
 #include <set>
 #include <system_error>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "mfcalib/core/error.hpp"
 #include "pc_internal.hpp"
 
@@ -57,6 +61,24 @@ void gatherTyped(const unsigned char* src, std::size_t stride, std::size_t n, Ou
       dst[i * dst_stride] = static_cast<Out>(v);
     }
   }
+}
+
+/// Asks for transparent huge pages on a large array about to be filled. A 7.2 M point cloud with all
+/// its fields is ~800 MB of fresh memory; in 4 KB pages that is 200 000 page faults, which on the
+/// virtual machines this project runs on cost ~25 us each (5 s), in 2 MB pages 400. Only advice:
+/// where THP is off, or on other systems, nothing changes. The values are the same either way.
+template <class T>
+void adviseHugePages(std::vector<T>& v) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const std::size_t bytes = v.capacity() * sizeof(T);
+  if (bytes < 4 * kHuge) return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
+  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = (begin + bytes) & ~(kHuge - 1);
+  if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // failure is harmless
+#else
+  (void)v;
+#endif
 }
 
 }  // namespace
@@ -123,7 +145,14 @@ int intensityRank(const std::string& raw) {
   return -1;
 }
 
-CloudBuilder::CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& columns, std::size_t n) {
+CloudBuilder::CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& columns, std::size_t n,
+                           const PointCloudReadOptions& options, bool sized) {
+  auto wanted = [&](const ColumnSpec& col) {
+    if (!options.fields) return true;
+    for (const std::string& f : *options.fields)
+      if (f == col.name || (!col.group.empty() && f == col.group)) return true;
+    return false;
+  };
   targets_.resize(columns.size());
   std::set<std::string> seen;
   int best_rank = 1000;
@@ -140,46 +169,75 @@ CloudBuilder::CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& 
       has[axis] = true;
       continue;
     }
+    // The intensity channel is chosen among all columns, so that a subset picks the same one.
     const int rank = intensityRank(col.name);
     if (rank >= 0 && rank < best_rank) {
       best_rank = rank;
       intensity_column = c;
     }
-    targets_[c].kind = Kind::kField;  // the intensity column is re-labelled below
+    if (wanted(col)) targets_[c].kind = Kind::kField;  // the intensity column is re-labelled below
   }
   for (int axis = 0; axis < 3; ++axis)
     if (!has[axis]) throw Error(file, std::string("no field '") + char('x' + axis) + "' (x, y and z are required)");
-  if (intensity_column < columns.size()) targets_[intensity_column].kind = Kind::kIntensity;
+  if (intensity_column < columns.size()) {
+    const bool keep = targets_[intensity_column].kind == Kind::kField ||
+                      wanted(ColumnSpec{"intensity", FieldType::kF32, ""});
+    targets_[intensity_column].kind = keep ? Kind::kIntensity : Kind::kSkip;
+    if (!keep) intensity_column = columns.size();
+  }
 
-  cloud_.points.resize(n, Eigen::Vector3f::Zero());
-  if (intensity_column < columns.size()) cloud_.intensity.resize(n, 0.0f);
+  const std::size_t now = sized ? n : 0;
+  cloud_.points.reserve(n);
+  adviseHugePages(cloud_.points);
+  cloud_.points.resize(now, Eigen::Vector3f::Zero());
+  intensity_ = intensity_column < columns.size();
+  if (intensity_) {
+    cloud_.intensity.reserve(n);
+    adviseHugePages(cloud_.intensity);
+    cloud_.intensity.resize(now, 0.0f);
+  }
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (targets_[c].kind != Kind::kField) continue;
     targets_[c].field = cloud_.fields.size();
     PointField f;
     f.name = columns[c].name;
     f.type = columns[c].type;
-    f.values.assign(n, 0.0);
+    f.values.reserve(n);
+    adviseHugePages(f.values);
+    f.values.resize(now, 0.0);
     cloud_.fields.push_back(std::move(f));
   }
 }
 
-void CloudBuilder::gather(std::size_t c, const unsigned char* src, std::size_t stride, bool swap) {
+void CloudBuilder::gatherInto(std::size_t c, const unsigned char* src, std::size_t stride, std::size_t begin,
+                              std::size_t m, bool swap) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed Vector3f expected");
   const Target& t = targets_[c];
-  const std::size_t n = cloud_.points.size();
   withType(t.type, [&](auto tag) {
     using T = decltype(tag);
-    float* xyz = reinterpret_cast<float*>(cloud_.points.data());
+    float* xyz = reinterpret_cast<float*>(cloud_.points.data()) + 3 * begin;
     switch (t.kind) {
-      case Kind::kX: gatherTyped<T>(src, stride, n, xyz + 0, 3, swap); break;
-      case Kind::kY: gatherTyped<T>(src, stride, n, xyz + 1, 3, swap); break;
-      case Kind::kZ: gatherTyped<T>(src, stride, n, xyz + 2, 3, swap); break;
-      case Kind::kIntensity: gatherTyped<T>(src, stride, n, cloud_.intensity.data(), 1, swap); break;
-      case Kind::kField: gatherTyped<T>(src, stride, n, cloud_.fields[t.field].values.data(), 1, swap); break;
+      case Kind::kX: gatherTyped<T>(src, stride, m, xyz + 0, 3, swap); break;
+      case Kind::kY: gatherTyped<T>(src, stride, m, xyz + 1, 3, swap); break;
+      case Kind::kZ: gatherTyped<T>(src, stride, m, xyz + 2, 3, swap); break;
+      case Kind::kIntensity: gatherTyped<T>(src, stride, m, cloud_.intensity.data() + begin, 1, swap); break;
+      case Kind::kField:
+        gatherTyped<T>(src, stride, m, cloud_.fields[t.field].values.data() + begin, 1, swap);
+        break;
       case Kind::kSkip: break;
     }
   });
+}
+
+void CloudBuilder::appendPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
+                                std::size_t m) {
+  const std::size_t begin = cloud_.points.size();
+  // Vector3f's default constructor leaves it uninitialised: only the other arrays are zeroed first.
+  cloud_.points.resize(begin + m);
+  if (intensity_) cloud_.intensity.resize(begin + m);
+  for (PointField& f : cloud_.fields) f.values.resize(begin + m);
+  for (std::size_t c = 0; c < targets_.size(); ++c)
+    if (targets_[c].kind != Kind::kSkip) gatherInto(c, src + offsets[c], stride, begin, m, false);
 }
 
 double loadScalar(FieldType t, const unsigned char* p, bool swap) {

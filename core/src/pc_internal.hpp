@@ -52,13 +52,18 @@ int intensityRank(const std::string& name);
 struct ColumnSpec {
   std::string name;
   FieldType type = FieldType::kF32;
+  std::string group;  ///< the PCD field a COUNT > 1 column belongs to (name_0, name_1 of "name"), else ""
 };
 
 /// Fills a PointCloud column by column (fast path for packed records) or value by value (text).
+/// Columns that PointCloudReadOptions::fields leaves out are skipped (x, y, z never are).
 class CloudBuilder {
  public:
-  /// Throws Error(file, ...) when x, y or z is missing or a name appears twice.
-  CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& columns, std::size_t n);
+  /// Throws Error(file, ...) when x, y or z is missing or a name appears twice. `sized`: every array
+  /// gets n values now (for set() and gather()); otherwise n are only reserved and appendPacked()
+  /// grows them chunk by chunk, so that each page is zeroed and filled while it is in the cache.
+  CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& columns, std::size_t n,
+               const PointCloudReadOptions& options = {}, bool sized = true);
 
   /// Value `v` of column `c` for point `i`; float columns are rounded to float as the file would.
   void set(std::size_t c, std::size_t i, double v) {
@@ -77,7 +82,13 @@ class CloudBuilder {
   }
   /// Column `c` for all points from packed records: value i at src + i * stride (bytes).
   /// `swap` reverses the byte order (big-endian files on a little-endian host).
-  void gather(std::size_t c, const unsigned char* src, std::size_t stride, bool swap);
+  void gather(std::size_t c, const unsigned char* src, std::size_t stride, bool swap) {
+    gatherInto(c, src, stride, 0, cloud_.points.size(), swap);
+  }
+  /// Appends m points of packed records (not `sized`): column c of point k at
+  /// src + k * stride + offsets[c], in host byte order.
+  void appendPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
+                    std::size_t m);
 
   std::size_t columns() const { return targets_.size(); }
   FieldType type(std::size_t c) const { return targets_[c].type; }
@@ -91,7 +102,11 @@ class CloudBuilder {
     FieldType type = FieldType::kF32;
     std::size_t field = 0;
   };
+  /// Column c of points [begin, begin + m) from src + k * stride.
+  void gatherInto(std::size_t c, const unsigned char* src, std::size_t stride, std::size_t begin, std::size_t m,
+                  bool swap);
   std::vector<Target> targets_;
+  bool intensity_ = false;  ///< the cloud gets an intensity channel
   PointCloud cloud_;
 };
 
@@ -134,8 +149,8 @@ void scatterColumn(const OutColumn& c, std::size_t begin, std::size_t n, unsigne
 void appendValue(std::string& out, const OutColumn& c, std::size_t i);
 
 // The format readers, called by readPointCloud after the extension and content checks.
-PointCloud readPcd(const fs::path& file, PointCloudReadReport* report);
-PointCloud readPly(const fs::path& file, PointCloudReadReport* report);
-PointCloud readKittiBin(const fs::path& file, PointCloudReadReport* report);
+PointCloud readPcd(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report);
+PointCloud readPly(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report);
+PointCloud readKittiBin(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report);
 
 }  // namespace mfcalib::detail

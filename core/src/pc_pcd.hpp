@@ -1,7 +1,6 @@
 #pragma once
-// Private: the PCD header, parsed and validated by us before PCL sees the file, because PCL's
-// reader trusts the header (it mmaps and copies past the end of truncated files, and prints to
-// the console instead of failing cleanly).
+// Private: the PCD header, parsed and validated key by key, and the pieces of the PCD body readers
+// (the binary bodies are read by our own code; PCL is only a reference in pc_pcd_pcl.cpp).
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -37,5 +36,18 @@ PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view hea
 
 /// PCD letter and size for a field type ('F', 4), and back (throws on an invalid pair).
 char pcdTypeLetter(FieldType t);
+
+/// Byte offset of every column of columns() inside a packed point.
+std::vector<std::size_t> pcdColumnOffsets(const PcdHeader& h);
+
+/// Reads the body of a binary or binary_compressed file whose header is `h` (checked against the
+/// file length first): the columns that `options` keeps (pc_pcd_binary.cpp).
+PointCloud readPcdBinaryBody(const std::filesystem::path& file, const PcdHeader& h, std::size_t file_size,
+                             const PointCloudReadOptions& options);
+
+/// LZF (pc_pcd_lzf.cpp). Decompress returns the number of bytes written to `out`, or 0 when the
+/// stream is corrupt or would not fit in `out_len` bytes.
+std::size_t lzfDecompress(const unsigned char* in, std::size_t in_len, unsigned char* out, std::size_t out_len);
+std::vector<unsigned char> lzfCompress(const unsigned char* in, std::size_t n);
 
 }  // namespace mfcalib::detail

@@ -82,10 +82,18 @@ std::vector<ColumnSpec> PcdHeader::columns() const {
       ColumnSpec c;
       c.type = f.type;
       c.name = f.name == "_" ? "_" : f.count == 1 ? f.name : f.name + "_" + std::to_string(k);
+      if (f.count > 1 && f.name != "_") c.group = f.name;
       cols.push_back(std::move(c));
     }
   }
   return cols;
+}
+
+std::vector<std::size_t> pcdColumnOffsets(const PcdHeader& h) {
+  std::vector<std::size_t> offsets;
+  for (const PcdField& f : h.fields)
+    for (std::size_t k = 0; k < f.count; ++k) offsets.push_back(f.offset + k * static_cast<std::size_t>(fieldTypeSize(f.type)));
+  return offsets;
 }
 
 std::vector<std::string> PcdHeader::fieldNames() const {

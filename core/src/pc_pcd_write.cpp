@@ -1,8 +1,6 @@
 // PCD writer: ascii, binary and binary_compressed, every field with its declared type.
 // Points are packed in chunks straight from the cloud's arrays (no per-point stream calls), so a
 // 7 M point cloud is written in about the time the disk needs.
-#include <pcl/io/lzf.h>
-
 #include <fstream>
 #include <limits>
 
@@ -85,16 +83,11 @@ void writeCompressed(std::ofstream& out, const fs::path& file, const std::vector
     detail::scatterColumn(c, 0, n, raw.data() + base, size);
     base += n * size;
   }
-  // LZF grows incompressible data by at most one byte per 32.
-  std::vector<unsigned char> packed(raw_size + raw_size / 16 + 64);
-  const unsigned int packed_size =
-      raw_size == 0 ? 0
-                    : pcl::lzfCompress(raw.data(), static_cast<unsigned int>(raw_size), packed.data(),
-                                       static_cast<unsigned int>(packed.size()));
-  if (raw_size != 0 && packed_size == 0) throw Error(file, "LZF compression failed");
-  const std::uint32_t sizes[2] = {packed_size, static_cast<std::uint32_t>(raw_size)};
+  // LZF grows incompressible data by at most one byte per 32, so the size fits in uint32 too.
+  const std::vector<unsigned char> packed = detail::lzfCompress(raw.data(), raw_size);
+  const std::uint32_t sizes[2] = {static_cast<std::uint32_t>(packed.size()), static_cast<std::uint32_t>(raw_size)};
   writeOrThrow(out, file, sizes, sizeof(sizes));
-  writeOrThrow(out, file, packed.data(), packed_size);
+  writeOrThrow(out, file, packed.data(), packed.size());
 }
 
 }  // namespace

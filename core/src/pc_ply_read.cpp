@@ -114,12 +114,13 @@ PlyHeader parseHeader(const fs::path& file, std::string_view bytes) {
 
 std::vector<ColumnSpec> vertexColumns(const PlyElement& v) {
   std::vector<ColumnSpec> cols;
-  for (const PlyProperty& p : v.props) cols.push_back({p.list ? std::string() : p.name, p.type});
+  for (const PlyProperty& p : v.props) cols.push_back({p.list ? std::string() : p.name, p.type, ""});
   return cols;
 }
 
 /// Binary body: skip the elements before the vertex element, then read it.
-PointCloud readBinary(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi) {
+PointCloud readBinary(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi,
+                      const PointCloudReadOptions& options) {
   const bool swap = h.format == PlyFormat::kBig;
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t end = bytes.size();
@@ -167,9 +168,10 @@ PointCloud readBinary(const fs::path& file, const FileBytes& bytes, const PlyHea
   if (min_stride > 0 && (end - pos) / min_stride < v.count)
     throw Error(file, "truncated: " + std::to_string(v.count) + " vertices need at least " +
                           std::to_string(v.count * min_stride) + " bytes, the file has " + std::to_string(end - pos));
-  CloudBuilder b(file, vertexColumns(v), v.count);
+  CloudBuilder b(file, vertexColumns(v), v.count, options);
   if (!has_list) {  // fixed-size records: column by column
-    for (std::size_t c = 0; c < v.props.size(); ++c) b.gather(c, data + pos + offsets[c], stride, swap);
+    for (std::size_t c = 0; c < v.props.size(); ++c)
+      if (!b.skipped(c)) b.gather(c, data + pos + offsets[c], stride, swap);
     return b.take();
   }
   for (std::size_t item = 0; item < v.count; ++item)
@@ -177,7 +179,8 @@ PointCloud readBinary(const fs::path& file, const FileBytes& bytes, const PlyHea
   return b.take();
 }
 
-PointCloud readAscii(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi) {
+PointCloud readAscii(const fs::path& file, const FileBytes& bytes, const PlyHeader& h, std::size_t vi,
+                     const PointCloudReadOptions& options) {
   const char* p = bytes.data() + h.body;
   const char* const end = bytes.data() + bytes.size();
   auto next = [&](const PlyElement& e, std::size_t item) {
@@ -217,7 +220,7 @@ PointCloud readAscii(const fs::path& file, const FileBytes& bytes, const PlyHead
   // before allocating.
   if (!v.props.empty() && static_cast<std::size_t>(end - p) / (2 * v.props.size()) + 1 < v.count)
     throw Error(file, "truncated: the body is too short for " + std::to_string(v.count) + " vertices");
-  CloudBuilder b(file, vertexColumns(v), v.count);
+  CloudBuilder b(file, vertexColumns(v), v.count, options);
   for (std::size_t item = 0; item < v.count; ++item) {
     for (std::size_t k = 0; k < v.props.size(); ++k) {
       const PlyProperty& prop = v.props[k];
@@ -238,7 +241,7 @@ PointCloud readAscii(const fs::path& file, const FileBytes& bytes, const PlyHead
 
 }  // namespace
 
-PointCloud readPly(const fs::path& file, PointCloudReadReport* report) {
+PointCloud readPly(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
   const FileBytes bytes = readFileBytes(file);
   const PlyHeader h = parseHeader(file, bytes.view());
   std::size_t vi = h.elements.size();
@@ -248,7 +251,8 @@ PointCloud readPly(const fs::path& file, PointCloudReadReport* report) {
   std::vector<std::string> names;
   for (const PlyProperty& p : h.elements[vi].props) names.push_back(p.name);
   const char* kinds[] = {"ply ascii", "ply binary_little_endian", "ply binary_big_endian"};
-  PointCloud cloud = h.format == PlyFormat::kAscii ? readAscii(file, bytes, h, vi) : readBinary(file, bytes, h, vi);
+  PointCloud cloud = h.format == PlyFormat::kAscii ? readAscii(file, bytes, h, vi, options)
+                                                    : readBinary(file, bytes, h, vi, options);
   return finishRead(std::move(cloud), kinds[static_cast<int>(h.format)], h.elements[vi].count, names, report);
 }
 

@@ -14,23 +14,35 @@ namespace fs = std::filesystem;
 namespace detail {
 
 // KITTI velodyne scans: packed little-endian float32 x y z reflectance, 16 bytes per point.
-PointCloud readKittiBin(const fs::path& file, PointCloudReadReport* report) {
+PointCloud readKittiBin(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
   const FileBytes bytes = readFileBytes(file);
   if (bytes.size() % 16 != 0)
     throw Error(file, "KITTI .bin size " + std::to_string(bytes.size()) +
                           " bytes is not a multiple of 16 (float32 x y z intensity per point)");
   const std::size_t n = bytes.size() / 16;
-  const std::vector<ColumnSpec> cols = {{"x", FieldType::kF32}, {"y", FieldType::kF32},
-                                        {"z", FieldType::kF32}, {"intensity", FieldType::kF32}};
-  CloudBuilder b(file, cols, n);
+  const std::vector<ColumnSpec> cols = {{"x", FieldType::kF32, ""}, {"y", FieldType::kF32, ""},
+                                        {"z", FieldType::kF32, ""}, {"intensity", FieldType::kF32, ""}};
+  CloudBuilder b(file, cols, n, options);
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
-  for (std::size_t c = 0; c < 4; ++c) b.gather(c, data + 4 * c, 16, false);
+  for (std::size_t c = 0; c < 4; ++c)
+    if (!b.skipped(c)) b.gather(c, data + 4 * c, 16, false);
   return finishRead(b.take(), "kitti bin", n, {"x", "y", "z", "intensity"}, report);
 }
 
 }  // namespace detail
 
+void PointCloudReadOptions::check() const {
+  if (!fields) return;
+  for (const std::string& f : *fields)
+    if (f.empty()) throw Error("PointCloudReadOptions", "fields: a field name is empty");
+}
+
 PointCloud readPointCloud(const fs::path& file, PointCloudReadReport* report) {
+  return readPointCloud(file, PointCloudReadOptions{}, report);
+}
+
+PointCloud readPointCloud(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
+  options.check();
   std::string ext = file.extension().string();
   for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
@@ -46,9 +58,9 @@ PointCloud readPointCloud(const fs::path& file, PointCloudReadReport* report) {
     throw Error(file, std::string("not a ") + (ext == ".pcd" ? "PCD" : "PLY") + " file (no " +
                           (ext == ".pcd" ? "VERSION/FIELDS header" : "'ply' magic line") + ")");
   }
-  if (ext == ".pcd") return detail::readPcd(file, report);
-  if (ext == ".ply") return detail::readPly(file, report);
-  return detail::readKittiBin(file, report);
+  if (ext == ".pcd") return detail::readPcd(file, options, report);
+  if (ext == ".ply") return detail::readPly(file, options, report);
+  return detail::readKittiBin(file, options, report);
 }
 
 }  // namespace mfcalib

@@ -82,6 +82,10 @@ struct Capture {
 
 struct CaptureLoadOptions {
   bool load_cloud = true;  ///< false: skip the cloud (check only the image, camera and extrinsics)
+  /// The cloud's fields to load besides x, y, z (PointCloudReadOptions::fields): unset loads all.
+  /// The calibrator reads only "intensity" and its ring field (spherical image ring_field, "ring");
+  /// Capture::cloud_fields still lists the file's fields.
+  std::optional<std::vector<std::string>> cloud_fields = std::nullopt;
   void check() const {}
 };
 

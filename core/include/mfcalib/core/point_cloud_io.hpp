@@ -1,6 +1,6 @@
 #pragma once
 // Point cloud files. Readers pick the format by extension and check the content:
-//   .pcd  ascii, binary, binary_compressed (through PCL; every field is kept)
+//   .pcd  ascii, binary, binary_compressed (our own reader; PCL is not involved)
 //   .ply  ascii and binary little/big endian (vertex x y z, intensity/reflectivity/scalar_*, others)
 //   .bin  KITTI velodyne: float32 x y z intensity, packed
 // Writers: PCD (binary, or ascii) with every field, and binary PLY with an optional colour.
@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,26 @@ struct PointCloudReadReport {
   std::vector<std::string> field_names;  ///< as in the file
 };
 
+struct PointCloudReadOptions {
+  /// The per-point fields to load besides x, y, z (always loaded). Unset: every field. Set: only
+  /// these names, as in the file ("intensity" also names the intensity channel whatever the file
+  /// calls it; a PCD field with COUNT > 1 is named whole, or as name_0, name_1, ...). Names the
+  /// file lacks are ignored. Fields are held as double: on a simulated 7.2 M point Avia cloud the
+  /// 12 ground-truth fields take ~700 MB that the calibrator never reads.
+  /// Without the intensity channel, points whose intensity is NaN are no longer dropped.
+  std::optional<std::vector<std::string>> fields = std::nullopt;
+  void check() const;  ///< throws mfcalib::Error for an empty field name
+};
+
 /// Throws mfcalib::Error("FILE: problem") for a missing, truncated or malformed file.
 PointCloud readPointCloud(const std::filesystem::path& file, PointCloudReadReport* report = nullptr);
+PointCloud readPointCloud(const std::filesystem::path& file, const PointCloudReadOptions& options,
+                          PointCloudReadReport* report = nullptr);
+
+/// The same PCD file as PCL reads it (every field, non-finite points kept), for the tests and the
+/// benchmark that compare our reader with PCL's. Not used by readPointCloud: only a program that
+/// calls it links PCL's io library (and, through it, VTK).
+PointCloud readPcdWithPcl(const std::filesystem::path& file);
 
 enum class PcdEncoding { kAscii, kBinary, kBinaryCompressed };
 /// Written atomically (temporary name, then rename).
