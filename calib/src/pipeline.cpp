@@ -21,6 +21,12 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
+CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options) {
+  CaptureLoadOptions load;
+  load.cloud_fields = std::vector<std::string>{"intensity", options.lidar_edges.spherical.image.ring_field};
+  return load;
+}
+
 CalibrationView prepareView(const Capture& c, const Image8& image, const PipelineOptions& options,
                             std::vector<std::string>* warnings, std::vector<StageTiming>* timings, const ProgressFn& progress) {
   auto say = [&](const std::string& s) { if (progress) progress(s); };

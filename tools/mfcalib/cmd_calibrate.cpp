@@ -55,7 +55,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   std::vector<Capture> captures;
   for (const auto& dir : f.captures) {
     if (!quiet) std::cout << "loading " << dir << "\n" << std::flush;
-    captures.push_back(loadCapture(readCaptureManifest(dir)));
+    captures.push_back(loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(options)));
     const Capture& c = captures.back();
     say(std::to_string(c.cloud.size()) + " points, image " + std::to_string(c.image_width) + "x" +
         std::to_string(c.image_height) + ", LiDAR model " + (c.manifest.lidar_model.empty() ? "unknown" : c.manifest.lidar_model));

@@ -37,7 +37,7 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
   ro.progress = say;
   ro.check();
   const fs::path capture_dir = validate::ensureCapture(f.scene, f.lidar_model, f.time_s, ro);
-  const Capture capture = loadCapture(readCaptureManifest(capture_dir));
+  const Capture capture = loadCapture(readCaptureManifest(capture_dir), calib::pipelineLoadOptions(ro.pipeline));
   if (!capture.ground_truth) throw Error(capture_dir, "capture has no ground truth");
   const Isometry3d T_gt = capture.ground_truth->T_camera_lidar;
   const Isometry3d T0 = applyPerturbation(T_gt, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));

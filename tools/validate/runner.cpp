@@ -140,7 +140,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
     if (prepared.count(dir)) continue;
     Prepared& p = prepared[dir];
     try {
-      const Capture capture = loadCapture(readCaptureManifest(dir));
+      const Capture capture = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o.pipeline));
       if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
       p.T_gt = capture.ground_truth->T_camera_lidar;
       const Image8 image = readImage8(capture.manifest.resolve(capture.manifest.image));

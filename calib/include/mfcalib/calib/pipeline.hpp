@@ -28,6 +28,11 @@ struct PipelineRun {
   std::vector<Image8> images;                ///< the camera images as loaded
 };
 
+/// How to load a capture for the pipeline: only the cloud fields it reads (intensity and the ring
+/// field besides x y z). Loading a 30 s simulated capture with all its ground-truth fields costs
+/// three times the memory and several seconds (docs/performance.md).
+CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options);
+
 /// Runs the pipeline. `T_initial` is the start (the caller resolves --initial, the capture's guess, or
 /// a perturbation). Data errors (empty cloud, camera model whose size disagrees with the image,
 /// unreadable files) throw mfcalib::Error; a run that cannot be trusted returns converged = false.
