@@ -2,6 +2,7 @@
 #include "mfcalib/calib/beam_correction.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "mfcalib/core/error.hpp"
@@ -9,18 +10,47 @@
 namespace mfcalib::calib {
 
 std::string beamBiasModelName(BeamBiasModel m) {
-  return m == BeamBiasModel::kFootprintRadius ? "footprint_radius" : "threshold";
+  switch (m) {
+    case BeamBiasModel::kFootprintRadius: return "footprint_radius";
+    case BeamBiasModel::kThreshold: return "threshold";
+    case BeamBiasModel::kEcho: return "echo";
+  }
+  return "echo";
 }
 
 BeamBiasModel parseBeamBiasModel(const std::string& name) {
   if (name == "footprint_radius") return BeamBiasModel::kFootprintRadius;
   if (name == "threshold") return BeamBiasModel::kThreshold;
-  throw Error("beam correction: unknown model '" + name + "' (known: footprint_radius, threshold)");
+  if (name == "echo") return BeamBiasModel::kEcho;
+  throw Error("beam correction: unknown model '" + name + "' (known: echo, threshold, footprint_radius)");
+}
+
+std::string returnModeName(ReturnMode m) {
+  switch (m) {
+    case ReturnMode::kStrongest: return "strongest";
+    case ReturnMode::kFirst: return "first";
+    case ReturnMode::kDual: return "dual";
+  }
+  return "strongest";
+}
+
+ReturnMode parseReturnMode(const std::string& name) {
+  if (name == "strongest") return ReturnMode::kStrongest;
+  if (name == "first") return ReturnMode::kFirst;
+  if (name == "dual") return ReturnMode::kDual;
+  throw Error("beam correction: unknown return mode '" + name + "' (known: strongest, first, dual)");
 }
 
 void BeamCorrectionOptions::check() const {
   if (!(detection_fraction > 0.0 && detection_fraction < 0.5))
     throw Error("beam correction: detection_fraction must be in (0, 0.5)");
+  if (!(min_fraction > 0.0 && min_fraction < 0.5)) throw Error("beam correction: min_fraction must be in (0, 0.5)");
+  if (!(detection_range_10pct_m > 0.0) || !std::isfinite(detection_range_10pct_m))
+    throw Error("beam correction: detection_range_10pct_m must be positive");
+  if (!(pulse_resolution_m >= 0.0) || !std::isfinite(pulse_resolution_m))
+    throw Error("beam correction: pulse_resolution_m must be >= 0");
+  if (!(retro_max_reflectivity >= 1.0) || !std::isfinite(retro_max_reflectivity))
+    throw Error("beam correction: retro_max_reflectivity must be >= 1");
   if (beam && (!(beam->divergence_vertical_deg >= 0.0) || !(beam->divergence_horizontal_deg >= 0.0) ||
                beam->divergence_vertical_deg > 10.0 || beam->divergence_horizontal_deg > 10.0))
     throw Error("beam correction: beam divergences must be in [0, 10] degrees");
@@ -59,8 +89,56 @@ double beamSigmaAcross(const Eigen::Vector3d& ray_in, const Eigen::Vector3d& out
   return beam.sigmaAlongRad(std::atan2(std::abs(u.dot(h)), std::abs(u.dot(v))));
 }
 
+double reflectivityFromByte(double byte, const BeamCorrectionOptions& options) {
+  if (!(byte > 0.0)) return 0.0;
+  if (byte <= 150.0) return byte / 150.0;
+  // Retroreflective: 151..255 log-linear over 1..retro_max (the inverse of the simulator's encoding).
+  const double t = (std::min(byte, 255.0) - 151.0) / 104.0;
+  return std::exp(t * std::log(options.retro_max_reflectivity));
+}
+
+EdgeSurfaces edgeSurfaces(const LidarEdgePoint& p, const BeamCorrectionOptions& options) {
+  EdgeSurfaces s;
+  if (p.type != EdgeType::kDepthDiscontinuous) return s;
+  s.fg_reflectivity = reflectivityFromByte(p.fg_intensity, options);
+  if (p.bg_range > 0.0) {
+    s.bg_range = p.bg_range;
+    s.bg_reflectivity = reflectivityFromByte(p.bg_intensity, options);
+  }
+  return s;
+}
+
+double foregroundEndFraction(double range, const EdgeSurfaces& surfaces, const BeamCorrectionOptions& options) {
+  if (options.model != BeamBiasModel::kEcho || !(surfaces.fg_reflectivity > 0.0) || !(range > 0.0))
+    return options.detection_fraction;
+  const double threshold = 0.1 / (options.detection_range_10pct_m * options.detection_range_10pct_m);
+  const double a_fg = surfaces.fg_reflectivity / (range * range);
+  const double f_detect = threshold / a_fg;  // the foreground's echo f A_fg falls below the threshold
+  // Bleeding: a background closer behind the edge than the pulse resolution merges with the
+  // foreground into one echo whose range slides from one surface to the other as f falls. The
+  // extractor cuts that slide by range, among the mixed points, not where an echo stops winning:
+  // f* does not apply, and the cut lies near the middle of the transition, so no correction (f = 1/2).
+  // Measured at the true extrinsic (bench_edge_bias, 30 s captures, jumps under 0.6 m), before any
+  // correction: office -0.03 px, lab +0.08 px, facade -1.8 px; f* would add +0.03, +0.35, +0.34 px.
+  const double gap = surfaces.bg_range - range;
+  if (surfaces.bg_range > 0.0 && !surfaces.bg_absent && gap > 0.0 && gap < options.pulse_resolution_m) return 0.5;
+  double f = f_detect;
+  if (options.return_mode == ReturnMode::kStrongest && !surfaces.bg_absent) {
+    if (!(surfaces.bg_range > 0.0)) return options.detection_fraction;  // unknown background
+    const double a_bg = surfaces.bg_reflectivity / (surfaces.bg_range * surfaces.bg_range);
+    // The background takes over once its echo (1 - f) A_bg is the larger one, unless it is itself
+    // below the threshold (a dark, far background: then only the detection threshold matters).
+    const double f_strongest = a_bg > 0.0 ? a_bg / (a_fg + a_bg) : 0.0;
+    const double f_bg_undetected = a_bg > threshold ? 1.0 - threshold / a_bg : 0.0;
+    f = std::max(f_detect, std::min(f_strongest, f_bg_undetected));
+  }
+  // The beam's tail: a footprint has no energy beyond some radius, so neither inflation nor erosion
+  // reaches farther than the fraction min_fraction allows.
+  return std::clamp(f, options.min_fraction, 1.0 - options.min_fraction);
+}
+
 double predictedInflation(double range, const Eigen::Vector3d& outward, const Eigen::Vector3d& ray,
-                          const BeamModel& beam, const BeamCorrectionOptions& options) {
+                          const BeamModel& beam, const BeamCorrectionOptions& options, const EdgeSurfaces& surfaces) {
   if (!options.enabled || !(range > 0.0)) return 0.0;
   const double sigma = beamSigmaAcross(ray, outward, beam);  // rad
   if (options.model == BeamBiasModel::kFootprintRadius) {
@@ -69,9 +147,11 @@ double predictedInflation(double range, const Eigen::Vector3d& outward, const Ei
     return range * std::tan(full / 2.0);
   }
   // The central ray lies x beyond the edge when the foreground's energy share erfc(x/(sqrt2 s))/2
-  // falls to the detection fraction.
+  // falls to the fraction at which it stops being reported.
   const double s = range * std::tan(sigma);
-  return std::sqrt(2.0) * s * erfcInverse(2.0 * options.detection_fraction);
+  const double f = options.model == BeamBiasModel::kThreshold ? options.detection_fraction
+                                                              : foregroundEndFraction(range, surfaces, options);
+  return std::sqrt(2.0) * s * erfcInverse(2.0 * f);
 }
 
 Eigen::Vector3d inflationBias(const LidarEdgePoint& p, const BeamModel& beam, const BeamCorrectionOptions& options) {
@@ -82,7 +162,7 @@ Eigen::Vector3d inflationBias(const LidarEdgePoint& p, const BeamModel& beam, co
   Eigen::Vector3d u = p.outward - p.outward.dot(ray) * ray;
   if (u.norm() < 1e-9) return Eigen::Vector3d::Zero();
   u.normalize();
-  return predictedInflation(range, u, ray, beam, options) * u;
+  return predictedInflation(range, u, ray, beam, options, edgeSurfaces(p, options)) * u;
 }
 
 std::vector<Eigen::Vector3d> inflationBiases(const LidarEdges& edges, const BeamModel& beam,

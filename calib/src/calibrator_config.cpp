@@ -33,6 +33,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("beam.detection_fraction", o.beam.detection_fraction);
   f("beam.detection_range_10pct_m", o.beam.detection_range_10pct_m);
   f("beam.min_fraction", o.beam.min_fraction);
+  f("beam.pulse_resolution_m", o.beam.pulse_resolution_m);
   f("beam.retro_max_reflectivity", o.beam.retro_max_reflectivity);
   f("noise.enabled", o.noise.enabled);
   f("noise.range_sigma_m", o.noise.range_sigma_m);

@@ -1,5 +1,6 @@
 // The elliptical-beam inflation model (Sec. III-C): formulas against hand values, the orientation
-// dependence for the Avia's 0.28 x 0.03 degree beam, and the switches.
+// dependence for the Avia's 0.28 x 0.03 degree beam, and the switches. The echo model's own tests
+// are in test_beam_echo.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,6 +26,7 @@ TEST(BeamCorrection, HorizontalEdgesInflateAlongTheWideAxis) {
   EXPECT_NEAR(beamSigmaAcross(ray, Eigen::Vector3d::UnitZ(), beam), sv, 1e-15);   // horizontal edge: normal is up
   EXPECT_NEAR(beamSigmaAcross(ray, Eigen::Vector3d::UnitY(), beam), sh, 1e-15);   // vertical edge
   BeamCorrectionOptions o;
+  o.model = BeamBiasModel::kThreshold;
   o.detection_fraction = 0.1;
   const double d = 10.0;
   const double up = predictedInflation(d, Eigen::Vector3d::UnitZ(), ray, beam, o);
