@@ -14,10 +14,17 @@ namespace mfcalib::validate {
 std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options, const std::filesystem::path& out) {
   std::ostringstream md;
   md << "## Beam-bias study: inflation offset, measured vs predicted\n\n"
-     << "Measured: for each inflation point (simulator label 1), the angle between its central ray and the exact "
-        "edge of the object it reports (bisection on ray casts) times its range. Predicted: the calibrator's beam "
-        "model (`calib::predictedInflation`) for the same range and outward direction. Bins report the "
-     << BeamStudyOptions{}.quantile << " quantile.\n\n";
+     << "Measured: for each inflation point (simulator label 1), the perpendicular angular distance between its "
+        "central ray and the exact edge of the foreground it reports (the object, with any part at its range; bisection "
+        "on ray casts) times its range. "
+        "Predicted: the calibrator's beam model (`calib::predictedInflation`, model `"
+     << calib::beamBiasModelName(options.pipeline.calibrator.beam.model)
+     << "`) for the same range and outward direction, given the foreground and background as the footprint "
+        "centred on the edge sees them (reflectivity x cos(incidence), range). The inflation points of an edge "
+        "spread evenly over [0, e], so a bin compares twice their mean offset (the inflation width e) with the "
+        "mean prediction; the "
+     << BeamStudyOptions{}.quantile
+     << " quantiles of both are shown for reference (they are not comparable: a prediction is a point value).\n\n";
   for (const auto& scene : plan.scenes) {
     const auto file = resolveScene(scene, options.scenes_dir);
     if (file.empty()) continue;  // a real capture has no labels

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <unordered_map>
+#include <vector>
 
 #include "mfcalib/core/error.hpp"
+#include "validate/beam_surfaces.hpp"
 #include "validate/plot.hpp"
 
 namespace mfcalib::validate {
@@ -17,6 +20,7 @@ void BeamStudyOptions::check() const {
   if (orientation_bins < 1) throw Error("beam study: orientation_bins must be at least 1");
   if (!(quantile > 0 && quantile <= 1)) throw Error("beam study: quantile must be in (0, 1]");
   if (max_points < 1) throw Error("beam study: max_points must be positive");
+  if (!(min_jump_m >= 0) || !(min_jump_relative >= 0)) throw Error("beam study: min_jump_m and min_jump_relative must be >= 0");
 }
 
 namespace {
@@ -71,6 +75,43 @@ double angleFromVerticalDeg(const Eigen::Vector3d& ray, const Eigen::Vector3d& o
   return a * 180.0 / M_PI;
 }
 
+// The perpendicular angular distance from direction u_out (off the foreground) to the foreground's
+// edge, and the edge's outward normal: the distance t(theta) back onto the foreground along kDirs
+// directions theta in the tangent plane (bisection, up to 4 x `first`, the distance to one known
+// edge point `a`). For a straight edge 1/t = cos(theta - n) / d, so a least-squares sinusoid through
+// the found 1/t gives d and n. Near corners and on small curved silhouettes (a pole's top) the law
+// holds only roughly; fitting only the directions near the shortest one, or rejecting points by
+// the fit's residual, was tried and did worse (lab, street).
+bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, const Eigen::Vector3d& u_out,
+                  const Eigen::Vector3d& a, double first, double* angle, Eigen::Vector3d* outward) {
+  const Eigen::Vector3d e1 = (a - a.dot(u_out) * u_out).normalized(), e2 = u_out.cross(e1);
+  constexpr int kDirs = 16;
+  Eigen::Matrix2d AtA = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d Atb = Eigen::Vector2d::Zero();
+  int found = 0;
+  for (int j = 0; j < kDirs; ++j) {
+    const double th = 2.0 * M_PI * j / kDirs, reach = 4.0 * first;
+    const Eigen::Vector3d dir = std::cos(th) * e1 + std::sin(th) * e2;
+    const auto along = [&](double t) { return Eigen::Vector3d((u_out + std::tan(t) * dir).normalized()); };
+    if (!on_fg(along(reach))) continue;
+    double lo = 0.0, hi = reach;  // lo: off the foreground, hi: on it
+    for (int it = 0; it < 24; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (on_fg(along(mid)) ? hi : lo) = mid;
+    }
+    const Eigen::Vector2d c(std::cos(th), std::sin(th));
+    AtA += c * c.transpose();
+    Atb += c * 2.0 / (lo + hi);
+    ++found;
+  }
+  if (found < 3 || std::abs(AtA.determinant()) < 1e-9) return false;
+  const Eigen::Vector2d ab = AtA.ldlt().solve(Atb);
+  if (!(ab.norm() > 0)) return false;
+  *angle = std::min(first, 1.0 / ab.norm());
+  *outward = -(ab.x() * e1 + ab.y() * e2).normalized();  // away from the foreground
+  return true;
+}
+
 }  // namespace
 
 BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
@@ -99,16 +140,22 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
 
   const Eigen::Vector3d origin = T_world_lidar.translation();
   const Eigen::Matrix3d R = T_world_lidar.linear();
-  // Does the central ray along LiDAR-frame direction u hit object o at about `range`?
-  auto hitsObject = [&](const Eigen::Vector3d& u, std::uint32_t o) {
+  FootprintSamplingOptions footprint;
+  footprint.retro_gain = prediction.retro_max_reflectivity;
+  auto cast = [&](const Eigen::Vector3d& u) {
     sim::Ray ray;
     ray.origin = origin.cast<float>();
     ray.direction = (R * u).normalized().cast<float>();
     sim::Hit hit;
     caster.intersect(&ray, &hit, 1);
-    return hit.hit && hit.object_id == o;
+    return hit;
   };
-
+  // Does the central ray along LiDAR-frame direction u hit the foreground: object o, or another part
+  // at about the same range (a lamp's arm on its post), which is one echo with it?
+  auto hitsObject = [&](const Eigen::Vector3d& u, std::uint32_t o, double range) {
+    const sim::Hit hit = cast(u);
+    return hit.hit && (hit.object_id == o || std::abs(hit.distance - range) < footprint.fg_tolerance_m);
+  };
   for (size_t k = 0; k < inflation.size(); k += stride) {
     const size_t i = inflation[k];
     const auto o = static_cast<std::uint32_t>(object->values[i]);
@@ -118,23 +165,36 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     const auto grid = truth.find(o);
     Eigen::Vector3d u_in;
     if (grid == truth.end() || !grid->second.nearest(u_out, &u_in)) continue;
-    if (!hitsObject(u_in, o) || hitsObject(u_out, o)) continue;
-    // Bisect along the great circle between the inside and the outside direction.
+    if (!hitsObject(u_in, o, range)) continue;
+    if (const sim::Hit h = cast(u_out);
+        h.hit && (h.object_id == o || h.distance < range + std::max(options.min_jump_m, options.min_jump_relative * range)))
+      continue;
+    // Bisect along the great circle between the inside and the outside direction: a first crossing
+    // of the edge, not necessarily the nearest (the nearest true-surface point may lie diagonally).
     Eigen::Vector3d a = u_in, b = u_out;
     for (int it = 0; it < 30; ++it) {
       const Eigen::Vector3d m = (a + b).normalized();
-      (hitsObject(m, o) ? a : b) = m;
+      (hitsObject(m, o, range) ? a : b) = m;
     }
-    const double angle = std::acos(std::clamp(a.dot(u_out), -1.0, 1.0));
-    Eigen::Vector3d outward = u_out - a;
-    outward -= outward.dot(u_out) * u_out;
-    if (outward.norm() < 1e-12) continue;
-    outward.normalize();
+    const double first = std::acos(std::clamp(a.dot(u_out), -1.0, 1.0));
+    if (!(first > 0)) continue;
+    double angle = 0.0;
+    Eigen::Vector3d outward;
+    const auto on_fg = [&](const Eigen::Vector3d& u) { return hitsObject(u, o, range); };
+    if (!edgeDistance(on_fg, u_out, a, first, &angle, &outward)) continue;
+    a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
+    // The two surfaces at the edge, from the geometry, as the footprint centred on it sees them.
+    calib::EdgeSurfaces surfaces;
+    double fg_range = range;
+    if (!footprintSurfaces(caster, T_world_lidar, a, o, beam, footprint, &surfaces, &fg_range)) continue;
     BeamSample s;
+    s.point = p;
+    s.object = o;
     s.range_m = range;
     s.measured_m = angle * range;
     s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
-    s.predicted_m = calib::predictedInflation(range, outward, u_out, beam, prediction);
+    s.predicted_m = calib::predictedInflation(fg_range, outward, u_out, beam, prediction, surfaces);
+    s.surfaces = surfaces;
     result.samples.push_back(s);
   }
   result.measured_points = static_cast<int>(result.samples.size());
@@ -156,8 +216,15 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     b.range_lo_m = key.second * options.range_bin_m;
     b.range_hi_m = (key.second + 1) * options.range_bin_m;
     b.points = static_cast<int>(v.first.size());
-    b.measured_m = quantileOf(v.first, options.quantile);
-    b.predicted_m = quantileOf(v.second, options.quantile);
+    double sum_measured = 0, sum_predicted = 0;
+    for (std::size_t j = 0; j < v.first.size(); ++j) {
+      sum_measured += v.first[j];
+      sum_predicted += v.second[j];
+    }
+    b.measured_m = 2.0 * sum_measured / static_cast<double>(v.first.size());
+    b.predicted_m = sum_predicted / static_cast<double>(v.second.size());
+    b.measured_quantile_m = quantileOf(v.first, options.quantile);
+    b.predicted_quantile_m = quantileOf(v.second, options.quantile);
     result.worst_ratio_error = std::max(result.worst_ratio_error, std::abs(b.ratio() - 1.0));
     result.bins.push_back(b);
   }
@@ -166,13 +233,14 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
 
 std::string beamBinsMarkdown(const BeamStudyResult& r) {
   std::ostringstream os;
-  os << "| outward angle from vertical axis | range [m] | points | measured [mm] | predicted [mm] | predicted/measured |\n"
-        "|---|---|---|---|---|---|\n";
+  os << "| outward angle from vertical axis | range [m] | points | measured [mm] | predicted [mm] | predicted/measured "
+        "| measured q [mm] | predicted q [mm] |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   char buf[256];
   for (const auto& b : r.bins) {
-    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f |\n", b.angle_lo_deg,
-                  b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m, 1000 * b.predicted_m,
-                  b.ratio());
+    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f | %.1f | %.1f |\n",
+                  b.angle_lo_deg, b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m,
+                  1000 * b.predicted_m, b.ratio(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m);
     os << buf;
   }
   return os.str();

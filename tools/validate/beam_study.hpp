@@ -5,10 +5,23 @@
 //
 // Measurement, per inflation point (label 1, attributed to object o): its central ray misses o (or
 // hits o farther away), yet the echo reports o's range. Bisect on the angle between that ray and the
-// nearest true-surface point of o (label 0) for the exact direction at which the central ray stops
-// hitting o: the angular offset times the range is the point's inflation (metres, perpendicular
-// to the ray), and the bisection direction is its outward direction.
+// nearest true-surface point of o (label 0) for a direction at which the central ray stops hitting
+// o, then find the perpendicular distance to the edge and its normal (the distance back to o along
+// 16 directions, fitted by the straight-edge law 1/t = cos(theta - n) / d): that distance times the
+// range is the point's inflation offset (metres, perpendicular to the ray), the normal its outward
+// direction. The prediction gets the two surfaces as the footprint centred on the edge sees them
+// (beam_surfaces.hpp).
+//
+// Per bin, what is compared. The prediction e is where the foreground stops being reported; the
+// inflation points of an edge lie between the true edge and there, evenly (the scan is far denser
+// than the inflation band), so their offsets are spread over [0, e] and twice their mean estimates
+// e. A bin mixes edges, edge k having a number of points proportional to its length times e_k; the
+// predictions of the same points weight each e_k the same way, so mean(predicted) against
+// 2 x mean(measured) compares like with like. A quantile does not: the q-quantile of the
+// predictions is a point value (the most inflated edges of the bin), that of the offsets a fraction
+// of the band; it is reported too, for reference.
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,25 +36,36 @@ namespace mfcalib::validate {
 struct BeamStudyOptions {
   double range_bin_m = 2.0;          ///< width of the range bins
   int orientation_bins = 3;          ///< bins of the outward direction's angle from the footprint's vertical axis, over [0, 90] deg
-  double quantile = 0.95;            ///< which quantile of the offsets a bin reports (the extracted edge is near the outermost points)
+  double quantile = 0.95;            ///< the reference quantile a bin also reports
   int min_points_per_bin = 20;
   int max_points = 200000;           ///< cap on inflation points examined (evenly subsampled)
+  /// Only points whose central ray finds nothing, or a background farther than the foreground by
+  /// max(min_jump_m, min_jump_relative x range), count: the depth jumps the calibrator's extractor
+  /// sees (its defaults). A point whose ray ends on a neighbouring part at the same depth (a lamp
+  /// post's arm) is not inflated across a depth edge.
+  double min_jump_m = 0.15;
+  double min_jump_relative = 0.01;
   void check() const;
 };
 
 struct BeamSample {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< the inflation point (noise-free, LiDAR frame)
+  std::uint32_t object = 0;            ///< the object its echo reports
   double range_m = 0;
   double angle_from_vertical_deg = 0;  ///< of the outward direction, in [0, 90]
   double measured_m = 0;               ///< inflation offset from geometry
-  double predicted_m = 0;              ///< calibrator's predictedInflation()
+  double predicted_m = 0;              ///< calibrator's predictedInflation() for these surfaces
+  calib::EdgeSurfaces surfaces;        ///< foreground and background at the edge, from the geometry
 };
 
 struct BeamBin {
   double range_lo_m = 0, range_hi_m = 0;
   double angle_lo_deg = 0, angle_hi_deg = 0;
   int points = 0;
-  double measured_m = 0;   ///< quantile of measured offsets
-  double predicted_m = 0;  ///< the same quantile of predicted offsets
+  double measured_m = 0;    ///< 2 x mean measured offset: the inflation width (see above)
+  double predicted_m = 0;   ///< mean predicted inflation of the same points
+  double measured_quantile_m = 0;   ///< reference: the options' quantile of the measured offsets ...
+  double predicted_quantile_m = 0;  ///< ... and of the predictions
   double ratio() const { return measured_m > 0 ? predicted_m / measured_m : 0.0; }
 };
 

@@ -1,0 +1,38 @@
+#pragma once
+// The beam study's side of the echo model: the two surfaces at an edge as the LiDAR's footprint sees
+// them, from the exact scene geometry, in the form the calibrator's model takes (calib::EdgeSurfaces).
+//
+// The model compares f A_fg with (1 - f) A_bg, A being the echo amplitude per unit of footprint on a
+// surface. At a flat edge A is the surface's reflectivity cos(incidence) / range^2; at a curved
+// silhouette (a pipe, a chair leg) the incidence goes to grazing at the edge itself, so the value at
+// the edge point is far too dark. Hence the footprint is sampled (a Gaussian-weighted grid of ray
+// casts centred on the edge): A_fg is the weighted mean over the sub-rays on the foreground (the
+// foreground object, or anything within fg_tolerance_m of its range at the edge: one echo), A_bg
+// over the others, the background range their weighted mean range.
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/core/se3.hpp"
+#include "mfcalib/sim/ray_caster.hpp"
+
+namespace mfcalib::validate {
+
+struct FootprintSamplingOptions {
+  int half_steps = 6;           ///< grid of (2n+1)^2 sub-rays per edge ...
+  double extent_sigmas = 3.0;   ///< ... over +-this many footprint sigmas along each axis
+  double retro_gain = 20.0;     ///< retroreflector energy gain (the simulator's retro_gain)
+  double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
+  void check() const;
+};
+
+/// Surfaces at the edge crossed by the LiDAR-frame direction `edge_dir` (unit), the foreground being
+/// object `fg_object`. fg range and reflectivity come back in `*fg_range_m` and the result's
+/// fg_reflectivity (= A_fg fg_range^2); bg_absent when no sub-ray off the foreground hits anything.
+/// Returns false when no sub-ray hits the foreground.
+bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
+                       std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
+                       calib::EdgeSurfaces* surfaces, double* fg_range_m);
+
+}  // namespace mfcalib::validate
