@@ -70,22 +70,30 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
 
 // The beam correction must keep helping where inflation does not cancel: on the beam scene (bright
 // boards whose only depth jumps are upper edges, inflated across the wide axis). Measured on
-// 2026-12-13 (same small captures, 3 starts): with the correction 0.238 deg / 4.37 cm, without it
-// 0.343 deg / 9.18 cm (ratios 0.69 and 0.48); gates at 0.85 and 0.70.
-TEST(Gates, BeamCorrectionHelpsOnTheBeamScene) {
+// 2026-12-16 (10 s Avia, 16 sub-rays, 640x512 at 4 spp, 3 starts; `mfcalib validate beam --configs
+// all,all-nobeam --trials 3 --time 10 --sub-rays 16 --width 640 --height 512 --spp 4`): with the
+// correction every start converges to 0.120 deg / 1.28 cm; without it none converges and they end at
+// 0.400 deg / 3.95 cm (ratios 0.30 and 0.32). Gates: the correction must at least halve both errors
+// (the target) and keep converging within measured x 1.5.
+TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
   double rot[2] = {0, 0}, trans[2] = {0, 0};
   int n[2] = {0, 0};
-  for (const auto& r : run("beam", 3, {"all", "all-nobeam"})) {
+  for (const auto& r : run("beam", 3, {"all", "all-nobeam"}, 10.0)) {
     ASSERT_TRUE(r.ran) << r.reason;
     const int k = r.spec.config == "all" ? 0 : 1;
     rot[k] += r.rotation_deg;
     trans[k] += r.translation_cm;
     ++n[k];
+    if (k == 0) {
+      EXPECT_TRUE(r.calibrator_converged) << r.reason;
+      EXPECT_LT(r.rotation_deg, 0.18) << r.reason;
+      EXPECT_LT(r.translation_cm, 1.9) << r.reason;
+    }
   }
   ASSERT_EQ(n[0], 3);
   ASSERT_EQ(n[1], 3);
-  EXPECT_LT(rot[0], 0.85 * rot[1]) << "rotation error with / without the beam correction: " << rot[0] / 3 << " / "
-                                   << rot[1] / 3 << " deg";
-  EXPECT_LT(trans[0], 0.70 * trans[1]) << "translation error with / without: " << trans[0] / 3 << " / "
-                                       << trans[1] / 3 << " cm";
+  EXPECT_LT(rot[0], 0.5 * rot[1]) << "rotation error with / without the beam correction: " << rot[0] / 3 << " / "
+                                  << rot[1] / 3 << " deg";
+  EXPECT_LT(trans[0], 0.5 * trans[1]) << "translation error with / without: " << trans[0] / 3 << " / " << trans[1] / 3
+                                      << " cm";
 }
