@@ -25,21 +25,6 @@ BeamBiasModel parseBeamBiasModel(const std::string& name) {
   throw Error("beam correction: unknown model '" + name + "' (known: echo, threshold, footprint_radius)");
 }
 
-std::string returnModeName(ReturnMode m) {
-  switch (m) {
-    case ReturnMode::kStrongest: return "strongest";
-    case ReturnMode::kFirst: return "first";
-    case ReturnMode::kDual: return "dual";
-  }
-  return "strongest";
-}
-
-ReturnMode parseReturnMode(const std::string& name) {
-  if (name == "strongest") return ReturnMode::kStrongest;
-  if (name == "first") return ReturnMode::kFirst;
-  if (name == "dual") return ReturnMode::kDual;
-  throw Error("beam correction: unknown return mode '" + name + "' (known: strongest, first, dual)");
-}
 
 void BeamCorrectionOptions::check() const {
   if (!(detection_fraction > 0.0 && detection_fraction < 0.5))

@@ -260,4 +260,20 @@ std::vector<std::string> lidarModelNames() {
   return names;
 }
 
+std::string returnModeName(ReturnMode m) {
+  switch (m) {
+    case ReturnMode::kStrongest: return "strongest";
+    case ReturnMode::kFirst: return "first";
+    case ReturnMode::kDual: return "dual";
+  }
+  return "strongest";
+}
+
+ReturnMode parseReturnMode(const std::string& name) {
+  if (name == "strongest") return ReturnMode::kStrongest;
+  if (name == "first") return ReturnMode::kFirst;
+  if (name == "dual") return ReturnMode::kDual;
+  throw Error("unknown return mode '" + name + "' (known: strongest, first, dual)", ExitCode::kUsage);
+}
+
 }  // namespace mfcalib

@@ -114,21 +114,6 @@ void clusterEchoes(const SubRayReturn* r, int n, double sigma, const EchoOptions
 
 }  // namespace
 
-std::string returnModeName(ReturnMode m) {
-  switch (m) {
-    case ReturnMode::kStrongest: return "strongest";
-    case ReturnMode::kFirst: return "first";
-    case ReturnMode::kDual: return "dual";
-  }
-  return "strongest";
-}
-
-ReturnMode parseReturnMode(const std::string& name) {
-  if (name == "strongest") return ReturnMode::kStrongest;
-  if (name == "first") return ReturnMode::kFirst;
-  if (name == "dual") return ReturnMode::kDual;
-  throw Error("unknown return mode '" + name + "' (known: strongest first dual)", ExitCode::kUsage);
-}
 
 void EchoOptions::check() const {
   if (!(pulse_width_ns > 0.0)) throw Error("echo: pulse_width_ns must be positive");

@@ -35,9 +35,9 @@ std::string beamBiasModelName(BeamBiasModel m);             ///< "footprint_radi
 BeamBiasModel parseBeamBiasModel(const std::string& name);  ///< throws mfcalib::Error on unknown names
 
 /// Which return of a pulse the LiDAR reports (the sensor's setting; Livox: strongest by default).
-enum class ReturnMode { kStrongest, kFirst, kDual };
-std::string returnModeName(ReturnMode m);             ///< "strongest", "first", "dual"
-ReturnMode parseReturnMode(const std::string& name);  ///< throws mfcalib::Error on unknown names
+using mfcalib::ReturnMode;  // core/lidar_model.hpp, shared with the simulator
+using mfcalib::returnModeName;
+using mfcalib::parseReturnMode;
 
 struct BeamCorrectionOptions {
   bool enabled = true;                       ///< false: E_i = 0 for every point (ablation)

@@ -26,6 +26,12 @@ struct RisleyPrism {
 /// says whether they are full width at half maximum (sigma = FWHM / 2.3548) or 1/e^2 full widths
 /// (sigma = full / 4). The "vertical" axis is the footprint axis that lies in the plane of the ray
 /// and the LiDAR's z axis (the elevation direction); `orientation_deg` rotates it about the ray.
+/// Which return of a pulse a LiDAR reports (a sensor setting; Livox: strongest by default). The
+/// simulator forms returns this way and the calibrator's beam model predicts inflation for it.
+enum class ReturnMode { kStrongest, kFirst, kDual };
+std::string returnModeName(ReturnMode m);             ///< "strongest", "first", "dual"
+ReturnMode parseReturnMode(const std::string& name);  ///< throws mfcalib::Error (usage) on unknown names
+
 struct BeamModel {
   double divergence_vertical_deg = 0.0;    ///< full angle, degrees
   double divergence_horizontal_deg = 0.0;  ///< full angle, degrees

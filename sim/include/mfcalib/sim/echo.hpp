@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "mfcalib/core/lidar_model.hpp"
+
 namespace mfcalib::sim {
 
-enum class ReturnMode { kStrongest, kFirst, kDual };
-std::string returnModeName(ReturnMode m);  ///< "strongest", "first", "dual"
-ReturnMode parseReturnMode(const std::string& name);  ///< throws mfcalib::Error on unknown names
+using mfcalib::ReturnMode;  // core/lidar_model.hpp, shared with the calibrator's beam model
+using mfcalib::returnModeName;
+using mfcalib::parseReturnMode;
 
 struct EchoOptions {
   double pulse_width_ns = 4.0;            ///< FWHM of the emitted pulse (time)
