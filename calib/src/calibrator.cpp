@@ -172,14 +172,17 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   double match_s = 0.0, solve_s = 0.0;
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const std::string prefix = starts.size() > 1 ? "start " + std::to_string(k + 1) + ": " : "";
+    // Rounds are narrated for the coarse stage's start only; the other starts get one summary line.
     runs.push_back(fineStage(views, points, cameras, starts[k], T_initial, o,
-                             [&](const std::string& m) { say(prefix + m); }));
+                             k == 0 ? ProgressFn([&](const std::string& m) { say(prefix + m); }) : ProgressFn()));
     match_s += runs.back().match_s;
     solve_s += runs.back().solve_s;
     if (starts.size() > 1) {
       std::ostringstream s;
       s.precision(3);
-      s << prefix << (runs.back().failure != FailureReason::kNone ? runs.back().reason : "matched fraction " + std::to_string(runs.back().match_fraction));
+      s << prefix << (runs.back().failure != FailureReason::kNone
+                          ? runs.back().reason
+                          : std::to_string(runs.back().iterations) + " rounds, matched fraction " + std::to_string(runs.back().match_fraction));
       say(s.str());
     }
   }
