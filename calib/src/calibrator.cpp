@@ -186,19 +186,16 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       say(s.str());
     }
   }
-  auto pickBest = [&]() {
-    std::size_t b = 0;
-    bool any = false;
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      if (runs[k].failure != FailureReason::kNone) continue;
-      if (!any || runs[k].match_fraction > runs[b].match_fraction) b = k;
-      any = true;
-    }
-    return b;
-  };
   r.addTiming("matching", match_s);
   r.addTiming("optimisation", solve_s);
-  const std::size_t best = pickBest();
+  // The run that explains the most visible edges wins (the first one when all stopped early).
+  std::size_t best = 0;
+  bool any_ok = false;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (runs[k].failure != FailureReason::kNone) continue;
+    if (!any_ok || runs[k].match_fraction > runs[best].match_fraction) best = k;
+    any_ok = true;
+  }
   const FineOutcome& fo = runs[best];
   r.T_camera_lidar = fo.T;
   r.history = fo.history;

@@ -75,6 +75,7 @@ struct Scratch {
   std::vector<Support> si, sj;
   std::vector<double> prefix_i, prefix_j;
   std::vector<std::uint8_t> keep;
+  std::vector<std::uint32_t> refit_a, refit_b;  // points of each plane of a pair, away from their line
 };
 
 // Number of supports with t in [lo, hi] and the sum of their intensities.
@@ -271,22 +272,22 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
             const double margin_a = base / std::max(0.1, std::abs(pl[a].normal.dot(ray0)));
             const double margin_b = base / std::max(0.1, std::abs(pl[b].normal.dot(ray0)));
             VoxelPlane ra = pl[a], rb = pl[b];
-            s.fit.inliers.clear();
-            s.fit.global.clear();
+            s.refit_a.clear();
+            s.refit_b.clear();
             for (std::size_t m = 0; m < n; ++m) {
               const Eigen::Vector3d p = pts[idx[m]].cast<double>();
               const double t = dir.dot(p - x0);
               const double d2 = (p - x0 - t * dir).squaredNorm();
               if (std::abs(pl[a].normal.dot(p) - pl[a].offset) <= thick) {
-                if (d2 >= margin_a * margin_a) s.fit.inliers.push_back(idx[m]);
+                if (d2 >= margin_a * margin_a) s.refit_a.push_back(idx[m]);
               } else if (std::abs(pl[b].normal.dot(p) - pl[b].offset) <= thick) {
-                if (d2 >= margin_b * margin_b) s.fit.global.push_back(idx[m]);
+                if (d2 >= margin_b * margin_b) s.refit_b.push_back(idx[m]);
               }
             }
             const std::size_t need = static_cast<std::size_t>(std::max(10, opt.plane.min_points / 2));
-            if (s.fit.inliers.size() >= need && s.fit.global.size() >= need &&
-                fitPlanePca(pts.data(), s.fit.inliers.data(), s.fit.inliers.size(), ra) &&
-                fitPlanePca(pts.data(), s.fit.global.data(), s.fit.global.size(), rb)) {
+            if (s.refit_a.size() >= need && s.refit_b.size() >= need &&
+                fitPlanePca(pts.data(), s.refit_a.data(), s.refit_a.size(), ra) &&
+                fitPlanePca(pts.data(), s.refit_b.data(), s.refit_b.size(), rb)) {
               // Keep the sensor-facing orientation of the original fit.
               if (ra.normal.dot(pl[a].normal) < 0) { ra.normal = -ra.normal; ra.offset = -ra.offset; }
               if (rb.normal.dot(pl[b].normal) < 0) { rb.normal = -rb.normal; rb.offset = -rb.offset; }

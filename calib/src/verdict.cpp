@@ -1,6 +1,8 @@
 // Residual statistics, covariance and verdict of a calibration run (see verdict.hpp).
 #include "verdict.hpp"
 
+#include "fine_stage.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -83,19 +85,15 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
   // How much of what the LiDAR sees in the camera's view found an image edge. At the right pose most
   // edges do (measured: 0.70-0.95 on the bundled scenes); a pose that locked onto the wrong edges
   // (rotated by degrees, the same RMS) explains only part of them.
-  std::size_t visible = 0, matched = 0;
   for (auto& s : r.per_type) s.visible_points = 0;
   for (const auto& mr : matches)
     for (int t = 0; t < kNumEdgeTypes; ++t) {
       const MatchCounts& c = mr.counts[static_cast<std::size_t>(t)];
       r.per_type[static_cast<std::size_t>(t)].visible_points += c.points - c.outside;
     }
-  for (auto& s : r.per_type) {
+  for (auto& s : r.per_type)
     s.match_fraction = s.visible_points ? static_cast<double>(s.matches) / static_cast<double>(s.visible_points) : 0.0;
-    visible += s.visible_points;
-    matched += s.matches;
-  }
-  r.match_fraction = visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
+  r.match_fraction = matchFraction(matches);  // the figure the fine stage chose its start by
 
   // Covariance (Sec. III-D's maximum-likelihood problem): (J^T W J)^-1 scaled by the residual variance,
   // inflated because neighbouring edge points share their kappa image pixels (not independent).
