@@ -18,6 +18,7 @@ option(MFCALIB_BUILD_CALIB "Build the calibrator (Ceres, OpenCV, PCL)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MfcalibWarnings)
+include(MfcalibSanitizers)  # MFCALIB_SANITIZE, MFCALIB_FUZZ
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -41,6 +42,10 @@ if(MFCALIB_BUILD_CALIB)
   add_subdirectory(calib)
 endif()
 add_subdirectory(tools)
+
+if(MFCALIB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(MFCALIB_BUILD_TESTS)
   enable_testing()
