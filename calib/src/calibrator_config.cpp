@@ -22,6 +22,8 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("image_edges.noise_factor", o.image_edges.noise_factor);
   f("image_edges.low_ratio", o.image_edges.low_ratio);
   f("image_edges.min_canny_high", o.image_edges.min_canny_high);
+  f("image_edges.texture_quantile", o.image_edges.texture_quantile);
+  f("image_edges.texture_factor", o.image_edges.texture_factor);
   f("image_edges.subpixel", o.image_edges.subpixel);
   f("image_edges.srgb_input", o.image_edges.srgb_input);
   f("image_edges.canny_low", o.image_edges.canny_low);
@@ -47,6 +49,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("solver.loss_scale", o.solver.loss_scale);
   f("solver.max_iterations", o.solver.max_iterations);
   f("solver.num_threads", o.solver.num_threads);
+  f("solver.translation_prior_m", o.solver.translation_prior_m);
   f("coarse.enabled", o.coarse.enabled);
   f("coarse.rotation_range_deg", o.coarse.rotation_range_deg);
   f("coarse.rotation_step_deg", o.coarse.rotation_step_deg);

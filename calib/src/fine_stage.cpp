@@ -68,7 +68,8 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       return f;
     }
     t = std::chrono::steady_clock::now();
-    f.last = solvePose(f.residuals, cameras, f.T, o.solver);
+    const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
+    f.last = solvePose(f.residuals, cameras, f.T, o.solver, &prior);
     f.solve_s += secondsSince(t);
     if (!f.last.usable) {
       f.failure = FailureReason::kSolverFailed;

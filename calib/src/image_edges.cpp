@@ -4,6 +4,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 #include "mfcalib/core/error.hpp"
@@ -13,6 +14,8 @@ namespace mfcalib::calib {
 void ImageEdgeOptions::check() const {
   if (!(noise_factor > 0.0) || !(low_ratio > 0.0 && low_ratio <= 1.0) || !(min_canny_high > 0.0))
     throw Error("image edges: need noise_factor > 0, low_ratio in (0, 1], min_canny_high > 0");
+  if (!(texture_quantile > 0.0 && texture_quantile < 1.0) || !(texture_factor >= 0.0))
+    throw Error("image edges: need texture_quantile in (0, 1) and texture_factor >= 0");
   if (!(canny_low >= 0.0) || !(canny_high > 0.0) || canny_low > canny_high)
     throw Error("image edges: need 0 <= canny_low <= canny_high, canny_high > 0");
   if (!(blur_sigma_px >= 0.0) || blur_sigma_px > 20.0) throw Error("image edges: blur_sigma_px must be in [0, 20]");
@@ -110,6 +113,29 @@ ImageEdges imageEdgesFromMask(int width, int height, const std::vector<std::uint
   return e;
 }
 
+namespace {
+// The q-quantile of the L2 Sobel gradient magnitude over the image. Real photographs are textured
+// (asphalt, foliage, compression blocks) far above their sensor noise: a threshold that only
+// follows the noise outlines every grain of the road, and those edges attract matches anywhere.
+double gradientQuantile(const cv::Mat& img, double q) {
+  cv::Mat gx, gy;
+  cv::Sobel(img, gx, CV_32F, 1, 0, 3);
+  cv::Sobel(img, gy, CV_32F, 0, 1, 3);
+  constexpr int kBins = 2048;  // magnitude of 8-bit Sobel 3x3 < 1443
+  std::vector<std::size_t> hist(kBins, 0);
+  const std::size_t n = static_cast<std::size_t>(img.rows) * img.cols;
+  const float* x = gx.ptr<float>();
+  const float* y = gy.ptr<float>();
+  for (std::size_t i = 0; i < n; ++i)
+    ++hist[std::min(kBins - 1, static_cast<int>(std::sqrt(x[i] * x[i] + y[i] * y[i])))];
+  const std::size_t target = static_cast<std::size_t>(q * double(n));
+  std::size_t run = 0;
+  for (int b = 0; b < kBins; ++b)
+    if ((run += hist[b]) > target) return b + 0.5;
+  return kBins;
+}
+}  // namespace
+
 ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& options) {
   options.check();
   const auto t0 = std::chrono::steady_clock::now();
@@ -131,6 +157,8 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     // L2 magnitude of two independent components: its noise scale is the per-axis sigma.
     const double gradient_sigma = result.noise_sigma * gradientNoiseGain(options.blur_sigma_px);
     result.canny_high = std::max(options.min_canny_high, options.noise_factor * gradient_sigma);
+    result.gradient_quantile = gradientQuantile(blurred, options.texture_quantile);
+    result.canny_high = std::max(result.canny_high, options.texture_factor * result.gradient_quantile);
     result.canny_low = options.low_ratio * result.canny_high;
   }
   cv::Mat edges;

@@ -95,6 +95,11 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
       << ", depth-discontinuous " << le.count(EdgeType::kDepthDiscontinuous) << ", intensity "
       << le.count(EdgeType::kIntensity) << ") from " << c.cloud.size() << " points in " << timings->back().seconds << " s";
     say(s.str());
+    const SphericalEdgeStats& sp = le.spherical;
+    std::ostringstream g;
+    g << "LiDAR image: " << imageGridName(sp.grid) << " grid " << sp.width << "x" << sp.height
+      << (sp.rings_estimated ? " (rings estimated from elevation bands: the cloud has no ring field)" : "");
+    say(g.str());
   }
 
   t = std::chrono::steady_clock::now();

@@ -33,6 +33,7 @@ void SolverOptions::check() const {
   if (!(loss_scale > 0.0)) throw Error("solver: loss_scale must be > 0");
   if (max_iterations < 1 || max_iterations > 1000) throw Error("solver: max_iterations must be in [1, 1000]");
   if (num_threads < 1 || num_threads > 256) throw Error("solver: num_threads must be in [1, 256]");
+  if (!(translation_prior_m >= 0.0)) throw Error("solver: translation_prior_m must be >= 0 m (0: no prior)");
 }
 
 namespace {
@@ -55,6 +56,21 @@ struct LineCost {
   const CameraModel* camera;
 };
 
+// (c - c_prior) / sigma, c = -R^T t the camera's position in the LiDAR frame: the translation
+// prior (SolverOptions::translation_prior_m). On the position, not on t_camera_lidar, which also
+// moves when the rotation does (a 3 deg turn shifts it by 3 cm at a 0.6 m baseline).
+struct TranslationPrior {
+  Eigen::Vector3d centre;
+  double sigma;
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    const Eigen::Quaternion<T> q(x[3], x[0], x[1], x[2]);
+    const Eigen::Matrix<T, 3, 1> c = -(q.conjugate() * Eigen::Matrix<T, 3, 1>(x[4], x[5], x[6]));
+    for (int k = 0; k < 3; ++k) residual[k] = (c[k] - T(centre[k])) / T(sigma);
+    return true;
+  }
+};
+
 }  // namespace
 
 std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
@@ -70,7 +86,7 @@ std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, co
 }
 
 SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
-                       const Isometry3d& T0, const SolverOptions& options) {
+                       const Isometry3d& T0, const SolverOptions& options, const Eigen::Vector3d* prior_position) {
   options.check();
   if (residuals.empty()) throw Error("solver: no residuals");
   const auto t0 = std::chrono::steady_clock::now();
@@ -89,6 +105,11 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
     if (!(r.sigma_px > 0.0)) throw Error("solver: residual sigma must be > 0");
     auto* cost = new ceres::AutoDiffCostFunction<LineCost, 1, 7>(new LineCost(r, &cameras[static_cast<std::size_t>(r.camera)]));
     problem.AddResidualBlock(cost, loss.get(), x);
+  }
+  if (prior_position && options.translation_prior_m > 0.0) {
+    auto* prior = new ceres::AutoDiffCostFunction<TranslationPrior, 3, 7>(
+        new TranslationPrior{*prior_position, options.translation_prior_m});
+    problem.AddResidualBlock(prior, nullptr, x);
   }
   problem.SetManifold(x, new Se3LeftManifold);
 

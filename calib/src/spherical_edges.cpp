@@ -41,6 +41,7 @@ void SphericalEdgeOptions::check() const {
   image.check();
   depth.check();
   intensity.check();
+  ring.check();
   const char* who = "SphericalEdgeOptions";
   if (min_component_px < 1) throw Error(who, "min_component_px must be >= 1");
   if (tangent_window_px < 1 || tangent_window_px > 20) throw Error(who, "tangent_window_px must be in [1, 20]");
@@ -127,10 +128,24 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
                                                  0.5 * opt.depth.jump_min, 0.5 * opt.depth.jump_relative);
   const int W = img.width, H = img.height, npix = W * H;
   st.grid = img.grid;
+  st.rings_estimated = img.rings_estimated;
   st.width = W;
   st.height = H;
   st.points_mapped = img.points_mapped;
   st.filled_pixels = img.filled_pixels;
+  st.image_s = since(t0);
+  if (img.grid == ImageGrid::kRing && opt.ring.enabled) {
+    t0 = Clock::now();
+    RingEdgeStats rs;
+    res.points = extractRingEdges(img, opt.ring, opt.depth.enabled,
+                                  opt.intensity.enabled && cloud.hasIntensity(), &rs);
+    st.depth_pixels = rs.depth_candidates;
+    st.canny_pixels = rs.paint_candidates;
+    st.depth_points = rs.depth_points;
+    st.intensity_points = rs.paint_points;
+    st.points_s = since(t0);
+    return res;
+  }
   const Ctx x{cloud, img, opt, W, H};
 
   // Support: filled pixels (single holes closed), away from empty regions and the image border.

@@ -10,6 +10,7 @@
 #include <map>
 
 #include "mfcalib/core/error.hpp"
+#include "ring_estimate.hpp"
 
 namespace mfcalib::calib {
 
@@ -58,30 +59,50 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   const PointField* ring = nullptr;
   if (opt.grid != ImageGrid::kSpherical) {
     ring = findField(cloud, opt.ring_field);
-    if (!ring && opt.grid == ImageGrid::kRing)
+    if (!ring && opt.grid == ImageGrid::kRing && !opt.estimate_rings)
       throw Error("point cloud", "ring image requested but the cloud has no '" + opt.ring_field + "' field");
   }
-  img.grid = ring ? ImageGrid::kRing : ImageGrid::kSpherical;
   if (ring && ring->values.size() != n)
     throw Error("point cloud", "field '" + opt.ring_field + "' has a wrong number of values");
 
   // 1. Bearing and range of every valid point (NaN range: not mapped).
   const float rmin = static_cast<float>(min_range);
   const float rmax = max_range > 0.0 ? static_cast<float>(max_range) : INFINITY;
-  std::vector<float> rho(n, NAN), az(n), el(n);
+  std::vector<float> rho(n, NAN), az(n), el(n, NAN);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
       if (!p.allFinite()) continue;
       const float d = p.norm();
       if (!(d >= rmin && d <= rmax)) continue;
-      if (ring && !(std::isfinite(ring->values[i]) && ring->values[i] >= 0 && ring->values[i] < 65536))
-        continue;
       rho[i] = d;
       az[i] = std::atan2(p.y(), p.x());
       el[i] = std::atan2(p.z(), std::hypot(p.x(), p.y()));
     }
   });
+
+  // The ring of every point: the ring field, else (spinning sensors written without one) the
+  // elevation bands of ring_estimate.hpp; neither: the spherical grid.
+  std::vector<std::int32_t> ring_id;
+  if (ring) {
+    ring_id.assign(n, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = ring->values[i];
+      if (std::isfinite(v) && v >= 0 && v < 65536) ring_id[i] = static_cast<std::int32_t>(v);
+    }
+  } else if (opt.grid != ImageGrid::kSpherical && opt.estimate_rings) {
+    if (auto est = estimateRings(el)) {
+      ring_id = std::move(*est);
+      img.rings_estimated = true;
+    } else if (opt.grid == ImageGrid::kRing) {
+      throw Error("point cloud", "ring image requested, the cloud has no '" + opt.ring_field +
+                                     "' field and its elevations do not form the bands of a spinning LiDAR's rings");
+    }
+  }
+  img.grid = ring_id.empty() ? ImageGrid::kSpherical : ImageGrid::kRing;
+  if (!ring_id.empty())
+    for (std::size_t i = 0; i < n; ++i)
+      if (ring_id[i] < 0) rho[i] = NAN;
   float az_min = INFINITY, az_max = -INFINITY, el_min = INFINITY, el_max = -INFINITY;
   std::size_t mapped = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -108,7 +129,7 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
     std::map<int, std::pair<double, std::size_t>> ring_el;  // ring -> (sum el, count)
     for (std::size_t i = 0; i < n; ++i) {
       if (std::isnan(rho[i])) continue;
-      auto& e = ring_el[static_cast<int>(ring->values[i])];
+      auto& e = ring_el[ring_id[i]];
       e.first += el[i];
       ++e.second;
     }
@@ -137,12 +158,13 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
       const int col = std::min(img.width - 1, static_cast<int>((az[i] - img.az0) / img.res_az));
       const int row = img.grid == ImageGrid::kSpherical
                           ? std::min(img.height - 1, static_cast<int>((img.el_top - el[i]) / img.res_el))
-                          : img.ring_row[static_cast<std::size_t>(ring->values[i])];
+                          : img.ring_row[static_cast<std::size_t>(ring_id[i])];
       pix[i] = row * img.width + col;
     }
   });
   az = {};
   el = {};
+  ring_id = {};
   constexpr std::size_t kChunks = 8;
   const std::size_t chunk = (n + kChunks - 1) / kChunks;
   std::vector<std::vector<std::uint32_t>> hist(kChunks);

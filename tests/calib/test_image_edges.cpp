@@ -105,3 +105,43 @@ TEST(ImageEdges, FromMaskAndDistanceTransform) {
   EXPECT_NEAR(e.distanceAt(30, 10, 9.f), 0.f, 1e-6f);
   EXPECT_THROW(imageEdgesFromMask(100, 79, mask), Error);
 }
+
+// A photograph's texture (the road's grain in its lower half: smooth at the pixel scale, so the noise estimate stays
+// low) must not be outlined: the threshold follows the gradient's texture quantile as well.
+TEST(ImageEdges, TextureRaisesTheThresholdAboveTheNoiseFloor) {
+  const int w = 320, h = 240;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> grain(0, 1);
+  Image8 im = blank(w, h, 0);
+  std::vector<float> tex(static_cast<std::size_t>(w) * h);
+  for (auto& t : tex) t = grain(rng) ? 1.f : 0.f;
+  // Blobs about 3 px across: box-blur twice, then a few grey levels around 70.
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<float> out(tex.size(), 0.f);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float s = 0.f;
+        int n = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if (x + dx >= 0 && x + dx < w && y + dy >= 0 && y + dy < h) s += tex[(y + dy) * w + x + dx], ++n;
+        out[y * w + x] = s / n;
+      }
+    tex = out;
+  }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      im.data[y * w + x] = static_cast<std::uint8_t>(70 + (y >= h / 2 ? 32 * (tex[y * w + x] - 0.5f) : 0.f) +
+                                                     (x >= 200 ? 100 : 0));  // textured road below a flat sky
+  ImageEdgeOptions noise_only;
+  noise_only.texture_factor = 0.0;
+  const ImageEdgeResult grainy = extractImageEdges(im, noise_only);
+  const ImageEdgeResult clean = extractImageEdges(im, ImageEdgeOptions{});
+  EXPECT_GT(clean.canny_high, grainy.canny_high);
+  EXPECT_DOUBLE_EQ(clean.canny_high, 1.5 * clean.gradient_quantile);  // the texture floor is the one in force
+  // Noise-only thresholds outline more of the grain; the step at x = 199.5 is found either way.
+  EXPECT_LT(double(clean.edges.pixels.size()), 0.8 * double(grainy.edges.pixels.size()));
+  std::size_t on_step = 0;
+  for (const auto& p : clean.edges.pixels) on_step += std::abs(p.x() - 199.5) <= 2.0 && p.y() < h / 2;
+  EXPECT_GE(on_step, static_cast<std::size_t>(0.9 * h / 2));
+}

@@ -24,6 +24,8 @@ struct ImageEdgeOptions {
   double noise_factor = 8.0;      ///< auto: high threshold in gradient-noise sigmas
   double low_ratio = 0.4;         ///< auto: low threshold as a fraction of the high one
   double min_canny_high = 12.0;   ///< auto: never below this (a noise-free image still has quantisation)
+  double texture_quantile = 0.85; ///< auto: and never below texture_factor times this quantile of the ...
+  double texture_factor = 1.5;    ///< ... gradient magnitude (0: off): real photographs' texture
   double canny_low = 40.0;        ///< fixed: hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
   double canny_high = 100.0;      ///< fixed: hysteresis high threshold, same units
   bool subpixel = true;           ///< move edge pixels to the gradient maximum across the edge (parabola fit)
@@ -68,6 +70,7 @@ struct ImageEdgeResult {
   std::size_t components = 0;          ///< 8-connected components before filtering
   std::size_t dropped_components = 0;  ///< components smaller than min_component_px
   double noise_sigma = 0.0;            ///< estimated grey-level noise (1-sigma, 8-bit units)
+  double gradient_quantile = 0.0;      ///< auto: the texture_quantile of the gradient magnitude
   double canny_low = 0.0, canny_high = 0.0;  ///< the thresholds used
   double time_ms = 0.0;
 };

@@ -21,6 +21,11 @@ struct SolverOptions {
   double loss_scale = 2.0;       ///< robust loss scale, in units of the residual's sigma_i (whitened)
   int max_iterations = 20;       ///< Levenberg-Marquardt iterations per call
   int num_threads = 2;           ///< Ceres evaluation threads (results do not depend on it)
+  /// 1-sigma of a Gaussian prior on the translation at the initial guess (m; 0: none). A single sweep
+  /// of a spinning LiDAR leaves the forward translation almost unobserved; without a prior it drifts
+  /// by decimetres and drags yaw with it. Against a 30 s Livox capture (1-sigma ~0.3 cm) a 10 cm
+  /// prior weighs ~1e-3 of the data. The reported covariance never includes it (verdict.cpp).
+  double translation_prior_m = 0.10;
   void check() const;
 };
 
@@ -47,8 +52,11 @@ struct SolverResult {
 };
 
 /// One Levenberg-Marquardt solve from T0. Throws mfcalib::Error for bad options or an empty problem.
+/// `prior_position`: the centre of the translation prior, the camera's position in the LiDAR frame
+/// at the initial guess (T_initial.inverse().translation()), or nullptr for none.
 SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
-                       const Isometry3d& T0, const SolverOptions& options);
+                       const Isometry3d& T0, const SolverOptions& options,
+                       const Eigen::Vector3d* prior_position = nullptr);
 
 /// z_i (pixels, unweighted) of each residual at T; NaN when the point does not project.
 std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,

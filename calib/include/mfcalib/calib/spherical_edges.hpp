@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/calib/ring_edges.hpp"
 #include "mfcalib/calib/spherical_image.hpp"
 #include "mfcalib/core/point_cloud.hpp"
 
@@ -60,6 +61,7 @@ struct SphericalEdgeOptions {
   SphericalImageOptions image;
   DepthDiscontinuousOptions depth;
   IntensityEdgeOptions intensity;
+  RingEdgeOptions ring;          ///< ring grids (spinning LiDARs): edges along rings (ring_edges.hpp)
   int min_component_px = 10;     ///< edge chains (8-connected, per type) shorter than this are specks
   int tangent_window_px = 3;     ///< radius of the window for the edge tangent (PCA of edge points)
   int border_margin_px = 2;      ///< no edges this close to empty pixels (1 row on ring grids)
@@ -68,6 +70,7 @@ struct SphericalEdgeOptions {
 
 struct SphericalEdgeStats {
   ImageGrid grid = ImageGrid::kSpherical;
+  bool rings_estimated = false;            ///< ring grid from elevation bands (no ring field)
   int width = 0, height = 0;
   std::size_t points_mapped = 0, filled_pixels = 0;
   std::size_t depth_pixels = 0;            ///< depth-edge pixels before the speck filter

@@ -25,6 +25,7 @@ struct SphericalImageOptions {
   double resolution_deg = 0.1;             ///< spherical grid: pixel size in azimuth and elevation
   double ring_azimuth_resolution_deg = 0.2;  ///< ring grid: pixel width (VLP-16/Pandar at 10 Hz)
   std::string ring_field = "ring";
+  bool estimate_rings = true;              ///< no ring field: rings from elevation bands (spinning sensors)
   int max_pixels = 40'000'000;             ///< guard against absurd resolutions (memory)
   void check() const;                      ///< throws mfcalib::Error
 };
@@ -36,6 +37,7 @@ struct SphericalImage {
   // Ring grid: column from azimuth as above, row = ring_row[ring].
   double az0 = 0.0, el_top = 0.0, res_az = 0.0, res_el = 0.0;  ///< radians
   std::vector<int> ring_row;               ///< ring value -> row (-1: unused value)
+  bool rings_estimated = false;            ///< ring grid from elevation bands (no ring field)
 
   std::vector<std::uint32_t> offsets;      ///< width*height + 1; pixel p owns indices[offsets[p]..offsets[p+1])
   // Per slot (the points grouped by pixel, so that per-pixel work reads memory in order):

@@ -1,0 +1,56 @@
+#pragma once
+// Depth-discontinuous and intensity (paint) edges of a spinning LiDAR, found along its rings.
+//
+// One sweep of a 64-ring sensor is sparse across rings (0.17-1 deg apart) and dense along them
+// (0.2 deg): a 2D detector on the ring x azimuth image smears across rings whose ground points lie
+// metres apart, and raw depth jumps land mostly in trees. So edges are found along each ring, then
+// kept only when the neighbouring ring confirms them:
+//  - depth edge: a range jump between neighbouring points of a ring, the nearer point kept (the
+//    foreground), and the foreground surface continuing smoothly for `continuity_points` more points
+//    away from the jump (leaves and branches do not);
+//  - paint edge: an intensity step between neighbouring points of a ring on one smooth surface (no
+//    range jump; the points on both sides lie on a line, as a ring does on a plane such as the road),
+//    bright side at least `paint_min_ratio` times the dark one;
+//  - confirmation: a candidate of the same kind and the same side (foreground side, bright side) on
+//    an adjacent ring within `confirm_px` columns; chains of such links shorter than `min_chain`
+//    candidates are dropped. The links give the edge's 3D tangent (the matcher's direction test).
+// Edge point: the midpoint of the two points across the step (the edge lies between them); for a
+// depth edge at the foreground's range, on the ray halfway between the two bearings (the beam
+// model then moves it back by the footprint, Sec. III-C).
+#include <vector>
+
+#include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/calib/spherical_image.hpp"
+
+namespace mfcalib::calib {
+
+struct RingEdgeOptions {
+  bool enabled = true;            ///< on ring grids this detector replaces the 2D one
+  int max_gap_px = 2;             ///< ring neighbours may be this many empty pixels apart (dropouts)
+  double jump_min = 0.3;          ///< m: smallest range jump along a ring ...
+  double jump_relative = 0.05;    ///< ... growing with range: max(jump_min, this * range)
+  int continuity_points = 2;      ///< foreground points continuing past a depth edge
+  double smooth_min = 0.05;       ///< m: neighbours on one surface differ in range by less than ...
+  double smooth_relative = 0.02;  ///< ... max(smooth_min, this * range)
+  double paint_min_step = 8.0;    ///< intensity units (0-255): smallest paint step
+  double paint_min_ratio = 1.8;   ///< bright side / dark side
+  int paint_window = 2;           ///< points averaged on each side of a paint step
+  double line_tolerance = 0.03;   ///< m: paint points' distance from their line, plus ...
+  double line_tolerance_relative = 0.002;  ///< ... this times the range
+  int confirm_px = 4;             ///< columns searched on the adjacent rings
+  double link_max_m = 1.5;        ///< a confirming candidate farther away (3D) is another edge
+  int min_chain = 3;              ///< candidates linked across rings
+  void check() const;             ///< throws mfcalib::Error
+};
+
+struct RingEdgeStats {
+  std::size_t depth_candidates = 0, paint_candidates = 0;  ///< before confirmation
+  std::size_t depth_points = 0, paint_points = 0;
+};
+
+/// Edges of a ring-grid image (img.grid == kRing). Depth edges first, then paint edges, each in
+/// row-major order. `depth`/`paint` switch the kinds.
+std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const RingEdgeOptions& options,
+                                             bool depth, bool paint, RingEdgeStats* stats);
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,144 @@
+// Edges along the rings of a spinning LiDAR (ring_edges.hpp) and rings estimated from elevation
+// bands (clouds without a ring field), on ray-cast scenes with known geometry.
+#include <gtest/gtest.h>
+
+#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/core/error.hpp"
+#include "synthetic_scan.hpp"
+
+namespace mfcalib::calib {
+namespace {
+
+const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+
+// A road 1.8 m below the sensor with a paint stripe along x at y in [1.0, 1.5] m, a 0.3 m wide pole
+// at x = 8 m, and a wall at x = 25 m.
+std::vector<test::Rect> roadScene() {
+  test::Rect road{Eigen::Vector3d(13, 0, -1.8), Y, X, 6.0, 11.0, 10.f};
+  road.stripe_lo = 1.0;
+  road.stripe_hi = 1.5;
+  road.stripe_intensity = 90.f;
+  const test::Rect pole{Eigen::Vector3d(8, -1, 0.5), Y, Z, 0.15, 2.3, 30.f};
+  const test::Rect wall{Eigen::Vector3d(25, 0, 2), Y, Z, 20.0, 4.0, 40.f};
+  return {road, pole, wall};
+}
+
+test::ScanSpec spinning() {
+  test::ScanSpec s;
+  s.rings = 40;
+  s.el_min_deg = -20;
+  s.el_max_deg = 6;
+  s.az_min_deg = -40;
+  s.az_max_deg = 40;
+  s.step_deg = 0.2;
+  s.range_sigma = 0.01;
+  s.intensity_sigma = 1.0;
+  return s;
+}
+
+LidarEdgeOptions sphericalOnly() {
+  LidarEdgeOptions o;
+  o.depth_continuous.enabled = false;
+  return o;
+}
+
+PointCloud withoutRingField(PointCloud c) {
+  c.fields.clear();
+  return c;
+}
+
+TEST(RingEdges, PaintEdgesLieOnTheStripeBordersAndRunAlongThem) {
+  const PointCloud cloud = test::scan(roadScene(), spinning());
+  const LidarEdgeResult res = extractLidarEdges(cloud, sphericalOnly());
+  ASSERT_EQ(res.spherical.grid, ImageGrid::kRing);
+  std::size_t lo = 0, hi = 0;
+  for (const auto& e : res.edges.points) {
+    if (e.type != EdgeType::kIntensity) continue;
+    EXPECT_NEAR(e.point.z(), -1.8, 0.05);
+    // Between the two points across the step: within one point spacing (0.2 deg) of the border.
+    const double tol = 0.2 * M_PI / 180.0 * e.range + 0.02;
+    const bool at_lo = std::abs(e.point.y() - 1.0) < tol, at_hi = std::abs(e.point.y() - 1.5) < tol;
+    EXPECT_TRUE(at_lo || at_hi) << "paint edge off the stripe at y = " << e.point.y();
+    lo += at_lo;
+    hi += at_hi;
+    if (e.direction.squaredNorm() > 0.5) {
+      EXPECT_GT(std::abs(e.direction.dot(X)), 0.95);
+    }
+    if (e.normal.squaredNorm() > 0.5) {
+      EXPECT_GT(e.normal.dot(Z), 0.95);
+    }
+  }
+  // Rings reaching the road between x = 2 and 24 m, both borders seen by each.
+  EXPECT_GE(lo, 15u);
+  EXPECT_GE(hi, 15u);
+}
+
+TEST(RingEdges, DepthEdgesOnThePoleSidesPointAway) {
+  const PointCloud cloud = test::scan(roadScene(), spinning());
+  const LidarEdgeResult res = extractLidarEdges(cloud, sphericalOnly());
+  std::size_t sides = 0;
+  for (const auto& e : res.edges.points) {
+    if (e.type != EdgeType::kDepthDiscontinuous) continue;
+    // Only the pole jumps (to the wall, or to the road behind it): its front face at x = 7.85..8.
+    EXPECT_NEAR(e.point.x(), 8.0, 0.1);
+    const double tol = 0.2 * M_PI / 180.0 * e.range + 0.02;
+    const double y = e.point.y();
+    const bool right = std::abs(y - (-0.85)) < tol, left = std::abs(y - (-1.15)) < tol;
+    EXPECT_TRUE(left || right) << "depth edge at y = " << y;
+    if (left || right) {
+      ++sides;
+      EXPECT_GT(e.outward.dot(right ? Y : -Y), 0.9);
+      if (e.direction.squaredNorm() > 0.5) {
+        EXPECT_GT(std::abs(e.direction.dot(Z)), 0.95);
+      }
+    }
+  }
+  // The pole spans z = -1.8..2.8 m at 8 m: elevations -12.7..19 deg, rings -12.7..6 deg.
+  EXPECT_GE(sides, 2u * 20u);
+}
+
+TEST(RingEdges, RingsAreEstimatedFromElevationBandsWithoutARingField) {
+  const PointCloud with = test::scan(roadScene(), spinning());
+  const PointCloud without = withoutRingField(with);
+  const LidarEdgeResult a = extractLidarEdges(with, sphericalOnly());
+  const LidarEdgeResult b = extractLidarEdges(without, sphericalOnly());
+  EXPECT_FALSE(a.spherical.rings_estimated);
+  EXPECT_EQ(b.spherical.grid, ImageGrid::kRing);
+  EXPECT_TRUE(b.spherical.rings_estimated);
+  EXPECT_EQ(b.spherical.height, a.spherical.height);
+  ASSERT_EQ(b.edges.points.size(), a.edges.points.size());
+  for (std::size_t i = 0; i < a.edges.points.size(); ++i)
+    EXPECT_EQ(b.edges.points[i].point, a.edges.points[i].point);
+}
+
+TEST(RingEdges, ANonRepetitiveScanKeepsTheSphericalGrid) {
+  test::ScanSpec s = spinning();
+  s.rings = 0;  // jittered (azimuth, elevation): no bands
+  s.step_deg = 0.3;
+  const PointCloud cloud = test::scan(roadScene(), s);
+  EXPECT_EQ(extractLidarEdges(cloud, sphericalOnly()).spherical.grid, ImageGrid::kSpherical);
+  LidarEdgeOptions forced = sphericalOnly();
+  forced.spherical.image.grid = ImageGrid::kRing;
+  try {
+    extractLidarEdges(cloud, forced);
+    FAIL() << "a ring grid without rings must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bands"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RingEdges, OptionsAreChecked) {
+  RingEdgeOptions o;
+  EXPECT_NO_THROW(o.check());
+  o.paint_min_ratio = 0.5;
+  EXPECT_THROW(o.check(), Error);
+  o = {};
+  o.jump_min = 0.0;
+  EXPECT_THROW(o.check(), Error);
+  o = {};
+  o.min_chain = 0;
+  EXPECT_THROW(o.check(), Error);
+}
+
+}  // namespace
+}  // namespace mfcalib::calib
