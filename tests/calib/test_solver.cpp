@@ -146,3 +146,29 @@ TEST(Solver, RejectsEmptyProblemAndBadOptions) {
   EXPECT_THROW(parseRobustLoss("tukey"), Error);
   EXPECT_EQ(parseRobustLoss("huber"), RobustLoss::kHuber);
 }
+
+TEST(Solver, TranslationPriorHoldsAnUnobservedPositionAndYieldsToData) {
+  const CameraModel cam = synth::testCamera();
+  const Isometry3d T_true = synth::testExtrinsic();
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(1.0, 0.03, 7));
+  const Eigen::Vector3d centre = T0.inverse().translation();  // the camera in the LiDAR frame at the guess
+  SolverOptions o;
+  o.loss = RobustLoss::kNone;
+  ASSERT_DOUBLE_EQ(o.translation_prior_m, 0.10);
+  // Data that determine everything: a 10 cm prior 3 cm off does not pull the result measurably.
+  const auto res = exactResiduals(synth::boxScene(), cam, T_true);
+  const SolverResult r = solvePose(res, {cam}, T0, o, &centre);
+  ASSERT_TRUE(r.usable) << r.message;
+  EXPECT_LT(poseError(r.T_camera_lidar, T_true).translation_cm, 0.01);
+  // The same scene 2 km away determines the rotation only: the position stays at the prior.
+  std::vector<synth::Segment> far = synth::boxScene();
+  for (auto& s : far) s.a *= 2000.0, s.b *= 2000.0;
+  const auto res_far = exactResiduals(far, cam, T_true);
+  ASSERT_GT(res_far.size(), 100u);
+  const SolverResult f = solvePose(res_far, {cam}, T0, o, &centre);
+  ASSERT_TRUE(f.usable) << f.message;
+  EXPECT_LT(poseError(f.T_camera_lidar, T_true).rotation_deg, 0.01);
+  EXPECT_LT((f.T_camera_lidar.inverse().translation() - centre).norm(), 0.005);
+  o.translation_prior_m = -1.0;
+  EXPECT_THROW(o.check(), Error);
+}
