@@ -202,7 +202,7 @@ CameraFile readByContent(const fs::path& file) {
 }  // namespace detail
 
 CameraFile readCameraFile(const fs::path& file) {
-  CameraFile cf = detail::readByContent(file);
+  CameraFile cf = detail::withYamlStructureErrors(file, [&] { return detail::readByContent(file); });
   if (cf.size_known) {
     try {
       cf.camera.check();

@@ -75,30 +75,33 @@ CaptureManifest readCaptureManifest(const fs::path& dir) {
     m.dir = dir;
   }
   if (!fs::exists(file)) throw Error(file, "file does not exist (a capture folder needs a capture.yaml manifest)");
-  const YAML::Node root = parseYaml(file, normaliseYamlText(readSmallText(file, "a capture manifest")));
-  if (root.IsNull()) throw Error(file, "file is empty (expected format, cloud, image, camera, ...)");
-  if (!root.IsMap()) throw Error(file, "expected a map of keys (format, cloud, image, camera, ...)");
-  if (root["format"]) {
-    const std::string f = text(file, root["format"], "format");
-    if (f != kFormat) throw Error(file, "format '" + f + "' is not " + kFormat + " (written by a newer version?)");
-  }
-  for (auto it = root.begin(); it != root.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
-    if (std::find(kKnownKeys.begin(), kKnownKeys.end(), key) == kKnownKeys.end()) m.unknown_keys.push_back(key);
-  }
-  m.cloud = path(file, root, "cloud");
-  if (root["image"]) m.image = path(file, root, "image");  // a LiDAR-only simulation has none
-  m.camera = path(file, root, "camera");
-  if (root["initial_extrinsic"]) m.initial_extrinsic = path(file, root, "initial_extrinsic");
-  if (root["ground_truth"]) m.ground_truth = path(file, root, "ground_truth");
-  if (root["integration_time_s"]) m.integration_time_s = number(file, root["integration_time_s"], "integration_time_s");
-  if (root["lidar_model"]) m.lidar_model = text(file, root["lidar_model"], "lidar_model");
-  if (m.lidar_model == "custom") {
-    if (!root["beam"]) throw Error(file, "lidar_model is custom but there is no beam: {...} map");
-    m.custom_beam = readBeam(file, root["beam"]);
-  } else if (root["beam"]) {
-    throw Error(file, "beam is only read with lidar_model: custom (the model '" + m.lidar_model + "' has its own)");
-  }
+  // A key of the wrong kind (a list where a path belongs) makes yaml-cpp throw: name the file.
+  withYamlStructureErrors(file, [&] {
+    const YAML::Node root = parseYaml(file, normaliseYamlText(readSmallText(file, "a capture manifest")));
+    if (root.IsNull()) throw Error(file, "file is empty (expected format, cloud, image, camera, ...)");
+    if (!root.IsMap()) throw Error(file, "expected a map of keys (format, cloud, image, camera, ...)");
+    if (root["format"]) {
+      const std::string f = text(file, root["format"], "format");
+      if (f != kFormat) throw Error(file, "format '" + f + "' is not " + kFormat + " (written by a newer version?)");
+    }
+    for (auto it = root.begin(); it != root.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      if (std::find(kKnownKeys.begin(), kKnownKeys.end(), key) == kKnownKeys.end()) m.unknown_keys.push_back(key);
+    }
+    m.cloud = path(file, root, "cloud");
+    if (root["image"]) m.image = path(file, root, "image");  // a LiDAR-only simulation has none
+    m.camera = path(file, root, "camera");
+    if (root["initial_extrinsic"]) m.initial_extrinsic = path(file, root, "initial_extrinsic");
+    if (root["ground_truth"]) m.ground_truth = path(file, root, "ground_truth");
+    if (root["integration_time_s"]) m.integration_time_s = number(file, root["integration_time_s"], "integration_time_s");
+    if (root["lidar_model"]) m.lidar_model = text(file, root["lidar_model"], "lidar_model");
+    if (m.lidar_model == "custom") {
+      if (!root["beam"]) throw Error(file, "lidar_model is custom but there is no beam: {...} map");
+      m.custom_beam = readBeam(file, root["beam"]);
+    } else if (root["beam"]) {
+      throw Error(file, "beam is only read with lidar_model: custom (the model '" + m.lidar_model + "' has its own)");
+    }
+  });
   return m;
 }
 

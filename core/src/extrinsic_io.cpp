@@ -3,7 +3,9 @@
 #include "mfcalib/core/extrinsic_io.hpp"
 
 #include <Eigen/Geometry>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <sstream>
 
@@ -207,21 +209,23 @@ bool allUnlabelledNumbers(const fs::path& file, const std::vector<LabelledLine>&
   if (lines.empty()) return false;
   for (const auto& l : lines) {
     if (!l.label.empty()) return false;
-    const std::string& r = l.rest;
+    // Words that spell a non-finite number count as numbers here, so that a matrix holding "nan"
+    // is reported by parseNumberList as not finite instead of as "not an extrinsic file".
+    std::string r = l.rest;
+    for (char& ch : r) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    for (const char* word : {"infinity", "nan", "inf"})
+      for (std::size_t at = r.find(word); at != std::string::npos; at = r.find(word)) r.replace(at, std::strlen(word), "0");
     // Reject YAML list items ("- [1, 2]") and anything with letters other than exponents.
     for (char ch : r)
       if (!(std::isdigit(static_cast<unsigned char>(ch)) || std::isspace(static_cast<unsigned char>(ch)) ||
-            ch == '.' || ch == ',' || ch == '-' || ch == '+' || ch == 'e' || ch == 'E' || ch == '[' || ch == ']' ||
-            ch == ';'))
+            ch == '.' || ch == ',' || ch == '-' || ch == '+' || ch == 'e' || ch == '[' || ch == ']' || ch == ';'))
         return false;
     if (r.rfind("- ", 0) == 0) return false;
   }
   return true;
 }
 
-}  // namespace
-
-Extrinsic readExtrinsicFile(const fs::path& file) {
+Extrinsic readExtrinsicByContent(const fs::path& file) {
   const std::string raw = readSmallText(file, "an extrinsic file");
   const char first = firstNonBlank(raw);
   if (first == '\0') throw Error(file, "file is empty (expected an extrinsic)");
@@ -247,6 +251,12 @@ Extrinsic readExtrinsicFile(const fs::path& file) {
   }
   if (hasLabel(lines, "Tr_velo_to_cam") || hasLabel(lines, "Tr")) return readKittiLines(file, lines);
   return readCanonical(file, parseYaml(file, normaliseYamlText(raw)));
+}
+
+}  // namespace
+
+Extrinsic readExtrinsicFile(const fs::path& file) {
+  return withYamlStructureErrors(file, [&] { return readExtrinsicByContent(file); });
 }
 
 }  // namespace mfcalib

@@ -39,6 +39,17 @@ std::string normaliseYamlText(const std::string& text, bool* had_opencv_header) 
   return t;
 }
 
+std::string yamlStructureMessage(const YAML::Exception& e) {
+  std::string msg = e.msg;
+  // yaml-cpp's wording is for programmers.
+  const std::string subscript = "operator[] call on a scalar";
+  if (msg.rfind(subscript, 0) == 0) msg = "a key is looked up under a single value, not a map" + msg.substr(subscript.size());
+  std::string where;
+  if (!e.mark.is_null())
+    where = " at line " + std::to_string(e.mark.line + 1) + ", column " + std::to_string(e.mark.column + 1);
+  return "unexpected YAML structure" + where + ": " + msg;
+}
+
 YAML::Node parseYaml(const fs::path& file, const std::string& text) {
   try {
     return YAML::Load(text);

@@ -9,7 +9,25 @@
 #include <string>
 #include <vector>
 
+#include "mfcalib/core/error.hpp"
+
 namespace mfcalib::detail {
+
+/// "unexpected YAML structure at line L, column C: ..." for a yaml-cpp exception thrown while a
+/// reader walks the tree (a key looked up under a single value, a list where text was expected).
+std::string yamlStructureMessage(const YAML::Exception& e);
+
+/// Runs read(); a YAML::Exception escaping it becomes Error(file, yamlStructureMessage(e)), so that
+/// a file of the right syntax but the wrong shape is still reported naming the file (found by
+/// fuzz_camera and fuzz_extrinsic: yaml-cpp's BadSubscript reached the CLI without a file name).
+template <typename F>
+auto withYamlStructureErrors(const std::filesystem::path& file, F&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const YAML::Exception& e) {
+    throw Error(file, yamlStructureMessage(e));
+  }
+}
 
 /// Shortest text that reads back to the same double ("2152.8", not "2152.8000000000002").
 std::string formatNumber(double v);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "mfcalib/core/atomic_file.hpp"
+#include "image_internal.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib {
@@ -14,8 +15,14 @@ namespace OIIO = OIIO_NAMESPACE;
 
 namespace {
 
+// A camera image larger than this is refused before its pixels are allocated (a corrupt header
+// can declare any size): 2^28 pixels is 16384 x 16384, far beyond any calibration camera.
+constexpr double kMaxImagePixels = 268435456.0;
+
 std::unique_ptr<OIIO::ImageInput> openImage(const fs::path& file) {
   if (!fs::exists(file)) throw Error(file, "image file does not exist");
+  if (fs::is_directory(file)) throw Error(file, "is a folder, not an image file");
+  if (detail::hasPngSignature(file)) detail::checkPngStructure(file);  // else libpng prints to stderr
   auto in = OIIO::ImageInput::open(file.string());
   if (!in) {
     std::string why = OIIO::geterror();
@@ -25,6 +32,9 @@ std::unique_ptr<OIIO::ImageInput> openImage(const fs::path& file) {
   const auto& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
     throw Error(file, "image has no pixels");
+  if (double(spec.width) * spec.height > kMaxImagePixels || spec.nchannels > 64)
+    throw Error(file, "image declares " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
+                          std::to_string(spec.nchannels) + ": too large for a camera image");
   return in;
 }
 

@@ -212,6 +212,9 @@ CloudBuilder::CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& 
 void CloudBuilder::gatherInto(std::size_t c, const unsigned char* src, std::size_t stride, std::size_t begin,
                               std::size_t m, bool swap) {
   static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "packed Vector3f expected");
+  // No points: the arrays may be empty (data() == nullptr), and null + offset is undefined
+  // behaviour even when nothing is written (found by fuzz_ply: a PLY with "element vertex 0").
+  if (m == 0) return;
   const Target& t = targets_[c];
   withType(t.type, [&](auto tag) {
     using T = decltype(tag);

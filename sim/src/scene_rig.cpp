@@ -57,7 +57,7 @@ Isometry3d pose(const YAML::Node& node, const fs::path& file, const std::string&
 
 }  // namespace
 
-void applyRigYaml(const fs::path& file, Rig* rig, bool* have_lidar_io, bool* have_camera_io) {
+static void applyRigYamlUnguarded(const fs::path& file, Rig* rig, bool* have_lidar_io, bool* have_camera_io) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
@@ -105,6 +105,16 @@ void applyRigYaml(const fs::path& file, Rig* rig, bool* have_lidar_io, bool* hav
   if (!changed) throw Error(file, "rig YAML gives no sensor pose");
   rig->source = from_nodes ? "gltf nodes + " + file.string() : file.string();
   rig->valid = have_lidar && have_camera;
+}
+
+void applyRigYaml(const fs::path& file, Rig* rig, bool* have_lidar_io, bool* have_camera_io) {
+  // A node of the wrong kind (a key under a list, a map where text belongs) makes yaml-cpp throw
+  // from deep inside: report it against the file, like every other problem.
+  try {
+    applyRigYamlUnguarded(file, rig, have_lidar_io, have_camera_io);
+  } catch (const YAML::Exception& e) {
+    throw Error(file, "unexpected rig YAML structure at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
 }
 
 }  // namespace mfcalib::sim::detail
