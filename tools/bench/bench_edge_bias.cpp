@@ -16,6 +16,7 @@
 
 #include "mfcalib/calib/beam_correction.hpp"
 #include "mfcalib/calib/pipeline.hpp"
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/image_io.hpp"
@@ -55,16 +56,16 @@ int main(int argc, char** argv) {
       const MatchResult mr = matchEdges(pts, v.camera, v.image_edges, T, max_d, po.calibrator.matcher);
       if (const char* dump = std::getenv("EDGE_BIAS_CSV"); dump && corrected == 0) {
         // Every match at the truth, for plotting: type, projected u v, line normal, signed distance, range.
-        std::FILE* f = std::fopen(dump, "w");
-        if (!f) throw Error(dump, "cannot write");
-        std::fprintf(f, "type,u,v,nx,ny,d,range\n");
+        std::string csv = "type,u,v,nx,ny,d,range\n";
+        char line[160];
         for (const EdgeMatch& m : mr.matches) {
           const MatchPoint& mp = pts[static_cast<std::size_t>(m.point)];
           const Eigen::Vector2d uv = v.camera.project(T * mp.P);
-          std::fprintf(f, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f\n", static_cast<int>(m.type), uv.x(), uv.y(), m.n.x(), m.n.y(),
-                       m.distance_px, mp.P.norm());
+          std::snprintf(line, sizeof line, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f\n", static_cast<int>(m.type), uv.x(), uv.y(),
+                        m.n.x(), m.n.y(), m.distance_px, mp.P.norm());
+          csv += line;
         }
-        std::fclose(f);
+        writeTextAtomic(dump, csv);
       }
       std::printf("beam correction %s, matches within %.1f px at the ground truth:\n", corrected ? "ON" : "off", max_d);
       for (int t = 0; t < kNumEdgeTypes; ++t) {

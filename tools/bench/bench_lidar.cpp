@@ -16,10 +16,11 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/image_io.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/beam.hpp"
@@ -162,7 +163,7 @@ void plotCoverage(const fs::path& file, const std::vector<std::pair<std::string,
 void benchCoverage(const fs::path& dir) {
   fs::create_directories(dir);
   std::vector<std::pair<std::string, CoverageResult>> curves;
-  std::ofstream csv(dir / "lidar_coverage.csv");
+  std::ostringstream csv;  // written at the end, atomically
   csv << "model,cell_deg,time_s,fraction,pulses\n";
   for (const char* name : {"avia", "mid40", "mid70", "horizon"}) {
     const LidarModel& m = lidarModel(name);
@@ -187,6 +188,7 @@ void benchCoverage(const fs::path& dir) {
     std::printf("\n");
     curves.emplace_back(name, c);
   }
+  writeTextAtomic(dir / "lidar_coverage.csv", csv.str());
   plotCoverage(dir / "lidar_coverage.png", curves);
   std::printf("wrote %s and %s (red avia, blue mid40, green mid70, orange horizon; log time 0.1-30 s)\n",
               (dir / "lidar_coverage.csv").string().c_str(), (dir / "lidar_coverage.png").string().c_str());

@@ -1,0 +1,9 @@
+format: mfcalib-camera/1
+model: none
+width: 1920
+height: 1200
+fx: 40
+fy: 40
+cx: 959.5
+cy: 599.5
+distortion: {}

@@ -1,0 +1,2 @@
+cloud: [unclosed
+image: {

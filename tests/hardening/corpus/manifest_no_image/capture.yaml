@@ -1,0 +1,5 @@
+format: mfcalib-capture/1
+lidar_model: avia
+cloud: ../base/cloud.pcd
+camera: ../base/camera.yaml
+initial_extrinsic: ../base/initial.txt

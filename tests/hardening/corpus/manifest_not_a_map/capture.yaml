@@ -1,0 +1,2 @@
+- cloud.pcd
+- image.png
