@@ -136,7 +136,9 @@ TEST(ImageEdges, TextureRaisesTheThresholdAboveTheNoiseFloor) {
   ImageEdgeOptions noise_only;
   noise_only.texture_factor = 0.0;
   const ImageEdgeResult grainy = extractImageEdges(im, noise_only);
-  const ImageEdgeResult clean = extractImageEdges(im, ImageEdgeOptions{});
+  ImageEdgeOptions photo;
+  photo.texture_factor = 1.5;  // as scenes/real/config.yaml
+  const ImageEdgeResult clean = extractImageEdges(im, photo);
   EXPECT_GT(clean.canny_high, grainy.canny_high);
   EXPECT_DOUBLE_EQ(clean.canny_high, 1.5 * clean.gradient_quantile);  // the texture floor is the one in force
   // Noise-only thresholds outline more of the grain; the step at x = 199.5 is found either way.

@@ -7,4 +7,6 @@ cloud: ../../../../shared/data/real/pjlab-p64-road-a/cloud.pcd
 image: ../../../../shared/data/real/pjlab-p64-road-a/image.jpg
 camera: ../../../../shared/data/real/pjlab-p64-road-a/calib.txt
 initial_extrinsic: ../../../../shared/data/real/pjlab-p64-road-a/calib.txt
+# The owner's reference extrinsic, NOT ground truth: errors printed "vs ground truth" are distances to it.
+ground_truth: ../../../../shared/data/real/pjlab-p64-road-a/calib.txt
 integration_time_s: 0.1

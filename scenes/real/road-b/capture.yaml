@@ -6,4 +6,6 @@ cloud: ../../../../shared/data/real/pjlab-p64-road-b/0.pcd
 image: ../../../../shared/data/real/pjlab-p64-road-b/0.png
 camera: ../../../../shared/data/real/pjlab-p64-road-b/center_camera-intrinsic.json
 initial_extrinsic: ../../../../shared/data/real/pjlab-p64-road-b/top_center_lidar-to-center_camera-extrinsic.json
+# The owner's reference extrinsic, NOT ground truth: errors printed "vs ground truth" are distances to it.
+ground_truth: ../../../../shared/data/real/pjlab-p64-road-b/top_center_lidar-to-center_camera-extrinsic.json
 integration_time_s: 0.1

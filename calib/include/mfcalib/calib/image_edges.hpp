@@ -24,8 +24,12 @@ struct ImageEdgeOptions {
   double noise_factor = 8.0;      ///< auto: high threshold in gradient-noise sigmas
   double low_ratio = 0.4;         ///< auto: low threshold as a fraction of the high one
   double min_canny_high = 12.0;   ///< auto: never below this (a noise-free image still has quantisation)
-  double texture_quantile = 0.85; ///< auto: and never below texture_factor times this quantile of the ...
-  double texture_factor = 1.5;    ///< ... gradient magnitude (0: off): real photographs' texture
+  /// auto: and never below texture_factor times this quantile of the gradient magnitude: for real
+  /// photographs, whose texture (asphalt, foliage) lies far above their sensor noise. Off (0) by
+  /// default: on the simulated facade it removes brick edges the pose needs (measured: translation
+  /// 1-sigma 1.1x the bound at 1.5, converged at 0.8); scenes/real/config.yaml sets 1.5.
+  double texture_quantile = 0.85;
+  double texture_factor = 0.0;
   double canny_low = 40.0;        ///< fixed: hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
   double canny_high = 100.0;      ///< fixed: hysteresis high threshold, same units
   bool subpixel = true;           ///< move edge pixels to the gradient maximum across the edge (parabola fit)
