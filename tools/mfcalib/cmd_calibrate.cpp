@@ -113,10 +113,14 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     s << "converged: " << r.reason << "\n";
     s << "T_camera_lidar: " << poseLine(r.T_camera_lidar) << "\n";
     s << "1-sigma: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation " << r.sigma_translation_cm.transpose()
-      << " cm (Hessian); region jackknife " << r.jackknife_sigma_rotation_deg.transpose() << " deg, "
+      << " cm (Hessian; camera x right, y down, z forward); region jackknife " << r.jackknife_sigma_rotation_deg.transpose() << " deg, "
       << r.jackknife_sigma_translation_cm.transpose() << " cm\n";
   } else {
     s << "NOT CONVERGED (" << calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
+    // What the data determined at the last pose (not a result): shows which directions are weak.
+    if (r.sigma_translation_cm.squaredNorm() > 0.0)
+      s << "1-sigma at the last pose: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation "
+        << r.sigma_translation_cm.transpose() << " cm (camera x right, y down, z forward; Hessian)\n";
   }
   if (r.error_final) {
     s << "vs ground truth: start " << r.error_initial->rotation_deg << " deg / " << r.error_initial->translation_cm
