@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <set>
 
@@ -31,17 +32,40 @@ std::string oneLine(const std::string& text) {
   return out;
 }
 
+/// What the image callback needs: where warnings go, and the model being parsed (its buffers).
+struct ImageLoaderContext {
+  std::vector<std::string>* warnings = nullptr;
+  const tinygltf::Model* model = nullptr;
+};
+
+/// tinygltf 2.7 hands an image stored in a bufferView to the callback as (buffer + byteOffset,
+/// byteLength) without checking that the view lies inside its buffer (found by fuzz_gltf: stb_image
+/// read past a 1370-byte GLB buffer). Bytes that start inside one of the model's buffers must end
+/// inside it too; bytes from anywhere else (a data: URI, an external file) are tinygltf's own copy.
+bool insideItsBuffer(const tinygltf::Model& model, const unsigned char* bytes, int size) {
+  const auto begin = reinterpret_cast<std::uintptr_t>(bytes);
+  for (const tinygltf::Buffer& b : model.buffers) {
+    if (b.data.empty()) continue;
+    const auto lo = reinterpret_cast<std::uintptr_t>(b.data.data());
+    const auto hi = lo + b.data.size();
+    if (begin >= lo && begin < hi) return size >= 0 && static_cast<std::uintptr_t>(size) <= hi - begin;
+  }
+  return true;
+}
+
 /// Image callback: decode with tinygltf's stb, but turn a failure into a warning (grey fallback)
 /// instead of failing the whole scene.
 bool tolerantImageLoader(tinygltf::Image* image, const int index, std::string* /*err*/,
                          std::string* /*warn*/, int req_width, int req_height,
                          const unsigned char* bytes, int size, void* user) {
+  const auto* context = static_cast<const ImageLoaderContext*>(user);
   std::string err, warn;
-  if (tinygltf::LoadImageData(image, index, &err, &warn, req_width, req_height, bytes, size,
-                              nullptr)) {
+  if (!insideItsBuffer(*context->model, bytes, size)) {
+    err = "its bufferView runs past the end of its buffer";
+  } else if (tinygltf::LoadImageData(image, index, &err, &warn, req_width, req_height, bytes, size, nullptr)) {
     return true;
   }
-  auto* warnings = static_cast<std::vector<std::string>*>(user);
+  std::vector<std::string>* warnings = context->warnings;
   warnings->push_back("image " + std::to_string(index) + " ('" +
                       (image->uri.empty() ? image->name : image->uri) +
                       "') cannot be decoded (" + oneLine(err) + "); grey used instead");
@@ -534,8 +558,9 @@ SceneData loadGltf(const fs::path& file) {
   }
   SceneData data;
   tinygltf::TinyGLTF reader;
-  reader.SetImageLoader(&tolerantImageLoader, &data.stats.warnings);
   tinygltf::Model model;
+  ImageLoaderContext image_context{&data.stats.warnings, &model};
+  reader.SetImageLoader(&tolerantImageLoader, &image_context);
   std::string err, warn;
   bool ok = false;
   try {

@@ -12,6 +12,7 @@
 #include "mfcalib/core/extrinsic_io.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
+#include "mfcalib/sim/scene.hpp"
 
 namespace fs = std::filesystem;
 using namespace mfcalib;
@@ -22,6 +23,30 @@ fs::path writeBytes(const std::string& name, const std::string& bytes) {
   const fs::path file = test::freshTempDir("fuzz_regression_" + fs::path(name).stem().string()) / name;
   std::ofstream(file, std::ios::binary) << bytes;
   return file;
+}
+
+// A crashing input too large to keep as a literal, stored as base64 text in fuzz_findings/.
+std::string base64File(const std::string& name) {
+  const std::string text = readText(fs::path(MFCALIB_SOURCE_DIR) / "tests/hardening/fuzz_findings" / name);
+  std::string out;
+  unsigned buffer = 0;
+  int bits = 0;
+  for (char c : text) {
+    int v = -1;
+    if (c >= 'A' && c <= 'Z') v = c - 'A';
+    if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
+    if (c >= '0' && c <= '9') v = c - '0' + 52;
+    if (c == '+') v = 62;
+    if (c == '/') v = 63;
+    if (v < 0) continue;  // newlines, padding
+    buffer = (buffer << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((buffer >> bits) & 0xFFu);
+    }
+  }
+  return out;
 }
 
 // The reader either succeeds or throws mfcalib::Error naming the file on one line; nothing else.
@@ -102,4 +127,18 @@ TEST(FuzzRegression, ManifestOfTheWrongShapeNamesTheFile) {
   expectCleanOutcome(file, [&] { (void)readCaptureManifest(file); });
   const fs::path list_key = writeBytes("capture.yaml", "? [a, b]\n: 1\ncloud: a.pcd\ncamera: c.yaml\n");
   expectCleanOutcome(list_key, [&] { (void)readCaptureManifest(list_key); });
+}
+
+// fuzz_gltf, 2026-12-16: a .glb whose image lives in a bufferView reaching past the end of its
+// buffer. tinygltf 2.7 passes (buffer + offset, byteLength) to the image decoder unchecked, and
+// stb_image read past the 1370-byte buffer (ASan: heap-buffer-overflow in stbi_load_from_memory).
+// The image callback now checks the range; the scene loads with a warning (grey texture) or is
+// refused, and under the sanitizer build nothing reads out of bounds.
+TEST(FuzzRegression, GlbImageViewPastItsBufferIsNoOverflow) {
+  const std::string bytes = base64File("gltf_stb_overflow.glb.base64");
+  ASSERT_EQ(bytes.size(), 7420u);
+  const fs::path file = writeBytes("crash.glb", bytes);
+  sim::SceneLoadOptions options;
+  options.require_rig = false;
+  expectCleanOutcome(file, [&] { (void)sim::Scene::load(file, options); });
 }
