@@ -100,11 +100,14 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   // Bias correction and selection (Sec. III-C, E_i of Eq. 9).
   auto t = std::chrono::steady_clock::now();
   std::vector<std::vector<MatchPoint>> points;
-  std::vector<std::vector<Eigen::Vector3d>> coarse_points(views.size());
+  std::vector<std::vector<Eigen::Vector3d>> coarse_points(views.size()), coarse_dirs(views.size());
   std::size_t used = 0;
   for (const auto& v : views) {
     points.push_back(preparePoints(v, o, r));
-    for (const auto& m : points.back()) coarse_points[points.size() - 1].push_back(m.P);
+    for (const auto& m : points.back()) {
+      coarse_points[points.size() - 1].push_back(m.P);
+      coarse_dirs[points.size() - 1].push_back(m.direction);
+    }
     used += points.back().size();
   }
   r.addTiming("beam_correction", secondsSince(t));
@@ -136,7 +139,15 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   // Coarse stage.
   t = std::chrono::steady_clock::now();
   std::vector<CoarseView> cviews;
-  for (std::size_t i = 0; i < views.size(); ++i) cviews.push_back({&coarse_points[i], &views[i].camera, &views[i].image_edges});
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    CoarseView cv;
+    cv.points = &coarse_points[i];
+    cv.camera = &views[i].camera;
+    cv.edges = &views[i].image_edges;
+    cv.directions = &coarse_dirs[i];
+    cv.max_angle_deg = o.coarse.direction_check ? o.matcher.max_angle_deg : 0.0;
+    cviews.push_back(cv);
+  }
   r.coarse = coarseSearch(cviews, T_initial, o.coarse);
   r.addTiming("coarse", secondsSince(t));
   if (r.coarse.visible_initial < 10)

@@ -60,6 +60,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("coarse.tau_px", o.coarse.tau_px);
   f("coarse.min_tau_px", o.coarse.min_tau_px);
   f("coarse.max_points", o.coarse.max_points);
+  f("coarse.direction_check", o.coarse.direction_check);
   f("coarse.max_evaluations", o.coarse.max_evaluations);
   f("coarse.min_improvement", o.coarse.min_improvement);
   f("max_iterations", o.max_iterations);

@@ -33,7 +33,10 @@ double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T,
   for (const auto& v : views) {
     const Eigen::Matrix3d R = T.linear();
     const Eigen::Vector3d t = T.translation();
-    for (const auto& P : *v.points) {
+    const bool directional = v.directions && v.max_angle_deg > 0.0 && !v.edges->nearest.empty();
+    const double max_sin = std::sin(v.max_angle_deg * M_PI / 180.0);
+    for (std::size_t i = 0; i < v.points->size(); ++i) {
+      const Eigen::Vector3d& P = (*v.points)[i];
       ++n;
       const Eigen::Vector3d Pc = R * P + t;
       bool ok = false;
@@ -43,7 +46,18 @@ double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T,
         continue;
       }
       ++in_image;
-      sum += std::min(tau, v.edges->distanceAt(uv.x(), uv.y(), tau));
+      float d = std::min(tau, v.edges->distanceAt(uv.x(), uv.y(), tau));
+      if (directional && d < tau && (*v.directions)[i].squaredNorm() > 0.5) {
+        // The edge's projected direction: a short step along the 3D tangent (2% of the range).
+        bool ok2 = false;
+        const Eigen::Vector2d uv2 = v.camera->project(Pc + R * ((*v.directions)[i] * (0.02 * P.norm())), &ok2);
+        const Eigen::Vector2f* nrm = v.edges->nearestNormalAt(uv.x(), uv.y());
+        const Eigen::Vector2d dd = uv2 - uv;
+        if (ok2 && nrm && nrm->squaredNorm() > 0.5f && dd.norm() > 0.5 &&
+            std::abs(dd.normalized().dot(nrm->cast<double>())) > max_sin)
+          d = tau;  // nearest image edge runs across the LiDAR edge: not evidence of alignment
+      }
+      sum += d;
     }
   }
   if (visible) *visible = in_image;
@@ -110,12 +124,18 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
   for (const auto& v : views_in) total += v.points->size();
   if (total == 0) throw Error("coarse: no LiDAR edge points");
   const std::size_t stride = std::max<std::size_t>(1, (total + o.max_points - 1) / o.max_points);
-  std::vector<std::vector<Eigen::Vector3d>> sub(views_in.size());
+  std::vector<std::vector<Eigen::Vector3d>> sub(views_in.size()), sub_dir(views_in.size());
   std::vector<CoarseView> views = views_in;
   CoarseResult result;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    for (std::size_t j = 0; j < views_in[i].points->size(); j += stride) sub[i].push_back((*views_in[i].points)[j]);
+    const auto* dirs = views_in[i].directions;
+    if (dirs && dirs->size() != views_in[i].points->size()) throw Error("coarse: directions and points differ in number");
+    for (std::size_t j = 0; j < views_in[i].points->size(); j += stride) {
+      sub[i].push_back((*views_in[i].points)[j]);
+      if (dirs) sub_dir[i].push_back((*dirs)[j]);
+    }
     views[i].points = &sub[i];
+    if (dirs) views[i].directions = &sub_dir[i];
     result.points_used += sub[i].size();
   }
   result.initial_score = alignmentScore(views, T0, o.min_tau_px, &result.visible_initial);

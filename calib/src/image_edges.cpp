@@ -28,6 +28,13 @@ float ImageEdges::distanceAt(double u, double v, float outside) const {
   return distance[static_cast<std::size_t>(y) * width + x];
 }
 
+const Eigen::Vector2f* ImageEdges::nearestNormalAt(double u, double v) const {
+  const long x = std::lround(u), y = std::lround(v);
+  if (x < 0 || y < 0 || x >= width || y >= height || nearest.empty()) return nullptr;
+  const std::int32_t k = nearest[static_cast<std::size_t>(y) * width + x];
+  return k >= 0 ? &normals[static_cast<std::size_t>(k)] : nullptr;
+}
+
 namespace {
 
 // Grey-level noise sigma by Immerkaer (1996): the 3x3 kernel [1 -2 1; -2 4 -2; 1 -2 1] cancels
@@ -199,15 +206,43 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     cv::magnitude(gx, gy, mag);
   }
   std::vector<Eigen::Vector2d> positions;
+  cv::Mat ngx, ngy;  // the gradient's direction at each edge pixel (grey, blurred: as Canny saw it)
+  cv::Sobel(blurred, ngx, CV_32F, 1, 0, 3);
+  cv::Sobel(blurred, ngy, CV_32F, 0, 1, 3);
   for (int y = 0; y < e.height; ++y) {
     const int* row = labels.ptr<int>(y);
     for (int x = 0; x < e.width; ++x)
       if (row[x] > 0 && keep[static_cast<std::size_t>(row[x])]) {
         e.mask[static_cast<std::size_t>(y) * e.width + x] = 255;
         positions.push_back(options.subpixel ? subpixelPosition(gx, gy, mag, x, y) : Eigen::Vector2d(x, y));
+        const Eigen::Vector2f g(ngx.at<float>(y, x), ngy.at<float>(y, x));
+        e.normals.push_back(g.norm() > 0.f ? Eigen::Vector2f(g.normalized()) : Eigen::Vector2f::Zero());
       }
   }
   finish(e, &positions);
+  // Nearest edge pixel of every pixel: each edge pixel is its own label (raster order = `pixels` order).
+  if (!e.pixels.empty()) {
+    cv::Mat mask(e.height, e.width, CV_8U, e.mask.data());
+    cv::Mat inverted = (mask == 0), approx, lab;
+    cv::distanceTransform(inverted, approx, lab, cv::DIST_L2, 5, cv::DIST_LABEL_PIXEL);
+    std::vector<std::int32_t> edge_of_label(static_cast<std::size_t>(e.pixels.size()) + 2, -1);
+    std::int32_t k = 0;
+    for (int y = 0; y < e.height; ++y)
+      for (int x = 0; x < e.width; ++x)
+        if (e.mask[static_cast<std::size_t>(y) * e.width + x]) {
+          const int l = lab.at<int>(y, x);
+          if (l >= 0 && static_cast<std::size_t>(l) >= edge_of_label.size()) edge_of_label.resize(static_cast<std::size_t>(l) + 1, -1);
+          if (l >= 0) edge_of_label[static_cast<std::size_t>(l)] = k;
+          ++k;
+        }
+    e.nearest.resize(static_cast<std::size_t>(e.width) * e.height);
+    for (int y = 0; y < e.height; ++y)
+      for (int x = 0; x < e.width; ++x) {
+        const int l = lab.at<int>(y, x);
+        e.nearest[static_cast<std::size_t>(y) * e.width + x] =
+            l >= 0 && static_cast<std::size_t>(l) < edge_of_label.size() ? edge_of_label[static_cast<std::size_t>(l)] : -1;
+      }
+  }
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

@@ -27,6 +27,7 @@ struct CoarseOptions {
   double min_rotation_step_deg = 0.05;  ///< pattern search stops below this rotation step
   double tau_px = 40.0;              ///< initial truncation of the distance score, pixels
   double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
+  bool direction_check = true;       ///< score a point only near image edges running its way (matcher.max_angle_deg)
   std::size_t max_points = 4000;     ///< LiDAR edge points used for the score (evenly subsampled)
   int max_evaluations = 20000;       ///< hard budget on score evaluations
   /// Leave the initial guess only for a score at least this much (relative) better: on sparse or
@@ -38,6 +39,12 @@ struct CoarseOptions {
 /// One view of the scene for the score: the points (bias-corrected, LiDAR frame) and what they project onto.
 struct CoarseView {
   const std::vector<Eigen::Vector3d>* points = nullptr;
+  /// Unit 3D edge tangents aligned with `points` (zero: unknown), or nullptr. With them and the image
+  /// edges' normals, a point only scores near an image edge that runs its way (within
+  /// max_angle_deg): in clutter (trees, fences, textured ground) some edge is near any projection,
+  /// and without the test a sparse sweep scores better at a wrong rotation than at the right one.
+  const std::vector<Eigen::Vector3d>* directions = nullptr;
+  double max_angle_deg = 0.0;  ///< 0: no direction test
   const CameraModel* camera = nullptr;
   const ImageEdges* edges = nullptr;
 };

@@ -63,9 +63,17 @@ struct ImageEdges {
   std::vector<std::uint8_t> mask;       ///< width*height, 255 on edge pixels
   std::vector<float> distance;          ///< width*height, Euclidean distance to the nearest edge pixel, pixels
   PixelIndex index;                     ///< over `pixels`
+  /// Per edge pixel (aligned with `pixels`): the unit image gradient, normal to the edge. Empty when
+  /// unknown (edges built from a mask).
+  std::vector<Eigen::Vector2f> normals;
+  /// width*height: index into `pixels` of the (approximately, 5x5 chamfer) nearest edge pixel; empty
+  /// with `normals`. Lets the coarse stage test directions at the cost of a table lookup.
+  std::vector<std::int32_t> nearest;
 
   /// Distance transform at a (rounded) pixel; `outside` for points off the image.
   float distanceAt(double u, double v, float outside) const;
+  /// Unit normal of the nearest edge pixel at a (rounded) pixel, or nullptr (off the image, unknown).
+  const Eigen::Vector2f* nearestNormalAt(double u, double v) const;
 };
 
 struct ImageEdgeResult {
