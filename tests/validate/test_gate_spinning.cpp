@@ -1,0 +1,81 @@
+// CI gate for spinning LiDARs: simulated single 0.1 s sweeps of a 64-ring sensor (spin64, no ring
+// field: rings estimated from elevation bands) in four street arrangements with the same rig,
+// calibrated jointly from 3 deg / 10 cm. One sweep does not determine the translation to the 1 cm
+// bound, and the verdict says so; four sweeps together do (three: 1.02x the bound).
+//
+// Measured on 2026-12-16 with the simulator's defaults (32 sub-rays, 1280x1024 at 16 spp), streets
+// seeds 1-4, starts seeds 1-5: joint 0.04-0.06 deg / 1.6-2.0 cm, converged; each single sweep
+// `unconstrained` (scripts/spin-sweeps.sh gives the full table, docs/real-data.md). Bounds: measured x 1.5.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "mfcalib/calib/pipeline.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "mfcalib/sim/scene_generator.hpp"
+#include "validate/runner.hpp"
+
+using namespace mfcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Sweeps {
+  std::vector<Capture> captures;
+  Isometry3d T_true = Isometry3d::Identity();
+  fs::path dir;  ///< removed with the test's data (the pipeline reads the images from it)
+  Sweeps() = default;
+  Sweeps(Sweeps&&) = default;
+  ~Sweeps() {
+    std::error_code ec;
+    if (!dir.empty()) fs::remove_all(dir, ec);
+  }
+};
+
+Sweeps simulateSweeps(int count) {
+  validate::RunnerOptions o;
+  o.cache_dir = fs::temp_directory_path() / ("mfcalib_gate_spin_" + std::to_string(::getpid()));
+  // The simulator's defaults (32 sub-rays, 16 spp): at 16 sub-rays / 4 spp the joint run limit-cycles
+  // just above the convergence threshold (0.0023 deg / 0.024 cm per round after 30 rounds).
+  fs::create_directories(o.cache_dir);
+  Sweeps s;
+  const calib::PipelineOptions po;
+  for (int seed = 1; seed <= count; ++seed) {
+    sim::SceneGeneratorOptions g;
+    g.kind = "street";
+    g.seed = static_cast<std::uint64_t>(seed);
+    const fs::path glb = o.cache_dir / ("street" + std::to_string(seed) + ".glb");
+    sim::writeSceneGlb(sim::generateScene(g), glb);
+    const fs::path dir = validate::ensureCapture(glb.string(), "spin64", 0.1, o);
+    s.captures.push_back(loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(po)));
+    EXPECT_TRUE(s.captures.back().ground_truth.has_value());
+  }
+  s.T_true = s.captures.front().ground_truth->T_camera_lidar;
+  s.dir = o.cache_dir;
+  return s;
+}
+
+}  // namespace
+
+TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsReportedUnconstrained) {
+  const Sweeps s = simulateSweeps(4);
+  for (const auto& c : s.captures)  // the same rig in every arrangement
+    EXPECT_LT(poseError(c.ground_truth->T_camera_lidar, s.T_true).translation_cm, 1e-6);
+  const Isometry3d T0 = applyPerturbation(s.T_true, makePerturbation(3.0, 0.10, 1));
+  const calib::PipelineOptions po;
+
+  const calib::PipelineRun one = calib::runPipeline({s.captures.front()}, T0, po);
+  EXPECT_FALSE(one.result.converged) << "a single sweep claimed a 1 cm translation: " << one.result.reason;
+  EXPECT_FALSE(one.result.reason.empty());
+
+  const calib::PipelineRun joint = calib::runPipeline(s.captures, T0, po);
+  ASSERT_TRUE(joint.result.converged) << joint.result.reason;
+  const PoseError e = poseError(joint.result.T_camera_lidar, s.T_true);
+  EXPECT_LT(e.rotation_deg, 0.10);
+  EXPECT_LT(e.translation_cm, 3.0);
+  // Four sweeps determine the translation better than one (Hessian 1-sigma, every axis).
+  for (int a = 0; a < 3; ++a) EXPECT_LT(joint.result.sigma_translation_cm[a], one.result.sigma_translation_cm[a]);
+}
