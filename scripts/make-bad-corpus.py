@@ -180,7 +180,7 @@ def cases():
               {"image": "image.png"}, 1, "image.png", "CRC"))
     c.append(("image_huge_declared_size", {"image.png": png_huge_header()}, {"image": "image.png"}, 1, "image.png", "image"))
     # Too few points for edges. (The calibrator's message does not name the cloud file: issue 8.)
-    c.append(("cloud_too_few_points", {"cloud.pcd": pcd_ascii(pts[:300])}, {"cloud": "cloud.pcd"}, 1, "-", "at least 1000"))
+    c.append(("cloud_too_few_points", {"cloud.pcd": pcd_ascii(pts[:300])}, {"cloud": "cloud.pcd"}, 1, "cloud.pcd", "at least 1000"))
     # Valid files that cannot calibrate: the cloud misses the camera's view entirely.
     c.append(("cloud_out_of_view", {"cloud.pcd": pcd_ascii([(-x, y, z, i) for x, y, z, i in pts])}, {"cloud": "cloud.pcd"}, 3, "-", "NOT CONVERGED",
               "land in the image"))

@@ -85,7 +85,16 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     lo.spherical.intensity.enabled = false;
   }
   auto t = std::chrono::steady_clock::now();
-  LidarEdgeResult le = extractLidarEdges(c.cloud, lo);
+  LidarEdgeResult le;
+  try {
+    le = extractLidarEdges(c.cloud, lo);
+  } catch (const Error& e) {
+    // The extractor knows the cloud, not its file: name the file, as every refusal must.
+    std::string m = e.what();
+    const std::string prefix = "point cloud: ";
+    if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
+    throw Error(c.manifest.resolve(c.manifest.cloud), m, e.code());
+  }
   timings->push_back({"lidar_edges", secondsSince(t)});
   for (const auto& w : le.warnings) warnings->push_back(name + ": " + w);
   v.lidar_edges = std::move(le.edges);
@@ -127,6 +136,8 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   std::vector<StageTiming> timings;
   for (const auto& c : captures) {
     if (progress) progress("capture " + c.manifest.dir.string());
+    if (c.manifest.image.empty())
+      throw Error(c.manifest.dir / "capture.yaml", "names no image: calibration needs the camera image (key 'image')");
     auto t = std::chrono::steady_clock::now();
     run.images.push_back(readImage8(c.manifest.resolve(c.manifest.image)));
     timings.push_back({"read_image", secondsSince(t)});
