@@ -16,6 +16,7 @@ SECONDS_PER_TARGET=${1:-600}
 shift || true
 TARGETS=("$@")
 [ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_pcd fuzz_ply fuzz_kitti_bin fuzz_camera fuzz_extrinsic fuzz_manifest fuzz_gltf)
+command -v clang++ >/dev/null || { echo "fuzz.sh: needs clang (apt-get install clang)" >&2; exit 1; }
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 WORK=${FUZZ_WORK:-/tmp/mfcalib-fuzz}
 JOBS=${JOBS:-2}
@@ -41,6 +42,8 @@ for t in "${TARGETS[@]}"; do
   [ -f "fuzz/${t#fuzz_}.dict" ] && dict=("-dict=fuzz/${t#fuzz_}.dict")
   echo "== $t: ${SECONDS_PER_TARGET} s (log $WORK/logs/$t.log)"
   start=$(date +%s)
+  marker="$WORK/logs/$t.start"
+  touch "$marker"
   # -timeout: one input taking 10 s is a hang; -rss_limit_mb: an absurd declared size must be
   # refused, not allocated. Single process, lowest priority: the machine is shared.
   set +e
@@ -52,7 +55,7 @@ for t in "${TARGETS[@]}"; do
   set -e
   secs=$(( $(date +%s) - start ))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$WORK/logs/$t.log" | tail -1)
-  findings=$(find "$artifacts" -type f | wc -l)
+  findings=$(find "$artifacts" -type f -newer "$marker" | wc -l)  # this run's only
   printf '%s\t%s\t%s\t%s\t%s\t%s\n' "$t" "$secs" "${execs:-?}" "$(ls "$corpus" | wc -l)" "$findings" \
     "$(date -u +%FT%TZ)" >> "$WORK/summary.tsv"
   echo "   $secs s, ${execs:-?} executions, $findings findings (exit $rc)"

@@ -179,7 +179,7 @@ def cases():
     c.append(("image_bad_crc", {"image.png": png(W, H, image_pixels())[:-12] + b"\x00\x00\x00\x00IEND\x00\x00\x00\x00"},
               {"image": "image.png"}, 1, "image.png", "CRC"))
     c.append(("image_huge_declared_size", {"image.png": png_huge_header()}, {"image": "image.png"}, 1, "image.png", "image"))
-    # Too few points for edges. (The calibrator's message does not name the cloud file: issue 8.)
+    # Too few points for edges (the calibrator names the cloud file since 4a9d4ab).
     c.append(("cloud_too_few_points", {"cloud.pcd": pcd_ascii(pts[:300])}, {"cloud": "cloud.pcd"}, 1, "cloud.pcd", "at least 1000"))
     # Valid files that cannot calibrate: the cloud misses the camera's view entirely.
     c.append(("cloud_out_of_view", {"cloud.pcd": pcd_ascii([(-x, y, z, i) for x, y, z, i in pts])}, {"cloud": "cloud.pcd"}, 3, "-", "NOT CONVERGED",
