@@ -20,7 +20,7 @@ struct SolverOptions {
   RobustLoss loss = RobustLoss::kHuber;
   double loss_scale = 2.0;       ///< robust loss scale, in units of the residual's sigma_i (whitened)
   int max_iterations = 20;       ///< Levenberg-Marquardt iterations per call
-  int num_threads = 2;           ///< Ceres evaluation threads (results do not depend on it)
+  int num_threads = 2;           ///< Ceres evaluation threads (the pose does not depend on it; the cost may in its last bits)
   /// 1-sigma of a Gaussian prior on the translation at the initial guess (m; 0: none). A single sweep
   /// of a spinning LiDAR leaves the forward translation almost unobserved; without a prior it drifts
   /// by decimetres and drags yaw with it. Against a 30 s Livox capture (1-sigma ~0.3 cm) a 10 cm
