@@ -1,0 +1,49 @@
+// The calibrator on the shared real captures (docs/real-data.md): single sweeps of a 64-ring spinning
+// LiDAR, with the owner's reference extrinsic. Today no run on them converges (the accuracy
+// target is not met), so what is asserted is honesty: from a perturbed start the calibrator either
+// says "not converged" with a reason, or converges within the bound of 0.5 deg / 10 cm of the
+// reference; it never returns its start as a result. Skipped when ../shared is absent.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/pipeline.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/metrics.hpp"
+
+using namespace mfcalib;
+namespace fs = std::filesystem;
+
+namespace {
+
+void expectHonest(const std::string& name, std::uint64_t seed) {
+  const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real" / name;
+  const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
+  if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
+  calib::PipelineOptions o;
+  calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
+  const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
+  ASSERT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
+  const Isometry3d T_ref = c.ground_truth->T_camera_lidar;
+  const Isometry3d T0 = applyPerturbation(T_ref, makePerturbation(3.0, 0.10, seed));
+  const calib::PipelineRun run = calib::runPipeline({c}, T0, o);
+  const calib::CalibrationResult& r = run.result;
+  // Spinning-LiDAR path: rings (from the field, or estimated) and edges of both kinds.
+  EXPECT_GT(r.per_type[1].edge_points, 500u) << name;
+  EXPECT_GT(r.per_type[2].edge_points, 100u) << name;
+  if (r.converged) {
+    const PoseError e = poseError(r.T_camera_lidar, T_ref);
+    EXPECT_LT(e.rotation_deg, 0.5) << name << " claimed convergence: " << r.reason;
+    EXPECT_LT(e.translation_cm, 10.0) << name << " claimed convergence: " << r.reason;
+  } else {
+    EXPECT_NE(r.failure, calib::FailureReason::kNone);
+    EXPECT_FALSE(r.reason.empty());
+  }
+}
+
+}  // namespace
+
+TEST(RealCaptures, RoadBFromAPerturbedStartIsHonest) { expectHonest("road-b", 1); }
+
+TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) { expectHonest("road-a", 1); }
