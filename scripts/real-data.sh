@@ -1,25 +1,40 @@
 #!/usr/bin/env bash
-# The real-capture study of docs/real-data.md: each shared capture (scenes/real/*) calibrated from its
-# reference extrinsic and from 10 starts perturbed by exactly 3 deg / 10 cm (seeds 1-10), with the
-# default options. Prints one line per run; results in OUT/<capture>/<seed>/.
+# The real-capture study of docs/real-data.md. Each shared capture (scenes/real/*) is calibrated from
+# its reference extrinsic (seed 0) and from 10 starts perturbed by exactly 3 deg / 10 cm (seeds 1-10):
+#  - "default": the options of scenes/real/config.yaml;
+#  - "relaxed": the same plus the single-sweep bounds of scenes/real/single-sweep-relaxed.yaml;
+#  - "paint": the relaxed options, intensity (paint) edges only, from the reference.
+# Prints one line per run; results in OUT/<pass>/<capture>/<seed>/.
 # Usage: scripts/real-data.sh [OUT]   (needs ../shared/data/real next to the clone, and a build)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/real-data}
 bin=build/tools/mfcalib
 [ -x "$bin" ] || { echo "real-data.sh: build first (scripts/build.sh): $bin not found" >&2; exit 1; }
+mkdir -p "$out"
+cat scenes/real/config.yaml scenes/real/single-sweep-relaxed.yaml > "$out/relaxed.yaml"
+run() {  # pass capture seed args...
+  local pass=$1 cap=$2 seed=$3
+  shift 3
+  local log verdict err
+  log=$($bin calibrate "scenes/real/$cap" -o "$out/$pass/$cap/$seed" --no-pictures "$@" 2>&1)
+  verdict=$(grep -E '^(converged|NOT CONVERGED)' <<<"$log" | head -1 | cut -c1-90)
+  err=$(grep -E '^vs ground truth' <<<"$log" | sed 's/vs ground truth: //')
+  printf '%-7s %s seed %2s | %s | vs reference: %s\n' "$pass" "$cap" "$seed" "$verdict" "$err"
+}
 for cap in road-a road-b; do
-  dir=scenes/real/$cap
-  if ! $bin info -q "$dir" >/dev/null 2>&1; then
-    echo "real-data.sh: $dir: the shared capture is not readable (is ../shared/data/real present?)" >&2
+  if ! $bin info -q "scenes/real/$cap" >/dev/null 2>&1; then
+    echo "real-data.sh: scenes/real/$cap: the shared capture is not readable (is ../shared/data/real present?)" >&2
     exit 1
   fi
-  for seed in 0 1 2 3 4 5 6 7 8 9 10; do
-    args=()
-    [ "$seed" != 0 ] && args=(--perturb-deg 3 --perturb-cm 10 --seed "$seed")
-    log=$($bin calibrate "$dir" -o "$out/$cap/$seed" --config scenes/real/config.yaml "${args[@]}" 2>&1)
-    verdict=$(grep -E '^(converged|NOT CONVERGED)' <<<"$log" | head -1 | cut -c1-90)
-    err=$(grep -E '^vs ground truth' <<<"$log" | sed 's/vs ground truth: //')
-    printf '%s seed %2s | %s | vs reference: %s\n' "$cap" "$seed" "$verdict" "$err"
+  for pass in default relaxed; do
+    cfg=scenes/real/config.yaml
+    [ "$pass" = relaxed ] && cfg="$out/relaxed.yaml"
+    for seed in 0 1 2 3 4 5 6 7 8 9 10; do
+      args=(--config "$cfg")
+      [ "$seed" != 0 ] && args+=(--perturb-deg 3 --perturb-cm 10 --seed "$seed")
+      run "$pass" "$cap" "$seed" "${args[@]}"
+    done
   done
+  run paint "$cap" 0 --config "$out/relaxed.yaml" --edges int
 done

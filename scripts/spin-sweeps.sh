@@ -1,23 +1,17 @@
 #!/usr/bin/env bash
 # Simulated single sweeps of a spinning LiDAR (spin64, 0.1 s) in four street arrangements
 # (`mfcalib scene street --seed 1..4`: the same rig, so the same T_camera_lidar), calibrated one by
-# one and jointly, from 5 starts at exactly 3 deg / 10 cm, with the default bounds and with relaxed
-# single-sweep bounds. One line per run: verdict, error against the exact ground truth, and the
-# Hessian 1-sigma of the translation (camera x, y, z). See docs/real-data.md.
-# Usage: scripts/spin-sweeps.sh [OUT]   (needs a build; ~4 min on 2 cores)
+# one and jointly, from 5 starts at exactly 3 deg / 10 cm, with the default bounds and with the relaxed
+# single-sweep bounds of scenes/real/single-sweep-relaxed.yaml. One line per run: verdict, error
+# against the exact ground truth, and the Hessian 1-sigma of the translation (camera x, y, z).
+# See docs/real-data.md.
+# Usage: scripts/spin-sweeps.sh [OUT]   (needs a build; ~2 min on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/spin-sweeps}
 bin=build/tools/mfcalib
 [ -x "$bin" ] || { echo "spin-sweeps.sh: build first (scripts/build.sh): $bin not found" >&2; exit 1; }
 mkdir -p "$out"
-cat > "$out/relaxed.yaml" <<'YAML'
-# Relaxed bounds for one sweep (an experiment, not a default: on the real road-b they accepted wrong poses)
-min_matches: 40
-min_match_fraction: 0.2
-max_sigma_translation_cm: 10
-max_sigma_rotation_deg: 0.3
-YAML
 caps=()
 for s in 1 2 3 4; do
   [ -f "$out/street$s.glb" ] || $bin scene street --seed "$s" -o "$out/street$s.glb" -q
@@ -36,7 +30,7 @@ PY
 }
 for cfg in default relaxed; do
   extra=()
-  [ "$cfg" = relaxed ] && extra=(--config "$out/relaxed.yaml")
+  [ "$cfg" = relaxed ] && extra=(--config scenes/real/single-sweep-relaxed.yaml)
   for set in 1 2 3 4 joint; do
     if [ "$set" = joint ]; then use=("${caps[@]}"); else use=("${caps[$((set - 1))]}"); fi
     for seed in 1 2 3 4 5; do

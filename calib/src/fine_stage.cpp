@@ -52,6 +52,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
   f.T = start;
   f.matches.resize(views.size());
   double max_dist = o.initial_max_distance_px;
+  const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
   for (int it = 1; it <= o.max_iterations; ++it) {
     auto t = std::chrono::steady_clock::now();
     f.residuals.clear();
@@ -68,7 +69,6 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       return f;
     }
     t = std::chrono::steady_clock::now();
-    const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
     f.last = solvePose(f.residuals, cameras, f.T, o.solver, &prior);
     f.solve_s += secondsSince(t);
     if (!f.last.usable) {

@@ -124,13 +124,10 @@ namespace {
 // The q-quantile of the L2 Sobel gradient magnitude over the image. Real photographs are textured
 // (asphalt, foliage, compression blocks) far above their sensor noise: a threshold that only
 // follows the noise outlines every grain of the road, and those edges attract matches anywhere.
-double gradientQuantile(const cv::Mat& img, double q) {
-  cv::Mat gx, gy;
-  cv::Sobel(img, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(img, gy, CV_32F, 0, 1, 3);
+double gradientQuantile(const cv::Mat& gx, const cv::Mat& gy, double q) {
   constexpr int kBins = 2048;  // magnitude of 8-bit Sobel 3x3 < 1443
   std::vector<std::size_t> hist(kBins, 0);
-  const std::size_t n = static_cast<std::size_t>(img.rows) * img.cols;
+  const std::size_t n = static_cast<std::size_t>(gx.rows) * gx.cols;
   const float* x = gx.ptr<float>();
   const float* y = gy.ptr<float>();
   for (std::size_t i = 0; i < n; ++i)
@@ -156,6 +153,11 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
   } else {
     blurred = src;
   }
+  // The gradient of the blurred grey image, as Canny sees it: its texture quantile (the threshold's
+  // floor) and the direction of every edge pixel (the coarse stage's direction test).
+  cv::Mat bgx, bgy;
+  cv::Sobel(blurred, bgx, CV_32F, 1, 0, 3);
+  cv::Sobel(blurred, bgy, CV_32F, 0, 1, 3);
   ImageEdgeResult result;
   result.noise_sigma = noiseSigma(src);
   result.canny_low = options.canny_low;
@@ -164,8 +166,10 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     // L2 magnitude of two independent components: its noise scale is the per-axis sigma.
     const double gradient_sigma = result.noise_sigma * gradientNoiseGain(options.blur_sigma_px);
     result.canny_high = std::max(options.min_canny_high, options.noise_factor * gradient_sigma);
-    result.gradient_quantile = gradientQuantile(blurred, options.texture_quantile);
-    result.canny_high = std::max(result.canny_high, options.texture_factor * result.gradient_quantile);
+    if (options.texture_factor > 0.0) {
+      result.gradient_quantile = gradientQuantile(bgx, bgy, options.texture_quantile);
+      result.canny_high = std::max(result.canny_high, options.texture_factor * result.gradient_quantile);
+    }
     result.canny_low = options.low_ratio * result.canny_high;
   }
   cv::Mat edges;
@@ -206,16 +210,13 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     cv::magnitude(gx, gy, mag);
   }
   std::vector<Eigen::Vector2d> positions;
-  cv::Mat ngx, ngy;  // the gradient's direction at each edge pixel (grey, blurred: as Canny saw it)
-  cv::Sobel(blurred, ngx, CV_32F, 1, 0, 3);
-  cv::Sobel(blurred, ngy, CV_32F, 0, 1, 3);
   for (int y = 0; y < e.height; ++y) {
     const int* row = labels.ptr<int>(y);
     for (int x = 0; x < e.width; ++x)
       if (row[x] > 0 && keep[static_cast<std::size_t>(row[x])]) {
         e.mask[static_cast<std::size_t>(y) * e.width + x] = 255;
         positions.push_back(options.subpixel ? subpixelPosition(gx, gy, mag, x, y) : Eigen::Vector2d(x, y));
-        const Eigen::Vector2f g(ngx.at<float>(y, x), ngy.at<float>(y, x));
+        const Eigen::Vector2f g(bgx.at<float>(y, x), bgy.at<float>(y, x));
         e.normals.push_back(g.norm() > 0.f ? Eigen::Vector2f(g.normalized()) : Eigen::Vector2f::Zero());
       }
   }
@@ -225,14 +226,14 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     cv::Mat mask(e.height, e.width, CV_8U, e.mask.data());
     cv::Mat inverted = (mask == 0), approx, lab;
     cv::distanceTransform(inverted, approx, lab, cv::DIST_L2, 5, cv::DIST_LABEL_PIXEL);
-    std::vector<std::int32_t> edge_of_label(static_cast<std::size_t>(e.pixels.size()) + 2, -1);
+    // DIST_LABEL_PIXEL gives every zero (edge) pixel its own label in 1..number of edge pixels.
+    std::vector<std::int32_t> edge_of_label(e.pixels.size() + 1, -1);
     std::int32_t k = 0;
     for (int y = 0; y < e.height; ++y)
       for (int x = 0; x < e.width; ++x)
         if (e.mask[static_cast<std::size_t>(y) * e.width + x]) {
           const int l = lab.at<int>(y, x);
-          if (l >= 0 && static_cast<std::size_t>(l) >= edge_of_label.size()) edge_of_label.resize(static_cast<std::size_t>(l) + 1, -1);
-          if (l >= 0) edge_of_label[static_cast<std::size_t>(l)] = k;
+          if (l >= 0 && static_cast<std::size_t>(l) < edge_of_label.size()) edge_of_label[static_cast<std::size_t>(l)] = k;
           ++k;
         }
     e.nearest.resize(static_cast<std::size_t>(e.width) * e.height);

@@ -164,7 +164,7 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
     for (const auto& c : row) ++(c.kind == kDepth ? st.depth_candidates : st.paint_candidates);
 
   // Links to the nearest candidate of the same kind and side on the adjacent rings.
-  auto link = [&](int r, Candidate& c, int r2) {
+  auto link = [&](const Candidate& c, int r2) {
     int best = -1, best_dc = o.confirm_px + 1;
     for (int j = 0; j < static_cast<int>(rows[r2].size()); ++j) {
       const Candidate& d = rows[r2][j];
@@ -173,13 +173,12 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
       if ((d.point - c.point).norm() > o.link_max_m) continue;
       best = j, best_dc = dc;
     }
-    (void)r;
     return best;
   };
   for (int r = 0; r < H; ++r)
     for (auto& c : rows[r]) {
-      if (r > 0) c.up = link(r, c, r - 1);
-      if (r + 1 < H) c.down = link(r, c, r + 1);
+      if (r > 0) c.up = link(c, r - 1);
+      if (r + 1 < H) c.down = link(c, r + 1);
     }
   // Chains: union-find over the links (either direction).
   std::vector<int> base(H + 1, 0);

@@ -82,7 +82,7 @@ struct ImageEdgeResult {
   std::size_t components = 0;          ///< 8-connected components before filtering
   std::size_t dropped_components = 0;  ///< components smaller than min_component_px
   double noise_sigma = 0.0;            ///< estimated grey-level noise (1-sigma, 8-bit units)
-  double gradient_quantile = 0.0;      ///< auto: the texture_quantile of the gradient magnitude
+  double gradient_quantile = 0.0;      ///< auto: the texture_quantile of the gradient magnitude (0: floor off)
   double canny_low = 0.0, canny_high = 0.0;  ///< the thresholds used
   double time_ms = 0.0;
 };
