@@ -31,6 +31,9 @@ void DepthContinuousOptions::check() const {
   if (!(min_segment_length >= 0.0)) throw Error(who, "min_segment_length must be >= 0 m");
   if (!(refit_margin >= 0.0) || !(refit_margin_relative >= 0.0))
     throw Error(who, "refit_margin and refit_margin_relative must be >= 0");
+  if (!(flatness.max_width > 0.0) || !(flatness.min_width >= 0.0) || !(flatness.max_bow > 0.0) ||
+      !(flatness.min_radius > 0.0) || !(flatness.stretch > 0.0) || flatness.min_bin_points < 2)
+    throw Error(who, "flatness: need max_width > 0, min_width >= 0, max_bow > 0, min_radius > 0, stretch > 0 (m), min_bin_points >= 2");
   if (max_points != 0 && max_points < 1000) throw Error(who, "max_points must be 0 or >= 1000");
 }
 
@@ -76,6 +79,7 @@ struct Scratch {
   std::vector<double> prefix_i, prefix_j;
   std::vector<std::uint8_t> keep;
   std::vector<std::uint32_t> refit_a, refit_b;  // points of each plane of a pair, away from their line
+  FlatnessScratch flat;
 };
 
 // Number of supports with t in [lo, hi] and the sum of their intensities.
@@ -227,7 +231,7 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
   const auto t2 = Clock::now();
   struct VoxelOut {
     std::vector<LidarEdgePoint> pts;
-    std::size_t pairs = 0, tested = 0;
+    std::size_t pairs = 0, tested = 0, curved = 0;
   };
   std::vector<VoxelOut> out(nvox);
   const double cos_min = std::cos(opt.min_angle_deg * M_PI / 180.0);
@@ -293,6 +297,17 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
               if (rb.normal.dot(pl[b].normal) < 0) { rb.normal = -rb.normal; rb.offset = -rb.offset; }
               const double c2 = ra.normal.dot(rb.normal);
               if (c2 <= cos_min && c2 >= cos_max) line(ra, rb, &dir, &x0);
+            }
+          }
+          if (opt.flat_test) {
+            const double margin = std::max(opt.refit_margin, opt.refit_margin_relative * x0.norm());
+            // Both planes must be seen flat. A plane too narrow to judge is dropped with its pair:
+            // narrow slivers are what a pole fits as (with them allowed, measured on the street
+            // scene, 0.15 deg / 2.5 cm of bias remained); the cost is narrow real faces (a kerb).
+            if (flatAcrossLine(pts.data(), idx, n, pl, a, x0, dir, thick, margin, opt.flatness, s.flat) != Flatness::kFlat ||
+                flatAcrossLine(pts.data(), idx, n, pl, b, x0, dir, thick, margin, opt.flatness, s.flat) != Flatness::kFlat) {
+              ++out[vi].curved;
+              continue;
             }
           }
           // Clip to the voxel's box grown by `tau` (slabs): an edge on a voxel face is fitted
@@ -390,6 +405,7 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
   };
   for (auto& o : out) {
     st.plane_pairs += o.pairs;
+    st.pairs_curved += o.curved;
     st.samples_tested += o.tested;
     for (const auto& e : o.pts) {
       bool dup = false;

@@ -8,6 +8,7 @@
 
 #include "mfcalib/calib/noise_model.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "mfcalib/core/se3.hpp"
 
 namespace mfcalib::calib {
 
@@ -88,6 +89,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     f.history.push_back(rec);
     f.solver_iterations += f.last.iterations;
     f.final_cost = f.last.final_cost;
+    const Isometry3d T_before = f.T;
     f.T = f.last.T_camera_lidar;
     if (say) {
       std::ostringstream s;
@@ -110,6 +112,16 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
       f.settled = true;
       break;
+    }
+    if (at_final && o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6) {
+      // Step length in units of the round's own 1-sigma: d^T Sigma^-1 d with Sigma = s^2 H^-1.
+      const Vector6d d = boxminus(f.T, T_before);
+      const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
+      const double m2 = s2 > 0.0 ? d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2 : INFINITY;
+      if (m2 < o.converge_sigma_fraction * o.converge_sigma_fraction) {
+        f.settled = true;
+        break;
+      }
     }
     max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
   }

@@ -150,8 +150,9 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
     return {FailureReason::kMaxIterations, "still moving after " + std::to_string(r.iterations) + " rounds (last change " +
                                                fmt(r.history.back().rotation_change_deg) + " deg / " +
                                                fmt(r.history.back().translation_change_cm) + " cm)"};
-  return {FailureReason::kNone, "converged after " + std::to_string(r.iterations) + " rounds: pose change below " +
-                                    fmt(o.converge_rotation_deg) + " deg / " + fmt(o.converge_translation_cm) + " cm, " +
+  const std::string settle = fmt(o.converge_rotation_deg) + " deg / " + fmt(o.converge_translation_cm) + " cm" +
+                             (o.converge_sigma_fraction > 0.0 ? " or " + fmt(o.converge_sigma_fraction) + " of its 1-sigma" : "");
+  return {FailureReason::kNone, "converged after " + std::to_string(r.iterations) + " rounds: pose change below " + settle + ", " +
                                     std::to_string(residuals.size()) + " matches, RMS " + fmt(rms) + " px, 1-sigma within bounds"};
 }
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "mfcalib/core/error.hpp"
@@ -136,6 +137,84 @@ void fitVoxelPlanes(const Eigen::Vector3f* points, const std::uint32_t* idx, std
     for (std::uint32_t local : inl) taken[local] = 1;
     planes.push_back(plane);
   }
+}
+
+namespace {
+
+// One stretch of the line: (t, u, d) of the plane's points there, u = distance across the line.
+Flatness judgeStretch(std::vector<Eigen::Vector3d>::iterator first, std::vector<Eigen::Vector3d>::iterator last,
+                      double margin, const FlatnessOptions& test, std::vector<double>& reach) {
+  // The side of the line that holds more of the plane, and how far the plane reaches on it.
+  std::ptrdiff_t positive = 0;
+  for (auto it = first; it != last; ++it) positive += it->y() > 0.0 ? 1 : -1;
+  const double side = positive >= 0 ? 1.0 : -1.0;
+  reach.clear();
+  for (auto it = first; it != last; ++it)
+    if (it->y() * side > 0.0) reach.push_back(std::abs(it->y()));
+  if (reach.size() < 3 * static_cast<std::size_t>(test.min_bin_points)) return Flatness::kUnjudged;
+  const auto q = reach.begin() + static_cast<std::ptrdiff_t>(0.95 * static_cast<double>(reach.size() - 1));
+  std::nth_element(reach.begin(), q, reach.end());
+  const double extent = *q - margin;
+  if (extent < test.min_width) return Flatness::kUnjudged;  // too narrow: a skirting board, a kerb face
+  const double h = extent / 3.0;
+  double count[3] = {0, 0, 0}, sum[3] = {0, 0, 0}, sum_sq[3] = {0, 0, 0};
+  for (auto it = first; it != last; ++it) {
+    const double a = it->y() * side - margin;
+    if (a < 0.0 || a >= extent) continue;
+    const int k = std::min(2, static_cast<int>(a / h));
+    count[k] += 1.0;
+    sum[k] += it->z();
+    sum_sq[k] += it->z() * it->z();
+  }
+  double mean[3], var_of_mean[3];
+  for (int k = 0; k < 3; ++k) {
+    if (count[k] < test.min_bin_points) return Flatness::kUnjudged;
+    mean[k] = sum[k] / count[k];
+    var_of_mean[k] = std::max(0.0, sum_sq[k] / count[k] - mean[k] * mean[k]) / count[k];
+  }
+  // Three bins h apart on a surface of radius r bow by h^2 / (2 r); a tilt cancels.
+  const double bow = std::abs(mean[1] - 0.5 * (mean[0] + mean[2]));
+  const double se = std::sqrt(var_of_mean[1] + 0.25 * (var_of_mean[0] + var_of_mean[2]));
+  const bool curved = bow > test.max_bow && bow > 3.0 * se && h * h / (2.0 * bow) < test.min_radius;
+  return curved ? Flatness::kCurved : Flatness::kFlat;
+}
+
+}  // namespace
+
+Flatness flatAcrossLine(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n,
+                        const std::vector<VoxelPlane>& planes, std::size_t i, const Eigen::Vector3d& x0,
+                        const Eigen::Vector3d& dir, double thickness, double margin, const FlatnessOptions& test,
+                        FlatnessScratch& scratch) {
+  const VoxelPlane& plane = planes[i];
+  const Eigen::Vector3d across = dir.cross(plane.normal).normalized();  // in the plane, off the line
+  auto& pts = scratch.points;  // (along the line t, across u, offset from the plane d)
+  pts.clear();
+  for (std::size_t m = 0; m < n; ++m) {
+    const Eigen::Vector3d p = points[idx[m]].cast<double>();
+    const double d = plane.normal.dot(p) - plane.offset;
+    if (std::abs(d) > thickness) continue;
+    // Not where another plane of the voxel is (a floor crossing a pole's plane is flat and wide).
+    bool elsewhere = false;
+    for (std::size_t k = 0; k < planes.size() && !elsewhere; ++k)
+      elsewhere = k != i && std::abs(planes[k].normal.dot(p) - planes[k].offset) <= thickness;
+    if (elsewhere) continue;
+    const double u = across.dot(p - x0);
+    if (std::abs(u) >= margin && std::abs(u) < margin + test.max_width) pts.emplace_back(dir.dot(p - x0), u, d);
+  }
+  // Judged stretch by stretch along the line: points of the plane's band that belong to something
+  // else (the ground where a pole stands) stay in their own stretch.
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.x() < b.x(); });
+  bool any_flat = false;
+  for (auto first = pts.begin(); first != pts.end();) {
+    const double stop = first->x() + test.stretch;
+    auto last = first;
+    while (last != pts.end() && last->x() < stop) ++last;
+    const Flatness f = judgeStretch(first, last, margin, test, scratch.reach);
+    if (f == Flatness::kCurved) return f;
+    any_flat = any_flat || f == Flatness::kFlat;
+    first = last;
+  }
+  return any_flat ? Flatness::kFlat : Flatness::kUnjudged;
 }
 
 }  // namespace mfcalib::calib

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "calib/synthetic_scan.hpp"
@@ -113,6 +114,56 @@ TEST(DepthContinuousEdges, GapBetweenPlanesGivesNothing) {
   EXPECT_EQ(res.points.size(), 0u);
 }
 
+// A 16-sided pole of radius r (its facets as rectangles) standing on a floor, axis at (x, 0).
+std::vector<Rect> poleOnFloor(double x, double r) {
+  std::vector<Rect> scene = {{{x, 0.0, -1.5}, Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), 2.0, 2.0, 40.f}};
+  const int sides = 16;
+  const double half_width = r * std::sin(M_PI / sides), apothem = r * std::cos(M_PI / sides);
+  for (int k = 0; k < sides; ++k) {
+    const double a = 2.0 * M_PI * k / sides;
+    const Eigen::Vector3d out(std::cos(a), std::sin(a), 0.0);
+    scene.push_back({Eigen::Vector3d(x, 0.0, 0.0) + apothem * out, Eigen::Vector3d(-out.y(), out.x(), 0.0),
+                     Eigen::Vector3d::UnitZ(), half_width, 1.5, 60.f});
+  }
+  return scene;
+}
+
+TEST(DepthContinuousEdges, CurvedPoleGivesNoEdgesInsideIt) {
+  // Planes fitted to a pole's side intersect inside the pole, where a camera sees no edge (on the
+  // street scene they biased the pose by 0.4 deg / 6 cm). Only its foot on the floor is an edge.
+  test::ScanSpec s;
+  s.az_min_deg = -4;
+  s.az_max_deg = 4;
+  s.el_min_deg = -25;
+  s.el_max_deg = 15;
+  s.step_deg = 0.03;
+  s.range_sigma = 0.02;
+  const double x = 5.0, r = 0.08;
+  const PointCloud cloud = test::scan(poleOnFloor(x, r), s);
+  auto onPoleSide = [&](const LidarEdgePoint& e) {
+    return e.point.z() > -1.2 && std::hypot(e.point.x() - x, e.point.y()) < r + 0.05;
+  };
+  DepthContinuousOptions off;
+  off.flat_test = false;
+  const auto without = extractDepthContinuousEdges(cloud, off, 0.1, 0.0);
+  const auto with = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  const auto count = [&](const DepthContinuousResult& res) {
+    return std::count_if(res.points.begin(), res.points.end(), onPoleSide);
+  };
+  EXPECT_GT(count(without), 50) << "the scan should make the test bite: plane pairs on the pole's side";
+  EXPECT_EQ(count(with), 0);
+  EXPECT_GT(with.stats.pairs_curved, 0u);
+}
+
+TEST(DepthContinuousEdges, FlatTestKeepsRoomCorner) {
+  const PointCloud cloud = cornerCloud();
+  DepthContinuousOptions off;
+  off.flat_test = false;
+  const auto without = extractDepthContinuousEdges(cloud, off, 0.1, 0.0);
+  const auto with = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  EXPECT_GE(with.points.size(), 95 * without.points.size() / 100);
+}
+
 TEST(DepthContinuousEdges, DeterministicAndSubsampled) {
   const PointCloud cloud = cornerCloud();
   DepthContinuousOptions opt;
@@ -137,5 +188,8 @@ TEST(DepthContinuousEdges, OptionsChecked) {
   EXPECT_THROW(opt.check(), Error);
   opt = {};
   opt.plane.thickness = -1;
+  EXPECT_THROW(opt.check(), Error);
+  opt = {};
+  opt.flatness.max_bow = 0.0;
   EXPECT_THROW(opt.check(), Error);
 }

@@ -36,7 +36,12 @@ struct CalibratorOptions {
   double final_max_distance_px = 4.0;      ///< it shrinks to this, pixels
   double distance_shrink = 0.7;            ///< factor per round
   double converge_rotation_deg = 1e-3;     ///< converged when a round at the final distance moves less...
-  double converge_translation_cm = 1e-2;   ///< ...than both of these
+  double converge_translation_cm = 1e-2;   ///< ...than both of these,
+  /// or (0: off) by less than this fraction of its own 1-sigma in every direction (the Mahalanobis
+  /// length of the step under the round's Hessian covariance, Sec. III-D). Along a weakly held
+  /// direction the matches change a little every round and the pose creeps by hundredths of its
+  /// uncertainty without ever meeting the absolute bounds.
+  double converge_sigma_fraction = 0.05;
   std::size_t max_points_per_type = 15000; ///< per capture, evenly subsampled for matching and solving
 
   std::size_t min_edge_points = 100;       ///< fewer LiDAR edge points (all used types): kTooFewEdges

@@ -41,6 +41,12 @@ struct DepthContinuousOptions {
   /// radius): there the beam mixes both planes. 0: no refit.
   double refit_margin = 0.03;
   double refit_margin_relative = 0.005;
+  /// Each plane of a pair must be seen flat across the line, over at least flatness.min_width
+  /// beyond the refit margin (voxel_planes.hpp, flatAcrossLine): a pole's or a bollard's curved
+  /// side fits as a fan of narrow or bent planes whose intersections lie inside it, where the
+  /// image has no edge (on the street scene they pulled the pose 0.4 deg / 6 cm off the truth).
+  bool flat_test = true;
+  FlatnessOptions flatness;
   /// The planes are fitted to a pseudo-random subset of at most this many points (0: all).
   /// 2 M is ample: it still leaves > 2,000 points per m^2 at 30 m for a 30 s Avia cloud.
   std::size_t max_points = 2'000'000;
@@ -54,6 +60,7 @@ struct DepthContinuousStats {
   std::size_t voxels_fitted = 0;    ///< voxels with enough points for two planes
   std::size_t planes = 0;           ///< planes found in those
   std::size_t plane_pairs = 0;      ///< pairs inside the angle range
+  std::size_t pairs_curved = 0;     ///< of those, dropped as too narrow or curved (flat_test)
   std::size_t samples_tested = 0;
   std::size_t samples_kept = 0;
   double voxelize_s = 0.0, planes_s = 0.0, edges_s = 0.0;  ///< wall time per stage

@@ -45,6 +45,36 @@ void fitVoxelPlanes(const Eigen::Vector3f* points, const std::uint32_t* idx, std
 bool fitPlanePca(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n,
                  VoxelPlane& plane, double* extent2 = nullptr);
 
+/// Settings of flatAcrossLine.
+struct FlatnessOptions {
+  double max_width = 0.3;    ///< m: how far beyond the margin to look
+  double min_width = 0.09;   ///< m: a plane reaching less far beyond the margin is unjudged
+  double max_bow = 0.002;    ///< m: a smaller bow is flat whatever it implies
+  double min_radius = 0.5;   ///< m: curved when the bow implies a smaller radius (significantly)
+  double stretch = 0.25;     ///< m: judged separately along the line in stretches this long
+  int min_bin_points = 4;    ///< points in each of the three bins
+};
+
+enum class Flatness { kFlat, kCurved, kUnjudged };
+
+struct FlatnessScratch {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> reach;
+};
+
+/// Is planes[i] flat across the line (x0, dir) lying in it? Its points (within `thickness` of it
+/// and of no other plane of the voxel) beyond `margin` (m; where the beam mixes both planes), on
+/// the side of the line that holds more of them and out to where 95% of them end, fall in three
+/// bins across the line, separately in each `stretch` along it: curved if any stretch is, flat if
+/// any is and none curved, else unjudged (too narrow or too sparse). A stretch is curved when the
+/// middle bin's mean offset differs from the mean of the outer two (a tilt cancels) by more than
+/// max_bow and 3 standard errors, and that bow implies a radius below min_radius. A pole or any
+/// convex curved surface fits as planes that bend away across their width.
+Flatness flatAcrossLine(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n,
+                        const std::vector<VoxelPlane>& planes, std::size_t i, const Eigen::Vector3d& x0,
+                        const Eigen::Vector3d& dir, double thickness, double margin, const FlatnessOptions& test,
+                        FlatnessScratch& scratch);
+
 /// SplitMix64: a tiny counter-based generator; hash(seed, i) gives independent streams.
 inline std::uint64_t splitMix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
