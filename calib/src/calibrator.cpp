@@ -250,7 +250,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       }
     }
   }
-  const Verdict verdict = judge(views, points, matches, residuals, last, settled, o, r);
+  const Verdict verdict = judge(views, points, matches, residuals, last, settled, fo.settle, o, r);
   r.addTiming("covariance", secondsSince(t));
   if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return finish(FailureReason::kAmbiguous, ambiguity);
   return finish(verdict.failure, verdict.reason);

@@ -45,6 +45,15 @@ double matchFraction(const std::vector<MatchResult>& matches) {
   return visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
 }
 
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
                       const CalibratorOptions& o, const std::function<void(const std::string&)>& say) {
@@ -54,6 +63,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
   f.matches.resize(views.size());
   double max_dist = o.initial_max_distance_px;
   const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
+  std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>> final_poses;  // after each round at the final distance
   for (int it = 1; it <= o.max_iterations; ++it) {
     auto t = std::chrono::steady_clock::now();
     f.residuals.clear();
@@ -111,6 +121,21 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
     if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
       f.settled = true;
+      f.settle = "the last round moved the pose less than " + num(o.converge_rotation_deg) + " deg / " +
+                 num(o.converge_translation_cm) + " cm";
+      break;
+    }
+    // A cycle: the matches flip between two or three sets and the pose returns to where it was
+    // (measured on the street scene: 0.0011 deg / 0.04 cm back and forth for 20 rounds).
+    bool cycle = false;
+    for (std::size_t back = 2; at_final && back <= 3 && back <= final_poses.size() && !cycle; ++back) {
+      const Isometry3d& Tb = final_poses[final_poses.size() - back];
+      cycle = rotationErrorDeg(f.T, Tb) < o.converge_rotation_deg && translationErrorCm(f.T, Tb) < o.converge_translation_cm;
+    }
+    if (at_final) final_poses.push_back(f.T);
+    if (cycle) {
+      f.settled = true;
+      f.settle = "the pose came back to where it was a few rounds before (the matches cycle)";
       break;
     }
     if (at_final && o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6) {
@@ -120,6 +145,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       const double m2 = s2 > 0.0 ? d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2 : INFINITY;
       if (m2 < o.converge_sigma_fraction * o.converge_sigma_fraction) {
         f.settled = true;
+        f.settle = "the last round moved the pose " + num(std::sqrt(m2)) + " of its own 1-sigma";
         break;
       }
     }

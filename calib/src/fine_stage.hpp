@@ -15,6 +15,7 @@ struct FineOutcome {
   Isometry3d start = Isometry3d::Identity();
   Isometry3d T = Isometry3d::Identity();  ///< the last pose
   bool settled = false;                   ///< a round at the final distance moved less than the thresholds
+  std::string settle;                     ///< how it settled, for the verdict's sentence
   FailureReason failure = FailureReason::kNone;  ///< a hard stop inside the rounds (too few matches, diverged, solver)
   std::string reason;
   SolverResult last;

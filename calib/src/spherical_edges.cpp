@@ -293,6 +293,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
   struct Buf {
     std::vector<Eigen::Vector3d> pts;
     std::vector<std::pair<double, std::uint32_t>> proj;
+    std::vector<float> fg_int;
   };
   tbb::enumerable_thread_specific<Buf> bufs2;
   const int tw = opt.tangent_window_px, nw = opt.depth.normal_window_px;
@@ -400,24 +401,32 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           // Perpendicular to the ray of the point itself (not only of the pixel's centroid).
           const Eigen::Vector3d ray_e = e.point / std::max(e.range, 1e-12);
           e.outward = (out - out.dot(ray_e) * ray_e).normalized();
-          // Normal of the foreground surface: PCA of the nearby pixels at about the same range; their
-          // mean intensity (the edge pixel excluded) is the foreground's whole-footprint intensity.
+          // Normal of the foreground surface: PCA of the nearby pixels at about the same range.
+          // The foreground's whole-footprint intensity (what the echo model needs) is the upper
+          // quartile of the intensities of their points at the foreground's range: a pixel's mean
+          // would mix in the background points it also holds, and the points near the edge saw
+          // only part of the footprint (measured on the beam scene: pixel means gave 30 for a board
+          // whose points away from the edge read 126, and the correction fell 1.5 px short).
           b.pts.clear();
-          double fg_int_sum = 0.0;
-          int fg_pixels = 0;
+          b.fg_int.clear();
           for (int dy = -nw; dy <= nw; ++dy)
             for (int dx = -nw; dx <= nw; ++dx) {
               if (!x.inside(col + dx, row + dy)) continue;
               const int q = img.pixel(col + dx, row + dy);
               if (img.filled(q) && std::abs(img.min_range[q] - d) < x.thr(d)) {
                 b.pts.push_back(x.fg(q));
-                if (q != p && !depth_mask.data[q]) {
-                  fg_int_sum += img.intensity[q];
-                  ++fg_pixels;
-                }
+                if (q != p && !depth_mask.data[q])
+                  for (std::uint32_t sl = img.offsets[q]; sl < img.offsets[q + 1]; ++sl)
+                    if (std::abs(img.slot_range[sl] - d) < x.thr(d)) b.fg_int.push_back(img.slot_intensity[sl]);
               }
             }
-          e.fg_intensity = fg_pixels > 0 ? fg_int_sum / fg_pixels : e.intensity;
+          if (!b.fg_int.empty()) {
+            const auto qi = b.fg_int.begin() + static_cast<std::ptrdiff_t>(0.75 * static_cast<double>(b.fg_int.size() - 1));
+            std::nth_element(b.fg_int.begin(), qi, b.fg_int.end());
+            e.fg_intensity = *qi;
+          } else {
+            e.fg_intensity = e.intensity;
+          }
           const double tol = std::max(opt.depth.planar_rms, opt.depth.planar_rms_relative * d);
           if (pca(b.pts, pc) && pc.n >= 6 && std::sqrt(pc.ev(0)) < tol && pc.ev(1) > 4.0 * pc.ev(0)) {
             e.normal = pc.axis0.dot(pc.mean) > 0.0 ? Eigen::Vector3d(-pc.axis0) : pc.axis0;

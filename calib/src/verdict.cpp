@@ -54,7 +54,8 @@ std::string fmt(double v, int precision = 3) {
 
 Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
               const std::vector<MatchResult>& matches, const std::vector<LineResidual>& residuals,
-              const SolverResult& last, bool settled, const CalibratorOptions& o, CalibrationResult& r) {
+              const SolverResult& last, bool settled, const std::string& settle, const CalibratorOptions& o,
+              CalibrationResult& r) {
   std::vector<CameraModel> cameras;
   for (const auto& v : views) cameras.push_back(v.camera);
   const std::vector<double> z = lineResiduals(residuals, cameras, r.T_camera_lidar);
@@ -150,9 +151,7 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
     return {FailureReason::kMaxIterations, "still moving after " + std::to_string(r.iterations) + " rounds (last change " +
                                                fmt(r.history.back().rotation_change_deg) + " deg / " +
                                                fmt(r.history.back().translation_change_cm) + " cm)"};
-  const std::string settle = fmt(o.converge_rotation_deg) + " deg / " + fmt(o.converge_translation_cm) + " cm" +
-                             (o.converge_sigma_fraction > 0.0 ? " or " + fmt(o.converge_sigma_fraction) + " of its 1-sigma" : "");
-  return {FailureReason::kNone, "converged after " + std::to_string(r.iterations) + " rounds: pose change below " + settle + ", " +
+  return {FailureReason::kNone, "converged after " + std::to_string(r.iterations) + " rounds: " + settle + "; " +
                                     std::to_string(residuals.size()) + " matches, RMS " + fmt(rms) + " px, 1-sigma within bounds"};
 }
 

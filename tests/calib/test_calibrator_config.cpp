@@ -16,7 +16,9 @@ matcher: {kappa: 8}
 solver: {loss: cauchy, loss_scale: 1.5}
 edge_types: [depth_continuous, intensity]
 max_iterations: 12
+converge_sigma_fraction: 0.02
 )", "test.yaml", &o);
+  EXPECT_EQ(o.converge_sigma_fraction, 0.02);
   EXPECT_EQ(o.image_edges.canny_low, 20.0);
   EXPECT_EQ(o.image_edges.canny_high, 60.0);
   EXPECT_FALSE(o.beam.enabled);
@@ -49,6 +51,7 @@ TEST(CalibratorConfig, RejectsUnknownKeysWrongTypesAndInvalidValues) {
   EXPECT_THROW(applyCalibratorConfig("matcher: {kappa: 1}\n", "cfg.yaml", &o), Error);  // check() fails
   EXPECT_THROW(applyCalibratorConfig("- a\n- b\n", "cfg.yaml", &o), Error);
   EXPECT_THROW(applyCalibratorConfig("beam: {model: square}\n", "cfg.yaml", &o), Error);
+  EXPECT_THROW(applyCalibratorConfig("converge_sigma_fraction: 1.5\n", "cfg.yaml", &o), Error);
   EXPECT_EQ(o.matcher.kappa, MatcherOptions{}.kappa);  // a failed file leaves the options untouched
 }
 

@@ -56,13 +56,26 @@ int main(int argc, char** argv) {
       const MatchResult mr = matchEdges(pts, v.camera, v.image_edges, T, max_d, po.calibrator.matcher);
       if (const char* dump = std::getenv("EDGE_BIAS_CSV"); dump && corrected == 0) {
         // Every match at the truth, for plotting: type, projected u v, line normal, signed distance, range.
-        std::string csv = "type,u,v,nx,ny,d,range\n";
-        char line[160];
+        // bias_mm: the beam model's E_i (toward the image line's side it falls on, signed along the
+        // projected outward direction; 0 for other types), what the correction would move the point by.
+        std::string csv = "type,u,v,nx,ny,d,range,outward_px,bias_px,fg_intensity,bg_intensity,bg_range\n";
+        BeamCorrectionOptions on = po.calibrator.beam;
+        on.enabled = true;
+        char line[256];
         for (const EdgeMatch& m : mr.matches) {
           const MatchPoint& mp = pts[static_cast<std::size_t>(m.point)];
           const Eigen::Vector2d uv = v.camera.project(T * mp.P);
-          std::snprintf(line, sizeof line, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f\n", static_cast<int>(m.type), uv.x(), uv.y(),
-                        m.n.x(), m.n.y(), m.distance_px, mp.P.norm());
+          const LidarEdgePoint& lp = v.lidar_edges.points[static_cast<std::size_t>(mp.source)];
+          double out_px = 0.0, bias_px = 0.0;
+          if (lp.outward.squaredNorm() > 0.5) {
+            const Eigen::Vector2d o = v.camera.project(T * (mp.P + 0.01 * lp.outward)) - uv;
+            out_px = (o.dot(m.n) >= 0.0 ? 1.0 : -1.0) * m.distance_px;  // + = beyond the silhouette
+            const Eigen::Vector2d b = v.camera.project(T * (mp.P - inflationBias(lp, v.beam, on))) - uv;
+            bias_px = b.dot(o.normalized());  // where the correction moves it, along outward (px)
+          }
+          std::snprintf(line, sizeof line, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.1f,%.1f,%.3f\n", static_cast<int>(m.type),
+                        uv.x(), uv.y(), m.n.x(), m.n.y(), m.distance_px, mp.P.norm(), out_px, bias_px, lp.fg_intensity,
+                        lp.bg_intensity, lp.bg_range);
           csv += line;
         }
         writeTextAtomic(dump, csv);
