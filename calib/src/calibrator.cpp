@@ -29,6 +29,8 @@ void CalibratorOptions::check() const {
     throw Error("calibrator: convergence thresholds must be > 0");
   if (!(converge_sigma_fraction >= 0.0 && converge_sigma_fraction < 1.0))
     throw Error("calibrator: converge_sigma_fraction must be in [0, 1)");
+  if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0))
+    throw Error("calibrator: converge_cycle_sigma must be in [0, 3]");
   if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
   if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))
     throw Error("calibrator: covariance bounds must be > 0");

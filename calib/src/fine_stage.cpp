@@ -125,27 +125,30 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
                  num(o.converge_translation_cm) + " cm";
       break;
     }
-    // A cycle: the matches flip between two or three sets and the pose returns to where it was
-    // (measured on the street scene: 0.0011 deg / 0.04 cm back and forth for 20 rounds).
-    bool cycle = false;
-    for (std::size_t back = 2; at_final && back <= 3 && back <= final_poses.size() && !cycle; ++back) {
-      const Isometry3d& Tb = final_poses[final_poses.size() - back];
-      cycle = rotationErrorDeg(f.T, Tb) < o.converge_rotation_deg && translationErrorCm(f.T, Tb) < o.converge_translation_cm;
-    }
-    if (at_final) final_poses.push_back(f.T);
-    if (cycle) {
-      f.settled = true;
-      f.settle = "the pose came back to where it was a few rounds before (the matches cycle)";
-      break;
-    }
     if (at_final && o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6) {
       // Step length in units of the round's own 1-sigma: d^T Sigma^-1 d with Sigma = s^2 H^-1.
       const Vector6d d = boxminus(f.T, T_before);
       const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
-      const double m2 = s2 > 0.0 ? d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2 : INFINITY;
-      if (m2 < o.converge_sigma_fraction * o.converge_sigma_fraction) {
+      const double step = s2 > 0.0 ? std::sqrt(d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2) : INFINITY;
+      if (step < o.converge_sigma_fraction) {
         f.settled = true;
-        f.settle = "the last round moved the pose " + num(std::sqrt(m2)) + " of its own 1-sigma";
+        f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
+        break;
+      }
+      // A small cycle: the matches flip between two or three sets and the pose comes back to where
+      // it was, each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg /
+      // 0.04 cm back and forth for 20 rounds, 0.37 sigma). A large cycle (a real single spinning
+      // sweep jumping 0.06 deg / 2 cm back and forth, 1.2 sigma) has not settled.
+      bool cycle = false;
+      for (std::size_t back = 2; back <= 3 && back <= final_poses.size() && !cycle; ++back) {
+        const Isometry3d& Tb = final_poses[final_poses.size() - back];
+        cycle = rotationErrorDeg(f.T, Tb) < o.converge_rotation_deg && translationErrorCm(f.T, Tb) < o.converge_translation_cm;
+      }
+      final_poses.push_back(f.T);
+      if (cycle && step < o.converge_cycle_sigma) {
+        f.settled = true;
+        f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +
+                   " of its 1-sigma (the matches cycle)";
         break;
       }
     }

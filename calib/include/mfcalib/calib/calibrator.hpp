@@ -42,6 +42,9 @@ struct CalibratorOptions {
   /// direction the matches change a little every round and the pose creeps by hundredths of its
   /// uncertainty without ever meeting the absolute bounds.
   double converge_sigma_fraction = 0.05;
+  /// A pose that comes back (within the absolute bounds) to where it was 2-3 rounds before, by
+  /// steps under this many of its 1-sigma, has settled too: the matches cycle. 0: off.
+  double converge_cycle_sigma = 0.5;
   std::size_t max_points_per_type = 15000; ///< per capture, evenly subsampled for matching and solving
 
   std::size_t min_edge_points = 100;       ///< fewer LiDAR edge points (all used types): kTooFewEdges
