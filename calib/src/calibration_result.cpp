@@ -98,6 +98,12 @@ std::string resultToJson(const CalibrationResult& r) {
                      {"jackknife_sigma_rotation_deg", vec3(r.jackknife_sigma_rotation_deg)},
                      {"jackknife_sigma_translation_cm", vec3(r.jackknife_sigma_translation_cm)},
                      {"worst_direction_ratio", r.worst_direction_ratio}};
+  json weak = json::array();
+  for (const auto& w : r.weakly_determined)
+    weak.push_back({{"translation_direction_camera", vec3(w.translation_direction)},
+                    {"sigma_translation_cm", w.sigma_translation_cm},
+                    {"sigma_rotation_deg", w.sigma_rotation_deg}});
+  j["weakly_determined"] = weak;
   json tm = json::object();
   for (const auto& s : r.timings) tm[s.stage] = tm.contains(s.stage) ? tm[s.stage].get<double>() + s.seconds : s.seconds;
   tm["total"] = r.total_seconds;

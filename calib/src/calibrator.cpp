@@ -9,6 +9,7 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "fine_stage.hpp"
+#include "probe.hpp"
 #include "jackknife.hpp"
 #include "verdict.hpp"
 
@@ -32,6 +33,10 @@ void CalibratorOptions::check() const {
   if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0))
     throw Error("calibrator: converge_cycle_sigma must be in [0, 3]");
   if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
+  if (!(probe_translation_cm >= 0.0 && probe_translation_cm <= 100.0) || !(probe_rotation_deg >= 0.0 && probe_rotation_deg <= 15.0))
+    throw Error("calibrator: probe_translation_cm must be in [0, 100] and probe_rotation_deg in [0, 15]");
+  if (!(weak_sigma_translation_cm == 0.0 || weak_sigma_translation_cm > max_sigma_translation_cm))
+    throw Error("calibrator: weak_sigma_translation_cm must be 0 (off) or above max_sigma_translation_cm");
   if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))
     throw Error("calibrator: covariance bounds must be > 0");
   if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("calibrator: jump bounds must be > 0");
@@ -204,6 +209,30 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   r.addTiming("matching", match_s);
   r.addTiming("optimisation", solve_s);
   // The run that explains the most visible edges wins (the first one when all stopped early).
+  // The probe step: restarts from the best pose moved both ways along its weakest direction.
+  {
+    std::size_t first_best = runs.size();
+    for (std::size_t k = 0; k < runs.size(); ++k)
+      if (runs[k].failure == FailureReason::kNone &&
+          (first_best == runs.size() || runs[k].match_fraction > runs[first_best].match_fraction))
+        first_best = k;
+    if (first_best < runs.size()) {
+      const std::vector<Isometry3d> probes = probeStarts(runs[first_best], cameras, o);
+      for (std::size_t k = 0; k < probes.size(); ++k) {
+        runs.push_back(fineStage(views, points, cameras, probes[k], T_initial, o, ProgressFn()));
+        match_s += runs.back().match_s;
+        solve_s += runs.back().solve_s;
+        std::ostringstream s;
+        s.precision(3);
+        s << "probe " << (k + 1) << " (" << rotationErrorDeg(probes[k], runs[first_best].T) << " deg / "
+          << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
+          << (runs.back().failure != FailureReason::kNone
+                  ? runs.back().reason
+                  : std::to_string(runs.back().iterations) + " rounds, matched fraction " + std::to_string(runs.back().match_fraction));
+        say(s.str());
+      }
+    }
+  }
   std::size_t best = 0;
   bool any_ok = false;
   for (std::size_t k = 0; k < runs.size(); ++k) {

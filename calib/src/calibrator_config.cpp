@@ -77,11 +77,14 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("min_matches", o.min_matches);
   f("max_sigma_rotation_deg", o.max_sigma_rotation_deg);
   f("max_sigma_translation_cm", o.max_sigma_translation_cm);
+  f("weak_sigma_translation_cm", o.weak_sigma_translation_cm);
   f("max_jump_rotation_deg", o.max_jump_rotation_deg);
   f("max_jump_translation_cm", o.max_jump_translation_cm);
   f("max_rms_residual_px", o.max_rms_residual_px);
   f("min_match_fraction", o.min_match_fraction);
   f("fine_starts", o.fine_starts);
+  f("probe_translation_cm", o.probe_translation_cm);
+  f("probe_rotation_deg", o.probe_rotation_deg);
   f("ambiguity_rotation_deg", o.ambiguity_rotation_deg);
   f("ambiguity_translation_cm", o.ambiguity_translation_cm);
   f("ambiguity_margin", o.ambiguity_margin);

@@ -402,11 +402,12 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           const Eigen::Vector3d ray_e = e.point / std::max(e.range, 1e-12);
           e.outward = (out - out.dot(ray_e) * ray_e).normalized();
           // Normal of the foreground surface: PCA of the nearby pixels at about the same range.
-          // The foreground's whole-footprint intensity (what the echo model needs) is the upper
-          // quartile of the intensities of their points at the foreground's range: a pixel's mean
-          // would mix in the background points it also holds, and the points near the edge saw
-          // only part of the footprint (measured on the beam scene: pixel means gave 30 for a board
-          // whose points away from the edge read 126, and the correction fell 1.5 px short).
+          // The foreground's whole-footprint intensity (what the echo model needs) is the 90th
+          // percentile of the intensities of their points at the foreground's range: a pixel's mean
+          // would mix in the background points it also holds, and most points near the edge saw
+          // only part of the footprint (measured on the beam scene's top board at 14 m: pixel means
+          // gave 30, the upper quartile 50, the 90th percentile 68, for a board whose points away
+          // from the edge read 126; with the means the correction fell 1.5 px short).
           b.pts.clear();
           b.fg_int.clear();
           for (int dy = -nw; dy <= nw; ++dy)
@@ -421,7 +422,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
               }
             }
           if (!b.fg_int.empty()) {
-            const auto qi = b.fg_int.begin() + static_cast<std::ptrdiff_t>(0.75 * static_cast<double>(b.fg_int.size() - 1));
+            const auto qi = b.fg_int.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(b.fg_int.size() - 1));
             std::nth_element(b.fg_int.begin(), qi, b.fg_int.end());
             e.fg_intensity = *qi;
           } else {

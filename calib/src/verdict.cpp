@@ -129,11 +129,27 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
   Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (S + S.transpose()));
   r.worst_direction_ratio = std::sqrt(std::max(0.0, es.eigenvalues()(5)));
   r.worst_direction = es.eigenvectors().col(5);
+  // Directions over the bounds that may pass as weakly determined: mostly translation, the rotation
+  // moving with them within its bound, the translation's 1-sigma under the weak bound.
+  bool all_weak = o.weak_sigma_translation_cm > 0.0;
+  std::vector<WeakDirection> weak;
+  for (int k = 5; k >= 0 && all_weak; --k) {
+    const double ratio = std::sqrt(std::max(0.0, es.eigenvalues()(k)));
+    if (ratio <= 1.0) break;
+    const Vector6d w = es.eigenvectors().col(k);
+    WeakDirection d;
+    d.sigma_rotation_deg = ratio * w.head<3>().norm() * o.max_sigma_rotation_deg;
+    d.sigma_translation_cm = ratio * w.tail<3>().norm() * o.max_sigma_translation_cm;
+    d.translation_direction = w.tail<3>().normalized();
+    all_weak = w.tail<3>().squaredNorm() > 0.5 && d.sigma_rotation_deg <= o.max_sigma_rotation_deg &&
+               d.sigma_translation_cm <= o.weak_sigma_translation_cm;
+    weak.push_back(d);
+  }
 
   const double rms = all_n ? std::sqrt(all_sq / static_cast<double>(all_n)) : 0.0;
   if (residuals.size() < o.min_matches)
     return {FailureReason::kTooFewMatches, "too few matches at the end: " + std::to_string(residuals.size())};
-  if (r.worst_direction_ratio > 1.0) {
+  if (r.worst_direction_ratio > 1.0 && !all_weak) {
     static const char* names[6] = {"rotation x", "rotation y", "rotation z", "translation x", "translation y", "translation z"};
     int main_axis = 0;
     r.worst_direction.cwiseAbs().maxCoeff(&main_axis);
@@ -151,8 +167,15 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
     return {FailureReason::kMaxIterations, "still moving after " + std::to_string(r.iterations) + " rounds (last change " +
                                                fmt(r.history.back().rotation_change_deg) + " deg / " +
                                                fmt(r.history.back().translation_change_cm) + " cm)"};
+  std::string bounds = "1-sigma within bounds";
+  if (r.worst_direction_ratio > 1.0) {
+    r.weakly_determined = weak;
+    bounds = "1-sigma within bounds except " + std::to_string(weak.size()) + " weakly determined translation direction" +
+             (weak.size() > 1 ? "s" : "") + " (1-sigma up to " + fmt(weak.front().sigma_translation_cm) + " cm; bound " +
+             fmt(o.max_sigma_translation_cm) + " cm, weak bound " + fmt(o.weak_sigma_translation_cm) + " cm)";
+  }
   return {FailureReason::kNone, "converged after " + std::to_string(r.iterations) + " rounds: " + settle + "; " +
-                                    std::to_string(residuals.size()) + " matches, RMS " + fmt(rms) + " px, 1-sigma within bounds"};
+                                    std::to_string(residuals.size()) + " matches, RMS " + fmt(rms) + " px, " + bounds};
 }
 
 }  // namespace mfcalib::calib

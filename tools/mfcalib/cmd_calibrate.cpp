@@ -115,6 +115,14 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     s << "1-sigma: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation " << r.sigma_translation_cm.transpose()
       << " cm (Hessian; camera x right, y down, z forward); region jackknife " << r.jackknife_sigma_rotation_deg.transpose() << " deg, "
       << r.jackknife_sigma_translation_cm.transpose() << " cm\n";
+    for (const auto& w : r.weakly_determined) {
+      static const char* axes[3] = {"x, right", "y, down", "z, forward"};
+      int main_axis = 0;
+      w.translation_direction.cwiseAbs().maxCoeff(&main_axis);
+      s << "WEAKLY DETERMINED: translation along camera (" << w.translation_direction.transpose() << ") [mostly "
+        << axes[main_axis] << "]: 1-sigma " << w.sigma_translation_cm << " cm (with " << w.sigma_rotation_deg
+        << " deg of rotation); the other directions meet the bounds\n";
+    }
   } else {
     s << "NOT CONVERGED (" << calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
     // What the data determined at the last pose (not a result): shows which directions are weak.

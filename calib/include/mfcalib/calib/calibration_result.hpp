@@ -58,6 +58,14 @@ struct StageTiming {
   double seconds = 0.0;
 };
 
+/// A pose direction the data determine less well than the bounds ask, accepted as weak
+/// (CalibratorOptions::weak_sigma_translation_cm).
+struct WeakDirection {
+  Eigen::Vector3d translation_direction = Eigen::Vector3d::UnitZ();  ///< unit, camera frame
+  double sigma_translation_cm = 0.0;  ///< 1-sigma along it (Hessian + jackknife)
+  double sigma_rotation_deg = 0.0;    ///< the rotation that moves with it (within the bound)
+};
+
 struct CalibrationResult {
   bool converged = false;
   FailureReason failure = FailureReason::kNone;
@@ -90,6 +98,7 @@ struct CalibrationResult {
   Eigen::Vector3d jackknife_sigma_translation_cm = Eigen::Vector3d::Zero();
   double worst_direction_ratio = 0.0;  ///< largest 1-sigma / bound over all pose directions (> 1: unconstrained)
   Vector6d worst_direction = Vector6d::Zero();  ///< that direction (unit, in bound-scaled tangent units)
+  std::vector<WeakDirection> weakly_determined;  ///< accepted weak directions (converged runs only)
 
   std::vector<StageTiming> timings;  ///< wall time per stage
   double total_seconds = 0.0;

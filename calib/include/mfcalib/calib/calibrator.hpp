@@ -52,6 +52,12 @@ struct CalibratorOptions {
   std::size_t min_matches = 100;           ///< fewer final matches: kTooFewMatches
   double max_sigma_rotation_deg = 0.1;     ///< any direction's 1-sigma above this: kUnconstrained
   double max_sigma_translation_cm = 1.0;   ///< (rotation and translation scaled by their bounds)
+  /// cm, 0: off. A direction over the bounds above that is mostly translation, whose rotation part
+  /// stays within max_sigma_rotation_deg and whose translation 1-sigma stays under this, does not
+  /// fail the run: it is reported as weakly determined, with its 1-sigma (result.json
+  /// `weakly_determined`, and the summary). For single sweeps of a spinning LiDAR, whose forward
+  /// translation one sweep barely observes (scenes/real/config.yaml sets 10).
+  double weak_sigma_translation_cm = 0.0;
   double max_jump_rotation_deg = 15.0;     ///< farther from the initial guess: kDiverged
   /// A CAD guess is rarely more than 10-20 cm off; a result farther than this from the guess means
   /// the scene did not pin the translation (measured: corridor runs drifting 40-55 cm along the
@@ -60,6 +66,10 @@ struct CalibratorOptions {
   double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
   double min_match_fraction = 0.6;         ///< fewer of the visible used points matched at the end: kPoorFit
   int fine_starts = 3;                     ///< fine stage from this many distinct starts (coarse best poses, the guess)
+  /// The probe step (probe.hpp): the fine stage again from the best pose moved both ways along its
+  /// weakest direction, this far in translation or rotation, whichever comes first (0: off).
+  double probe_translation_cm = 15.0;
+  double probe_rotation_deg = 2.0;
   double ambiguity_rotation_deg = 0.3;     ///< starts/results closer than this (and the next) count as one pose
   double ambiguity_translation_cm = 3.0;
   double ambiguity_margin = 0.03;          ///< another pose within this matched fraction of the best: kAmbiguous
