@@ -78,4 +78,27 @@ TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsReportedUnconstrained) {
   EXPECT_LT(e.translation_cm, 3.0);
   // Four sweeps determine the translation better than one (Hessian 1-sigma, every axis).
   for (int a = 0; a < 3; ++a) EXPECT_LT(joint.result.sigma_translation_cm[a], one.result.sigma_translation_cm[a]);
+
+  // With the weak tier on, a single sweep may converge, but only by naming its weak translation
+  // directions with their 1-sigma (between the 1 cm bound and the 10 cm weak bound).
+  calib::PipelineOptions weak = po;
+  weak.calibrator.weak_sigma_translation_cm = 10.0;
+  int with_weak = 0;
+  for (const auto& c : s.captures) {
+    const calib::PipelineRun r = calib::runPipeline({c}, T0, weak);
+    if (!r.result.converged) continue;
+    if (r.result.weakly_determined.empty()) {
+      EXPECT_LE(r.result.worst_direction_ratio, 1.0) << r.result.reason;
+      continue;
+    }
+    ++with_weak;
+    EXPECT_NE(r.result.reason.find("weakly determined"), std::string::npos) << r.result.reason;
+    for (const auto& w : r.result.weakly_determined) {
+      EXPECT_GT(w.sigma_translation_cm, 0.5);
+      EXPECT_LE(w.sigma_translation_cm, 10.0);
+      EXPECT_LE(w.sigma_rotation_deg, weak.calibrator.max_sigma_rotation_deg + 1e-9);
+      EXPECT_NEAR(w.translation_direction.norm(), 1.0, 1e-9);
+    }
+  }
+  EXPECT_GE(with_weak, 1) << "no single sweep converged with a weak direction";
 }
