@@ -206,9 +206,6 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       say(s.str());
     }
   }
-  r.addTiming("matching", match_s);
-  r.addTiming("optimisation", solve_s);
-  // The run that explains the most visible edges wins (the first one when all stopped early).
   // The probe step: restarts from the best pose moved both ways along its weakest direction.
   {
     std::size_t first_best = runs.size();
@@ -233,6 +230,9 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       }
     }
   }
+  r.addTiming("matching", match_s);
+  r.addTiming("optimisation", solve_s);
+  // The run that explains the most visible edges wins (the first one when all stopped early).
   std::size_t best = 0;
   bool any_ok = false;
   for (std::size_t k = 0; k < runs.size(); ++k) {

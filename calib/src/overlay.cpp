@@ -4,6 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <array>
+#include <functional>
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
@@ -74,18 +80,23 @@ Image8 drawEdgeOverlay(const Image8& image, const std::vector<MatchPoint>& point
 Image8 drawDepthOverlay(const Image8& image, const PointCloud& cloud, const CameraModel& cam, const Isometry3d& T,
                         std::size_t max_points) {
   cv::Mat out = darkenedRgb(image, 0.6);
+  // Hue by log depth from 1 m (red) to 50 m (blue): near structure is what a person checks first.
+  // One colour per hue step, converted once (a 1x1 conversion per point cost seconds on 7 M points).
+  std::array<cv::Vec3b, 121> lut;
+  for (int h = 0; h <= 120; ++h) {
+    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(h, 255, 255)), c;
+    cv::cvtColor(hsv, c, cv::COLOR_HSV2RGB);
+    lut[static_cast<std::size_t>(h)] = c.at<cv::Vec3b>(0, 0);
+  }
   const std::size_t stride = std::max<std::size_t>(1, cloud.size() / std::max<std::size_t>(1, max_points));
   for (std::size_t i = 0; i < cloud.size(); i += stride) {
     const Eigen::Vector3d P = cloud.points[i].cast<double>();
     cv::Point px;
     if (!P.allFinite() || !projectInto(cam, T, P, &px)) continue;
-    // Hue by log depth from 1 m (red) to 50 m (blue): near structure is what a person checks first.
     const double z = (T * P).z();
     const double f = std::clamp(std::log(std::max(z, 1.0)) / std::log(50.0), 0.0, 1.0);
-    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(static_cast<int>(f * 120), 255, 255)), c;
-    cv::cvtColor(hsv, c, cv::COLOR_HSV2RGB);
-    const cv::Vec3b v = c.at<cv::Vec3b>(0, 0);
-    cv::circle(out, px, 0, cv::Scalar(v[0], v[1], v[2]), cv::FILLED);
+    if (px.x < 0 || px.y < 0 || px.x >= out.cols || px.y >= out.rows) continue;
+    out.at<cv::Vec3b>(px.y, px.x) = lut[static_cast<std::size_t>(f * 120)];
   }
   return toImage(out);
 }
@@ -118,17 +129,23 @@ Image8 drawMatches(const ImageEdges& edges, const std::vector<MatchPoint>& point
 std::vector<std::array<std::uint8_t, 3>> colourFromImage(const PointCloud& cloud, const Image8& image, const CameraModel& cam,
                                                          const Isometry3d& T, std::size_t* visible) {
   std::vector<std::array<std::uint8_t, 3>> rgb(cloud.size(), {90, 90, 90});
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d Pc = T * cloud.points[i].cast<double>();
-    if (!Pc.allFinite() || !cam.inValidRegion(Pc)) continue;
-    const Eigen::Vector2d uv = cam.project(Pc);
-    const long x = std::lround(uv.x()), y = std::lround(uv.y());
-    if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
-    ++n;
-    for (int c = 0; c < 3; ++c)
-      rgb[i][static_cast<std::size_t>(c)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? c : 0);
-  }
+  // Per point, independent: parallel, and the same result for any thread count.
+  const std::size_t n = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 16), std::size_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Eigen::Vector3d Pc = T * cloud.points[i].cast<double>();
+          if (!Pc.allFinite() || !cam.inValidRegion(Pc)) continue;
+          const Eigen::Vector2d uv = cam.project(Pc);
+          const long x = std::lround(uv.x()), y = std::lround(uv.y());
+          if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+          ++acc;
+          for (int c = 0; c < 3; ++c)
+            rgb[i][static_cast<std::size_t>(c)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? c : 0);
+        }
+        return acc;
+      },
+      std::plus<>());
   if (visible) *visible = n;
   return rgb;
 }
@@ -152,15 +169,20 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
   if (cloud) {
     // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
     const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
+    std::vector<std::uint8_t> in_view(cloud->size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
+        in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
+      }
+    });
     std::vector<std::size_t> seen;
     std::vector<std::array<std::uint8_t, 3>> seen_rgb;
-    for (std::size_t i = 0; i < cloud->size(); ++i) {
-      const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
-      if (Pc.allFinite() && view.camera.inValidRegion(Pc)) {
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (in_view[i]) {
         seen.push_back(i);
         seen_rgb.push_back(colours[i]);
       }
-    }
     written.push_back(dir / (prefix + "colored_cloud.ply"));
     writePly(written.back(), cloud->select(seen), seen_rgb);
   }
