@@ -5,6 +5,9 @@
 #include <cmath>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "mfcalib/calib/lidar_edge_config.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 
@@ -145,6 +148,12 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   }
   run.result = calibrate(run.views, T_initial, options.calibrator, progress, &run.diagnostics);
   CalibrationResult& r = run.result;
+  // The effective configuration next to the result: the calibrator's and the edge extractor's.
+  {
+    nlohmann::json j = r.options_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(r.options_json);
+    j["lidar_edges"] = nlohmann::json::parse(lidarEdgeOptionsToJson(options.lidar_edges));
+    r.options_json = j.dump();
+  }
   r.timings.insert(r.timings.begin(), timings.begin(), timings.end());
   r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
   if (captures.front().ground_truth) {

@@ -14,6 +14,7 @@
 
 #ifdef MFCALIB_HAVE_CALIB
 #include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/lidar_edge_config.hpp"
 #include "mfcalib/calib/overlay.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 
@@ -44,8 +45,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   calib::PipelineOptions options;
   if (!f.config.empty()) {
     const std::string lidar_json = calib::applyCalibratorConfigFile(f.config, &options.calibrator);
-    if (!lidar_json.empty())
-      throw Error(f.config, "lidar_edges options in a configuration file are not supported yet; remove the block");
+    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, f.config, &options.lidar_edges);
   }
   if (f.no_beam) options.calibrator.beam.enabled = false;
   if (f.no_coarse) options.calibrator.coarse.enabled = false;
