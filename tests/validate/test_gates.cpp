@@ -2,9 +2,10 @@
 // they run in well under a minute. Bounds come from measured values with a stated margin: they fail
 // when accuracy regresses, and the degenerate scene must be reported as not converged.
 //
-// Measured on 2026-12-16 (4 s Avia, 16 sub-rays, 640x512 camera at 4 spp, 3 starts at 5 deg / 10 cm,
-// `mfcalib validate office lab --trials 3 --time 4 --sub-rays 16 --width 640 --height 512 --spp 4`):
-// office converges every time to 0.188 deg / 1.69 cm, lab to 0.064 deg / 0.54 cm. The gates demand
+// Measured on 2026-12-16 at c733d41 (4 s Avia, 16 sub-rays, 640x512 camera at 4 spp, 3 starts at
+// 5 deg / 10 cm, `mfcalib validate office lab --trials 3 --time 4 --sub-rays 16 --width 640 --height 512
+// --spp 4`): office converges every time to 0.155 deg / 1.38 cm, lab to 0.048 deg / 0.55 cm (before
+// the pole filter, settling rules and probe step: 0.188 / 1.69 and 0.064 / 0.54). The gates demand
 // convergence and bound the errors at the measured values x 1.5. (Half-resolution images and 4 s
 // of scan are far from the 30 s / 1280x1024 captures of docs/validation.md, hence larger errors.)
 #include <gtest/gtest.h>
@@ -56,9 +57,9 @@ void expectConverged(const std::string& scene, double max_rotation_deg, double m
 
 }  // namespace
 
-TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.28, 2.5); }
+TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.23, 2.1); }
 
-TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.10, 0.85); }
+TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.072, 0.83); }
 
 TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
   for (const auto& r : run("degenerate", 2, {"all"})) {
@@ -70,10 +71,11 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
 
 // The beam correction must keep helping where inflation does not cancel: on the beam scene (bright
 // boards whose only depth jumps are upper edges, inflated across the wide axis). Measured on
-// 2026-12-16 (10 s Avia, 16 sub-rays, 640x512 at 4 spp, 3 starts; `mfcalib validate beam --configs
-// all,all-nobeam --trials 3 --time 10 --sub-rays 16 --width 640 --height 512 --spp 4`): with the
-// correction every start converges to 0.120 deg / 1.28 cm; without it none converges and they end at
-// 0.400 deg / 3.95 cm (ratios 0.30 and 0.32). Gates: the correction must at least halve both errors
+// 2026-12-16 at c733d41 (10 s Avia, 16 sub-rays, 640x512 at 4 spp, 3 starts; `mfcalib validate beam
+// --configs all all-nobeam --trials 3 --time 10 --sub-rays 16 --width 640 --height 512 --spp 4`): with
+// the correction every start converges to 0.065 deg / 0.78 cm; without it they end at 0.401 deg /
+// 3.95 cm, accepted by the calibrator but over the table's 3 cm (ratios 0.16 and 0.20; before this
+// day's calibrator changes 0.120 / 1.28 with the correction). Gates: the correction must at least halve both errors
 // (the target) and keep converging within measured x 1.5.
 TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
   double rot[2] = {0, 0}, trans[2] = {0, 0};
@@ -86,8 +88,8 @@ TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
     ++n[k];
     if (k == 0) {
       EXPECT_TRUE(r.calibrator_converged) << r.reason;
-      EXPECT_LT(r.rotation_deg, 0.18) << r.reason;
-      EXPECT_LT(r.translation_cm, 1.9) << r.reason;
+      EXPECT_LT(r.rotation_deg, 0.098) << r.reason;
+      EXPECT_LT(r.translation_cm, 1.17) << r.reason;
     }
   }
   ASSERT_EQ(n[0], 3);
