@@ -112,6 +112,14 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     g << "LiDAR image: " << imageGridName(sp.grid) << " grid " << sp.width << "x" << sp.height
       << (sp.rings_estimated ? " (rings estimated from elevation bands: the cloud has no ring field)" : "");
     say(g.str());
+    const DepthContinuousStats& dc = le.depth_continuous;
+    if (dc.plane_pairs > 0) {
+      std::ostringstream d;
+      d << "plane pairs: " << dc.plane_pairs << " in the angle range, " << dc.pairs_curved
+        << " dropped by the flatness test (a plane curved, or narrower than "
+        << 100.0 * options.lidar_edges.depth_continuous.flatness.min_width << " cm beyond the beam's mixing band)";
+      say(d.str());
+    }
   }
 
   t = std::chrono::steady_clock::now();
