@@ -251,7 +251,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   if (fo.failure != FailureReason::kNone) return finish(fo.failure, fo.reason);
   std::string ambiguity;
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == best || runs[k].failure != FailureReason::kNone || !runs[k].settled) continue;
+    if (k == best || runs[k].failure != FailureReason::kNone || !runs[k].settled()) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
     if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) &&
         runs[k].match_fraction >= fo.match_fraction - o.ambiguity_margin) {
@@ -263,7 +263,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       break;
     }
   }
-  const bool settled = fo.settled;
+  const bool settled = fo.settled();
   const SolverResult& last = fo.last;
   const std::vector<LineResidual>& residuals = fo.residuals;
   const std::vector<MatchResult>& matches = fo.matches;
@@ -281,7 +281,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       }
     }
   }
-  const Verdict verdict = judge(views, points, matches, residuals, last, settled, fo.settle, o, r);
+  const Verdict verdict = judge(views, points, matches, residuals, last, fo.settle, o, r);
   r.addTiming("covariance", secondsSince(t));
   if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return finish(FailureReason::kAmbiguous, ambiguity);
   return finish(verdict.failure, verdict.reason);

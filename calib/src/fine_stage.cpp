@@ -120,7 +120,6 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     }
     const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
     if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
-      f.settled = true;
       f.settle = "the last round moved the pose less than " + num(o.converge_rotation_deg) + " deg / " +
                  num(o.converge_translation_cm) + " cm";
       break;
@@ -131,8 +130,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
       const double step = s2 > 0.0 ? std::sqrt(d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2) : INFINITY;
       if (step < o.converge_sigma_fraction) {
-        f.settled = true;
-        f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
+          f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
         break;
       }
       // A small cycle: the matches flip between two or three sets and the pose comes back to where
@@ -146,8 +144,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       }
       final_poses.push_back(f.T);
       if (cycle && step < o.converge_cycle_sigma) {
-        f.settled = true;
-        f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +
+          f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +
                    " of its 1-sigma (the matches cycle)";
         break;
       }

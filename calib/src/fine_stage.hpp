@@ -14,8 +14,8 @@ namespace mfcalib::calib {
 struct FineOutcome {
   Isometry3d start = Isometry3d::Identity();
   Isometry3d T = Isometry3d::Identity();  ///< the last pose
-  bool settled = false;                   ///< a round at the final distance moved less than the thresholds
-  std::string settle;                     ///< how it settled, for the verdict's sentence
+  std::string settle;                     ///< how it settled (the verdict's words); empty: it did not
+  bool settled() const { return !settle.empty(); }
   FailureReason failure = FailureReason::kNone;  ///< a hard stop inside the rounds (too few matches, diverged, solver)
   std::string reason;
   SolverResult last;

@@ -54,7 +54,7 @@ std::string fmt(double v, int precision = 3) {
 
 Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
               const std::vector<MatchResult>& matches, const std::vector<LineResidual>& residuals,
-              const SolverResult& last, bool settled, const std::string& settle, const CalibratorOptions& o,
+              const SolverResult& last, const std::string& settle, const CalibratorOptions& o,
               CalibrationResult& r) {
   std::vector<CameraModel> cameras;
   for (const auto& v : views) cameras.push_back(v.camera);
@@ -163,7 +163,7 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
                                          fmt(100.0 * o.min_match_fraction, 3) + "%): the pose may have locked onto the wrong edges"};
   if (rms > o.max_rms_residual_px)
     return {FailureReason::kPoorFit, "residuals too large: RMS " + fmt(rms) + " px (bound " + fmt(o.max_rms_residual_px) + " px)"};
-  if (!settled)
+  if (settle.empty())
     return {FailureReason::kMaxIterations, "still moving after " + std::to_string(r.iterations) + " rounds (last change " +
                                                fmt(r.history.back().rotation_change_deg) + " deg / " +
                                                fmt(r.history.back().translation_change_cm) + " cm)"};

@@ -16,7 +16,7 @@ struct Verdict {
 /// Fills r.per_type residual statistics, r.matches, r.covariance and its 1-sigma, and decides.
 Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
               const std::vector<MatchResult>& matches, const std::vector<LineResidual>& residuals,
-              const SolverResult& last, bool settled, const std::string& settle, const CalibratorOptions& o,
+              const SolverResult& last, const std::string& settle, const CalibratorOptions& o,
               CalibrationResult& r);
 
 /// Covariance = s^2 (J^T W J)^-1 * inflation, via an eigen-decomposition (a null direction gives an
