@@ -53,6 +53,7 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.depth.jump_relative", sp.depth.jump_relative);
   f("spherical.depth.outermost_points", sp.depth.outermost_points);
   f("spherical.depth.midpoint", sp.depth.midpoint);
+  f("spherical.depth.overlap_boundary", sp.depth.overlap_boundary);
   f("spherical.depth.normal_window_px", sp.depth.normal_window_px);
   f("spherical.depth.planar_rms", sp.depth.planar_rms);
   f("spherical.depth.planar_rms_relative", sp.depth.planar_rms_relative);

@@ -88,6 +88,36 @@ Eigen::Vector3d canonicalSign(Eigen::Vector3d d) {
   return d(big) < 0 ? Eigen::Vector3d(-d) : d;
 }
 
+// Where the foreground ends along `out` when its points and the background's interleave: near
+// the detection threshold the echo of one pulse wins and that of its neighbour loses, so the
+// outermost foreground point is the extreme of a spread, not its middle, and the midpoint rule
+// alone would put the edge outward by about half that spread. The boundary t with the fewest
+// points on the wrong side (fg beyond t, bg before it) is the middle of the spread; where the
+// two sides do not overlap it is the gap between them, as before. `side` holds (angle, +1 fg /
+// -1 bg); among equally good boundaries the middle of their span is taken. The result stays
+// within `limit` of `fallback` (corners, where "beyond" is not one direction).
+double separatingBoundary(std::vector<std::pair<double, int>>& side, double fallback, double limit) {
+  std::sort(side.begin(), side.end());
+  int errors = 0, n_bg = 0;
+  for (const auto& s : side) errors += s.second > 0 ? 1 : 0, n_bg += s.second < 0 ? 1 : 0;
+  if (errors == 0 || n_bg == 0) return fallback;
+  int best = errors;
+  double lo = NAN, hi = NAN;
+  for (std::size_t i = 0; i + 1 < side.size(); ++i) {
+    errors += side[i].second > 0 ? -1 : 1;  // t moved past point i
+    if (side[i + 1].first <= side[i].first) continue;  // no boundary between equal angles
+    if (errors < best) {
+      best = errors;
+      lo = side[i].first;
+      hi = side[i + 1].first;
+    } else if (errors == best && std::isfinite(lo)) {
+      hi = side[i + 1].first;
+    }
+  }
+  if (!std::isfinite(lo)) return fallback;
+  return std::clamp(0.5 * (lo + hi), fallback - limit, fallback + limit);
+}
+
 struct Ctx {
   const PointCloud& cloud;
   const SphericalImage& img;
@@ -294,6 +324,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
     std::vector<Eigen::Vector3d> pts;
     std::vector<std::pair<double, std::uint32_t>> proj;
     std::vector<float> fg_int;
+    std::vector<std::pair<double, int>> side;  // (angle along out, +1 fg / -1 bg) near the edge
   };
   tbb::enumerable_thread_specific<Buf> bufs2;
   const int tw = opt.tangent_window_px, nw = opt.depth.normal_window_px;
@@ -369,15 +400,18 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           const double a_fg = outer.normalized().dot(out);
           double a_bg = INFINITY, bg_range_sum = 0.0, bg_int_sum = 0.0;
           int bg_pixels = 0;
+          b.side.clear();
           for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
               if (!x.inside(col + dx, row + dy)) continue;
               const int q = img.pixel(col + dx, row + dy);
               if (!img.filled(q)) continue;
               for (std::uint32_t s = img.offsets[q]; s < img.offsets[q + 1]; ++s) {
-                if (img.slot_range[s] <= bg_lim) continue;
+                const bool fg = std::abs(img.slot_range[s] - d) <= 0.5 * x.thr(d);
+                if (!fg && img.slot_range[s] <= bg_lim) continue;
                 const double a = img.slot_point[s].cast<double>().normalized().dot(out);
-                if (a > a_fg) a_bg = std::min(a_bg, a);
+                b.side.push_back({a, fg ? 1 : -1});
+                if (!fg && a > a_fg) a_bg = std::min(a_bg, a);
               }
               if (q != p && img.min_range[q] > bg_lim) {
                 bg_range_sum += img.median_range[q];
@@ -388,7 +422,9 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
           const double pixel_rad = std::max(img.res_az, img.res_el);
           if (opt.depth.midpoint && std::isfinite(a_bg) && a_bg - a_fg < 2.0 * pixel_rad) {
             // The mean outermost point moved out to the midpoint, perpendicular to its ray.
-            const double shift = (a_fg - pos.normalized().dot(out)) + 0.5 * (a_bg - a_fg);
+            double a_edge = a_fg + 0.5 * (a_bg - a_fg);
+            if (opt.depth.overlap_boundary) a_edge = separatingBoundary(b.side, a_edge, pixel_rad);
+            const double shift = a_edge - pos.normalized().dot(out);
             pos += out * (shift * pos.norm());
           }
           if (bg_pixels > 0) {

@@ -32,11 +32,13 @@ struct ScanSpec {
   std::uint32_t seed = 7;
   bool with_intensity = true;
   int rings = 0;            ///< > 0: a spinning LiDAR: that many rings between el_min and el_max
+  double edge_fuzz = 0.0;   ///< m: each ray sees every rectangle grown by U(-fuzz, fuzz) on all sides,
+                            ///< as a detection near its threshold wins on one pulse and loses on the next
 };
 
 /// Hit of the ray `dir` (unit) with the nearest rectangle; false if none.
 inline bool castRay(const std::vector<Rect>& scene, const Eigen::Vector3d& dir, double& t_hit,
-                    float& intensity) {
+                    float& intensity, double grow = 0.0) {
   t_hit = std::numeric_limits<double>::infinity();
   for (const Rect& r : scene) {
     const Eigen::Vector3d n = r.u.cross(r.v);
@@ -46,7 +48,7 @@ inline bool castRay(const std::vector<Rect>& scene, const Eigen::Vector3d& dir, 
     if (!(t > 0.0) || t >= t_hit) continue;
     const Eigen::Vector3d d = t * dir - r.center;
     const double a = d.dot(r.u), b = d.dot(r.v);
-    if (std::abs(a) > r.hu || std::abs(b) > r.hv) continue;
+    if (std::abs(a) > r.hu + grow || std::abs(b) > r.hv + grow) continue;
     t_hit = t;
     intensity = (a >= r.stripe_lo && a <= r.stripe_hi) ? r.stripe_intensity : r.intensity;
   }
@@ -64,7 +66,8 @@ inline PointCloud scan(const std::vector<Rect>& scene, const ScanSpec& s) {
     const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     double t = 0.0;
     float inten = 0.f;
-    if (!castRay(scene, dir, t, inten)) return;
+    const double grow = s.edge_fuzz > 0.0 ? s.edge_fuzz * 2.0 * jitter(rng) : 0.0;  // no draw when off
+    if (!castRay(scene, dir, t, inten, grow)) return;
     t += s.range_sigma * noise(rng);
     cloud.points.push_back((t * dir).cast<float>());
     if (s.with_intensity)

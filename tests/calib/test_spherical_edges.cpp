@@ -100,6 +100,37 @@ TEST(SphericalEdges, BoardInFrontOfWallGivesForegroundOutline) {
   EXPECT_GT(double(covered.size()) / (2 * 1.2 / 0.05 + 2 * 2.0 / 0.05), 0.9);
 }
 
+// A board whose outline wavers by +-6 mm from pulse to pulse (a detection near its threshold):
+// the outermost foreground points are the far end of that spread, and only the boundary that
+// best separates foreground from background points finds its middle, the mean outline.
+TEST(SphericalEdges, WaveringOutlineIsFoundAtItsMiddle) {
+  test::ScanSpec spec = boardSpec();  // denser, as 30 s of Avia accumulation (~20 points per pixel)
+  spec.az_min_deg = -14;
+  spec.az_max_deg = 14;
+  spec.el_min_deg = -8;
+  spec.el_max_deg = 10;
+  spec.step_deg = 0.02;
+  spec.edge_fuzz = 0.006;
+  const PointCloud cloud = test::scan(boardScene(), spec);
+  auto topEdgeOffset = [&](bool overlap_boundary) {
+    LidarEdgeOptions o = sphericalOnly();
+    o.spherical.depth.overlap_boundary = overlap_boundary;
+    const LidarEdgeResult res = extractLidarEdges(cloud, o);
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& e : res.edges.points)
+      if (e.type == EdgeType::kDepthDiscontinuous && std::abs(e.point.z() - 0.7) < 0.03 && std::abs(e.point.y()) < 0.8) {
+        sum += e.point.z() - 0.7;  // + = beyond the outline
+        ++n;
+      }
+    EXPECT_GT(n, 100);
+    return n > 0 ? sum / n : NAN;
+  };
+  const double with = topEdgeOffset(true), without = topEdgeOffset(false);
+  EXPECT_LT(std::abs(with), 0.002) << "mean offset of the top edge, m (midpoint rule alone: " << without << ")";
+  EXPECT_GT(without, 0.0035) << "the midpoint rule alone should sit near the outer end of the spread";
+}
+
 TEST(SphericalEdges, PaintedStripeGivesIntensityEdges) {
   Rect wall{{6.0, 0.0, 0.0}, Y, Z, 6.0, 4.0, 40.f};
   wall.stripe_lo = -0.3;

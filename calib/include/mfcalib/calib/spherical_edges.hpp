@@ -39,6 +39,8 @@ struct DepthDiscontinuousOptions {
   double jump_relative = 0.01;   ///< jump threshold grows with range: max(jump_min, this * range)
   int outermost_points = 3;      ///< the edge point is the mean of this many outermost fg points ...
   bool midpoint = true;          ///< ... moved out to halfway between the outermost fg and the nearest bg point
+  bool overlap_boundary = true;  ///< where fg and bg points interleave along outward (a detection near its
+                                 ///< threshold), the edge is the boundary with the fewest points on the wrong side
   int normal_window_px = 3;      ///< radius of the window for the foreground plane (PCA)
   double planar_rms = 0.02;      ///< m: foreground window planar when PCA RMS below this ...
   double planar_rms_relative = 0.002;  ///< ... or this times the range
