@@ -34,6 +34,8 @@ void DepthContinuousOptions::check() const {
   if (!(flatness.max_width > 0.0) || !(flatness.min_width >= 0.0) || !(flatness.max_bow > 0.0) ||
       !(flatness.min_radius > 0.0) || !(flatness.stretch > 0.0) || flatness.min_bin_points < 2)
     throw Error(who, "flatness: need max_width > 0, min_width >= 0, max_bow > 0, min_radius > 0, stretch > 0 (m), min_bin_points >= 2");
+  if (!(min_apparent_width_deg >= 0.0 && min_apparent_width_deg < 10.0))
+    throw Error(who, "min_apparent_width_deg must be in [0, 10) degrees");
   if (max_points != 0 && max_points < 1000) throw Error(who, "max_points must be 0 or >= 1000");
 }
 
@@ -80,7 +82,41 @@ struct Scratch {
   std::vector<std::uint8_t> keep;
   std::vector<std::uint32_t> refit_a, refit_b;  // points of each plane of a pair, away from their line
   FlatnessScratch flat;
+  std::vector<double> reach;  // apparentWidth: distances across the line
 };
+
+// Angle (rad) the plane `self` spans across the line (xc, dir) as seen from the LiDAR: from the
+// line to where 90% of its points (off the other plane) end, on the side that holds more of them.
+// A face seen edge-on spans little even when it is wide: the side of a column seen at 86 degrees
+// of incidence is 3 px wide in the image, its crease with the front face and the column's
+// silhouette behind it fall within the match distance of each other, and the crease, lit like the
+// front, has little image edge of its own (measured on the facade scene: 320 crease points 3.2 px
+// off, the largest bias of that capture).
+double apparentWidth(const std::vector<Eigen::Vector3f>& pts, const std::uint32_t* idx, std::size_t n,
+                     const VoxelPlane& self, const VoxelPlane& other, const Eigen::Vector3d& xc,
+                     const Eigen::Vector3d& dir, double thick, std::vector<double>& reach) {
+  Eigen::Vector3d across = self.normal.cross(dir).normalized();
+  reach.clear();
+  int positive = 0;
+  for (std::size_t m = 0; m < n; ++m) {
+    const Eigen::Vector3d p = pts[idx[m]].cast<double>();
+    if (std::abs(self.normal.dot(p) - self.offset) > thick || std::abs(other.normal.dot(p) - other.offset) <= thick)
+      continue;
+    const double t = across.dot(p - xc);
+    reach.push_back(t);
+    positive += t > 0.0 ? 1 : 0;
+  }
+  if (reach.empty()) return 0.0;
+  if (2 * positive < static_cast<int>(reach.size())) {
+    across = -across;
+    for (double& t : reach) t = -t;
+  }
+  const auto q = reach.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(reach.size() - 1));
+  std::nth_element(reach.begin(), q, reach.end());
+  if (!(*q > 0.0)) return 0.0;
+  const Eigen::Vector3d far = xc + *q * across;
+  return std::acos(std::clamp(xc.normalized().dot(far.normalized()), -1.0, 1.0));
+}
 
 // Number of supports with t in [lo, hi] and the sum of their intensities.
 std::pair<int, double> window(const std::vector<Support>& s, const std::vector<double>& prefix,
@@ -231,7 +267,7 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
   const auto t2 = Clock::now();
   struct VoxelOut {
     std::vector<LidarEdgePoint> pts;
-    std::size_t pairs = 0, tested = 0, curved = 0;
+    std::size_t pairs = 0, tested = 0, curved = 0, edge_on = 0;
   };
   std::vector<VoxelOut> out(nvox);
   const double cos_min = std::cos(opt.min_angle_deg * M_PI / 180.0);
@@ -307,6 +343,18 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
             if (flatAcrossLine(pts.data(), idx, n, pl, a, x0, dir, thick, margin, opt.flatness, s.flat) != Flatness::kFlat ||
                 flatAcrossLine(pts.data(), idx, n, pl, b, x0, dir, thick, margin, opt.flatness, s.flat) != Flatness::kFlat) {
               ++out[vi].curved;
+              continue;
+            }
+          }
+          if (opt.min_apparent_width_deg > 0.0) {
+            // Both faces must span enough of the view (see apparentWidth), measured from the
+            // line's point nearest the voxel's centre.
+            const Eigen::Vector3d centre = lo + Eigen::Vector3d::Constant(0.5 * v);
+            const Eigen::Vector3d xc = x0 + dir * dir.dot(centre - x0);
+            const double min_w = opt.min_apparent_width_deg * M_PI / 180.0;
+            if (apparentWidth(pts, idx, n, pl[a], pl[b], xc, dir, thick, s.reach) < min_w ||
+                apparentWidth(pts, idx, n, pl[b], pl[a], xc, dir, thick, s.reach) < min_w) {
+              ++out[vi].edge_on;
               continue;
             }
           }
@@ -406,6 +454,7 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
   for (auto& o : out) {
     st.plane_pairs += o.pairs;
     st.pairs_curved += o.curved;
+    st.pairs_edge_on += o.edge_on;
     st.samples_tested += o.tested;
     for (const auto& e : o.pts) {
       bool dup = false;

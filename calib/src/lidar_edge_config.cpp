@@ -35,6 +35,7 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("depth_continuous.refit_margin", dc.refit_margin);
   f("depth_continuous.refit_margin_relative", dc.refit_margin_relative);
   f("depth_continuous.flat_test", dc.flat_test);
+  f("depth_continuous.min_apparent_width_deg", dc.min_apparent_width_deg);
   f("depth_continuous.flatness.max_width", dc.flatness.max_width);
   f("depth_continuous.flatness.min_width", dc.flatness.min_width);
   f("depth_continuous.flatness.max_bow", dc.flatness.max_bow);

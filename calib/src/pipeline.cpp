@@ -117,7 +117,9 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
       std::ostringstream d;
       d << "plane pairs: " << dc.plane_pairs << " in the angle range, " << dc.pairs_curved
         << " dropped by the flatness test (a plane curved, or narrower than "
-        << 100.0 * options.lidar_edges.depth_continuous.flatness.min_width << " cm beyond the beam's mixing band)";
+        << 100.0 * options.lidar_edges.depth_continuous.flatness.min_width << " cm beyond the beam's mixing band), "
+        << dc.pairs_edge_on << " with a face seen edge-on (spanning under "
+        << options.lidar_edges.depth_continuous.min_apparent_width_deg << " deg)";
       say(d.str());
     }
   }

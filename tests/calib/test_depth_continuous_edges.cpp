@@ -164,6 +164,50 @@ TEST(DepthContinuousEdges, FlatTestKeepsRoomCorner) {
   EXPECT_GE(with.points.size(), 95 * without.points.size() / 100);
 }
 
+// A square column 0.44 m wide, 10 m away, whose side face the LiDAR sees at 86 degrees of
+// incidence: that face spans 0.18 deg, its crease with the front face lies 3 px from the column's
+// silhouette in the image, and matching confuses them (facade scene: 320 points 3.2 px off).
+TEST(DepthContinuousEdges, CreaseOfAFaceSeenEdgeOnIsDropped) {
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const double cx = 10.0, cy = -0.92, h = 0.22;
+  const std::vector<Rect> scene = {
+      {{cx - h, cy, 0.0}, Y, Z, h, 1.5, 60.f},  // front face, facing the sensor
+      {{cx, cy + h, 0.0}, X, Z, h, 1.5, 60.f},  // side face, seen edge-on
+      {{cx, cy - h, 0.0}, X, Z, h, 1.5, 60.f},  // hidden side
+      {{16.0, 0.0, 0.0}, Y, Z, 8.0, 4.0, 40.f},  // wall behind
+  };
+  test::ScanSpec s;
+  s.az_min_deg = -9;
+  s.az_max_deg = 0;
+  s.el_min_deg = -8;
+  s.el_max_deg = 8;
+  s.step_deg = 0.02;
+  const PointCloud cloud = test::scan(scene, s);
+  auto onCrease = [&](const LidarEdgePoint& e) {
+    return std::hypot(e.point.x() - (cx - h), e.point.y() - (cy + h)) < 0.05;
+  };
+  DepthContinuousOptions off;
+  off.min_apparent_width_deg = 0.0;
+  const auto without = extractDepthContinuousEdges(cloud, off, 0.1, 0.0);
+  const auto with = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  const auto count = [&](const DepthContinuousResult& res) {
+    return std::count_if(res.points.begin(), res.points.end(), onCrease);
+  };
+  EXPECT_GT(count(without), 50) << "the scan should make the test bite: the crease is found without it";
+  EXPECT_EQ(count(with), 0);
+  EXPECT_GT(with.stats.pairs_edge_on, 0u);
+}
+
+TEST(DepthContinuousEdges, EdgeOnTestKeepsRoomCorner) {
+  // The corner's floor is seen at up to 76 degrees of incidence, yet spans degrees of the view.
+  const PointCloud cloud = cornerCloud();
+  DepthContinuousOptions off;
+  off.min_apparent_width_deg = 0.0;
+  const auto without = extractDepthContinuousEdges(cloud, off, 0.1, 0.0);
+  const auto with = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  EXPECT_GE(with.points.size(), 95 * without.points.size() / 100);
+}
+
 TEST(DepthContinuousEdges, DeterministicAndSubsampled) {
   const PointCloud cloud = cornerCloud();
   DepthContinuousOptions opt;
@@ -191,5 +235,8 @@ TEST(DepthContinuousEdges, OptionsChecked) {
   EXPECT_THROW(opt.check(), Error);
   opt = {};
   opt.flatness.max_bow = 0.0;
+  EXPECT_THROW(opt.check(), Error);
+  opt = {};
+  opt.min_apparent_width_deg = -1.0;
   EXPECT_THROW(opt.check(), Error);
 }

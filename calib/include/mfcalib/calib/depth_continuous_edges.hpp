@@ -47,6 +47,10 @@ struct DepthContinuousOptions {
   /// image has no edge (on the street scene they pulled the pose 0.4 deg / 6 cm off the truth).
   bool flat_test = true;
   FlatnessOptions flatness;
+  /// degrees: each plane of a pair must span at least this angle across the line as the LiDAR
+  /// sees it; a face seen edge-on (a column's side) puts its crease within a few pixels of its
+  /// silhouette, and matching confuses the two. 0: no test.
+  double min_apparent_width_deg = 0.3;
   /// The planes are fitted to a pseudo-random subset of at most this many points (0: all).
   /// 2 M is ample: it still leaves > 2,000 points per m^2 at 30 m for a 30 s Avia cloud.
   std::size_t max_points = 2'000'000;
@@ -61,6 +65,7 @@ struct DepthContinuousStats {
   std::size_t planes = 0;           ///< planes found in those
   std::size_t plane_pairs = 0;      ///< pairs inside the angle range
   std::size_t pairs_curved = 0;     ///< of those, dropped as too narrow or curved (flat_test)
+  std::size_t pairs_edge_on = 0;    ///< of those, dropped with a face seen edge-on (min_apparent_width_deg)
   std::size_t samples_tested = 0;
   std::size_t samples_kept = 0;
   double voxelize_s = 0.0, planes_s = 0.0, edges_s = 0.0;  ///< wall time per stage
