@@ -59,6 +59,10 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.depth.planar_rms", sp.depth.planar_rms);
   f("spherical.depth.planar_rms_relative", sp.depth.planar_rms_relative);
   f("spherical.intensity.enabled", sp.intensity.enabled);
+  f("spherical.intensity.incidence_compensation", sp.intensity.incidence_compensation);
+  f("spherical.intensity.min_cos_incidence", sp.intensity.min_cos_incidence);
+  f("spherical.intensity.ground.max_tilt_deg", sp.intensity.ground.max_tilt_deg);
+  f("spherical.intensity.ground.tolerance_m", sp.intensity.ground.tolerance_m);
   f("spherical.intensity.canny_low", sp.intensity.canny_low);
   f("spherical.intensity.canny_high", sp.intensity.canny_high);
   f("spherical.intensity.blur_sigma_px", sp.intensity.blur_sigma_px);

@@ -111,6 +111,10 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     std::ostringstream g;
     g << "LiDAR image: " << imageGridName(sp.grid) << " grid " << sp.width << "x" << sp.height
       << (sp.rings_estimated ? " (rings estimated from elevation bands: the cloud has no ring field)" : "");
+    if (options.lidar_edges.spherical.intensity.incidence_compensation)
+      g << (sp.ground_found ? "; ground plane under " + std::to_string(static_cast<int>(std::lround(100.0 * sp.ground_inlier_fraction))) +
+                                  "% of the pixels, its intensities divided by cos(incidence)"
+                            : std::string("; no ground plane found: intensities used as measured"));
     say(g.str());
     const DepthContinuousStats& dc = le.depth_continuous;
     if (dc.plane_pairs > 0) {

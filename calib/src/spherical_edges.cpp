@@ -11,6 +11,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "mfcalib/calib/ground_plane.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
@@ -30,6 +31,10 @@ void IntensityEdgeOptions::check() const {
   if (!(canny_low > 0.0 && canny_low <= canny_high))
     throw Error(who, "need 0 < canny_low <= canny_high");
   if (!(blur_sigma_px >= 0.0 && blur_sigma_px <= 10.0)) throw Error(who, "blur_sigma_px must be in [0, 10]");
+  if (!(min_cos_incidence > 0.0 && min_cos_incidence <= 1.0)) throw Error(who, "min_cos_incidence must be in (0, 1]");
+  if (!(ground.max_tilt_deg > 0.0 && ground.max_tilt_deg < 90.0) || !(ground.tolerance_m > 0.0) ||
+      ground.iterations < 1 || ground.sample_pixels < 100 || !(ground.min_inlier_fraction >= 0.0 && ground.min_inlier_fraction < 1.0))
+    throw Error(who, "ground: need max_tilt_deg in (0, 90), tolerance_m > 0, iterations >= 1, sample_pixels >= 100, min_inlier_fraction in [0, 1)");
   if (planar_window_px < 1 || planar_window_px > 20) throw Error(who, "planar_window_px must be in [1, 20]");
   if (!(planar_rms > 0.0) || !(planar_rms_relative >= 0.0))
     throw Error(who, "planar_rms must be > 0 m and planar_rms_relative >= 0");
@@ -127,6 +132,27 @@ struct Ctx {
   bool inside(int c, int r) const { return c >= 0 && r >= 0 && c < W && r < H; }
   Eigen::Vector3d fg(int p) const { return img.fg_centroid[p].cast<double>(); }
 };
+
+// On the ground, divide each pixel's intensity by the cosine of its incidence angle. The echo of
+// a diffuse surface falls with that cosine, so a paint line on a plaza seen from 1.6 m steps 6
+// grey levels at 10 m and 2 at 16 m (open scene, plaza 0.3 / paint 0.65 reflectivity), under any
+// fixed Canny threshold; compensated, it steps about 35 wherever it is. Only the ground: its
+// normal is known exactly (one plane fitted to the whole scan), where a per-pixel normal from the
+// centroids carries their range noise, and on walls seen obliquely that noise, multiplied into a
+// bright intensity, made Canny outline thousands of false edges (office, corridor). The cosine is
+// floored at min_cos_incidence so the ground near the horizon is not amplified without bound.
+void compensateIncidence(const Ctx& x, const GroundPlane& ground, cv::Mat& I) {
+  const double min_cos = x.opt.intensity.min_cos_incidence;
+  tbb::parallel_for(tbb::blocked_range<int>(0, x.W * x.H), [&](const auto& r) {
+    for (int p = r.begin(); p != r.end(); ++p) {
+      if (!x.img.filled(p)) continue;
+      const Eigen::Vector3d P = x.fg(p);
+      if (!ground.contains(P, x.opt.intensity.ground)) continue;
+      const double c = std::abs(ground.normal.dot(P.normalized()));
+      I.ptr<float>()[p] = static_cast<float>(I.ptr<float>()[p] / std::max(c, min_cos));
+    }
+  });
+}
 
 // Is the step from the nearer pixel a to the farther pixel b (adjacent, along (dx, dy)) a real
 // depth jump? Not when b continues the surface through a' (the pixel before a) and a: a slanted
@@ -241,6 +267,12 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
     for (int p = 0; p < npix; ++p) {
       I.ptr<float>()[p] = img.filled(p) ? img.intensity[p] * scale : 0.f;
       M.ptr<float>()[p] = img.filled(p) ? 1.f : 0.f;
+    }
+    if (opt.intensity.incidence_compensation) {
+      const GroundPlane ground = findGroundPlane(img, opt.intensity.ground);
+      st.ground_found = ground.found;
+      st.ground_inlier_fraction = ground.inlier_fraction;
+      if (ground.found) compensateIncidence(x, ground, I);
     }
     // Fill holes with the mean of their filled neighbours, so that Canny does not outline them.
     cv::Mat Is, Ms;

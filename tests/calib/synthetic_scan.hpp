@@ -32,13 +32,14 @@ struct ScanSpec {
   std::uint32_t seed = 7;
   bool with_intensity = true;
   int rings = 0;            ///< > 0: a spinning LiDAR: that many rings between el_min and el_max
+  bool lambertian = false;  ///< intensity times cos(incidence), as a real echo (and the simulator's)
   double edge_fuzz = 0.0;   ///< m: each ray sees every rectangle grown by U(-fuzz, fuzz) on all sides,
                             ///< as a detection near its threshold wins on one pulse and loses on the next
 };
 
 /// Hit of the ray `dir` (unit) with the nearest rectangle; false if none.
 inline bool castRay(const std::vector<Rect>& scene, const Eigen::Vector3d& dir, double& t_hit,
-                    float& intensity, double grow = 0.0) {
+                    float& intensity, double grow = 0.0, double* cos_incidence = nullptr) {
   t_hit = std::numeric_limits<double>::infinity();
   for (const Rect& r : scene) {
     const Eigen::Vector3d n = r.u.cross(r.v);
@@ -51,6 +52,7 @@ inline bool castRay(const std::vector<Rect>& scene, const Eigen::Vector3d& dir, 
     if (std::abs(a) > r.hu + grow || std::abs(b) > r.hv + grow) continue;
     t_hit = t;
     intensity = (a >= r.stripe_lo && a <= r.stripe_hi) ? r.stripe_intensity : r.intensity;
+    if (cos_incidence) *cos_incidence = std::abs(den);
   }
   return std::isfinite(t_hit);
 }
@@ -67,7 +69,9 @@ inline PointCloud scan(const std::vector<Rect>& scene, const ScanSpec& s) {
     double t = 0.0;
     float inten = 0.f;
     const double grow = s.edge_fuzz > 0.0 ? s.edge_fuzz * 2.0 * jitter(rng) : 0.0;  // no draw when off
-    if (!castRay(scene, dir, t, inten, grow)) return;
+    double cos_i = 1.0;
+    if (!castRay(scene, dir, t, inten, grow, &cos_i)) return;
+    if (s.lambertian) inten *= static_cast<float>(cos_i);
     t += s.range_sigma * noise(rng);
     cloud.points.push_back((t * dir).cast<float>());
     if (s.with_intensity)

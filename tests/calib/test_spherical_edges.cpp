@@ -156,6 +156,46 @@ TEST(SphericalEdges, PaintedStripeGivesIntensityEdges) {
   for (const auto& c : covered) EXPECT_GT(double(c.size()) / (2 * 1.45 / 0.05), 0.85);
 }
 
+// A paint line (reflectivity 0.65 against 0.3) across a plaza 12 m ahead, seen from 1.6 m: the
+// echo falls with cos(incidence) = 0.13, so the line steps 7 grey levels, under Canny's
+// thresholds. On the ground plane the compensation divides by that cosine and finds both sides.
+TEST(SphericalEdges, GroundIncidenceCompensationFindsFarPaint) {
+  test::ScanSpec spec;
+  spec.az_min_deg = -20;
+  spec.az_max_deg = 20;
+  spec.el_min_deg = -12;
+  spec.el_max_deg = -4;
+  spec.step_deg = 0.03;
+  spec.intensity_sigma = 0.5;
+  spec.lambertian = true;
+  Rect plaza{{15.0, 0.0, -1.6}, X, Y, 10.0, 10.0, 45.f};
+  plaza.stripe_lo = -3.0;  // x in [12, 12.5]
+  plaza.stripe_hi = -2.5;
+  plaza.stripe_intensity = 97.f;
+  const PointCloud cloud = test::scan({plaza}, spec);
+  auto paintEdges = [&](bool compensate) {
+    LidarEdgeOptions o = sphericalOnly();
+    o.spherical.intensity.incidence_compensation = compensate;
+    const LidarEdgeResult res = extractLidarEdges(cloud, o);
+    if (compensate) {
+      EXPECT_TRUE(res.spherical.ground_found);
+      EXPECT_GT(res.spherical.ground_inlier_fraction, 0.9);
+    }
+    std::size_t near = 0, far = 0;
+    for (const auto& e : res.edges.points) {
+      if (e.type != EdgeType::kIntensity) continue;
+      EXPECT_NEAR(e.point.z(), -1.6, 0.05);
+      if (std::abs(e.point.x() - 12.0) < 0.25) ++near;
+      if (std::abs(e.point.x() - 12.5) < 0.25) ++far;
+    }
+    return std::make_pair(near, far);
+  };
+  const auto without = paintEdges(false), with = paintEdges(true);
+  EXPECT_LT(without.first + without.second, 20u) << "the raw step should be under Canny's thresholds";
+  EXPECT_GT(with.first, 100u);
+  EXPECT_GT(with.second, 100u);
+}
+
 TEST(SphericalEdges, RingFieldSelectsRingImage) {
   test::ScanSpec s = boardSpec();
   s.rings = 48;

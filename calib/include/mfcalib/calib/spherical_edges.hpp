@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/calib/ground_plane.hpp"
 #include "mfcalib/calib/ring_edges.hpp"
 #include "mfcalib/calib/spherical_image.hpp"
 #include "mfcalib/core/point_cloud.hpp"
@@ -49,6 +50,9 @@ struct DepthDiscontinuousOptions {
 
 struct IntensityEdgeOptions {
   bool enabled = true;           ///< switched off (with a warning) when the cloud has no intensity
+  bool incidence_compensation = false; ///< on the ground plane, intensity / cos(incidence) before Canny (docs/validation.md)
+  double min_cos_incidence = 0.1;      ///< floor of that cosine (84 degrees)
+  GroundPlaneOptions ground;           ///< how the ground plane is found (ground_plane.hpp)
   double canny_low = 30.0;       ///< on the 8-bit mean-intensity image (Sobel 3x3, L2 gradient)
   double canny_high = 80.0;
   double blur_sigma_px = 1.0;    ///< Gaussian blur before Canny (0: none)
@@ -77,6 +81,8 @@ struct SphericalEdgeStats {
   std::size_t points_mapped = 0, filled_pixels = 0;
   std::size_t depth_pixels = 0;            ///< depth-edge pixels before the speck filter
   std::size_t canny_pixels = 0;
+  bool ground_found = false;               ///< a ground plane for the incidence compensation
+  double ground_inlier_fraction = 0.0;     ///< of the filled pixels on it
   std::size_t intensity_rejected_depth = 0;      ///< Canny pixels near a depth edge
   std::size_t intensity_rejected_nonplanar = 0;  ///< Canny pixels on a non-planar neighbourhood
   std::size_t speck_pixels = 0;            ///< pixels dropped with short components (both types)

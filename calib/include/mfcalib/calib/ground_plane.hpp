@@ -1,0 +1,33 @@
+#pragma once
+// The ground plane of a LiDAR scan, found by RANSAC on the spherical image's foreground centroids,
+// so that intensity edges on it can be judged by reflectivity rather than by echo strength (see
+// spherical_edges.cpp, compensateIncidence).
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "mfcalib/calib/spherical_image.hpp"
+
+namespace mfcalib::calib {
+
+struct GroundPlaneOptions {
+  double max_tilt_deg = 30.0;    ///< the ground's normal within this of the LiDAR's +z axis
+  double min_depth_m = 0.3;      ///< the ground lies at least this far below the LiDAR
+  double tolerance_m = 0.05;     ///< inlier distance (m) at 10 m, growing with range (range noise)
+  int iterations = 300;          ///< RANSAC hypotheses (deterministic: drawn from `seed`)
+  std::size_t sample_pixels = 20000;  ///< pixels scored per hypothesis (a fixed stride over the image)
+  double min_inlier_fraction = 0.05;  ///< of the scored pixels, else no ground
+  std::uint64_t seed = 1;
+};
+
+struct GroundPlane {
+  bool found = false;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, pointing up (toward the LiDAR)
+  double offset = 0.0;                                ///< normal . x = offset on the plane (m, < 0)
+  double inlier_fraction = 0.0;
+  /// Is the point on the plane, within the tolerance at its range?
+  bool contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o) const;
+};
+
+GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& options);
+
+}  // namespace mfcalib::calib

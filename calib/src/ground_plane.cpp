@@ -1,0 +1,79 @@
+// RANSAC ground plane on the spherical image (see ground_plane.hpp).
+#include "mfcalib/calib/ground_plane.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <vector>
+
+#include "mfcalib/calib/voxel_planes.hpp"
+
+namespace mfcalib::calib {
+
+bool GroundPlane::contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o) const {
+  // Range noise grows the band with range: 5 cm at 10 m, 10 cm at 20 m.
+  const double tol = o.tolerance_m * std::max(1.0, x.norm() / 10.0);
+  return found && std::abs(normal.dot(x) - offset) < tol;
+}
+
+GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& o) {
+  GroundPlane best;
+  const int npix = img.width * img.height;
+  std::vector<Eigen::Vector3d> pts;
+  if (npix <= 0) return best;
+  const std::size_t filled = img.filled_pixels;
+  const std::size_t stride = std::max<std::size_t>(1, filled / std::max<std::size_t>(1, o.sample_pixels));
+  std::size_t k = 0;
+  for (int p = 0; p < npix; ++p)
+    if (img.filled(p) && k++ % stride == 0) pts.push_back(img.fg_centroid[p].cast<double>());
+  if (pts.size() < 100) return best;
+  const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
+  GroundPlaneOptions scoring = o;
+  std::size_t best_count = 0;
+  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
+  double best_off = 0.0;
+  for (int it = 0; it < o.iterations; ++it) {
+    const std::uint64_t h = splitMix64(o.seed * 0x100000001B3ULL + static_cast<std::uint64_t>(it));
+    const Eigen::Vector3d& a = pts[h % pts.size()];
+    const Eigen::Vector3d& b = pts[splitMix64(h + 1) % pts.size()];
+    const Eigen::Vector3d& c = pts[splitMix64(h + 2) % pts.size()];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    if (n.z() < 0.0) n = -n;
+    const double off = n.dot(a);
+    if (n.z() < cos_tilt || off > -o.min_depth_m) continue;  // not a floor below the sensor
+    GroundPlane cand;
+    cand.found = true;
+    cand.normal = n;
+    cand.offset = off;
+    std::size_t count = 0;
+    for (const auto& x : pts) count += cand.contains(x, scoring) ? 1 : 0;
+    if (count > best_count) {
+      best_count = count;
+      best_n = n;
+      best_off = off;
+    }
+  }
+  if (best_count < o.min_inlier_fraction * static_cast<double>(pts.size())) return best;
+  // Least-squares refit on the inliers (PCA), keeping the upward orientation.
+  best.found = true;
+  best.normal = best_n;
+  best.offset = best_off;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n_in = 0;
+  for (const auto& x : pts)
+    if (best.contains(x, o)) mean += x, ++n_in;
+  mean /= static_cast<double>(n_in);
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& x : pts)
+    if (best.contains(x, o)) C += (x - mean) * (x - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (n.z() < 0.0) n = -n;
+  best.normal = n;
+  best.offset = n.dot(mean);
+  best.inlier_fraction = static_cast<double>(n_in) / static_cast<double>(pts.size());
+  return best;
+}
+
+}  // namespace mfcalib::calib
