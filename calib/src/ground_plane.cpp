@@ -1,7 +1,10 @@
 // RANSAC ground plane on the spherical image (see ground_plane.hpp).
 #include "mfcalib/calib/ground_plane.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -27,7 +30,6 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     if (img.filled(p) && k++ % stride == 0) pts.push_back(img.fg_centroid[p].cast<double>());
   if (pts.size() < 100) return best;
   const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
-  GroundPlaneOptions scoring = o;
   std::size_t best_count = 0;
   Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
   double best_off = 0.0;
@@ -47,7 +49,7 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     cand.normal = n;
     cand.offset = off;
     std::size_t count = 0;
-    for (const auto& x : pts) count += cand.contains(x, scoring) ? 1 : 0;
+    for (const auto& x : pts) count += cand.contains(x, o) ? 1 : 0;
     if (count > best_count) {
       best_count = count;
       best_n = n;
@@ -74,6 +76,29 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
   best.offset = n.dot(mean);
   best.inlier_fraction = static_cast<double>(n_in) / static_cast<double>(pts.size());
   return best;
+}
+
+// The echo of a diffuse surface falls with the cosine of its incidence, so a paint line on a plaza
+// seen from 1.6 m steps 6 grey levels at 10 m and 2 at 16 m (open scene, plaza 0.3 / paint 0.65
+// reflectivity), under any fixed Canny threshold; divided by that cosine it steps about 35
+// wherever it is. Only the ground: its normal is known exactly (one plane for the whole scan),
+// where a per-pixel normal from the centroids carries their range noise, and on walls seen
+// obliquely that noise, multiplied into a bright intensity, made Canny outline thousands of false
+// edges (office, corridor). The floor min_cos keeps the ground near the horizon from being
+// amplified without bound.
+void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o,
+                             double min_cos, float* intensity) {
+  if (!ground.found) return;
+  const int npix = img.width * img.height;
+  tbb::parallel_for(tbb::blocked_range<int>(0, npix), [&](const auto& r) {
+    for (int p = r.begin(); p != r.end(); ++p) {
+      if (!img.filled(p)) continue;
+      const Eigen::Vector3d P = img.fg_centroid[p].cast<double>();
+      if (!ground.contains(P, o)) continue;
+      const double c = std::abs(ground.normal.dot(P.normalized()));
+      intensity[p] = static_cast<float>(intensity[p] / std::max(c, min_cos));
+    }
+  });
 }
 
 }  // namespace mfcalib::calib

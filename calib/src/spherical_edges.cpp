@@ -133,27 +133,6 @@ struct Ctx {
   Eigen::Vector3d fg(int p) const { return img.fg_centroid[p].cast<double>(); }
 };
 
-// On the ground, divide each pixel's intensity by the cosine of its incidence angle. The echo of
-// a diffuse surface falls with that cosine, so a paint line on a plaza seen from 1.6 m steps 6
-// grey levels at 10 m and 2 at 16 m (open scene, plaza 0.3 / paint 0.65 reflectivity), under any
-// fixed Canny threshold; compensated, it steps about 35 wherever it is. Only the ground: its
-// normal is known exactly (one plane fitted to the whole scan), where a per-pixel normal from the
-// centroids carries their range noise, and on walls seen obliquely that noise, multiplied into a
-// bright intensity, made Canny outline thousands of false edges (office, corridor). The cosine is
-// floored at min_cos_incidence so the ground near the horizon is not amplified without bound.
-void compensateIncidence(const Ctx& x, const GroundPlane& ground, cv::Mat& I) {
-  const double min_cos = x.opt.intensity.min_cos_incidence;
-  tbb::parallel_for(tbb::blocked_range<int>(0, x.W * x.H), [&](const auto& r) {
-    for (int p = r.begin(); p != r.end(); ++p) {
-      if (!x.img.filled(p)) continue;
-      const Eigen::Vector3d P = x.fg(p);
-      if (!ground.contains(P, x.opt.intensity.ground)) continue;
-      const double c = std::abs(ground.normal.dot(P.normalized()));
-      I.ptr<float>()[p] = static_cast<float>(I.ptr<float>()[p] / std::max(c, min_cos));
-    }
-  });
-}
-
 // Is the step from the nearer pixel a to the farther pixel b (adjacent, along (dx, dy)) a real
 // depth jump? Not when b continues the surface through a' (the pixel before a) and a: a slanted
 // plane seen at a grazing angle jumps in range too, but its points stay on one line.
@@ -272,7 +251,8 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
       const GroundPlane ground = findGroundPlane(img, opt.intensity.ground);
       st.ground_found = ground.found;
       st.ground_inlier_fraction = ground.inlier_fraction;
-      if (ground.found) compensateIncidence(x, ground, I);
+      if (ground.found)
+        divideByGroundIncidence(img, ground, opt.intensity.ground, opt.intensity.min_cos_incidence, I.ptr<float>());
     }
     // Fill holes with the mean of their filled neighbours, so that Canny does not outline them.
     cv::Mat Is, Ms;

@@ -1,7 +1,7 @@
 #pragma once
 // The ground plane of a LiDAR scan, found by RANSAC on the spherical image's foreground centroids,
-// so that intensity edges on it can be judged by reflectivity rather than by echo strength (see
-// spherical_edges.cpp, compensateIncidence).
+// so that intensity edges on it can be judged by reflectivity rather than by echo strength
+// (divideByGroundIncidence, used by the spherical edges when incidence_compensation is on).
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -29,5 +29,10 @@ struct GroundPlane {
 };
 
 GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& options);
+
+/// For every filled pixel on the ground, intensity[p] /= max(cos(incidence), min_cos). `intensity`
+/// holds width * height values (the spherical image's layout).
+void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options,
+                             double min_cos, float* intensity);
 
 }  // namespace mfcalib::calib

@@ -1,0 +1,86 @@
+// The RANSAC ground plane of the spherical image, against analytic scans (tests/calib/synthetic_scan.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "calib/synthetic_scan.hpp"
+#include "mfcalib/calib/ground_plane.hpp"
+#include "mfcalib/calib/spherical_image.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::calib;
+using mfcalib::test::Rect;
+
+namespace {
+
+const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+
+SphericalImage image(const std::vector<Rect>& scene, double el_min, double el_max) {
+  test::ScanSpec s;
+  s.az_min_deg = -25;
+  s.az_max_deg = 25;
+  s.el_min_deg = el_min;
+  s.el_max_deg = el_max;
+  s.step_deg = 0.05;
+  return buildSphericalImage(test::scan(scene, s), SphericalImageOptions{}, 0.1, 0.0, 0.15, 0.01);
+}
+
+}  // namespace
+
+// A floor 1.6 m below the sensor, tilted 5 degrees about y, and a wall: the floor is found, with its
+// tilt, and the wall's pixels are not on it.
+TEST(GroundPlane, TiltedFloorUnderAWall) {
+  const Eigen::Vector3d u = Eigen::AngleAxisd(5.0 * M_PI / 180.0, Y) * X;  // floor direction away from the sensor
+  const Eigen::Vector3d floor_centre(10.0, 0.0, -1.6);
+  const std::vector<Rect> scene = {{floor_centre, u, Y, 8.0, 8.0, 40.f}, {{14.0, 0.0, 1.0}, Y, Z, 8.0, 3.0, 60.f}};
+  const SphericalImage img = image(scene, -25, 15);
+  GroundPlaneOptions o;
+  const GroundPlane g = findGroundPlane(img, o);
+  ASSERT_TRUE(g.found);
+  const Eigen::Vector3d n_true = u.cross(Y).normalized() * (u.cross(Y).z() > 0 ? 1.0 : -1.0);
+  EXPECT_GT(g.normal.dot(n_true), std::cos(0.2 * M_PI / 180.0)) << g.normal.transpose();
+  EXPECT_NEAR(g.offset, n_true.dot(floor_centre), 0.01);
+  EXPECT_GT(g.inlier_fraction, 0.3);
+  EXPECT_LT(g.inlier_fraction, 0.9);  // the wall is not ground
+  EXPECT_TRUE(g.contains(floor_centre + 2.0 * u, o));
+  EXPECT_FALSE(g.contains(Eigen::Vector3d(14.0, 0.0, 1.0), o));
+  // Deterministic: the same image gives the same plane.
+  const GroundPlane again = findGroundPlane(img, o);
+  EXPECT_EQ(again.normal, g.normal);
+  EXPECT_EQ(again.offset, g.offset);
+}
+
+// Walls only, or a "floor" above the sensor (a ceiling): no ground.
+TEST(GroundPlane, NoFloorNoGround) {
+  const SphericalImage walls = image({{{8.0, 0.0, 0.0}, Y, Z, 8.0, 6.0, 60.f}}, -20, 20);
+  EXPECT_FALSE(findGroundPlane(walls, GroundPlaneOptions{}).found);
+  const SphericalImage ceiling = image({{{6.0, 0.0, 1.5}, X, Y, 5.0, 6.0, 60.f}}, 5, 40);
+  EXPECT_FALSE(findGroundPlane(ceiling, GroundPlaneOptions{}).found);
+}
+
+// On the ground, the intensity is divided by the cosine of the incidence; elsewhere it is kept.
+TEST(GroundPlane, DividesOnlyGroundPixelsByTheirIncidence) {
+  const std::vector<Rect> scene = {{{10.0, 0.0, -1.6}, X, Y, 8.0, 8.0, 40.f}, {{14.0, 0.0, 1.0}, Y, Z, 8.0, 3.0, 60.f}};
+  const SphericalImage img = image(scene, -25, 15);
+  GroundPlaneOptions o;
+  const GroundPlane g = findGroundPlane(img, o);
+  ASSERT_TRUE(g.found);
+  std::vector<float> inten(img.intensity);
+  const double min_cos = 0.1;
+  divideByGroundIncidence(img, g, o, min_cos, inten.data());
+  int ground = 0, wall = 0;
+  for (int p = 0; p < img.width * img.height; ++p) {
+    if (!img.filled(p)) continue;
+    const Eigen::Vector3d P = img.fg_centroid[p].cast<double>();
+    if (std::abs(P.z() + 1.6) < 0.02) {
+      const double c = std::max(min_cos, 1.6 / P.norm());
+      EXPECT_NEAR(inten[p], img.intensity[p] / c, 0.01 * inten[p]);  // the fitted plane, not the true one
+      ++ground;
+    } else if (std::abs(P.x() - 14.0) < 0.02 && P.z() > 0.0) {
+      EXPECT_EQ(inten[p], img.intensity[p]);
+      ++wall;
+    }
+  }
+  EXPECT_GT(ground, 1000);
+  EXPECT_GT(wall, 1000);
+}
