@@ -5,7 +5,8 @@
 // Measured on 2026-12-16 at c733d41 (4 s Avia, 16 sub-rays, 640x512 camera at 4 spp, 3 starts at
 // 5 deg / 10 cm, `mfcalib validate office lab --trials 3 --time 4 --sub-rays 16 --width 640 --height 512
 // --spp 4`): office converges every time to 0.155 deg / 1.38 cm, lab to 0.048 deg / 0.55 cm (before
-// the pole filter, settling rules and probe step: 0.188 / 1.69 and 0.064 / 0.54). The gates demand
+// the pole filter, settling rules and probe step: 0.188 / 1.69 and 0.064 / 0.54). Measured again at
+// 98a3310 (after the depth-edge boundary rule): office 0.155 / 1.37, lab 0.042 / 0.50. The gates demand
 // convergence and bound the errors at the measured values x 1.5. (Half-resolution images and 4 s
 // of scan are far from the 30 s / 1280x1024 captures of docs/validation.md, hence larger errors.)
 #include <gtest/gtest.h>
@@ -59,7 +60,7 @@ void expectConverged(const std::string& scene, double max_rotation_deg, double m
 
 TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.23, 2.1); }
 
-TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.072, 0.83); }
+TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.063, 0.75); }
 
 TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
   for (const auto& r : run("degenerate", 2, {"all"})) {
@@ -75,7 +76,9 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
 // --configs all all-nobeam --trials 3 --time 10 --sub-rays 16 --width 640 --height 512 --spp 4`): with
 // the correction every start converges to 0.065 deg / 0.78 cm; without it they end at 0.401 deg /
 // 3.95 cm, accepted by the calibrator but over the table's 3 cm (ratios 0.16 and 0.20; before this
-// day's calibrator changes 0.120 / 1.28 with the correction). Gates: the correction must at least halve both errors
+// day's calibrator changes 0.120 / 1.28 with the correction). At 98a3310, after the depth-edge
+// boundary rule: 0.025 / 0.46 with the correction, 0.351 / 3.48 without (ratios 0.07 and 0.13).
+// Gates: the correction must at least halve both errors
 // (the target) and keep converging within measured x 1.5.
 TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
   double rot[2] = {0, 0}, trans[2] = {0, 0};
@@ -88,8 +91,8 @@ TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
     ++n[k];
     if (k == 0) {
       EXPECT_TRUE(r.calibrator_converged) << r.reason;
-      EXPECT_LT(r.rotation_deg, 0.098) << r.reason;
-      EXPECT_LT(r.translation_cm, 1.17) << r.reason;
+      EXPECT_LT(r.rotation_deg, 0.038) << r.reason;
+      EXPECT_LT(r.translation_cm, 0.69) << r.reason;
     }
   }
   ASSERT_EQ(n[0], 3);
