@@ -217,4 +217,38 @@ Flatness flatAcrossLine(const Eigen::Vector3f* points, const std::uint32_t* idx,
   return any_flat ? Flatness::kFlat : Flatness::kUnjudged;
 }
 
+
+// Angle (rad) the plane `self` spans across the line (xc, dir) as seen from the LiDAR: from the
+// line to where 90% of its points (off the other plane) end, on the side that holds more of them.
+// A face seen edge-on spans little even when it is wide: the side of a column seen at 86 degrees
+// of incidence is 3 px wide in the image, its crease with the front face and the column's
+// silhouette behind it fall within the match distance of each other, and the crease, lit like the
+// front, has little image edge of its own (measured on the facade scene: 320 crease points 3.2 px
+// off, the largest bias of that capture).
+double apparentWidth(const Eigen::Vector3f* pts, const std::uint32_t* idx, std::size_t n,
+                     const VoxelPlane& self, const VoxelPlane& other, const Eigen::Vector3d& xc,
+                     const Eigen::Vector3d& dir, double thick, std::vector<double>& reach) {
+  Eigen::Vector3d across = self.normal.cross(dir).normalized();
+  reach.clear();
+  int positive = 0;
+  for (std::size_t m = 0; m < n; ++m) {
+    const Eigen::Vector3d p = pts[idx[m]].cast<double>();
+    if (std::abs(self.normal.dot(p) - self.offset) > thick || std::abs(other.normal.dot(p) - other.offset) <= thick)
+      continue;
+    const double t = across.dot(p - xc);
+    reach.push_back(t);
+    positive += t > 0.0 ? 1 : 0;
+  }
+  if (reach.empty()) return 0.0;
+  if (2 * positive < static_cast<int>(reach.size())) {
+    across = -across;
+    for (double& t : reach) t = -t;
+  }
+  const auto q = reach.begin() + static_cast<std::ptrdiff_t>(0.9 * static_cast<double>(reach.size() - 1));
+  std::nth_element(reach.begin(), q, reach.end());
+  if (!(*q > 0.0)) return 0.0;
+  const Eigen::Vector3d far = xc + *q * across;
+  return std::acos(std::clamp(xc.normalized().dot(far.normalized()), -1.0, 1.0));
+}
+
 }  // namespace mfcalib::calib

@@ -75,6 +75,13 @@ Flatness flatAcrossLine(const Eigen::Vector3f* points, const std::uint32_t* idx,
                         const Eigen::Vector3d& dir, double thickness, double margin, const FlatnessOptions& test,
                         FlatnessScratch& scratch);
 
+/// Angle (rad) that `self` spans across the line (xc, dir) lying in it, seen from the origin (the
+/// LiDAR): from the line to where 90% of its points (within `thickness` of it, off `other`) end, on
+/// the side holding more of them. A face seen edge-on spans little even when it is wide.
+double apparentWidth(const Eigen::Vector3f* points, const std::uint32_t* idx, std::size_t n, const VoxelPlane& self,
+                     const VoxelPlane& other, const Eigen::Vector3d& xc, const Eigen::Vector3d& dir, double thickness,
+                     std::vector<double>& scratch);
+
 /// SplitMix64: a tiny counter-based generator; hash(seed, i) gives independent streams.
 inline std::uint64_t splitMix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ULL;
