@@ -68,7 +68,10 @@ struct CalibratorOptions {
   int fine_starts = 3;                     ///< fine stage from this many distinct starts (coarse best poses, the guess)
   /// The probe step (probe.hpp): the fine stage again from the best pose moved both ways along its
   /// weakest direction, this far in translation or rotation, whichever comes first (0: off).
-  double probe_translation_cm = 15.0;
+  /// 25 cm, not 15: a beam-scene start whose coarse stage left it 0.41 deg / 16.8 cm off (the
+  /// forward translation, weak) came back to that basin from 15 and 17 cm probes and reached the
+  /// truth from 25 cm; on the shared real sweeps the relaxed profile's two accepts over 2 deg went.
+  double probe_translation_cm = 25.0;
   double probe_rotation_deg = 2.0;
   double ambiguity_rotation_deg = 0.3;     ///< starts/results closer than this (and the next) count as one pose
   double ambiguity_translation_cm = 3.0;
