@@ -85,7 +85,6 @@ struct Scratch {
   std::vector<double> reach;  // apparentWidth (voxel_planes.hpp): distances across the line
 };
 
-
 // Number of supports with t in [lo, hi] and the sum of their intensities.
 std::pair<int, double> window(const std::vector<Support>& s, const std::vector<double>& prefix,
                               float lo, float hi) {

@@ -3,14 +3,22 @@
 
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "mfcalib/calib/voxel_planes.hpp"
+#include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
+
+void GroundPlaneOptions::check() const {
+  if (!(max_tilt_deg > 0.0 && max_tilt_deg < 90.0) || !(min_depth_m >= 0.0) || !(tolerance_m > 0.0) ||
+      iterations < 1 || sample_pixels < 100 || !(min_inlier_fraction >= 0.0 && min_inlier_fraction < 1.0))
+    throw Error("GroundPlaneOptions", "need max_tilt_deg in (0, 90), min_depth_m >= 0, tolerance_m > 0, "
+                                      "iterations >= 1, sample_pixels >= 100, min_inlier_fraction in [0, 1)");
+}
 
 bool GroundPlane::contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o) const {
   // Range noise grows the band with range: 5 cm at 10 m, 10 cm at 20 m.
@@ -57,23 +65,22 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     }
   }
   if (best_count < o.min_inlier_fraction * static_cast<double>(pts.size())) return best;
-  // Least-squares refit on the inliers (PCA), keeping the upward orientation.
+  // Least-squares refit on the inliers (fitPlanePca), keeping the upward orientation.
   best.found = true;
   best.normal = best_n;
   best.offset = best_off;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t n_in = 0;
+  VoxelPlane fit;
+  std::vector<Eigen::Vector3f> inliers;
   for (const auto& x : pts)
-    if (best.contains(x, o)) mean += x, ++n_in;
-  mean /= static_cast<double>(n_in);
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& x : pts)
-    if (best.contains(x, o)) C += (x - mean) * (x - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  Eigen::Vector3d n = es.eigenvectors().col(0);
-  if (n.z() < 0.0) n = -n;
-  best.normal = n;
-  best.offset = n.dot(mean);
+    if (best.contains(x, o)) inliers.push_back(x.cast<float>());
+  std::vector<std::uint32_t> idx(inliers.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
+  const std::size_t n_in = inliers.size();
+  if (fitPlanePca(inliers.data(), idx.data(), n_in, fit)) {
+    const double up = fit.normal.z() < 0.0 ? -1.0 : 1.0;
+    best.normal = up * fit.normal;
+    best.offset = up * fit.offset;
+  }
   best.inlier_fraction = static_cast<double>(n_in) / static_cast<double>(pts.size());
   return best;
 }

@@ -62,7 +62,12 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.intensity.incidence_compensation", sp.intensity.incidence_compensation);
   f("spherical.intensity.min_cos_incidence", sp.intensity.min_cos_incidence);
   f("spherical.intensity.ground.max_tilt_deg", sp.intensity.ground.max_tilt_deg);
+  f("spherical.intensity.ground.min_depth_m", sp.intensity.ground.min_depth_m);
   f("spherical.intensity.ground.tolerance_m", sp.intensity.ground.tolerance_m);
+  f("spherical.intensity.ground.iterations", sp.intensity.ground.iterations);
+  f("spherical.intensity.ground.sample_pixels", sp.intensity.ground.sample_pixels);
+  f("spherical.intensity.ground.min_inlier_fraction", sp.intensity.ground.min_inlier_fraction);
+  f("spherical.intensity.ground.seed", sp.intensity.ground.seed);
   f("spherical.intensity.canny_low", sp.intensity.canny_low);
   f("spherical.intensity.canny_high", sp.intensity.canny_high);
   f("spherical.intensity.blur_sigma_px", sp.intensity.blur_sigma_px);

@@ -32,9 +32,7 @@ void IntensityEdgeOptions::check() const {
     throw Error(who, "need 0 < canny_low <= canny_high");
   if (!(blur_sigma_px >= 0.0 && blur_sigma_px <= 10.0)) throw Error(who, "blur_sigma_px must be in [0, 10]");
   if (!(min_cos_incidence > 0.0 && min_cos_incidence <= 1.0)) throw Error(who, "min_cos_incidence must be in (0, 1]");
-  if (!(ground.max_tilt_deg > 0.0 && ground.max_tilt_deg < 90.0) || !(ground.tolerance_m > 0.0) ||
-      ground.iterations < 1 || ground.sample_pixels < 100 || !(ground.min_inlier_fraction >= 0.0 && ground.min_inlier_fraction < 1.0))
-    throw Error(who, "ground: need max_tilt_deg in (0, 90), tolerance_m > 0, iterations >= 1, sample_pixels >= 100, min_inlier_fraction in [0, 1)");
+  ground.check();
   if (planar_window_px < 1 || planar_window_px > 20) throw Error(who, "planar_window_px must be in [1, 20]");
   if (!(planar_rms > 0.0) || !(planar_rms_relative >= 0.0))
     throw Error(who, "planar_rms must be > 0 m and planar_rms_relative >= 0");
@@ -422,7 +420,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
                 const bool fg = std::abs(img.slot_range[s] - d) <= 0.5 * x.thr(d);
                 if (!fg && img.slot_range[s] <= bg_lim) continue;
                 const double a = img.slot_point[s].cast<double>().normalized().dot(out);
-                b.side.push_back({a, fg ? 1 : -1});
+                if (opt.depth.overlap_boundary) b.side.push_back({a, fg ? 1 : -1});
                 if (!fg && a > a_fg) a_bg = std::min(a_bg, a);
               }
               if (q != p && img.min_range[q] > bg_lim) {

@@ -217,10 +217,7 @@ Flatness flatAcrossLine(const Eigen::Vector3f* points, const std::uint32_t* idx,
   return any_flat ? Flatness::kFlat : Flatness::kUnjudged;
 }
 
-
-// Angle (rad) the plane `self` spans across the line (xc, dir) as seen from the LiDAR: from the
-// line to where 90% of its points (off the other plane) end, on the side that holds more of them.
-// A face seen edge-on spans little even when it is wide: the side of a column seen at 86 degrees
+// Why (see voxel_planes.hpp for what): the side of a column seen at 86 degrees
 // of incidence is 3 px wide in the image, its crease with the front face and the column's
 // silhouette behind it fall within the match distance of each other, and the crease, lit like the
 // front, has little image edge of its own (measured on the facade scene: 320 crease points 3.2 px

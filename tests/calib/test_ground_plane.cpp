@@ -73,8 +73,11 @@ TEST(GroundPlane, DividesOnlyGroundPixelsByTheirIncidence) {
     if (!img.filled(p)) continue;
     const Eigen::Vector3d P = img.fg_centroid[p].cast<double>();
     if (std::abs(P.z() + 1.6) < 0.02) {
-      const double c = std::max(min_cos, 1.6 / P.norm());
-      EXPECT_NEAR(inten[p], img.intensity[p] / c, 0.01 * inten[p]);  // the fitted plane, not the true one
+      // Exactly the fitted plane's cosine; and that is the true one (the floor lies 1.6 m below
+      // the sensor) to sin(0.2 deg), the normal bound TiltedFloorUnderAWall asserts.
+      const double c = std::max(min_cos, std::abs(g.normal.dot(P.normalized())));
+      EXPECT_NEAR(inten[p], img.intensity[p] / c, 1e-5 * inten[p]);
+      EXPECT_NEAR(c, std::max(min_cos, 1.6 / P.norm()), std::sin(0.2 * M_PI / 180.0));
       ++ground;
     } else if (std::abs(P.x() - 14.0) < 0.02 && P.z() > 0.0) {
       EXPECT_EQ(inten[p], img.intensity[p]);

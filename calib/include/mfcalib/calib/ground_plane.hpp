@@ -17,6 +17,7 @@ struct GroundPlaneOptions {
   std::size_t sample_pixels = 20000;  ///< pixels scored per hypothesis (a fixed stride over the image)
   double min_inlier_fraction = 0.05;  ///< of the scored pixels, else no ground
   std::uint64_t seed = 1;
+  void check() const;  ///< throws mfcalib::Error
 };
 
 struct GroundPlane {

@@ -82,7 +82,7 @@ struct SphericalEdgeStats {
   std::size_t depth_pixels = 0;            ///< depth-edge pixels before the speck filter
   std::size_t canny_pixels = 0;
   bool ground_found = false;               ///< a ground plane for the incidence compensation
-  double ground_inlier_fraction = 0.0;     ///< of the filled pixels on it
+  double ground_inlier_fraction = 0.0;     ///< of the sampled filled pixels, those on it
   std::size_t intensity_rejected_depth = 0;      ///< Canny pixels near a depth edge
   std::size_t intensity_rejected_nonplanar = 0;  ///< Canny pixels on a non-planar neighbourhood
   std::size_t speck_pixels = 0;            ///< pixels dropped with short components (both types)
