@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
@@ -19,8 +20,10 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         "on ray casts) times its range. "
         "Predicted: the calibrator's beam model (`calib::predictedInflation`, model `"
      << calib::beamBiasModelName(options.pipeline.calibrator.beam.model)
-     << "`) for the same range and outward direction, given the foreground and background as the footprint "
-        "centred on the edge sees them (reflectivity x cos(incidence), range). The inflation points of an edge "
+     << "`) for the same range and outward direction, given the foreground's echo and the strongest background echo "
+        "as the footprint centred on the edge sees them (waveform peaks of reflectivity x cos(incidence) / range^2, "
+        "sky counted in the background's share; beam_surfaces.hpp). Points beyond corners and bar ends, where the "
+        "edge is not straight within the footprint, are counted apart and not binned. The inflation points of an edge "
         "spread evenly over [0, e], so a bin compares twice their mean offset (the inflation width e) with the "
         "mean prediction; the "
      << BeamStudyOptions{}.quantile
@@ -36,16 +39,22 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         const sim::Scene s = sim::Scene::load(file);
         const sim::SceneRayCaster caster(s);
         const BeamModel beam = options.pipeline.calibrator.beam.beam.value_or(lidarModel(model).beam);
+        BeamStudyOptions study;
+        study.pulse_width_ns = lidarModel(model).pulse_width_ns;
         const BeamStudyResult r =
-            measureInflation(cloud, caster, s.rig().T_world_lidar, beam, options.pipeline.calibrator.beam, {});
+            measureInflation(cloud, caster, s.rig().T_world_lidar, beam, options.pipeline.calibrator.beam, study);
         md << "### " << scene << " (" << model << ")\n\n"
-           << r.inflation_points << " inflation points, " << r.measured_points << " measured; worst bin |predicted/measured - 1| = "
+           << r.inflation_points << " inflation points, " << r.measured_points << " measured on straight edges, "
+           << r.corner_points << " at corners (not binned); worst bin |predicted/measured - 1| = "
            << r.worst_ratio_error << ".\n\n"
            << beamBinsMarkdown(r) << "\n";
         if (!r.bins.empty()) {
           const std::string png = "beam_" + scene + "_" + model + ".png";
           writeBeamPlot(out / png, r, "Inflation offset: " + scene + " (" + model + ")");
           md << "![inflation offset](" << png << ")\n\n";
+          const std::string csv = "beam_samples_" + scene + "_" + model + ".csv";
+          writeTextAtomic(out / csv, beamSamplesCsv(r, s.objectNames()));
+          md << "Per-sample offsets: [" << csv << "](" << csv << ").\n\n";
         }
       } catch (const Error& e) {
         md << "### " << scene << " (" << model << ")\n\nnot measured: " << e.what() << "\n\n";

@@ -21,6 +21,8 @@ void BeamStudyOptions::check() const {
   if (!(quantile > 0 && quantile <= 1)) throw Error("beam study: quantile must be in (0, 1]");
   if (max_points < 1) throw Error("beam study: max_points must be positive");
   if (!(min_jump_m >= 0) || !(min_jump_relative >= 0)) throw Error("beam study: min_jump_m and min_jump_relative must be >= 0");
+  if (!(pulse_width_ns > 0)) throw Error("beam study: pulse_width_ns must be positive");
+  if (!(max_edge_misfit > 0)) throw Error("beam study: max_edge_misfit must be positive");
 }
 
 namespace {
@@ -83,18 +85,31 @@ double angleFromVerticalDeg(const Eigen::Vector3d& ray, const Eigen::Vector3d& o
 // holds only roughly; fitting only the directions near the shortest one, or rejecting points by
 // the fit's residual, was tried and did worse (lab, street).
 bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, const Eigen::Vector3d& u_out,
-                  const Eigen::Vector3d& a, double first, double* angle, Eigen::Vector3d* outward) {
+                  const Eigen::Vector3d& a, double first, double* angle, Eigen::Vector3d* outward, double* misfit) {
   const Eigen::Vector3d e1 = (a - a.dot(u_out) * u_out).normalized(), e2 = u_out.cross(e1);
   constexpr int kDirs = 16;
   Eigen::Matrix2d AtA = Eigen::Matrix2d::Zero();
   Eigen::Vector2d Atb = Eigen::Vector2d::Zero();
+  std::vector<std::pair<Eigen::Vector2d, double>> rows;  // (cos, sin), 1 / t
   int found = 0;
   for (int j = 0; j < kDirs; ++j) {
     const double th = 2.0 * M_PI * j / kDirs, reach = 4.0 * first;
     const Eigen::Vector3d dir = std::cos(th) * e1 + std::sin(th) * e2;
     const auto along = [&](double t) { return Eigen::Vector3d((u_out + std::tan(t) * dir).normalized()); };
-    if (!on_fg(along(reach))) continue;
+    // The first return onto the foreground along this direction. A thin part (a lamp's arm, a pole's
+    // top seen from below, thinner than 3 x the offset) lies wholly inside [0, reach], so the far
+    // end alone would miss it: march in steps of reach / kSteps when the far end is off it.
     double lo = 0.0, hi = reach;  // lo: off the foreground, hi: on it
+    if (!on_fg(along(reach))) {
+      constexpr int kSteps = 24;
+      hi = 0.0;
+      for (int k = 1; k < kSteps && hi == 0.0; ++k) {
+        const double t = reach * k / kSteps;
+        if (on_fg(along(t))) hi = t;
+        else lo = t;
+      }
+      if (hi == 0.0) continue;
+    }
     for (int it = 0; it < 24; ++it) {
       const double mid = 0.5 * (lo + hi);
       (on_fg(along(mid)) ? hi : lo) = mid;
@@ -102,11 +117,16 @@ bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, cons
     const Eigen::Vector2d c(std::cos(th), std::sin(th));
     AtA += c * c.transpose();
     Atb += c * 2.0 / (lo + hi);
+    rows.emplace_back(c, 2.0 / (lo + hi));
     ++found;
   }
   if (found < 3 || std::abs(AtA.determinant()) < 1e-9) return false;
   const Eigen::Vector2d ab = AtA.ldlt().solve(Atb);
   if (!(ab.norm() > 0)) return false;
+  // How far the found distances are from one straight edge's law (RMS of 1/t, relative to 1/d).
+  double ss = 0.0;
+  for (const auto& [c, inv_t] : rows) ss += std::pow(c.dot(ab) - inv_t, 2);
+  *misfit = std::sqrt(ss / static_cast<double>(rows.size())) / ab.norm();
   *angle = std::min(first, 1.0 / ab.norm());
   *outward = -(ab.x() * e1 + ab.y() * e2).normalized();  // away from the foreground
   return true;
@@ -142,6 +162,7 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
   const Eigen::Matrix3d R = T_world_lidar.linear();
   FootprintSamplingOptions footprint;
   footprint.retro_gain = prediction.retro_max_reflectivity;
+  footprint.range_sigma_m = 299792458.0 * options.pulse_width_ns * 1e-9 / 2.0 / 2.3548200450309493;
   auto cast = [&](const Eigen::Vector3d& u) {
     sim::Ray ray;
     ray.origin = origin.cast<float>();
@@ -181,7 +202,12 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     double angle = 0.0;
     Eigen::Vector3d outward;
     const auto on_fg = [&](const Eigen::Vector3d& u) { return hitsObject(u, o, range); };
-    if (!edgeDistance(on_fg, u_out, a, first, &angle, &outward)) continue;
+    double misfit = 0.0;
+    if (!edgeDistance(on_fg, u_out, a, first, &angle, &outward, &misfit)) continue;
+    if (misfit > options.max_edge_misfit) {
+      ++result.corner_points;
+      continue;
+    }
     a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
     // The two surfaces at the edge, from the geometry, as the footprint centred on it sees them.
     calib::EdgeSurfaces surfaces;
@@ -241,6 +267,22 @@ std::string beamBinsMarkdown(const BeamStudyResult& r) {
     std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f | %.1f | %.1f |\n",
                   b.angle_lo_deg, b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m,
                   1000 * b.predicted_m, b.ratio(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m);
+    os << buf;
+  }
+  return os.str();
+}
+
+std::string beamSamplesCsv(const BeamStudyResult& r, const std::vector<std::string>& object_names) {
+  std::ostringstream os;
+  os << "object,name,x,y,z,range_m,angle_from_vertical_deg,measured_m,predicted_m,fg_reflectivity,bg_range_m,"
+        "bg_reflectivity,bg_absent\n";
+  char buf[320];
+  for (const auto& s : r.samples) {
+    std::string name = s.object < object_names.size() ? object_names[s.object] : "";
+    std::replace(name.begin(), name.end(), ',', '_');  // one CSV field, unquoted
+    std::snprintf(buf, sizeof(buf), "%u,%s,%.5f,%.5f,%.5f,%.4f,%.2f,%.6f,%.6f,%.4f,%.4f,%.4f,%d\n", s.object, name.c_str(), s.point.x(),
+                  s.point.y(), s.point.z(), s.range_m, s.angle_from_vertical_deg, s.measured_m, s.predicted_m,
+                  s.surfaces.fg_reflectivity, s.surfaces.bg_range, s.surfaces.bg_reflectivity, s.surfaces.bg_absent ? 1 : 0);
     os << buf;
   }
   return os.str();

@@ -45,6 +45,11 @@ struct BeamStudyOptions {
   /// post's arm) is not inflated across a depth edge.
   double min_jump_m = 0.15;
   double min_jump_relative = 0.01;
+  /// The prediction is for a straight edge. Where the distances back onto the foreground stray from
+  /// one straight edge's law by more than this (RMS of 1/t relative to 1/d: a corner, a bar's end,
+  /// a curve tighter than the footprint), the point is counted as a corner point, not binned.
+  double max_edge_misfit = 0.05;
+  double pulse_width_ns = 4.0;       ///< the LiDAR model's pulse FWHM: the echo's width in range (beam_surfaces.hpp)
   void check() const;
 };
 
@@ -73,7 +78,8 @@ struct BeamStudyResult {
   std::vector<BeamSample> samples;
   std::vector<BeamBin> bins;  ///< only bins with at least min_points_per_bin
   int inflation_points = 0;   ///< in the cloud
-  int measured_points = 0;    ///< for which the edge was found
+  int measured_points = 0;    ///< for which the edge was found, on a straight edge (binned)
+  int corner_points = 0;      ///< edge found, but not straight within the footprint (max_edge_misfit)
   double worst_ratio_error = 0;  ///< max |predicted/measured - 1| over bins
 };
 
@@ -85,6 +91,10 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
 
 /// Markdown table of the bins.
 std::string beamBinsMarkdown(const BeamStudyResult& r);
+/// One CSV row per measured sample (object, range, outward angle, measured and predicted offset,
+/// the surfaces the prediction used), so the study can be re-binned and re-plotted.
+/// `object_names` (the scene's, indexed by object id) adds each sample's object name.
+std::string beamSamplesCsv(const BeamStudyResult& r, const std::vector<std::string>& object_names = {});
 /// Plot: measured and predicted offset against range, one series pair per orientation bin.
 void writeBeamPlot(const std::filesystem::path& file, const BeamStudyResult& r, const std::string& title);
 

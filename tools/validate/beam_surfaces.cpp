@@ -1,18 +1,48 @@
 // Footprint-averaged foreground and background at an edge (beam_surfaces.hpp).
 #include "validate/beam_surfaces.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::validate {
+namespace {
+
+struct Return {
+  double weight, amplitude, range;  ///< footprint weight, reflectivity x cos / r^2, metres
+};
+struct Echo {
+  double amplitude = 0.0, range = 0.0;
+};
+
+// The echo of returns [begin, end): its peak per unit of the surface's footprint share `share`,
+// lowered by the returns' energy-weighted spread in range s_r as a Gaussian spread lowers a
+// Gaussian pulse's peak, by sigma_r / sqrt(sigma_r^2 + s_r^2); its range the weighted mean range.
+Echo echoOf(const std::vector<Return>& r, std::size_t begin, std::size_t end, double share, double sigma_r) {
+  double e = 0, er = 0, er2 = 0, w = 0, wr = 0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const double x = r[k].weight * r[k].amplitude;
+    e += x, er += x * r[k].range, er2 += x * r[k].range * r[k].range, w += r[k].weight, wr += r[k].weight * r[k].range;
+  }
+  Echo out;
+  out.range = wr / w;
+  if (!(e > 0) || !(share > 0)) return out;
+  const double mean = er / e, var = std::max(0.0, er2 / e - mean * mean);
+  out.amplitude = e / share * sigma_r / std::sqrt(sigma_r * sigma_r + var);
+  return out;
+}
+
+}  // namespace
 
 void FootprintSamplingOptions::check() const {
   if (half_steps < 1 || half_steps > 50) throw Error("beam study: footprint half_steps must be in [1, 50]");
   if (!(extent_sigmas > 0.0 && extent_sigmas <= 6.0)) throw Error("beam study: footprint extent_sigmas must be in (0, 6]");
   if (!(retro_gain >= 1.0)) throw Error("beam study: retro_gain must be >= 1");
   if (!(fg_tolerance_m >= 0.0)) throw Error("beam study: fg_tolerance_m must be >= 0");
+  if (!(range_sigma_m > 0.0)) throw Error("beam study: range_sigma_m must be positive");
+  if (!(echo_gap_sigmas > 0.0)) throw Error("beam study: echo_gap_sigmas must be positive");
 }
 
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
@@ -52,32 +82,45 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     if (hit.hit && hit.object_id == fg_object && (r_edge == 0.0 || hit.distance < r_edge)) r_edge = hit.distance;
   if (!(r_edge > 0.0)) return false;
 
-  double wf = 0, af = 0, rf = 0, wb = 0, ab = 0, rb = 0;
+  // Off the foreground, the footprint may see several surfaces at different ranges (a far wall
+  // and the sky, a post and the wall behind it): each range cluster is its own echo, and the
+  // strongest one competes with the foreground. Sub-rays into the sky count in the background's
+  // share of the footprint but add no energy.
+  std::vector<Return> fg, bg;
+  double w_bg = 0.0;
   for (std::size_t k = 0; k < hits.size(); ++k) {
     const sim::Hit& hit = hits[k];
+    const bool on_fg = hit.hit && (hit.object_id == fg_object || hit.distance < r_edge + options.fg_tolerance_m);
+    if (!on_fg) w_bg += weights[k];
     if (!hit.hit) continue;
     bool retro = false;
     const double rho = caster.reflectivity(hit, &retro);
     const double cos_i = std::abs(static_cast<double>(hit.normal.dot(rays[k].direction)));
     const double r = hit.distance;
     const double amp = (retro ? rho * options.retro_gain : rho * cos_i) / (r * r);
-    const double w = weights[k];
-    if (hit.object_id == fg_object || r < r_edge + options.fg_tolerance_m) {
-      wf += w, af += w * amp, rf += w * r;
-    } else {
-      wb += w, ab += w * amp, rb += w * r;
-    }
+    (on_fg ? fg : bg).push_back({weights[k], amp, r});
   }
-  if (!(wf > 0)) return false;
+  if (fg.empty()) return false;
+  double w_fg = 0.0;
+  for (const Return& x : fg) w_fg += x.weight;
+  const Echo f = echoOf(fg, 0, fg.size(), w_fg, options.range_sigma_m);
   *surfaces = {};
-  *fg_range_m = rf / wf;
-  surfaces->fg_reflectivity = af / wf * (*fg_range_m) * (*fg_range_m);
-  if (!(wb > 0)) {
+  *fg_range_m = f.range;
+  surfaces->fg_reflectivity = f.amplitude * f.range * f.range;
+  if (bg.empty()) {
     surfaces->bg_absent = true;
-  } else {
-    surfaces->bg_range = rb / wb;
-    surfaces->bg_reflectivity = ab / wb * surfaces->bg_range * surfaces->bg_range;
+    return true;
   }
+  std::sort(bg.begin(), bg.end(), [](const Return& a, const Return& b) { return a.range < b.range; });
+  Echo strongest;
+  for (std::size_t begin = 0, k = 1; k <= bg.size(); ++k)
+    if (k == bg.size() || bg[k].range - bg[k - 1].range > options.echo_gap_sigmas * options.range_sigma_m) {
+      const Echo e = echoOf(bg, begin, k, w_bg, options.range_sigma_m);
+      if (e.amplitude > strongest.amplitude) strongest = e;
+      begin = k;
+    }
+  surfaces->bg_range = strongest.range;
+  surfaces->bg_reflectivity = strongest.amplitude * strongest.range * strongest.range;
   return true;
 }
 

@@ -9,6 +9,14 @@
 // casts centred on the edge): A_fg is the weighted mean over the sub-rays on the foreground (the
 // foreground object, or anything within fg_tolerance_m of its range at the edge: one echo), A_bg
 // over the others, the background range their weighted mean range.
+//
+// A is the echo's peak, not its energy: sub-rays spread in range (a floor seen at grazing incidence
+// behind the edge) widen the echo and lower its peak, which is what the strongest-return choice
+// compares and what the reflectivity byte the calibrator reads reports. A surface's energy-weighted
+// range spread s_r lowers the peak by sigma_r / sqrt(sigma_r^2 + s_r^2), sigma_r being the pulse's
+// range sigma (the exact factor for a Gaussian spread, close for any unimodal one). Background hits
+// split into echoes by range; the strongest competes, and sub-rays into the sky count in the
+// background's share of the footprint without adding energy.
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -24,6 +32,8 @@ struct FootprintSamplingOptions {
   double extent_sigmas = 3.0;   ///< ... over +-this many footprint sigmas along each axis
   double retro_gain = 20.0;     ///< retroreflector energy gain (the simulator's retro_gain)
   double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
+  double range_sigma_m = 0.2548;  ///< the pulse's range sigma, c tau / 2 / 2.3548 (Avia: tau = 4 ns FWHM)
+  double echo_gap_sigmas = 3.0;   ///< background hits farther apart in range than this many range sigmas are separate echoes
   void check() const;
 };
 

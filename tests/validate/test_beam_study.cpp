@@ -1,0 +1,208 @@
+// The beam-bias study's measurement (validate/beam_study.hpp) on analytic edges: the simulator's
+// inflation points beyond a plate's edge, whose exact offsets follow from the plate's position, must
+// be measured as they are, on wide plates and on bars thinner than the inflation band (a lamp's arm),
+// and the calibrator's echo model must predict them (issue 6: within 20 %; here within 10 %).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <algorithm>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/sim/lidar_sim.hpp"
+#include "mfcalib/sim/scan_pattern.hpp"
+#include "sim/analytic_caster.hpp"
+#include "validate/beam_study.hpp"
+#include "validate/beam_surfaces.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::test;
+
+namespace {
+
+// A plate facing the LiDAR at distance d: 40 m wide and `height` tall with its top edge at z = 0
+// (a horizontal edge, across the beam's wide axis), or, `vertical` set, 40 m tall and wide with its
+// left edge at y = 0 (a vertical edge, across the narrow axis).
+Rect plate(double d, double height, bool vertical = false) {
+  Rect r;
+  r.center = vertical ? Eigen::Vector3d(d, -20.0, 0.0) : Eigen::Vector3d(d, 0.0, -height / 2);
+  r.u = Eigen::Vector3d::UnitY();
+  r.v = Eigen::Vector3d::UnitZ();
+  r.half_u = 20.0;
+  r.half_v = vertical ? 20.0 : height / 2;
+  r.reflectivity = 0.3f;
+  return r;
+}
+
+struct StudyRun {
+  validate::BeamStudyResult study;
+  double exact_mean_rad = 0;  ///< mean angular offset of the inflation points beyond the nearer edge
+  int inflation = 0;
+};
+
+// Simulates 1.5 s of Avia scanning and measures the inflation. `edge_offset(u)` gives the exact
+// angular distance of direction u beyond the plate (from the plate's geometry).
+template <typename EdgeOffset>
+StudyRun run(const AnalyticCaster& caster, EdgeOffset edge_offset) {
+  const LidarModel& m = lidarModel("avia");
+  const auto pattern = sim::ScanPattern::create(m);
+  sim::LidarSimOptions o;
+  o.integration_time_s = 1.5;
+  const sim::LidarSimResult sim = sim::simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
+  StudyRun r;
+  const auto* label = sim.cloud.field("label");
+  const auto *x0 = sim.cloud.field("x0"), *y0 = sim.cloud.field("y0"), *z0 = sim.cloud.field("z0");
+  double sum = 0;
+  for (std::size_t i = 0; i < sim.cloud.size(); ++i) {
+    if (label->values[i] != sim::kLabelInflation) continue;
+    sum += edge_offset(Eigen::Vector3d(x0->values[i], y0->values[i], z0->values[i]));
+    ++r.inflation;
+  }
+  r.exact_mean_rad = r.inflation > 0 ? sum / r.inflation : 0.0;
+  calib::BeamCorrectionOptions prediction;
+  prediction.beam = m.beam;
+  r.study = validate::measureInflation(sim.cloud, caster, Isometry3d::Identity(), m.beam, prediction, {});
+  return r;
+}
+
+double measuredMeanRad(const validate::BeamStudyResult& s) {
+  double sum = 0;
+  for (const auto& x : s.samples) sum += x.measured_m / x.range_m;
+  return s.samples.empty() ? 0.0 : sum / static_cast<double>(s.samples.size());
+}
+
+void expectMeasuredAndPredicted(const StudyRun& r, const std::string& what) {
+  ASSERT_GT(r.inflation, 500) << what;
+  // Nearly every inflation point is measured, at its exact offset.
+  EXPECT_GT(r.study.measured_points, 0.95 * r.inflation) << what;
+  EXPECT_NEAR(measuredMeanRad(r.study), r.exact_mean_rad, 0.02 * r.exact_mean_rad) << what;
+  int compared = 0;
+  for (const auto& b : r.study.bins) {
+    if (b.points < 100) continue;
+    ++compared;
+    EXPECT_NEAR(b.ratio(), 1.0, 0.10) << what << ": bin " << b.range_lo_m << "-" << b.range_hi_m << " m, "
+                                      << b.angle_lo_deg << "-" << b.angle_hi_deg << " deg";
+  }
+  EXPECT_GT(compared, 0) << what;
+}
+
+}  // namespace
+
+TEST(BeamStudy, MeasuresTheInflationAboveWidePlatesAndThinBars) {
+  // Against the sky the band is set by the footprint alone (about 2.3 sigma wide), so a bar 6 cm
+  // tall at 19 m (1.5 sigma) is inflated as far as a wall's top; before the march in edgeDistance
+  // the study measured such bars at 0.4-0.7 of their true band.
+  for (const double d : {10.0, 19.0})
+    for (const double height : {100.0, 0.06}) {
+      AnalyticCaster caster;
+      caster.rects.push_back(plate(d, height));
+      // Angular distance to an edge = asin of the ray's component along the normal of the plane
+      // through the LiDAR and the edge: z for the top edge, (height, 0, d) for the bottom one.
+      const Eigen::Vector3d bottom = Eigen::Vector3d(height, 0.0, d).normalized();
+      const StudyRun r = run(caster, [&](const Eigen::Vector3d& p) {
+        const Eigen::Vector3d u = p.normalized();
+        return u.z() > 0 ? std::asin(u.z()) : std::asin(std::abs(u.dot(bottom)));
+      });
+      expectMeasuredAndPredicted(r, "plate " + std::to_string(height) + " m tall at " + std::to_string(d) + " m");
+    }
+}
+
+TEST(BeamStudy, MeasuresTheNarrowAxisAtAVerticalEdge) {
+  AnalyticCaster caster;
+  caster.rects.push_back(plate(8.0, 0.0, true));
+  const StudyRun r = run(caster, [](const Eigen::Vector3d& p) { return std::asin(p.normalized().y()); });
+  expectMeasuredAndPredicted(r, "vertical edge at 8 m");
+  for (const auto& s : r.study.samples) EXPECT_GT(s.angle_from_vertical_deg, 60.0);
+}
+
+TEST(BeamStudy, MeasuresAnObliqueBarInFrontOfADarkWall) {
+  // A bright bar 2.5 cm wide at 6 m, its edges 47 deg from vertical (outward 43 deg), before a dark wall at 8.4 m
+  // (a tripod's leg in the lab): the strongest return decides where the foreground ends.
+  const double a = 47.0 * M_PI / 180.0, half = 0.0125;
+  AnalyticCaster caster;
+  Rect bar;
+  bar.center = {6.0, 0.0, 0.0};
+  bar.v = Eigen::Vector3d(0, std::sin(a), std::cos(a));
+  bar.u = Eigen::Vector3d(0, std::cos(a), -std::sin(a));
+  bar.half_v = 20;
+  bar.half_u = half;
+  bar.reflectivity = 0.5f;
+  caster.rects.push_back(bar);
+  Rect wall = plate(8.4, 200.0);
+  wall.center.z() = 0.0;
+  wall.reflectivity = 0.08f;
+  wall.object_id = 2;
+  caster.rects.push_back(wall);
+  // The planes through the LiDAR and each edge of the bar.
+  const Eigen::Vector3d n1 = (bar.center + half * bar.u).cross(bar.v).normalized();
+  const Eigen::Vector3d n2 = (bar.center - half * bar.u).cross(bar.v).normalized();
+  const StudyRun r = run(caster, [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d u = p.normalized();
+    return std::min(std::asin(std::abs(u.dot(n1))), std::asin(std::abs(u.dot(n2))));
+  });
+  expectMeasuredAndPredicted(r, "oblique bar before a wall");
+  for (const auto& s : r.study.samples) {
+    // The outward direction is the nearer edge plane's normal; its angle from the footprint's
+    // vertical axis (z made perpendicular to the ray) is 43 deg on the axis, less off it.
+    const Eigen::Vector3d u = s.point.normalized();
+    const Eigen::Vector3d n = std::abs(u.dot(n1)) < std::abs(u.dot(n2)) ? n1 : n2;
+    const Eigen::Vector3d v = (Eigen::Vector3d::UnitZ() - u.z() * u).normalized();
+    const double expected = std::atan2(std::abs(n.dot(u.cross(v))), std::abs(n.dot(v))) * 180.0 / M_PI;
+    EXPECT_NEAR(s.angle_from_vertical_deg, expected, 0.5);
+    EXPECT_NEAR(s.surfaces.bg_range, 8.4 * s.point.norm() / s.point.x(), 0.05);  // the wall along that ray
+  }
+}
+
+TEST(BeamStudy, RefusesACloudWithoutTheSimulatorsFields) {
+  PointCloud cloud;
+  cloud.points.emplace_back(1.0f, 0.0f, 0.0f);
+  AnalyticCaster caster;
+  EXPECT_THROW(validate::measureInflation(cloud, caster, Isometry3d::Identity(), lidarModel("avia").beam, {}, {}),
+               Error);
+}
+
+TEST(BeamStudy, FootprintSurfacesTakeTheStrongestBackgroundEchoAndCountTheSky) {
+  // A plate's top edge at 5 m (z = 0). Behind it, above the edge, two walls meet in the direction
+  // 1.25 horizontal footprint sigmas left of the ray: a dark one at 12 m on the left (a Gaussian
+  // share 1 - Phi(1.25) = 0.106 of the background part of the footprint) and a bright one at 30 m
+  // on the right (share 0.894).
+  const BeamModel beam = lidarModel("avia").beam;
+  const double split = std::tan(1.25 * beam.sigmaHorizontalRad()), share_right = 0.5 * std::erfc(-1.25 / std::sqrt(2.0));
+  auto wall = [](double d, double y_lo, double y_hi, float rho, std::uint32_t id) {
+    Rect r = plate(d, 100.0);
+    r.center = {d, 0.5 * (y_lo + y_hi), 50.0};
+    r.half_u = 0.5 * (y_hi - y_lo);
+    r.half_v = 50.0;
+    r.reflectivity = rho;
+    r.object_id = id;
+    return r;
+  };
+  AnalyticCaster caster;
+  caster.rects.push_back(plate(5.0, 100.0));
+  caster.rects.push_back(wall(12.0, 12.0 * split, 40.0, 0.2f, 2));
+  caster.rects.push_back(wall(30.0, -40.0, 30.0 * split, 0.9f, 3));
+  const validate::FootprintSamplingOptions o;
+  calib::EdgeSurfaces s;
+  double fg_range = 0;
+  const auto surfaces = [&](const Eigen::Vector3d& dir) {
+    return validate::footprintSurfaces(caster, Isometry3d::Identity(), dir.normalized(), 1, beam, o, &s, &fg_range);
+  };
+  ASSERT_TRUE(surfaces(Eigen::Vector3d::UnitX()));
+  EXPECT_NEAR(fg_range, 5.0, 1e-3);
+  EXPECT_NEAR(s.fg_reflectivity, 0.3, 0.005);
+  EXPECT_FALSE(s.bg_absent);
+  // Echoes per unit of footprint: 0.9 x 0.894 / 900 on the right beats 0.2 x 0.106 / 144.
+  EXPECT_NEAR(s.bg_range, 30.0, 0.01);
+  EXPECT_NEAR(s.bg_reflectivity, 0.9 * share_right, 0.01);
+  // Sky on the right instead: the left wall's echo, on its share only.
+  caster.rects.pop_back();
+  ASSERT_TRUE(surfaces(Eigen::Vector3d::UnitX()));
+  EXPECT_NEAR(s.bg_range, 12.0, 0.01);
+  EXPECT_NEAR(s.bg_reflectivity, 0.2 * (1.0 - share_right), 0.003);
+  // Sky everywhere behind: no background.
+  caster.rects.pop_back();
+  ASSERT_TRUE(surfaces(Eigen::Vector3d::UnitX()));
+  EXPECT_TRUE(s.bg_absent);
+  // Far above the edge no sub-ray reaches the plate: no surfaces.
+  EXPECT_FALSE(surfaces(Eigen::Vector3d(1.0, 0.0, 0.2)));
+}
