@@ -10,6 +10,7 @@
 #include "mfcalib/core/metrics.hpp"
 #include "fine_stage.hpp"
 #include "probe.hpp"
+#include "run_choice.hpp"
 #include "jackknife.hpp"
 #include "verdict.hpp"
 
@@ -46,6 +47,7 @@ void CalibratorOptions::check() const {
   if (fine_starts < 1 || fine_starts > 8) throw Error("calibrator: fine_starts must be in [1, 8]");
   if (!(ambiguity_rotation_deg > 0.0) || !(ambiguity_translation_cm > 0.0) || !(ambiguity_margin >= 0.0))
     throw Error("calibrator: ambiguity thresholds must be > 0 (margin >= 0)");
+  if (!(ambiguity_cost_ratio >= 1.0)) throw Error("calibrator: ambiguity_cost_ratio must be >= 1");
   if (jackknife_groups < 0 || jackknife_groups > 32 || !(jackknife_cell_px > 0.0))
     throw Error("calibrator: jackknife_groups must be in [0, 32] and jackknife_cell_px > 0");
   if (!use_types[0] && !use_types[1] && !use_types[2]) throw Error("calibrator: no edge type selected");
@@ -202,7 +204,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       s.precision(3);
       s << prefix << (runs.back().failure != FailureReason::kNone
                           ? runs.back().reason
-                          : std::to_string(runs.back().iterations) + " rounds, matched fraction " + std::to_string(runs.back().match_fraction));
+                          : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
       say(s.str());
     }
   }
@@ -225,21 +227,17 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
           << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
           << (runs.back().failure != FailureReason::kNone
                   ? runs.back().reason
-                  : std::to_string(runs.back().iterations) + " rounds, matched fraction " + std::to_string(runs.back().match_fraction));
+                  : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
         say(s.str());
       }
     }
   }
   r.addTiming("matching", match_s);
   r.addTiming("optimisation", solve_s);
-  // The run that explains the most visible edges wins (the first one when all stopped early).
-  std::size_t best = 0;
-  bool any_ok = false;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (runs[k].failure != FailureReason::kNone) continue;
-    if (!any_ok || runs[k].match_fraction > runs[best].match_fraction) best = k;
-    any_ok = true;
-  }
+  // The run that explains the most visible edges, or about as many with a clearly tighter fit
+  // (run_choice.hpp); the first one when all stopped early.
+  const RunChoice choice = chooseRun(runs, o);
+  const std::size_t best = choice.best;
   const FineOutcome& fo = runs[best];
   r.T_camera_lidar = fo.T;
   r.history = fo.history;
@@ -249,20 +247,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   r.fine_starts = static_cast<int>(runs.size());
   r.chosen_start = static_cast<int>(best);
   if (fo.failure != FailureReason::kNone) return finish(fo.failure, fo.reason);
-  std::string ambiguity;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == best || runs[k].failure != FailureReason::kNone || !runs[k].settled()) continue;
-    const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
-    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) &&
-        runs[k].match_fraction >= fo.match_fraction - o.ambiguity_margin) {
-      std::ostringstream s;
-      s.precision(3);
-      s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
-        << "% of the visible edge points matched, " << dr << " deg / " << dt << " cm apart";
-      ambiguity = s.str();
-      break;
-    }
-  }
+  const std::string& ambiguity = choice.ambiguity;
   const bool settled = fo.settled();
   const SolverResult& last = fo.last;
   const std::vector<LineResidual>& residuals = fo.residuals;

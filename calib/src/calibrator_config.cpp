@@ -93,6 +93,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("ambiguity_rotation_deg", o.ambiguity_rotation_deg);
   f("ambiguity_translation_cm", o.ambiguity_translation_cm);
   f("ambiguity_margin", o.ambiguity_margin);
+  f("ambiguity_cost_ratio", o.ambiguity_cost_ratio);
   f("jackknife_groups", o.jackknife_groups);
   f("jackknife_cell_px", o.jackknife_cell_px);
   f("independence_cell_px", o.independence_cell_px);
@@ -227,15 +228,18 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
   *options = o;
 }
 
-std::string applyCalibratorConfigFile(const std::filesystem::path& file, CalibratorOptions* options) {
-  const std::string text = readText(file);
-  applyCalibratorConfig(text, file.string(), options);
+std::string applyCalibratorConfigText(const std::string& text, const std::string& source, CalibratorOptions* options) {
+  applyCalibratorConfig(text, source, options);
   try {
     const YAML::Node root = YAML::Load(text);
     if (root.IsMap() && root["lidar_edges"]) return yamlToJson(root["lidar_edges"]).dump();
   } catch (const YAML::Exception&) {
   }
   return "";
+}
+
+std::string applyCalibratorConfigFile(const std::filesystem::path& file, CalibratorOptions* options) {
+  return applyCalibratorConfigText(readText(file), file.string(), options);
 }
 
 }  // namespace mfcalib::calib

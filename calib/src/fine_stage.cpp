@@ -45,6 +45,30 @@ double matchFraction(const std::vector<MatchResult>& matches) {
   return visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
 }
 
+std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchResult>& matches) {
+  std::array<double, kNumEdgeTypes> out{};
+  for (int t = 0; t < kNumEdgeTypes; ++t) {
+    std::size_t visible = 0, matched = 0;
+    for (const auto& mr : matches) {
+      visible += mr.counts[static_cast<std::size_t>(t)].points - mr.counts[static_cast<std::size_t>(t)].outside;
+      matched += mr.counts[static_cast<std::size_t>(t)].matched;
+    }
+    out[static_cast<std::size_t>(t)] = visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
+  }
+  return out;
+}
+
+std::string describeMatchFraction(const std::vector<MatchResult>& matches) {
+  static const char* const kShort[kNumEdgeTypes] = {"dc", "dd", "int"};
+  const auto per = matchFractionPerType(matches);
+  std::ostringstream s;
+  s.precision(3);
+  s << "matched fraction " << matchFraction(matches) << " (";
+  for (int t = 0; t < kNumEdgeTypes; ++t) s << (t ? ", " : "") << kShort[t] << " " << per[static_cast<std::size_t>(t)];
+  s << ")";
+  return s.str();
+}
+
 namespace {
 std::string num(double v) {
   std::ostringstream s;

@@ -3,6 +3,7 @@
 // lines) and Ceres optimisation while the match distance shrinks. The calibrator runs it from
 // several starts (the coarse stage's best poses and the guess) and keeps the one that explains the
 // most LiDAR edges; two different poses explaining about as many mean the scene is ambiguous.
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -30,6 +31,10 @@ struct FineOutcome {
 
 /// Matched / visible (projecting into the image) points over all views and types.
 double matchFraction(const std::vector<MatchResult>& matches);
+/// The same per edge type (0 for a type with no visible points).
+std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchResult>& matches);
+/// "matched fraction 0.735 (dc 0.80, dd 0.70, int 0.72)" for progress lines.
+std::string describeMatchFraction(const std::vector<MatchResult>& matches);
 
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,

@@ -15,9 +15,10 @@ namespace mfcalib::calib {
 
 void GroundPlaneOptions::check() const {
   if (!(max_tilt_deg > 0.0 && max_tilt_deg < 90.0) || !(min_depth_m >= 0.0) || !(tolerance_m > 0.0) ||
-      iterations < 1 || sample_pixels < 100 || !(min_inlier_fraction >= 0.0 && min_inlier_fraction < 1.0))
+      iterations < 1 || sample_pixels < 100 || !(min_inlier_fraction >= 0.0 && min_inlier_fraction < 1.0) ||
+      !(neighbour_deg > 0.0 && neighbour_deg <= 10.0))
     throw Error("GroundPlaneOptions", "need max_tilt_deg in (0, 90), min_depth_m >= 0, tolerance_m > 0, "
-                                      "iterations >= 1, sample_pixels >= 100, min_inlier_fraction in [0, 1)");
+                                      "iterations >= 1, sample_pixels >= 100, min_inlier_fraction in [0, 1), neighbour_deg in (0, 10]");
 }
 
 bool GroundPlane::contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o) const {
@@ -29,23 +30,48 @@ bool GroundPlane::contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o
 GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& o) {
   GroundPlane best;
   const int npix = img.width * img.height;
-  std::vector<Eigen::Vector3d> pts;
   if (npix <= 0) return best;
+  // A pixel supports a plane only with the pixel neighbour_deg above or below it on the plane too:
+  // on a ground, the rows next to a point continue along the ground; a horizontal band across
+  // vertical walls and boards (three points at about one height on two of them define such a
+  // plane) leaves the plane within a few rows.
+  const int dk = std::max(1, static_cast<int>(std::lround(o.neighbour_deg * M_PI / 180.0 / std::max(img.res_el, 1e-9))));
+  struct Sample {
+    Eigen::Vector3d x, up, down;
+    bool has_up = false, has_down = false;
+  };
+  std::vector<Sample> pts;
   const std::size_t filled = img.filled_pixels;
   const std::size_t stride = std::max<std::size_t>(1, filled / std::max<std::size_t>(1, o.sample_pixels));
   std::size_t k = 0;
-  for (int p = 0; p < npix; ++p)
-    if (img.filled(p) && k++ % stride == 0) pts.push_back(img.fg_centroid[p].cast<double>());
+  for (int p = 0; p < npix; ++p) {
+    if (!img.filled(p) || k++ % stride != 0) continue;
+    Sample s;
+    s.x = img.fg_centroid[p].cast<double>();
+    const int row = p / img.width, col = p % img.width;
+    if (row - dk >= 0 && img.filled(img.pixel(col, row - dk))) {
+      s.up = img.fg_centroid[img.pixel(col, row - dk)].cast<double>();
+      s.has_up = true;
+    }
+    if (row + dk < img.height && img.filled(img.pixel(col, row + dk))) {
+      s.down = img.fg_centroid[img.pixel(col, row + dk)].cast<double>();
+      s.has_down = true;
+    }
+    pts.push_back(s);
+  }
   if (pts.size() < 100) return best;
+  const auto supports = [&](const GroundPlane& g, const Sample& s) {
+    return g.contains(s.x, o) && ((s.has_up && g.contains(s.up, o)) || (s.has_down && g.contains(s.down, o)));
+  };
   const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
   std::size_t best_count = 0;
   Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
   double best_off = 0.0;
   for (int it = 0; it < o.iterations; ++it) {
     const std::uint64_t h = splitMix64(o.seed * 0x100000001B3ULL + static_cast<std::uint64_t>(it));
-    const Eigen::Vector3d& a = pts[h % pts.size()];
-    const Eigen::Vector3d& b = pts[splitMix64(h + 1) % pts.size()];
-    const Eigen::Vector3d& c = pts[splitMix64(h + 2) % pts.size()];
+    const Eigen::Vector3d& a = pts[h % pts.size()].x;
+    const Eigen::Vector3d& b = pts[splitMix64(h + 1) % pts.size()].x;
+    const Eigen::Vector3d& c = pts[splitMix64(h + 2) % pts.size()].x;
     Eigen::Vector3d n = (b - a).cross(c - a);
     if (n.norm() < 1e-9) continue;
     n.normalize();
@@ -57,7 +83,7 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     cand.normal = n;
     cand.offset = off;
     std::size_t count = 0;
-    for (const auto& x : pts) count += cand.contains(x, o) ? 1 : 0;
+    for (const auto& x : pts) count += supports(cand, x) ? 1 : 0;
     if (count > best_count) {
       best_count = count;
       best_n = n;
@@ -72,7 +98,7 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
   VoxelPlane fit;
   std::vector<Eigen::Vector3f> inliers;
   for (const auto& x : pts)
-    if (best.contains(x, o)) inliers.push_back(x.cast<float>());
+    if (supports(best, x)) inliers.push_back(x.x.cast<float>());
   std::vector<std::uint32_t> idx(inliers.size());
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
   const std::size_t n_in = inliers.size();

@@ -67,6 +67,7 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.intensity.ground.iterations", sp.intensity.ground.iterations);
   f("spherical.intensity.ground.sample_pixels", sp.intensity.ground.sample_pixels);
   f("spherical.intensity.ground.min_inlier_fraction", sp.intensity.ground.min_inlier_fraction);
+  f("spherical.intensity.ground.neighbour_deg", sp.intensity.ground.neighbour_deg);
   f("spherical.intensity.ground.seed", sp.intensity.ground.seed);
   f("spherical.intensity.canny_low", sp.intensity.canny_low);
   f("spherical.intensity.canny_high", sp.intensity.canny_high);

@@ -15,13 +15,13 @@ namespace {
 
 const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
 
-SphericalImage image(const std::vector<Rect>& scene, double el_min, double el_max) {
+SphericalImage image(const std::vector<Rect>& scene, double el_min, double el_max, double az = 25.0, double step = 0.05) {
   test::ScanSpec s;
-  s.az_min_deg = -25;
-  s.az_max_deg = 25;
+  s.az_min_deg = -az;
+  s.az_max_deg = az;
   s.el_min_deg = el_min;
   s.el_max_deg = el_max;
-  s.step_deg = 0.05;
+  s.step_deg = step;
   return buildSphericalImage(test::scan(scene, s), SphericalImageOptions{}, 0.1, 0.0, 0.15, 0.01);
 }
 
@@ -56,6 +56,18 @@ TEST(GroundPlane, NoFloorNoGround) {
   EXPECT_FALSE(findGroundPlane(walls, GroundPlaneOptions{}).found);
   const SphericalImage ceiling = image({{{6.0, 0.0, 1.5}, X, Y, 5.0, 6.0, 60.f}}, 5, 40);
   EXPECT_FALSE(findGroundPlane(ceiling, GroundPlaneOptions{}).found);
+}
+
+// A board in front of a wall, no floor: three points at about one height on the two define a
+// near-horizontal plane whose band across them holds about 5% of the pixels (enough to pass the
+// inlier fraction), but the rows above and below those pixels leave it: no ground.
+TEST(GroundPlane, ABandAcrossABoardAndAWallIsNotAGround) {
+  const std::vector<Rect> scene = {{{5.0, 0.0, 0.1}, Y, Z, 1.0, 0.6, 60.f}, {{8.0, 0.0, 0.0}, Y, Z, 8.0, 5.0, 60.f}};
+  const SphericalImage img = image(scene, -14, 14, 20.0, 0.04);  // test_spherical_edges' board scan
+  EXPECT_FALSE(findGroundPlane(img, GroundPlaneOptions{}).found);
+  GroundPlaneOptions o;
+  o.neighbour_deg = 0.05;  // the neighbour one row away: still inside the band
+  EXPECT_TRUE(findGroundPlane(img, o).found);
 }
 
 // On the ground, the intensity is divided by the cosine of the incidence; elsewhere it is kept.

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/lidar_edge_config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "scenes_dir.hpp"
@@ -22,7 +24,7 @@ namespace fs = std::filesystem;
 
 struct ValidateFlags {
   std::vector<std::string> scenes;
-  std::string output = "out/validate", scenes_dir, cache, shard;
+  std::string output = "out/validate", scenes_dir, cache, shard, config;
   std::vector<std::string> models{"avia"}, configs{"all"};
   mfcalib::validate::ValidationPlan plan;
   mfcalib::validate::SimSettings sim;
@@ -66,6 +68,12 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
   plan.lidar_models = f.models;
   plan.configs = f.configs;
+  if (!f.config.empty()) plan.calibrator_config = readText(f.config);
+  if (!plan.calibrator_config.empty()) {
+    const std::string source = f.config.empty() ? "calibrator_config" : f.config;
+    const std::string lidar_json = calib::applyCalibratorConfigText(plan.calibrator_config, source, &ro.pipeline.calibrator);
+    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, source, &ro.pipeline.lidar_edges);
+  }
   plan.check();
   ro.check();
 
@@ -97,6 +105,8 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--lidar-model", f->models, "LiDAR model(s)")->delimiter(',')->capture_default_str();
   sub.add_option("--configs", f->configs, "Calibrator configurations: all, dc, dd, int, a+b, ...-nobeam")
       ->delimiter(',')->capture_default_str();
+  sub.add_option("--config", f->config, "YAML file of calibrator options applied under every configuration "
+                                        "(as for `calibrate --config`; recorded in plan.json)");
   sub.add_option("--trials", p.trials, "Starts per scene and configuration")->capture_default_str();
   sub.add_option("--perturb-deg", p.perturb_deg, "Initial rotation error, degrees (exact)")->capture_default_str();
   sub.add_option("--perturb-cm", p.perturb_cm, "Initial translation error, cm (exact)")->capture_default_str();

@@ -31,6 +31,10 @@ struct ValidationPlan {
   double perturb_cm = 10.0;                     ///< exact initial translation error, centimetres
   std::uint64_t seed = 1;
   double integration_s = 10.0;                  ///< simulated accumulation, seconds
+  /// Calibrator options applied under every configuration (the YAML text of `--config`, as in
+  /// `mfcalib calibrate --config`); empty: the defaults. Kept in the plan so shards and the report
+  /// carry the exact options.
+  std::string calibrator_config;
 
   // Standard comparisons, one flag each.
   bool ablation = false;    ///< all edges vs each type alone vs pairs

@@ -24,6 +24,7 @@ std::string planToJson(const ValidationPlan& p) {
             {"integration_steps", p.integration_steps},
             {"max_rotation_deg", p.max_rotation_deg},
             {"max_translation_cm", p.max_translation_cm}};
+  if (!p.calibrator_config.empty()) j["calibrator_config"] = p.calibrator_config;
   return j.dump(2) + "\n";
 }
 
@@ -47,6 +48,7 @@ ValidationPlan planFromJson(const std::string& text, const std::string& source) 
     p.integration_steps = j.at("integration_steps").get<std::vector<double>>();
     p.max_rotation_deg = j.at("max_rotation_deg").get<double>();
     p.max_translation_cm = j.at("max_translation_cm").get<double>();
+    p.calibrator_config = j.value("calibrator_config", std::string());
     p.check();
     return p;
   } catch (const json::exception& e) {

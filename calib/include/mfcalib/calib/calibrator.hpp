@@ -75,7 +75,12 @@ struct CalibratorOptions {
   double probe_rotation_deg = 2.0;
   double ambiguity_rotation_deg = 0.3;     ///< starts/results closer than this (and the next) count as one pose
   double ambiguity_translation_cm = 3.0;
-  double ambiguity_margin = 0.03;          ///< another pose within this matched fraction of the best: kAmbiguous
+  double ambiguity_margin = 0.03;          ///< another pose within this matched fraction of the best: kAmbiguous ...
+  /// ... unless its robust cost per residual is more than this many times the best's (an alias fits
+  /// as many points, worse). Among poses within the margin, one whose cost per residual is this many
+  /// times lower than the most-matched one's is chosen instead (run_choice.hpp). A huge value
+  /// restores the matched-fraction-only rule.
+  double ambiguity_cost_ratio = 1.5;
   int jackknife_groups = 4;                ///< leave-one-region-group-out re-solves for the verdict (0: off)
   double jackknife_cell_px = 160.0;        ///< size of the image regions dealt to the groups, pixels
   double independence_cell_px = 4.0;       ///< matches in one image cell share kappa-neighbours: counted once for the covariance

@@ -18,6 +18,8 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
 /// Reads FILE and applies it; lidar-edge options under `lidar_edges:` are returned as JSON text
 /// (their owner parses them) — empty when absent.
 std::string applyCalibratorConfigFile(const std::filesystem::path& file, CalibratorOptions* options);
+/// The same for a text already read (`source` names it in error messages).
+std::string applyCalibratorConfigText(const std::string& text, const std::string& source, CalibratorOptions* options);
 
 /// "dc,dd,int" or full names, comma separated -> use_types. Throws mfcalib::Error on unknown names.
 std::array<bool, kNumEdgeTypes> parseEdgeTypeList(const std::string& list);

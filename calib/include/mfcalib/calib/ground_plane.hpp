@@ -16,6 +16,7 @@ struct GroundPlaneOptions {
   int iterations = 300;          ///< RANSAC hypotheses (deterministic: drawn from `seed`)
   std::size_t sample_pixels = 20000;  ///< pixels scored per hypothesis (a fixed stride over the image)
   double min_inlier_fraction = 0.05;  ///< of the scored pixels, else no ground
+  double neighbour_deg = 1.0;    ///< a pixel counts only with the pixel this far above or below it on the plane too
   std::uint64_t seed = 1;
   void check() const;  ///< throws mfcalib::Error
 };

@@ -1,0 +1,48 @@
+// The choice among fine-stage runs (see run_choice.hpp).
+#include "run_choice.hpp"
+
+#include <limits>
+#include <sstream>
+
+#include "mfcalib/core/metrics.hpp"
+
+namespace mfcalib::calib {
+
+double costPerResidual(const FineOutcome& f) {
+  return f.residuals.empty() ? std::numeric_limits<double>::infinity()
+                             : f.final_cost / static_cast<double>(f.residuals.size());
+}
+
+RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o) {
+  RunChoice c;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (runs[k].failure != FailureReason::kNone) continue;
+    if (!c.any_ok || runs[k].match_fraction > runs[c.best].match_fraction) c.best = k;
+    c.any_ok = true;
+  }
+  if (!c.any_ok) return c;
+  const double most = runs[c.best].match_fraction;
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (runs[k].failure == FailureReason::kNone && runs[k].settled() && runs[k].match_fraction >= most - o.ambiguity_margin &&
+        costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
+      c.best = k;
+  const FineOutcome& fo = runs[c.best];
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k == c.best || runs[k].failure != FailureReason::kNone || !runs[k].settled()) continue;
+    const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) &&
+        runs[k].match_fraction >= fo.match_fraction - o.ambiguity_margin &&
+        costPerResidual(runs[k]) <= o.ambiguity_cost_ratio * costPerResidual(fo)) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
+        << "% of the visible edge points matched, " << dr << " deg / " << dt << " cm apart, robust cost per residual "
+        << costPerResidual(fo) << " and " << costPerResidual(runs[k]);
+      c.ambiguity = s.str();
+      break;
+    }
+  }
+  return c;
+}
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,31 @@
+#pragma once
+// Which fine-stage run becomes the result, and whether another one makes the scene ambiguous
+// (calibrator.cpp runs the fine stage from several starts and probes).
+//
+// The run that explains the most visible edges wins, unless another settled run explains about as
+// many (within ambiguity_margin) with a clearly tighter fit: an alias (paint stripes one period
+// off, a facade's next window) matches as many points, with larger residuals. Measured on the open
+// scene with the ground compensation on: robust cost per residual 0.47 at an alias 0.55 deg / 4.6 cm
+// off against 0.235 at the truth, matched fractions 0.735 and 0.738. Another settled, distinct run
+// within the margin whose cost per residual is within ambiguity_cost_ratio of the winner's makes
+// the result ambiguous.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "fine_stage.hpp"
+
+namespace mfcalib::calib {
+
+struct RunChoice {
+  std::size_t best = 0;   ///< index of the chosen run (the first when none finished without a failure)
+  bool any_ok = false;    ///< some run finished without a hard failure
+  std::string ambiguity;  ///< non-empty: the message naming the rival run
+};
+
+/// Robust cost per residual of a run's last round (infinity without residuals).
+double costPerResidual(const FineOutcome& f);
+
+RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o);
+
+}  // namespace mfcalib::calib
