@@ -112,14 +112,26 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   auto t = std::chrono::steady_clock::now();
   std::vector<std::vector<MatchPoint>> points;
   std::vector<std::vector<Eigen::Vector3d>> coarse_points(views.size()), coarse_dirs(views.size());
-  std::size_t used = 0;
+  // `points` holds the primary points, `points_all` every point: the intensity edges that only the
+  // ground's incidence compensation reveals (a corridor's floor tiles, a plaza's paint seen at
+  // grazing incidence) are many and periodic, and from 20 px wide matches they pull the pose into
+  // aliases (corridor: a start accepted 0.42 deg / 6.7 cm off with 66 % of the points matched,
+  // 80 % at the truth). The pose is found without them, then refined with them.
+  std::vector<std::vector<MatchPoint>> points_all;
+  std::size_t used = 0, held_back = 0;
   for (const auto& v : views) {
-    points.push_back(preparePoints(v, o, r));
-    for (const auto& m : points.back()) {
+    points_all.push_back(preparePoints(v, o, r));
+    points.emplace_back();
+    for (const auto& m : points_all.back()) {
+      if (!v.lidar_edges.points[static_cast<std::size_t>(m.source)].primary) {
+        ++held_back;
+        continue;
+      }
+      points.back().push_back(m);
       coarse_points[points.size() - 1].push_back(m.P);
       coarse_dirs[points.size() - 1].push_back(m.direction);
     }
-    used += points.back().size();
+    used += points_all.back().size();
   }
   r.addTiming("beam_correction", secondsSince(t));
   say("edge points used: " + std::to_string(used) + " (depth-continuous " + std::to_string(r.per_type[0].used_points) +
@@ -133,7 +145,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     if (diagnostics) {
       diagnostics->clear();
       for (std::size_t i = 0; i < views.size(); ++i)
-        diagnostics->push_back({points[i], matchEdges(points[i], views[i].camera, views[i].image_edges, r.T_camera_lidar,
+        diagnostics->push_back({points_all[i], matchEdges(points_all[i], views[i].camera, views[i].image_edges, r.T_camera_lidar,
                                                       o.final_max_distance_px, o.matcher)});
     }
     return r;
@@ -176,100 +188,144 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     say(s.str());
   }
 
-  // Fine stage (Sec. III-D) from several starts: the coarse stage's best poses and the guess. The
-  // edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
-  // windows); the fine stage's matched fraction tells them apart much better (measured: 0.70-0.95 at
-  // the right pose, 0.45-0.73 at wrong ones), and two different poses that explain about as many
-  // edges mean the scene itself is ambiguous.
-  std::vector<Isometry3d> starts{r.T_coarse};
-  auto distinct = [&](const Isometry3d& T) {
-    for (const auto& S : starts)
-      if (rotationErrorDeg(T, S) < o.ambiguity_rotation_deg && translationErrorCm(T, S) < o.ambiguity_translation_cm) return false;
-    return true;
-  };
-  for (const auto& c : r.coarse.candidates)
-    if (static_cast<int>(starts.size()) < o.fine_starts && distinct(c)) starts.push_back(c);
-  if (static_cast<int>(starts.size()) < o.fine_starts && distinct(T_initial)) starts.push_back(T_initial);
-  std::vector<FineOutcome> runs;
-  double match_s = 0.0, solve_s = 0.0;
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    const std::string prefix = starts.size() > 1 ? "start " + std::to_string(k + 1) + ": " : "";
-    // Rounds are narrated for the coarse stage's start only; the other starts get one summary line.
-    runs.push_back(fineStage(views, points, cameras, starts[k], T_initial, o,
-                             k == 0 ? ProgressFn([&](const std::string& m) { say(prefix + m); }) : ProgressFn()));
-    match_s += runs.back().match_s;
-    solve_s += runs.back().solve_s;
-    if (starts.size() > 1) {
-      std::ostringstream s;
-      s.precision(3);
-      s << prefix << (runs.back().failure != FailureReason::kNone
-                          ? runs.back().reason
-                          : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
-      say(s.str());
-    }
-  }
-  // The probe step: restarts from the best pose moved both ways along its weakest direction.
-  {
-    std::size_t first_best = runs.size();
-    for (std::size_t k = 0; k < runs.size(); ++k)
-      if (runs[k].failure == FailureReason::kNone &&
-          (first_best == runs.size() || runs[k].match_fraction > runs[first_best].match_fraction))
-        first_best = k;
-    if (first_best < runs.size()) {
-      const std::vector<Isometry3d> probes = probeStarts(runs[first_best], cameras, o);
-      for (std::size_t k = 0; k < probes.size(); ++k) {
-        runs.push_back(fineStage(views, points, cameras, probes[k], T_initial, o, ProgressFn()));
-        match_s += runs.back().match_s;
-        solve_s += runs.back().solve_s;
+  // One search for the pose on the points `pts`, refined with `refine_with` when given (null: no
+  // refinement), ending in the verdict written into r. Returns the failure and its reason.
+  const auto attempt = [&](const std::vector<std::vector<MatchPoint>>& pts,
+                           const std::vector<std::vector<MatchPoint>>* refine_with) -> std::pair<FailureReason, std::string> {
+    // Fine stage (Sec. III-D) from several starts: the coarse stage's best poses and the guess. The
+    // edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
+    // windows); the fine stage's matched fraction tells them apart much better (measured: 0.70-0.95 at
+    // the right pose, 0.45-0.73 at wrong ones), and two different poses that explain about as many
+    // edges mean the scene itself is ambiguous.
+    std::vector<Isometry3d> starts{r.T_coarse};
+    auto distinct = [&](const Isometry3d& T) {
+      for (const auto& S : starts)
+        if (rotationErrorDeg(T, S) < o.ambiguity_rotation_deg && translationErrorCm(T, S) < o.ambiguity_translation_cm) return false;
+      return true;
+    };
+    for (const auto& c : r.coarse.candidates)
+      if (static_cast<int>(starts.size()) < o.fine_starts && distinct(c)) starts.push_back(c);
+    if (static_cast<int>(starts.size()) < o.fine_starts && distinct(T_initial)) starts.push_back(T_initial);
+    std::vector<FineOutcome> runs;
+    double match_s = 0.0, solve_s = 0.0;
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      const std::string prefix = starts.size() > 1 ? "start " + std::to_string(k + 1) + ": " : "";
+      // Rounds are narrated for the coarse stage's start only; the other starts get one summary line.
+      runs.push_back(fineStage(views, pts, cameras, starts[k], T_initial, o,
+                               k == 0 ? ProgressFn([&](const std::string& m) { say(prefix + m); }) : ProgressFn()));
+      match_s += runs.back().match_s;
+      solve_s += runs.back().solve_s;
+      if (starts.size() > 1) {
         std::ostringstream s;
         s.precision(3);
-        s << "probe " << (k + 1) << " (" << rotationErrorDeg(probes[k], runs[first_best].T) << " deg / "
-          << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
-          << (runs.back().failure != FailureReason::kNone
-                  ? runs.back().reason
-                  : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
+        s << prefix << (runs.back().failure != FailureReason::kNone
+                            ? runs.back().reason
+                            : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
         say(s.str());
       }
     }
-  }
-  r.addTiming("matching", match_s);
-  r.addTiming("optimisation", solve_s);
-  // The run that explains the most visible edges, or about as many with a clearly tighter fit
-  // (run_choice.hpp); the first one when all stopped early.
-  const RunChoice choice = chooseRun(runs, o);
-  const std::size_t best = choice.best;
-  const FineOutcome& fo = runs[best];
-  r.T_camera_lidar = fo.T;
-  r.history = fo.history;
-  r.iterations = fo.iterations;
-  r.solver_iterations = fo.solver_iterations;
-  r.final_cost = fo.final_cost;
-  r.fine_starts = static_cast<int>(runs.size());
-  r.chosen_start = static_cast<int>(best);
-  if (fo.failure != FailureReason::kNone) return finish(fo.failure, fo.reason);
-  const std::string& ambiguity = choice.ambiguity;
-  const bool settled = fo.settled();
-  const SolverResult& last = fo.last;
-  const std::vector<LineResidual>& residuals = fo.residuals;
-  const std::vector<MatchResult>& matches = fo.matches;
-
-  // Statistics, covariance and the verdict at the final pose.
-  t = std::chrono::steady_clock::now();
-  if (settled && o.jackknife_groups >= 2) {
-    const JackknifeResult jk = regionJackknife(residuals, cameras, r.T_camera_lidar, o.solver,
-                                               JackknifeOptions{o.jackknife_groups, o.jackknife_cell_px});
-    if (jk.computed) {
-      r.covariance_jackknife = jk.covariance;
-      for (int a = 0; a < 3; ++a) {
-        r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, jk.covariance(a, a))) * 180.0 / M_PI;
-        r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, jk.covariance(3 + a, 3 + a))) * 100.0;
+    // The probe step: restarts from the best pose moved both ways along its weakest direction.
+    {
+      std::size_t first_best = runs.size();
+      for (std::size_t k = 0; k < runs.size(); ++k)
+        if (runs[k].failure == FailureReason::kNone &&
+            (first_best == runs.size() || runs[k].match_fraction > runs[first_best].match_fraction))
+          first_best = k;
+      if (first_best < runs.size()) {
+        const std::vector<Isometry3d> probes = probeStarts(runs[first_best], cameras, o);
+        for (std::size_t k = 0; k < probes.size(); ++k) {
+          runs.push_back(fineStage(views, pts, cameras, probes[k], T_initial, o, ProgressFn()));
+          match_s += runs.back().match_s;
+          solve_s += runs.back().solve_s;
+          std::ostringstream s;
+          s.precision(3);
+          s << "probe " << (k + 1) << " (" << rotationErrorDeg(probes[k], runs[first_best].T) << " deg / "
+            << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
+            << (runs.back().failure != FailureReason::kNone
+                    ? runs.back().reason
+                    : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
+          say(s.str());
+        }
       }
     }
+    // The run that explains the most visible edges, or about as many with a clearly tighter fit
+    // (run_choice.hpp); the first one when all stopped early.
+    const RunChoice choice = chooseRun(runs, o);
+    const std::size_t best = choice.best;
+    const std::vector<std::vector<MatchPoint>>* judged = &pts;
+    if (refine_with && runs[best].failure == FailureReason::kNone && runs[best].settled()) {
+      // The refinement with the held-back points, from the chosen pose at the final match distance.
+      CalibratorOptions o_refine = o;
+      o_refine.initial_max_distance_px = o.final_max_distance_px;
+      say("refining with the " + std::to_string(held_back) + " intensity edges the ground compensation revealed");
+      FineOutcome refined = fineStage(views, *refine_with, cameras, runs[best].T, T_initial, o_refine,
+                                      [&](const std::string& m) { say("refine: " + m); });
+      match_s += refined.match_s;
+      solve_s += refined.solve_s;
+      if (refined.failure == FailureReason::kNone) {
+        refined.start = runs[best].start;
+        refined.iterations += runs[best].iterations;
+        refined.solver_iterations += runs[best].solver_iterations;
+        refined.history.insert(refined.history.begin(), runs[best].history.begin(), runs[best].history.end());
+        runs[best] = std::move(refined);
+        judged = refine_with;
+      } else {
+        say("refine: " + refined.reason + "; the pose without those edges stands");
+      }
+    }
+    r.addTiming("matching", match_s);
+    r.addTiming("optimisation", solve_s);
+    const FineOutcome& fo = runs[best];
+    r.T_camera_lidar = fo.T;
+    r.history = fo.history;
+    r.iterations = fo.iterations;
+    r.solver_iterations = fo.solver_iterations;
+    r.final_cost = fo.final_cost;
+    r.fine_starts = static_cast<int>(runs.size());
+    r.chosen_start = static_cast<int>(best);
+    if (fo.failure != FailureReason::kNone) return std::make_pair(fo.failure, fo.reason);
+    const std::string& ambiguity = choice.ambiguity;
+    const bool settled = fo.settled();
+    const SolverResult& last = fo.last;
+    const std::vector<LineResidual>& residuals = fo.residuals;
+    const std::vector<MatchResult>& matches = fo.matches;
+
+    // Statistics, covariance and the verdict at the final pose.
+    t = std::chrono::steady_clock::now();
+    if (settled && o.jackknife_groups >= 2) {
+      const JackknifeResult jk = regionJackknife(residuals, cameras, r.T_camera_lidar, o.solver,
+                                                 JackknifeOptions{o.jackknife_groups, o.jackknife_cell_px});
+      if (jk.computed) {
+        r.covariance_jackknife = jk.covariance;
+        for (int a = 0; a < 3; ++a) {
+          r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, jk.covariance(a, a))) * 180.0 / M_PI;
+          r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, jk.covariance(3 + a, 3 + a))) * 100.0;
+        }
+      }
+    }
+    const Verdict verdict = judge(views, *judged, matches, residuals, last, fo.settle, o, r);
+    r.addTiming("covariance", secondsSince(t));
+    if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return std::make_pair(FailureReason::kAmbiguous, ambiguity);
+    return std::make_pair(verdict.failure, verdict.reason);
+  };
+
+  if (held_back == 0) {
+    const auto [f, why] = attempt(points, nullptr);
+    return finish(f, why);
   }
-  const Verdict verdict = judge(views, points, matches, residuals, last, fo.settle, o, r);
-  r.addTiming("covariance", secondsSince(t));
-  if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return finish(FailureReason::kAmbiguous, ambiguity);
-  return finish(verdict.failure, verdict.reason);
+  // With held-back points: the pose without them, refined with them; when that fails the verdict
+  // (a plaza whose only intensity edges are the paint the compensation reveals), the search again
+  // with every point, which is taken only if it passes.
+  const auto [f1, why1] = attempt(points, &points_all);
+  if (f1 == FailureReason::kNone) return finish(f1, why1);
+  say("not converged without the " + std::to_string(held_back) + " ground-compensation intensity edges (" +
+      failureReasonName(f1) + "): searching again with them");
+  const CalibrationResult first = r;
+  const auto [f2, why2] = attempt(points_all, nullptr);
+  if (f2 == FailureReason::kNone) return finish(f2, why2);
+  say("with them: " + why2);
+  r = first;
+  return finish(f1, why1);
 }
 
 }  // namespace mfcalib::calib

@@ -234,6 +234,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
   // --- Intensity edges: Canny, then planar and clear of depth edges.
   t0 = Clock::now();
   cv::Mat inten_mask = cv::Mat::zeros(H, W, CV_8U);
+  cv::Mat inten_primary;  // empty: every intensity edge is primary
   std::vector<Eigen::Vector3f> inten_normal(npix, Eigen::Vector3f::Zero());
   const bool use_intensity = opt.intensity.enabled && cloud.hasIntensity();
   if (use_intensity) {
@@ -245,27 +246,38 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
       I.ptr<float>()[p] = img.filled(p) ? img.intensity[p] * scale : 0.f;
       M.ptr<float>()[p] = img.filled(p) ? 1.f : 0.f;
     }
+    // Hole filling (the mean of the filled neighbours, so that Canny does not outline holes),
+    // blur and Canny on an intensity image.
+    const auto cannyOf = [&](const cv::Mat& In) {
+      cv::Mat Is, Ms;
+      cv::boxFilter(In, Is, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
+      cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
+      cv::Mat I8(H, W, CV_8U);
+      for (int p = 0; p < npix; ++p) {
+        const float v = img.filled(p) ? In.ptr<float>()[p]
+                        : Ms.ptr<float>()[p] > 0.f ? Is.ptr<float>()[p] / Ms.ptr<float>()[p] : 0.f;
+        I8.data[p] = cv::saturate_cast<std::uint8_t>(v);
+      }
+      if (opt.intensity.blur_sigma_px > 0.0)
+        cv::GaussianBlur(I8, I8, cv::Size(0, 0), opt.intensity.blur_sigma_px);
+      cv::Mat out;
+      cv::Canny(I8, out, opt.intensity.canny_low, opt.intensity.canny_high, 3, true);
+      return out;
+    };
+    cv::Mat canny = cannyOf(I);
     if (opt.intensity.incidence_compensation) {
       const GroundPlane ground = findGroundPlane(img, opt.intensity.ground);
       st.ground_found = ground.found;
       st.ground_inlier_fraction = ground.inlier_fraction;
-      if (ground.found)
+      if (ground.found) {
+        // Edges of the uncompensated image (within a pixel) are `primary`; those the division
+        // adds (paint and tiles seen at grazing incidence) are many, periodic and weakly
+        // localised, and only refine a pose found without them (calibrator.hpp).
+        cv::dilate(canny, inten_primary, cv::Mat::ones(3, 3, CV_8U));
         divideByGroundIncidence(img, ground, opt.intensity.ground, opt.intensity.min_cos_incidence, I.ptr<float>());
+        canny = cannyOf(I);
+      }
     }
-    // Fill holes with the mean of their filled neighbours, so that Canny does not outline them.
-    cv::Mat Is, Ms;
-    cv::boxFilter(I, Is, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
-    cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
-    cv::Mat I8(H, W, CV_8U);
-    for (int p = 0; p < npix; ++p) {
-      const float v = img.filled(p) ? I.ptr<float>()[p]
-                      : Ms.ptr<float>()[p] > 0.f ? Is.ptr<float>()[p] / Ms.ptr<float>()[p] : 0.f;
-      I8.data[p] = cv::saturate_cast<std::uint8_t>(v);
-    }
-    if (opt.intensity.blur_sigma_px > 0.0)
-      cv::GaussianBlur(I8, I8, cv::Size(0, 0), opt.intensity.blur_sigma_px);
-    cv::Mat canny;
-    cv::Canny(I8, canny, opt.intensity.canny_low, opt.intensity.canny_high, 3, true);
     cv::Mat near_depth;
     const int cl = opt.intensity.depth_edge_clearance_px;
     cv::dilate(depth_mask, near_depth, cv::Mat::ones(2 * cl + 1, 2 * cl + 1, CV_8U));
@@ -365,6 +377,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
             e.normal = inten_normal[p].cast<double>();
             e.intensity = img.intensity[p];
             e.range = e.point.norm();
+            e.primary = inten_primary.empty() || inten_primary.data[p] != 0;
             rows[row].inten.push_back(e);
             continue;
           }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <tuple>
 
 #include "calib/synthetic_scan.hpp"
 #include "mfcalib/calib/lidar_edges.hpp"
@@ -181,19 +182,27 @@ TEST(SphericalEdges, GroundIncidenceCompensationFindsFarPaint) {
       EXPECT_TRUE(res.spherical.ground_found);
       EXPECT_GT(res.spherical.ground_inlier_fraction, 0.9);
     }
-    std::size_t near = 0, far = 0;
+    std::size_t near = 0, far = 0, primary = 0, n = 0;
     for (const auto& e : res.edges.points) {
       if (e.type != EdgeType::kIntensity) continue;
       EXPECT_NEAR(e.point.z(), -1.6, 0.05);
       if (std::abs(e.point.x() - 12.0) < 0.25) ++near;
       if (std::abs(e.point.x() - 12.5) < 0.25) ++far;
+      primary += e.primary ? 1 : 0;
+      ++n;
     }
-    return std::make_pair(near, far);
+    if (!compensate) {
+      EXPECT_EQ(primary, n);  // without the division every edge is primary
+    }
+    return std::make_tuple(near, far, primary);
   };
   const auto without = paintEdges(false), with = paintEdges(true);
-  EXPECT_LT(without.first + without.second, 20u) << "the raw step should be under Canny's thresholds";
-  EXPECT_GT(with.first, 100u);
-  EXPECT_GT(with.second, 100u);
+  EXPECT_LT(std::get<0>(without) + std::get<1>(without), 20u) << "the raw step should be under Canny's thresholds";
+  EXPECT_GT(std::get<0>(with), 100u);
+  EXPECT_GT(std::get<1>(with), 100u);
+  // Edges the division reveals are not primary (the calibrator refines with them, calibrator.hpp);
+  // at most those near the few the raw image had are.
+  EXPECT_LE(std::get<2>(with), 3 * (std::get<0>(without) + std::get<1>(without)) + 10u);
 }
 
 TEST(SphericalEdges, RingFieldSelectsRingImage) {

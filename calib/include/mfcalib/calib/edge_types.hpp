@@ -27,6 +27,9 @@ struct LidarEdgePoint {
   double fg_intensity = 0.0;
   double bg_range = 0.0;
   double bg_intensity = 0.0;
+  /// False for intensity edges that only the ground's incidence compensation reveals
+  /// (spherical_edges.hpp): the calibrator finds the pose without them and then refines it with them.
+  bool primary = true;
 };
 
 struct LidarEdges {

@@ -50,7 +50,7 @@ struct DepthDiscontinuousOptions {
 
 struct IntensityEdgeOptions {
   bool enabled = true;           ///< switched off (with a warning) when the cloud has no intensity
-  bool incidence_compensation = false; ///< on the ground plane, intensity / cos(incidence) before Canny (docs/validation.md)
+  bool incidence_compensation = true;  ///< on the ground plane, intensity / cos(incidence) before Canny (docs/validation.md)
   double min_cos_incidence = 0.1;      ///< floor of that cosine (84 degrees)
   GroundPlaneOptions ground;           ///< how the ground plane is found (ground_plane.hpp)
   double canny_low = 30.0;       ///< on the 8-bit mean-intensity image (Sobel 3x3, L2 gradient)
