@@ -161,17 +161,20 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
 
   // Coarse stage.
   t = std::chrono::steady_clock::now();
-  std::vector<CoarseView> cviews;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    CoarseView cv;
-    cv.points = &coarse_points[i];
-    cv.camera = &views[i].camera;
-    cv.edges = &views[i].image_edges;
-    cv.directions = &coarse_dirs[i];
-    cv.max_angle_deg = o.coarse.direction_check ? o.matcher.max_angle_deg : 0.0;
-    cviews.push_back(cv);
-  }
-  r.coarse = coarseSearch(cviews, T_initial, o.coarse);
+  const auto coarseViews = [&](std::vector<std::vector<Eigen::Vector3d>>& P, std::vector<std::vector<Eigen::Vector3d>>& D) {
+    std::vector<CoarseView> cviews;
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      CoarseView cv;
+      cv.points = &P[i];
+      cv.camera = &views[i].camera;
+      cv.edges = &views[i].image_edges;
+      cv.directions = &D[i];
+      cv.max_angle_deg = o.coarse.direction_check ? o.matcher.max_angle_deg : 0.0;
+      cviews.push_back(cv);
+    }
+    return cviews;
+  };
+  r.coarse = coarseSearch(coarseViews(coarse_points, coarse_dirs), T_initial, o.coarse);
   r.addTiming("coarse", secondsSince(t));
   if (r.coarse.visible_initial < 10)
     return finish(FailureReason::kNotVisible, "with the initial guess only " + std::to_string(r.coarse.visible_initial) + " of " +
@@ -321,8 +324,26 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   say("not converged without the " + std::to_string(held_back) + " ground-compensation intensity edges (" +
       failureReasonName(f1) + "): searching again with them");
   const CalibrationResult first = r;
+  // The coarse stage again too, on every point: with the paint, a plaza's coarse stage lands in
+  // the right basin where its primary edges alone (a few poles) do not.
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    coarse_points[i].clear();
+    coarse_dirs[i].clear();
+    for (const auto& m : points_all[i]) {
+      coarse_points[i].push_back(m.P);
+      coarse_dirs[i].push_back(m.direction);
+    }
+  }
+  t = std::chrono::steady_clock::now();
+  r.coarse = coarseSearch(coarseViews(coarse_points, coarse_dirs), T_initial, o.coarse);
+  r.addTiming("coarse", secondsSince(t));
+  r.T_coarse = r.coarse.T_camera_lidar;
   const auto [f2, why2] = attempt(points_all, nullptr);
-  if (f2 == FailureReason::kNone) return finish(f2, why2);
+  if (f2 == FailureReason::kNone) {
+    r.warnings.push_back("the pose was found only with the " + std::to_string(held_back) +
+                         " intensity edges the ground compensation revealed (without them: " + why1 + ")");
+    return finish(f2, why2);
+  }
   say("with them: " + why2);
   r = first;
   return finish(f1, why1);
