@@ -77,6 +77,20 @@ TEST(Plan, Configurations) {
   EXPECT_THROW(p.check(), Error);  // no scenes
 }
 
+TEST(Plan, JsonRoundTripKeepsTheCalibratorConfig) {
+  // `validate --config` puts its YAML into the plan so that shards and `merge` carry it.
+  ValidationPlan p = smallPlan();
+  p.calibrator_config = "lidar_edges:\n  spherical:\n    intensity:\n      incidence_compensation: false\n";
+  const ValidationPlan q = planFromJson(planToJson(p), "plan.json");
+  EXPECT_EQ(q.calibrator_config, p.calibrator_config);
+  EXPECT_EQ(q.scenes, p.scenes);
+  EXPECT_EQ(q.trials, p.trials);
+  // A plan without options (the defaults) has no key, and one written before the key existed reads.
+  const std::string plain = planToJson(smallPlan());
+  EXPECT_EQ(plain.find("calibrator_config"), std::string::npos);
+  EXPECT_TRUE(planFromJson(plain, "plan.json").calibrator_config.empty());
+}
+
 TEST(Records, JsonAndCsvRoundTrip) {
   TrialRecord r;
   r.spec.scene = "office";
