@@ -128,11 +128,21 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
         continue;
       }
       points.back().push_back(m);
-      coarse_points[points.size() - 1].push_back(m.P);
-      coarse_dirs[points.size() - 1].push_back(m.direction);
     }
     used += points_all.back().size();
   }
+  // The coarse stage's input: the points and directions of `pts`, per view.
+  const auto fillCoarse = [&](const std::vector<std::vector<MatchPoint>>& pts) {
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      coarse_points[i].clear();
+      coarse_dirs[i].clear();
+      for (const auto& m : pts[i]) {
+        coarse_points[i].push_back(m.P);
+        coarse_dirs[i].push_back(m.direction);
+      }
+    }
+  };
+  fillCoarse(points);
   r.addTiming("beam_correction", secondsSince(t));
   say("edge points used: " + std::to_string(used) + " (depth-continuous " + std::to_string(r.per_type[0].used_points) +
       ", depth-discontinuous " + std::to_string(r.per_type[1].used_points) + ", intensity " +
@@ -229,11 +239,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     }
     // The probe step: restarts from the best pose moved both ways along its weakest direction.
     {
-      std::size_t first_best = runs.size();
-      for (std::size_t k = 0; k < runs.size(); ++k)
-        if (runs[k].failure == FailureReason::kNone &&
-            (first_best == runs.size() || runs[k].match_fraction > runs[first_best].match_fraction))
-          first_best = k;
+      const std::size_t first_best = mostMatched(runs);
       if (first_best < runs.size()) {
         const std::vector<Isometry3d> probes = probeStarts(runs[first_best], cameras, o);
         for (std::size_t k = 0; k < probes.size(); ++k) {
@@ -326,14 +332,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   const CalibrationResult first = r;
   // The coarse stage again too, on every point: with the paint, a plaza's coarse stage lands in
   // the right basin where its primary edges alone (a few poles) do not.
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    coarse_points[i].clear();
-    coarse_dirs[i].clear();
-    for (const auto& m : points_all[i]) {
-      coarse_points[i].push_back(m.P);
-      coarse_dirs[i].push_back(m.direction);
-    }
-  }
+  fillCoarse(points_all);
   t = std::chrono::steady_clock::now();
   r.coarse = coarseSearch(coarseViews(coarse_points, coarse_dirs), T_initial, o.coarse);
   r.addTiming("coarse", secondsSince(t));
@@ -345,7 +344,9 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     return finish(f2, why2);
   }
   say("with them: " + why2);
+  const std::vector<StageTiming> timings = r.timings;  // both searches took their time
   r = first;
+  r.timings = timings;
   return finish(f1, why1);
 }
 

@@ -13,14 +13,20 @@ double costPerResidual(const FineOutcome& f) {
                              : f.final_cost / static_cast<double>(f.residuals.size());
 }
 
+std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
+  std::size_t best = runs.size();
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (runs[k].failure == FailureReason::kNone && (best == runs.size() || runs[k].match_fraction > runs[best].match_fraction))
+      best = k;
+  return best;
+}
+
 RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o) {
   RunChoice c;
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (runs[k].failure != FailureReason::kNone) continue;
-    if (!c.any_ok || runs[k].match_fraction > runs[c.best].match_fraction) c.best = k;
-    c.any_ok = true;
-  }
+  const std::size_t m = mostMatched(runs);
+  c.any_ok = m < runs.size();
   if (!c.any_ok) return c;
+  c.best = m;
   const double most = runs[c.best].match_fraction;
   for (std::size_t k = 0; k < runs.size(); ++k)
     if (runs[k].failure == FailureReason::kNone && runs[k].settled() && runs[k].match_fraction >= most - o.ambiguity_margin &&

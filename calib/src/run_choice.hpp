@@ -23,6 +23,9 @@ struct RunChoice {
   std::string ambiguity;  ///< non-empty: the message naming the rival run
 };
 
+/// The run without a hard failure that matched the largest fraction (runs.size() when none).
+std::size_t mostMatched(const std::vector<FineOutcome>& runs);
+
 /// Robust cost per residual of a run's last round (infinity without residuals).
 double costPerResidual(const FineOutcome& f);
 

@@ -248,10 +248,11 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
     }
     // Hole filling (the mean of the filled neighbours, so that Canny does not outline holes),
     // blur and Canny on an intensity image.
+    cv::Mat Ms;  // the filled pixels' count around each pixel: the same for every intensity image
+    cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
     const auto cannyOf = [&](const cv::Mat& In) {
-      cv::Mat Is, Ms;
+      cv::Mat Is;
       cv::boxFilter(In, Is, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
-      cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
       cv::Mat I8(H, W, CV_8U);
       for (int p = 0; p < npix; ++p) {
         const float v = img.filled(p) ? In.ptr<float>()[p]

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/sim/echo.hpp"
 #include "validate/beam_surfaces.hpp"
 #include "validate/plot.hpp"
 
@@ -82,16 +83,13 @@ double angleFromVerticalDeg(const Eigen::Vector3d& ray, const Eigen::Vector3d& o
 // directions theta in the tangent plane (bisection, up to 4 x `first`, the distance to one known
 // edge point `a`). For a straight edge 1/t = cos(theta - n) / d, so a least-squares sinusoid through
 // the found 1/t gives d and n. Near corners and on small curved silhouettes (a pole's top) the law
-// holds only roughly; fitting only the directions near the shortest one, or rejecting points by
-// the fit's residual, was tried and did worse (lab, street).
+// holds only roughly: `misfit` (RMS of 1/t about the fit, relative to 1/d) tells such points apart,
+// and the caller counts them as corners rather than binning them.
 bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, const Eigen::Vector3d& u_out,
                   const Eigen::Vector3d& a, double first, double* angle, Eigen::Vector3d* outward, double* misfit) {
   const Eigen::Vector3d e1 = (a - a.dot(u_out) * u_out).normalized(), e2 = u_out.cross(e1);
   constexpr int kDirs = 16;
-  Eigen::Matrix2d AtA = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d Atb = Eigen::Vector2d::Zero();
   std::vector<std::pair<Eigen::Vector2d, double>> rows;  // (cos, sin), 1 / t
-  int found = 0;
   for (int j = 0; j < kDirs; ++j) {
     const double th = 2.0 * M_PI * j / kDirs, reach = 4.0 * first;
     const Eigen::Vector3d dir = std::cos(th) * e1 + std::sin(th) * e2;
@@ -114,13 +112,15 @@ bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, cons
       const double mid = 0.5 * (lo + hi);
       (on_fg(along(mid)) ? hi : lo) = mid;
     }
-    const Eigen::Vector2d c(std::cos(th), std::sin(th));
-    AtA += c * c.transpose();
-    Atb += c * 2.0 / (lo + hi);
-    rows.emplace_back(c, 2.0 / (lo + hi));
-    ++found;
+    rows.emplace_back(Eigen::Vector2d(std::cos(th), std::sin(th)), 2.0 / (lo + hi));
   }
-  if (found < 3 || std::abs(AtA.determinant()) < 1e-9) return false;
+  Eigen::Matrix2d AtA = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d Atb = Eigen::Vector2d::Zero();
+  for (const auto& [c, inv_t] : rows) {
+    AtA += c * c.transpose();
+    Atb += c * inv_t;
+  }
+  if (rows.size() < 3 || std::abs(AtA.determinant()) < 1e-9) return false;
   const Eigen::Vector2d ab = AtA.ldlt().solve(Atb);
   if (!(ab.norm() > 0)) return false;
   // How far the found distances are from one straight edge's law (RMS of 1/t, relative to 1/d).
@@ -162,7 +162,9 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
   const Eigen::Matrix3d R = T_world_lidar.linear();
   FootprintSamplingOptions footprint;
   footprint.retro_gain = prediction.retro_max_reflectivity;
-  footprint.range_sigma_m = 299792458.0 * options.pulse_width_ns * 1e-9 / 2.0 / 2.3548200450309493;
+  sim::EchoOptions echo;
+  echo.pulse_width_ns = options.pulse_width_ns;
+  footprint.range_sigma_m = echo.rangeSigmaM();
   auto cast = [&](const Eigen::Vector3d& u) {
     sim::Ray ray;
     ray.origin = origin.cast<float>();

@@ -8,7 +8,7 @@
 // the edge point is far too dark. Hence the footprint is sampled (a Gaussian-weighted grid of ray
 // casts centred on the edge): A_fg is the weighted mean over the sub-rays on the foreground (the
 // foreground object, or anything within fg_tolerance_m of its range at the edge: one echo), A_bg
-// over the others, the background range their weighted mean range.
+// from the others (below), the background range that echo's mean range.
 //
 // A is the echo's peak, not its energy: sub-rays spread in range (a floor seen at grazing incidence
 // behind the edge) widen the echo and lower its peak, which is what the strongest-return choice
