@@ -34,6 +34,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("image_edges.canny_low", o.image_edges.canny_low);
   f("image_edges.canny_high", o.image_edges.canny_high);
   f("image_edges.blur_sigma_px", o.image_edges.blur_sigma_px);
+  f("image_edges.subpixel_blur_sigma_px", o.image_edges.subpixel_blur_sigma_px);
   f("image_edges.l2_gradient", o.image_edges.l2_gradient);
   f("image_edges.min_component_px", o.image_edges.min_component_px);
   f("beam.enabled", o.beam.enabled);

@@ -19,6 +19,7 @@ void ImageEdgeOptions::check() const {
   if (!(canny_low >= 0.0) || !(canny_high > 0.0) || canny_low > canny_high)
     throw Error("image edges: need 0 <= canny_low <= canny_high, canny_high > 0");
   if (!(blur_sigma_px >= 0.0) || blur_sigma_px > 20.0) throw Error("image edges: blur_sigma_px must be in [0, 20]");
+  if (subpixel_blur_sigma_px > 20.0) throw Error("image edges: subpixel_blur_sigma_px must be at most 20 (or < 0: blur_sigma_px)");
   if (min_component_px < 0) throw Error("image edges: min_component_px must be >= 0");
 }
 
@@ -64,11 +65,13 @@ double gradientNoiseGain(double blur_sigma_px) {
 }
 
 // Sub-pixel position of an edge pixel: along the gradient direction, a parabola through the gradient
-// magnitude at -1, 0, +1 px (bilinear samples) has its maximum at offset t in [-0.5, 0.5].
+// magnitude at -1, 0, +1 px (bilinear samples) has its maximum at offset t in [-0.5, 0.5]. Canny's
+// pixel comes from the sRGB image at the detection's blur, whose peak can sit one pixel off the
+// linear-light peak (next to a shading ramp); when a neighbour is higher, the fit moves there once.
 Eigen::Vector2d subpixelPosition(const cv::Mat& gx, const cv::Mat& gy, const cv::Mat& mag, int x, int y) {
   const float ux = gx.at<float>(y, x), uy = gy.at<float>(y, x);
   const double norm = std::hypot(ux, uy);
-  if (!(norm > 0.0) || x < 1 || y < 1 || x >= mag.cols - 2 || y >= mag.rows - 2) return {x, y};
+  if (!(norm > 0.0) || x < 3 || y < 3 || x >= mag.cols - 4 || y >= mag.rows - 4) return {x, y};
   const double dx = ux / norm, dy = uy / norm;
   auto sample = [&](double u, double v) {
     const int x0 = static_cast<int>(std::floor(u)), y0 = static_cast<int>(std::floor(v));
@@ -77,10 +80,22 @@ Eigen::Vector2d subpixelPosition(const cv::Mat& gx, const cv::Mat& gy, const cv:
     const float* r1 = mag.ptr<float>(y0 + 1);
     return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
   };
-  const double m0 = mag.at<float>(y, x), mm = sample(x - dx, y - dy), mp = sample(x + dx, y + dy);
+  double c = 0.0;  // centre of the fit, px along the gradient
+  double m0 = sample(x, y), mm = sample(x - dx, y - dy), mp = sample(x + dx, y + dy);
+  if (mm > m0 && mm > mp) {
+    c = -1.0;
+    mp = m0;
+    m0 = mm;
+    mm = sample(x - 2 * dx, y - 2 * dy);
+  } else if (mp > m0 && mp > mm) {
+    c = 1.0;
+    mm = m0;
+    m0 = mp;
+    mp = sample(x + 2 * dx, y + 2 * dy);
+  }
   const double curvature = mm - 2.0 * m0 + mp;
   if (!(curvature < 0.0)) return {x, y};
-  const double t = std::clamp(0.5 * (mm - mp) / curvature, -0.5, 0.5);
+  const double t = c + std::clamp(0.5 * (mm - mp) / curvature, -0.5, 0.5);
   return {x + t * dx, y + t * dy};
 }
 
@@ -204,7 +219,8 @@ ImageEdgeResult extractImageEdges(const Image8& image, const ImageEdgeOptions& o
     } else {
       src.convertTo(lin, CV_32F);
     }
-    if (options.blur_sigma_px > 0.0) cv::GaussianBlur(lin, lin, cv::Size(0, 0), options.blur_sigma_px);
+    const double sigma = options.subpixel_blur_sigma_px >= 0.0 ? options.subpixel_blur_sigma_px : options.blur_sigma_px;
+    if (sigma > 0.0) cv::GaussianBlur(lin, lin, cv::Size(0, 0), sigma);
     cv::Sobel(lin, gx, CV_32F, 1, 0, 3);
     cv::Sobel(lin, gy, CV_32F, 0, 1, 3);
     cv::magnitude(gx, gy, mag);

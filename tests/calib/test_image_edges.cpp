@@ -1,8 +1,11 @@
-// Image edges: Canny on drawn shapes, the component filter, the exact k-NN of the pixel index, and the
+// Image edges: Canny on drawn shapes, sub-pixel positions of steps and shaded limbs, the component
+// filter, the exact k-NN of the pixel index, and the
 // distance transform.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "mfcalib/calib/image_edges.hpp"
@@ -146,4 +149,90 @@ TEST(ImageEdges, TextureRaisesTheThresholdAboveTheNoiseFloor) {
   std::size_t on_step = 0;
   for (const auto& p : clean.edges.pixels) on_step += std::abs(p.x() - 199.5) <= 2.0 && p.y() < h / 2;
   EXPECT_GE(on_step, static_cast<std::size_t>(0.9 * h / 2));
+}
+
+namespace {
+double srgbToLinear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double linearToSrgb(double l) { return l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1.0 / 2.4) - 0.055; }
+
+/// A bar's right limb at x = limb against a background of `bg` grey levels. As the simulator renders
+/// a sunlit pole (levels from the open scene), the bar darkens from `inner` to `at_limb` over the last
+/// ramp_px, in linear light. Pixels are box-filtered in linear light, then sRGB-encoded.
+Image8 barLimb(double limb, double ramp_px, double inner = 166, double at_limb = 141, double bg = 159) {
+  Image8 im = blank(160, 40, 0);
+  auto radiance = [&](double x) {
+    if (x < 40.0 || x >= limb) return srgbToLinear(bg / 255.0);
+    const double t = std::clamp((x - (limb - ramp_px)) / ramp_px, 0.0, 1.0);
+    return (1 - t) * srgbToLinear(inner / 255.0) + t * srgbToLinear(at_limb / 255.0);
+  };
+  for (int x = 0; x < im.width; ++x) {
+    double sum = 0.0;
+    for (int s = 0; s < 200; ++s) sum += radiance(x - 0.5 + (s + 0.5) / 200.0);
+    const auto v = static_cast<std::uint8_t>(std::lround(255.0 * linearToSrgb(sum / 200.0)));
+    for (int y = 0; y < im.height; ++y) im.data[static_cast<std::size_t>(y) * im.width + x] = v;
+  }
+  return im;
+}
+
+/// Mean sub-pixel x, minus at, of the edge pixels within 2 px of x = at whose gradient rises along +x
+/// (the limb's step up to the background, not the ramp's step down inside the bar); 99 if none.
+double meanOffset(const ImageEdges& e, double at) {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < e.pixels.size(); ++i) {
+    const Eigen::Vector2d& p = e.pixels[i];
+    if (std::abs(p.x() - at) < 2.0 && p.y() > 5 && p.y() < 35 && e.normals[i].x() > 0.5f) {
+      sum += p.x() - at;
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : 99.0;
+}
+
+ImageEdgeOptions limbOptions() {
+  ImageEdgeOptions o;
+  o.auto_thresholds = false;  // a noise-free image: thresholds low enough for an 18-level step
+  o.canny_low = 4;
+  o.canny_high = 10;
+  o.min_component_px = 10;
+  return o;
+}
+}  // namespace
+
+// A plain step lands within 0.1 px of the silhouette at every sub-pixel phase.
+TEST(ImageEdges, SubpixelPositionOfAStep) {
+  for (double limb : {100.0, 100.25, 100.5, 100.75}) {
+    const double off = meanOffset(extractImageEdges(barLimb(limb, 1.0, 40, 40, 200), limbOptions()).edges, limb);
+    EXPECT_LT(std::abs(off), 0.1) << "limb at " << limb;
+  }
+}
+
+// The shading ramp just inside a low-contrast limb drags the blurred gradient's peak outward, off the
+// silhouette (the open scene's poles: 0.7 px). The sub-pixel position is found with less blur than
+// the detection uses, which halves that bias.
+TEST(ImageEdges, SubpixelPositionOfAShadedLimb) {
+  double wide = 0.0, narrow = 0.0;
+  int n = 0;
+  for (double ramp : {3.0, 5.0})
+    for (double limb : {100.0, 100.25, 100.5, 100.75}) {
+      const Image8 im = barLimb(limb, ramp);
+      ImageEdgeOptions o = limbOptions();
+      o.subpixel_blur_sigma_px = -1.0;  // the detection's blur, 1 px
+      const double w = meanOffset(extractImageEdges(im, o).edges, limb);
+      o.subpixel_blur_sigma_px = ImageEdgeOptions{}.subpixel_blur_sigma_px;
+      const double d = meanOffset(extractImageEdges(im, o).edges, limb);
+      ASSERT_LT(std::abs(w), 2.0) << "no limb edge found: ramp " << ramp << " px, limb at " << limb;
+      ASSERT_LT(std::abs(d), 2.0) << "no limb edge found: ramp " << ramp << " px, limb at " << limb;
+      wide += std::abs(w);
+      narrow += std::abs(d);
+      ++n;
+    }
+  wide /= n;
+  narrow /= n;
+  std::printf("shaded limb: mean offset %.3f px with the detection's blur, %.3f px with the default\n", wide, narrow);
+  EXPECT_LT(narrow, 0.45);
+  EXPECT_LT(narrow, 0.7 * wide);
+  ImageEdgeOptions bad;
+  bad.subpixel_blur_sigma_px = 25.0;
+  EXPECT_THROW(extractImageEdges(barLimb(100.0, 3.0), bad), Error);
 }

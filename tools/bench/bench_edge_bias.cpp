@@ -9,6 +9,7 @@
 // A calibrator started at the truth drifts by about these shifts; a type with a large mean shift is
 // the one that biases the result.
 //   bench_edge_bias CAPTURE_DIR [max_distance_px=4]
+// Environment: EDGE_BIAS_CSV=FILE writes every match at the truth; IMAGE_EDGES_CSV=FILE every image edge.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +39,18 @@ int main(int argc, char** argv) {
     std::vector<StageTiming> timings;
     const CalibrationView v = prepareView(cap, image, po, &warnings, &timings);
     const Isometry3d T = cap.ground_truth->T_camera_lidar;
+    if (const char* dump = std::getenv("IMAGE_EDGES_CSV")) {
+      // Every image edge position (sub-pixel) with its unit gradient, for plotting against the scene.
+      std::string csv = "u,v,gx,gy\n";
+      char line[96];
+      const ImageEdges& e = v.image_edges;
+      for (std::size_t i = 0; i < e.pixels.size(); ++i) {
+        const Eigen::Vector2f g = i < e.normals.size() ? e.normals[i] : Eigen::Vector2f::Zero();
+        std::snprintf(line, sizeof line, "%.3f,%.3f,%.4f,%.4f\n", e.pixels[i].x(), e.pixels[i].y(), g.x(), g.y());
+        csv += line;
+      }
+      writeTextAtomic(dump, csv);
+    }
     for (int corrected = 0; corrected < 2; ++corrected) {
       BeamCorrectionOptions bo = po.calibrator.beam;
       bo.enabled = corrected == 1;

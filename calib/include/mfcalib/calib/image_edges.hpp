@@ -35,6 +35,9 @@ struct ImageEdgeOptions {
   bool subpixel = true;           ///< move edge pixels to the gradient maximum across the edge (parabola fit)
   bool srgb_input = true;         ///< the image is sRGB-encoded: sub-pixel positions are found in linear light
   double blur_sigma_px = 1.0;     ///< Gaussian blur before Canny, pixels; 0 = no blur
+  /// Blur for the sub-pixel gradient peak, pixels; < 0: blur_sigma_px. Less than the detection's:
+  /// a shading ramp inside a limb drags a wider blur's peak outward (0.65 -> 0.38 px, test_image_edges).
+  double subpixel_blur_sigma_px = 0.5;
   bool l2_gradient = true;        ///< exact gradient magnitude instead of |gx| + |gy|
   int min_component_px = 30;      ///< drop 8-connected edge components with fewer pixels than this
   void check() const;
