@@ -157,6 +157,25 @@ TEST(Beam, SubRaysSampleTheEllipticalGaussian) {
   EXPECT_NE(a[5].along_vertical, b[5].along_vertical);
 }
 
+// What the inflation depends on: the share of the pulse energy beyond an edge at offset x. With the
+// default 32 sub-rays, averaged over pulses, it follows the Gaussian tail (the echo model's law).
+TEST(Beam, DefaultSubRaysPutTheGaussianShareBeyondAnEdge) {
+  const BeamModel& beam = lidarModel("avia").beam;
+  const BeamSampler s(beam, BeamSamplingOptions{});
+  ASSERT_EQ(s.size(), 32);
+  std::vector<SubRayOffset> off(32);
+  for (double x : {0.0, 0.39, 1.0, 1.5, 2.0}) {
+    double beyond = 0.0;
+    const int pulses = 2000;
+    for (int p = 0; p < pulses; ++p) {
+      s.offsets(1, static_cast<std::uint64_t>(p), off.data());
+      for (const SubRayOffset& q : off)
+        if (q.along_vertical > x * beam.sigmaVerticalRad()) beyond += q.weight;
+    }
+    EXPECT_NEAR(beyond / pulses, 0.5 * std::erfc(x / std::sqrt(2.0)), 0.004) << "offset " << x << " sigma";
+  }
+}
+
 TEST(Beam, FootprintAxesFollowElevation) {
   BeamModel beam = lidarModel("avia").beam;
   const BeamSampler s(beam, {});
