@@ -163,11 +163,12 @@ TEST(BeamStudy, RefusesACloudWithoutTheSimulatorsFields) {
 
 TEST(BeamStudy, FootprintSurfacesTakeTheStrongestBackgroundEchoAndCountTheSky) {
   // A plate's top edge at 5 m (z = 0). Behind it, above the edge, two walls meet in the direction
-  // 1.25 horizontal footprint sigmas left of the ray: a dark one at 12 m on the left (a Gaussian
-  // share 1 - Phi(1.25) = 0.106 of the background part of the footprint) and a bright one at 30 m
-  // on the right (share 0.894).
+  // 1 horizontal footprint sigma left of the ray: a dark one at 12 m on the left (a Gaussian share
+  // 1 - Phi(1) = 0.159 of the background part of the footprint) and a bright one at 30 m on the
+  // right (share 0.841). The split lies between two columns of the sampling grid (midpoints of
+  // half-sigma cells), not on one.
   const BeamModel beam = lidarModel("avia").beam;
-  const double split = std::tan(1.25 * beam.sigmaHorizontalRad()), share_right = 0.5 * std::erfc(-1.25 / std::sqrt(2.0));
+  const double split = std::tan(1.0 * beam.sigmaHorizontalRad()), share_right = 0.5 * std::erfc(-1.0 / std::sqrt(2.0));
   auto wall = [](double d, double y_lo, double y_hi, float rho, std::uint32_t id) {
     Rect r = plate(d, 100.0);
     r.center = {d, 0.5 * (y_lo + y_hi), 50.0};
@@ -191,7 +192,7 @@ TEST(BeamStudy, FootprintSurfacesTakeTheStrongestBackgroundEchoAndCountTheSky) {
   EXPECT_NEAR(fg_range, 5.0, 1e-3);
   EXPECT_NEAR(s.fg_reflectivity, 0.3, 0.005);
   EXPECT_FALSE(s.bg_absent);
-  // Echoes per unit of footprint: 0.9 x 0.894 / 900 on the right beats 0.2 x 0.106 / 144.
+  // Echoes per unit of footprint: 0.9 x 0.841 / 900 on the right beats 0.2 x 0.159 / 144.
   EXPECT_NEAR(s.bg_range, 30.0, 0.01);
   EXPECT_NEAR(s.bg_reflectivity, 0.9 * share_right, 0.01);
   // Sky on the right instead: the left wall's echo, on its share only.
@@ -205,4 +206,51 @@ TEST(BeamStudy, FootprintSurfacesTakeTheStrongestBackgroundEchoAndCountTheSky) {
   EXPECT_TRUE(s.bg_absent);
   // Far above the edge no sub-ray reaches the plate: no surfaces.
   EXPECT_FALSE(surfaces(Eigen::Vector3d(1.0, 0.0, 0.2)));
+}
+
+TEST(BeamStudy, PredictsAtTheEndOfTheInflationBehindAGrazingLid) {
+  // A crate at 18 m seen from 0.86 m above its lid (the open scene's): a bright front face and, above
+  // it, the lid at grazing incidence (cos 0.046), 1.2 footprint sigmas tall in the scan; the
+  // silhouette is the lid's far edge, with sky behind. The last pulses that still report the crate
+  // see only the dim lid: a footprint centred on the edge averages in the front face and predicts
+  // the sky-backed limit of the beam's tail (2.15 sigma); centred where the inflation ends it comes
+  // within 30% (measured 49.7 mm, 62.7 predicted, 82.4 centred on the edge). Not within the issue's
+  // 20%: the lid's echo, spread over a metre of range, is weaker still than the model has it.
+  AnalyticCaster caster;
+  Rect front = plate(18.0, 49.14);
+  front.center.z() = -0.86 - 24.57;
+  front.reflectivity = 0.5f;
+  Rect lid;
+  lid.center = {18.5, 0.0, -0.86};
+  lid.u = Eigen::Vector3d::UnitX();
+  lid.v = Eigen::Vector3d::UnitY();
+  lid.half_u = 0.5;
+  lid.half_v = 20.0;
+  lid.reflectivity = 0.5f;
+  caster.rects.push_back(front);
+  caster.rects.push_back(lid);
+  const Eigen::Vector3d up = Eigen::Vector3d(0.86, 0.0, 19.0).normalized();  // normal of the LiDAR-edge plane
+  const StudyRun r = run(caster, [&](const Eigen::Vector3d& p) { return std::asin(p.normalized().dot(up)); });
+  ASSERT_GT(r.inflation, 300);
+  EXPECT_GT(r.study.measured_points, 0.95 * r.inflation);
+  EXPECT_NEAR(measuredMeanRad(r.study), r.exact_mean_rad, 0.02 * r.exact_mean_rad);
+  int compared = 0;
+  for (const auto& b : r.study.bins) {
+    if (b.points < 100) continue;
+    ++compared;
+    EXPECT_NEAR(b.ratio(), 1.0, 0.30) << "bin " << b.range_lo_m << "-" << b.range_hi_m << " m";
+  }
+  EXPECT_GT(compared, 0);
+  // Centred on the edge alone, the prediction is off by more than twice as much.
+  const BeamModel beam = lidarModel("avia").beam;
+  const Eigen::Vector3d edge = Eigen::Vector3d(19.0, 0.0, -0.86).normalized();
+  calib::EdgeSurfaces s;
+  double fg_range = 0.0;
+  ASSERT_TRUE(validate::footprintSurfaces(caster, Isometry3d::Identity(), edge, 1, beam, {}, &s, &fg_range));
+  calib::BeamCorrectionOptions prediction;
+  const double at_edge = calib::predictedInflation(fg_range, up, edge, beam, prediction, s);
+  const double measured = 2.0 * r.exact_mean_rad * fg_range;
+  std::printf("lid: measured %.1f mm, predicted %.1f mm at the inflation's end, %.1f mm centred on the edge\n",
+              1000 * measured, 1000 * r.study.bins.front().predicted_m, 1000 * at_edge);
+  EXPECT_GT(at_edge - measured, 2.0 * std::abs(r.study.bins.front().predicted_m - measured));
 }

@@ -5,7 +5,7 @@
 // return lies on the foreground. The expected inflation is the integral of that fraction beyond the
 // silhouette, E[e] = int_0^inf P(fg | x) dx: what the beam study measures as twice the mean offset
 // of the inflation points. It is printed next to calib::predictedInflation given the surfaces the
-// footprint sees at the edge (validate::footprintSurfaces, as in the beam study), and the reflectivity
+// pulses at the end of the inflation see (validate::predictAtEdge, as in the beam study), and the reflectivity
 // the simulator reports for pulses wholly on and wholly off the foreground.
 //
 //   bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] [lidar_model=avia]
@@ -144,11 +144,12 @@ int main(int argc, char** argv) {
     sim::EchoOptions echo;
     echo.pulse_width_ns = model.pulse_width_ns;
     footprint.range_sigma_m = echo.rangeSigmaM();
-    calib::EdgeSurfaces surfaces;
-    double fg_range = h0.distance;
-    const bool known = validate::footprintSurfaces(caster, T, u_edge, fg, model.beam, footprint, &surfaces, &fg_range);
-    const double predicted = calib::predictedInflation(fg_range, o, u_edge, model.beam, prediction,
-                                                       known ? surfaces : calib::EdgeSurfaces{});
+    validate::EdgePrediction edge;
+    const bool known = validate::predictAtEdge(caster, T, u_edge, o, u_edge, fg, model.beam, footprint, prediction, &edge);
+    const calib::EdgeSurfaces& surfaces = edge.surfaces;
+    const double fg_range = known ? edge.fg_range_m : h0.distance;
+    const double predicted = known ? edge.inflation_m
+                                   : calib::predictedInflation(fg_range, o, u_edge, model.beam, prediction, {});
     const double sigma_m = sigma * fg_range;
     std::printf("foreground object %u (%s) at %.3f m; silhouette %.4f deg from the point; footprint sigma across "
                 "the edge %.4f deg (%.2f mm)\n",

@@ -46,7 +46,9 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         md << "### " << scene << " (" << model << ")\n\n"
            << r.inflation_points << " inflation points, " << r.measured_points << " measured on straight edges, "
            << r.corner_points << " at corners (not binned); worst bin |predicted/measured - 1| = "
-           << r.worst_ratio_error << ".\n\n"
+           << r.worst_ratio_error << "; over the " << r.large_bins << " bins of " << study.large_bin_points
+           << " points or more " << r.worst_large_ratio_error << ", " << r.large_bins_on_target << " of them within "
+           << 100.0 * study.target_ratio_error << "%.\n\n"
            << beamBinsMarkdown(r) << "\n";
         if (!r.bins.empty()) {
           const std::string png = "beam_" + scene + "_" + model + ".png";

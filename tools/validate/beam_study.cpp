@@ -24,6 +24,7 @@ void BeamStudyOptions::check() const {
   if (!(min_jump_m >= 0) || !(min_jump_relative >= 0)) throw Error("beam study: min_jump_m and min_jump_relative must be >= 0");
   if (!(pulse_width_ns > 0)) throw Error("beam study: pulse_width_ns must be positive");
   if (!(max_edge_misfit > 0)) throw Error("beam study: max_edge_misfit must be positive");
+  if (large_bin_points < 1 || !(target_ratio_error > 0)) throw Error("beam study: large_bin_points must be >= 1 and target_ratio_error > 0");
 }
 
 namespace {
@@ -212,17 +213,16 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     }
     a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
     // The two surfaces at the edge, from the geometry, as the footprint centred on it sees them.
-    calib::EdgeSurfaces surfaces;
-    double fg_range = range;
-    if (!footprintSurfaces(caster, T_world_lidar, a, o, beam, footprint, &surfaces, &fg_range)) continue;
+    EdgePrediction predicted;
+    if (!predictAtEdge(caster, T_world_lidar, a, outward, u_out, o, beam, footprint, prediction, &predicted)) continue;
     BeamSample s;
     s.point = p;
     s.object = o;
     s.range_m = range;
     s.measured_m = angle * range;
     s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
-    s.predicted_m = calib::predictedInflation(fg_range, outward, u_out, beam, prediction, surfaces);
-    s.surfaces = surfaces;
+    s.predicted_m = predicted.inflation_m;
+    s.surfaces = predicted.surfaces;
     result.samples.push_back(s);
   }
   result.measured_points = static_cast<int>(result.samples.size());
@@ -254,6 +254,11 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     b.measured_quantile_m = quantileOf(v.first, options.quantile);
     b.predicted_quantile_m = quantileOf(v.second, options.quantile);
     result.worst_ratio_error = std::max(result.worst_ratio_error, std::abs(b.ratio() - 1.0));
+    if (b.points >= options.large_bin_points) {
+      ++result.large_bins;
+      if (std::abs(b.ratio() - 1.0) <= options.target_ratio_error) ++result.large_bins_on_target;
+      result.worst_large_ratio_error = std::max(result.worst_large_ratio_error, std::abs(b.ratio() - 1.0));
+    }
     result.bins.push_back(b);
   }
   return result;

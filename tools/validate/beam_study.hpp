@@ -38,6 +38,8 @@ struct BeamStudyOptions {
   int orientation_bins = 3;          ///< bins of the outward direction's angle from the footprint's vertical axis, over [0, 90] deg
   double quantile = 0.95;            ///< the reference quantile a bin also reports
   int min_points_per_bin = 20;
+  int large_bin_points = 100;        ///< bins of at least this many points are the ones the target is judged on
+  double target_ratio_error = 0.2;   ///< the issue's target: |predicted/measured - 1| at most this
   int max_points = 200000;           ///< cap on inflation points examined (evenly subsampled)
   /// Only points whose central ray finds nothing, or a background farther than the foreground by
   /// max(min_jump_m, min_jump_relative x range), count: the depth jumps the calibrator's extractor
@@ -81,6 +83,9 @@ struct BeamStudyResult {
   int measured_points = 0;    ///< for which the edge was found, on a straight edge (binned)
   int corner_points = 0;      ///< edge found, but not straight within the footprint (max_edge_misfit)
   double worst_ratio_error = 0;  ///< max |predicted/measured - 1| over bins
+  double worst_large_ratio_error = 0;  ///< the same over bins of at least large_bin_points
+  int large_bins = 0;                  ///< bins of at least large_bin_points
+  int large_bins_on_target = 0;        ///< of those, within target_ratio_error
 };
 
 /// `cloud` is the simulator's output (LiDAR frame, fields label, x0 y0 z0, object); `caster` the

@@ -64,9 +64,12 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
   std::vector<sim::Ray> rays;
   std::vector<double> weights;
   const Eigen::Matrix3d R = T_world_lidar.linear();
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j) {
-      const double a = i * step, b = j * step;
+  // Midpoints of the grid's cells: no row or column of samples lies on the edge itself, where a
+  // sub-ray of the simulator lands with probability zero but a grid row would hit the foreground's
+  // grazing rim (a board's top face, a crate's lid) with the largest Gaussian weight of all.
+  for (int i = -n; i < n; ++i)
+    for (int j = -n; j < n; ++j) {
+      const double a = (i + 0.5) * step, b = (j + 0.5) * step;
       if (a * a + b * b > options.extent_sigmas * options.extent_sigmas) continue;  // an elliptical footprint
       sim::Ray ray;
       ray.origin = T_world_lidar.translation().cast<float>();
@@ -121,6 +124,29 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     }
   surfaces->bg_range = strongest.range;
   surfaces->bg_reflectivity = strongest.amplitude * strongest.range * strongest.range;
+  return true;
+}
+
+bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
+                   const Eigen::Vector3d& outward, const Eigen::Vector3d& ray, std::uint32_t fg_object,
+                   const BeamModel& beam, const FootprintSamplingOptions& options,
+                   const calib::BeamCorrectionOptions& prediction, EdgePrediction* out) {
+  const Eigen::Vector3d d = edge_dir.normalized();
+  const Eigen::Vector3d o = (outward - outward.dot(d) * d).normalized();
+  EdgePrediction p;
+  if (!footprintSurfaces(caster, T_world_lidar, d, fg_object, beam, options, &p.surfaces, &p.fg_range_m)) return false;
+  p.inflation_m = calib::predictedInflation(p.fg_range_m, outward, ray, beam, prediction, p.surfaces);
+  for (int k = 0; k < 2; ++k) {
+    const Eigen::Vector3d centre = (d + std::tan(p.inflation_m / p.fg_range_m) * o).normalized();
+    calib::EdgeSurfaces s;
+    double r = 0.0;
+    if (!footprintSurfaces(caster, T_world_lidar, centre, fg_object, beam, options, &s, &r)) break;
+    p.surfaces = s;
+    p.fg_range_m = r;
+    p.inflation_m = calib::predictedInflation(r, outward, ray, beam, prediction, s);
+    ++p.refinements;
+  }
+  *out = p;
   return true;
 }
 

@@ -28,7 +28,7 @@
 namespace mfcalib::validate {
 
 struct FootprintSamplingOptions {
-  int half_steps = 6;           ///< grid of (2n+1)^2 sub-rays per edge ...
+  int half_steps = 6;           ///< grid of (2n)^2 sub-rays (cell midpoints) per edge ...
   double extent_sigmas = 3.0;   ///< ... over +-this many footprint sigmas along each axis
   double retro_gain = 20.0;     ///< retroreflector energy gain (the simulator's retro_gain)
   double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
@@ -44,5 +44,22 @@ struct FootprintSamplingOptions {
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                        std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
                        calib::EdgeSurfaces* surfaces, double* fg_range_m);
+
+/// The echo model's prediction at an edge, from the surfaces as the pulse at the end of the inflation
+/// sees them: the footprint is centred on the edge first, then moved out along `outward` by the
+/// predicted inflation and sampled again, twice. The model's condition (the foreground's echo against
+/// the background's and the threshold) then holds the amplitudes of the pulse it is about: where the
+/// foreground darkens toward its silhouette (a crate's lid seen at grazing incidence behind its bright
+/// front face), the footprint centred on the edge averages in surfaces the last pulses do not see.
+struct EdgePrediction {
+  double inflation_m = 0.0;     ///< calib::predictedInflation, signed (negative = erosion)
+  calib::EdgeSurfaces surfaces;  ///< as sampled at the last footprint centre
+  double fg_range_m = 0.0;
+  int refinements = 0;          ///< footprint moves that found the foreground (0-2)
+};
+bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
+                   const Eigen::Vector3d& outward, const Eigen::Vector3d& ray, std::uint32_t fg_object,
+                   const BeamModel& beam, const FootprintSamplingOptions& options,
+                   const calib::BeamCorrectionOptions& prediction, EdgePrediction* out);
 
 }  // namespace mfcalib::validate
