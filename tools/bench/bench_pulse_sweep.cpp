@@ -9,6 +9,7 @@
 // the simulator reports for pulses wholly on and wholly off the foreground.
 //
 //   bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] [lidar_model=avia]
+//                     [sub_rays=32]
 //
 // X Y Z: a point on the foreground near the edge, LiDAR frame (m; the beam study's per-sample CSV
 // gives inflation points, whose direction lies just beyond an edge: step back inside with OX OY OZ).
@@ -36,7 +37,7 @@ int main(int argc, char** argv) {
   using namespace mfcalib;
   if (argc < 8) {
     std::cerr << "usage: bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] "
-                 "[lidar_model=avia]\n";
+                 "[lidar_model=avia] [sub_rays=32]\n";
     return 2;
   }
   try {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     const int per_step = argc > 8 ? std::atoi(argv[8]) : 400;
     const double step = argc > 9 ? std::atof(argv[9]) : 0.1;
     const LidarModel& model = lidarModel(argc > 10 ? argv[10] : "avia");
+    const int sub_rays = argc > 11 ? std::atoi(argv[11]) : 32;
     if (!(P.norm() > 0.1) || !(O.norm() > 0.0) || per_step < 1 || !(step > 0.0))
       throw Error("bench_pulse_sweep: the point must be over 0.1 m away, the outward direction non-zero, "
                   "pulses_per_step >= 1 and step_sigmas > 0");
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     sim::LidarSimOptions so;
     so.integration_time_s = 0.0;  // a ListPattern fires each direction once
     so.range_sigma_m = 0.0;  // which surface answers, not how noisily
+    so.sub_rays = sub_rays;
     const sim::LidarSimResult r = sim::simulateLidar(caster, model, pattern, T, so);
     const PointField* object = r.cloud.field("object");
     const PointField* time = r.cloud.field("time");
