@@ -212,7 +212,8 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
       continue;
     }
     a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
-    // The two surfaces at the edge, from the geometry, as the footprint centred on it sees them.
+    // The two surfaces at the edge, from the geometry, as the pulse where the predicted inflation ends
+    // sees them (beam_surfaces.hpp).
     EdgePrediction predicted;
     if (!predictAtEdge(caster, T_world_lidar, a, outward, u_out, o, beam, footprint, prediction, &predicted)) continue;
     BeamSample s;

@@ -43,6 +43,7 @@ void FootprintSamplingOptions::check() const {
   if (!(fg_tolerance_m >= 0.0)) throw Error("beam study: fg_tolerance_m must be >= 0");
   if (!(range_sigma_m > 0.0)) throw Error("beam study: range_sigma_m must be positive");
   if (!(echo_gap_sigmas > 0.0)) throw Error("beam study: echo_gap_sigmas must be positive");
+  if (end_refinements < 0 || end_refinements > 10) throw Error("beam study: end_refinements must be in [0, 10]");
 }
 
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
@@ -136,7 +137,7 @@ bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar
   EdgePrediction p;
   if (!footprintSurfaces(caster, T_world_lidar, d, fg_object, beam, options, &p.surfaces, &p.fg_range_m)) return false;
   p.inflation_m = calib::predictedInflation(p.fg_range_m, outward, ray, beam, prediction, p.surfaces);
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < options.end_refinements; ++k) {
     const Eigen::Vector3d centre = (d + std::tan(p.inflation_m / p.fg_range_m) * o).normalized();
     calib::EdgeSurfaces s;
     double r = 0.0;

@@ -34,6 +34,7 @@ struct FootprintSamplingOptions {
   double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
   double range_sigma_m = 0.2548;  ///< the pulse's range sigma, c tau / 2 / 2.3548 (Avia: tau = 4 ns FWHM)
   double echo_gap_sigmas = 3.0;   ///< background hits farther apart in range than this many range sigmas are separate echoes
+  int end_refinements = 2;        ///< predictAtEdge: footprint moves to where the predicted inflation ends
   void check() const;
 };
 
@@ -47,15 +48,16 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
 
 /// The echo model's prediction at an edge, from the surfaces as the pulse at the end of the inflation
 /// sees them: the footprint is centred on the edge first, then moved out along `outward` by the
-/// predicted inflation and sampled again, twice. The model's condition (the foreground's echo against
-/// the background's and the threshold) then holds the amplitudes of the pulse it is about: where the
-/// foreground darkens toward its silhouette (a crate's lid seen at grazing incidence behind its bright
-/// front face), the footprint centred on the edge averages in surfaces the last pulses do not see.
+/// predicted inflation and sampled again (options.end_refinements times). The model's condition
+/// (the foreground's echo against the background's and the threshold) then holds the amplitudes of
+/// the pulse it is about: where the foreground darkens toward its silhouette (a crate's lid seen at
+/// grazing incidence behind its bright front face), the footprint centred on the edge averages in
+/// surfaces the last pulses do not see.
 struct EdgePrediction {
   double inflation_m = 0.0;     ///< calib::predictedInflation, signed (negative = erosion)
   calib::EdgeSurfaces surfaces;  ///< as sampled at the last footprint centre
   double fg_range_m = 0.0;
-  int refinements = 0;          ///< footprint moves that found the foreground (0-2)
+  int refinements = 0;          ///< footprint moves that found the foreground (0..end_refinements)
 };
 bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                    const Eigen::Vector3d& outward, const Eigen::Vector3d& ray, std::uint32_t fg_object,
