@@ -62,12 +62,31 @@ void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* devic
   rtcSetDeviceErrorFunction(*device, nullptr, nullptr);
 }
 
-/// Normalised direction (metres along it = Embree's t); false for a zero or non-finite direction.
+/// Normalised direction (metres along it = Embree's t); false for a ray Embree must not see: a zero
+/// or non-finite direction, a non-finite origin, or a NaN or empty [tnear, tfar] interval.
 inline bool normalisedDirection(const Ray& r, Eigen::Vector3f* d) {
   const float n2 = r.direction.squaredNorm();
   if (!(n2 > 0.0f) || !std::isfinite(n2)) return false;
+  if (!r.origin.allFinite() || !(r.tnear >= 0.0f) || !(r.tnear <= r.tfar)) return false;
   *d = r.direction / std::sqrt(n2);
   return true;
+}
+
+/// Marks lane k of a packet inactive in the ray itself, not only in the valid mask. Where the CPU
+/// has no native 16-wide kernels (AVX2: measured on an AMD EPYC), Embree 3.13 traces rtcIntersect16
+/// and rtcOccluded16 through its ray-stream filter, which ignores the mask and takes a lane as
+/// active when tnear <= tfar; a stale or uninitialised lane then reaches the kernels (and Debian's
+/// build asserts on it). A finite ray with tnear > tfar is skipped on every path.
+inline void deactivateLane(RTCRay16& r, size_t k) {
+  r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
+  r.dir_x[k] = r.dir_y[k] = 0.0f;
+  r.dir_z[k] = 1.0f;
+  r.tnear[k] = 1.0f;
+  r.tfar[k] = 0.0f;
+  r.time[k] = 0.0f;
+  r.mask[k] = 0u;
+  r.id[k] = static_cast<unsigned>(k);
+  r.flags[k] = 0;
 }
 
 inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
@@ -144,7 +163,11 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
-      if (k >= n || !normalisedDirection(rays[i + k], &dirs[k])) continue;
+      if (k >= n || !normalisedDirection(rays[i + k], &dirs[k])) {
+        deactivateLane(rh.ray, k);
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        continue;
+      }
       const Ray& r = rays[i + k];
       valid[k] = -1;
       rh.ray.org_x[k] = r.origin.x();
@@ -209,7 +232,10 @@ void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
       valid[k] = 0;
       Eigen::Vector3f dir;
       if (k < n) blocked[i + k] = false;
-      if (k >= n || !normalisedDirection(rays[i + k], &dir)) continue;
+      if (k >= n || !normalisedDirection(rays[i + k], &dir)) {
+        deactivateLane(r, k);
+        continue;
+      }
       const Ray& ray = rays[i + k];
       valid[k] = -1;
       r.org_x[k] = ray.origin.x();

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 
 #include "gltf_test_util.hpp"
 #include "mfcalib/core/error.hpp"
@@ -96,6 +97,39 @@ TEST(Scene, TriangleAtExactDistanceGltfAndGlb) {
     EXPECT_NEAR(back.distance, 5.0f, 1e-5f);
     EXPECT_NEAR(back.normal.z(), -1.0f, 1e-6f);
     EXPECT_TRUE(s.bounds().contains(Eigen::Vector3f(0, 0, -5)));
+  }
+}
+
+// Invalid rays inside a packet, and packets shorter than 16: every lane Embree must not trace is
+// marked inactive in the ray itself. On an AVX2 CPU Embree 3.13 emulates 16-wide packets by its ray
+// stream, which ignores the valid mask; a NaN lane there used to abort the process (Debian's Embree
+// asserts on it) during a 30 s beam-scene capture.
+TEST(Scene, InvalidRaysAndShortPacketsAreMissesWithoutDisturbingTheirNeighbours) {
+  const fs::path dir = mfcalib::test::testDir("scene_invalid_rays");
+  planeScene(-5.0f).write(dir / "plane.glb");
+  const Scene s = Scene::load(dir / "plane.glb");
+  const float nan = std::nanf("");
+  for (size_t count : {5u, 16u, 21u}) {
+    std::vector<Ray> rays(count);
+    for (size_t i = 0; i < count; ++i) {
+      rays[i].origin = Eigen::Vector3f(0.0f, 0.0f, 0.0f);
+      rays[i].direction = Eigen::Vector3f(0.01f * static_cast<float>(i), 0.0f, -1.0f);
+    }
+    rays[1].origin.x() = nan;                              // non-finite origin
+    rays[2].direction = Eigen::Vector3f::Zero();           // no direction
+    rays[3].tnear = nan;                                   // NaN interval
+    rays[4].tnear = 2.0f, rays[4].tfar = 1.0f;             // empty interval
+    if (count > 6) rays[6].direction.y() = nan;            // non-finite direction
+    std::vector<Hit> hits(count);
+    s.intersect(rays.data(), hits.data(), count);
+    std::unique_ptr<bool[]> blocked(new bool[count]);
+    s.occluded(rays.data(), blocked.get(), count);
+    for (size_t i = 0; i < count; ++i) {
+      const bool invalid = (i >= 1 && i <= 4) || (count > 6 && i == 6);
+      EXPECT_EQ(hits[i].hit, !invalid) << count << " rays, ray " << i;
+      EXPECT_EQ(blocked[i], !invalid) << count << " rays, ray " << i;
+      if (!invalid) EXPECT_NEAR(hits[i].distance, Eigen::Vector3f(rays[i].direction).norm() * 5.0f, 1e-4f) << i;
+    }
   }
 }
 
