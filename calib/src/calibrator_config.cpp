@@ -60,6 +60,9 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("coarse.rotation_range_deg", o.coarse.rotation_range_deg);
   f("coarse.rotation_step_deg", o.coarse.rotation_step_deg);
   f("coarse.starts", o.coarse.starts);
+  f("coarse.screen_starts", o.coarse.screen_starts);
+  f("coarse.screen_rotation_step_deg", o.coarse.screen_rotation_step_deg);
+  f("coarse.parallax_steps", o.coarse.parallax_steps);
   f("coarse.translation_step_m", o.coarse.translation_step_m);
   f("coarse.max_translation_m", o.coarse.max_translation_m);
   f("coarse.min_rotation_step_deg", o.coarse.min_rotation_step_deg);

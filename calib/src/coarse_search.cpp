@@ -23,6 +23,8 @@ void CoarseOptions::check() const {
   if (!(tau_px > 0.0) || !(min_tau_px > 0.0) || min_tau_px > tau_px) throw Error("coarse: need 0 < min_tau_px <= tau_px");
   if (max_points < 10) throw Error("coarse: max_points must be >= 10");
   if (max_evaluations < 1) throw Error("coarse: max_evaluations must be >= 1");
+  if (screen_starts < 1 || screen_starts > 64) throw Error("coarse: screen_starts must be in [1, 64]");
+  if (!(screen_rotation_step_deg >= min_rotation_step_deg)) throw Error("coarse: screen_rotation_step_deg must be >= min_rotation_step_deg");
   if (!(min_improvement >= 0.0 && min_improvement < 1.0)) throw Error("coarse: min_improvement must be in [0, 1)");
 }
 
@@ -72,47 +74,64 @@ struct Candidate {
   int evaluations;
 };
 
-// Pattern search: try +-step on each tangent axis, move to the best improvement, else shrink.
-Candidate patternSearch(const std::vector<CoarseView>& views, const Isometry3d& T0, const CoarseOptions& o, int budget) {
-  Isometry3d T = T0;
-  double rot = o.rotation_step_deg / 2.0 * M_PI / 180.0, trans = o.translation_step_m;
-  const double min_rot = o.min_rotation_step_deg * M_PI / 180.0;
-  double tau = o.tau_px;
+// A pattern search that can stop and resume: try +-step on each tangent axis, move to the best
+// improvement, else halve the steps and shrink the truncation.
+struct PatternSearch {
+  Isometry3d T0, T;
+  double rot = 0.0, trans = 0.0, tau = 0.0, best = 0.0;
+  double inv_depth = 0.0;  // 1 / the depth whose image a lateral step keeps in place (0: plain steps)
   int evals = 0;
-  double best = alignmentScore(views, T, tau);
-  ++evals;
-  while (rot >= min_rot && evals < budget) {
-    Isometry3d best_T = T;
-    double best_score = best;
-    for (int axis = 0; axis < 6; ++axis) {
-      const double step = axis < 3 ? rot : trans;
-      if (step <= 0.0) continue;
-      for (int sign : {-1, 1}) {
-        Vector6d d = Vector6d::Zero();
-        d[axis] = sign * step;
-        const Isometry3d Tc = boxplus(T, d);
-        if ((Tc.translation() - T0.translation()).norm() > o.max_translation_m) continue;
-        const double s = alignmentScore(views, Tc, tau);
-        ++evals;
-        if (s < best_score - 1e-9) {
-          best_score = s;
-          best_T = Tc;
+
+  PatternSearch(const std::vector<CoarseView>& views, const Isometry3d& start, const Isometry3d& guess, const CoarseOptions& o,
+                double inverse_depth)
+      : T0(guess), T(start), rot(o.rotation_step_deg / 2.0 * M_PI / 180.0), trans(o.translation_step_m), tau(o.tau_px),
+        inv_depth(inverse_depth) {
+    best = alignmentScore(views, T, tau);
+    evals = 1;
+  }
+
+  // Runs until the rotation step falls below stop_rot (radians) or the budget is spent.
+  void run(const std::vector<CoarseView>& views, const CoarseOptions& o, double stop_rot, int budget) {
+    while (rot >= stop_rot && evals < budget) {
+      Isometry3d best_T = T;
+      double best_score = best;
+      const int axes = inv_depth > 0.0 ? 8 : 6;
+      for (int axis = 0; axis < axes; ++axis) {
+        const double step = axis < 3 ? rot : trans;
+        if (step <= 0.0) continue;
+        for (int sign : {-1, 1}) {
+          Vector6d d = Vector6d::Zero();
+          d[axis < 6 ? axis : axis - 3] = sign * step;
+          // A lateral step of the camera, turned so the points at the reference depth keep their
+          // image: exp(w, dt) P ~ P + w x P + dt, with P = (0, 0, z) on the axis, stays on the axis
+          // for w_y = -dt_x / z, w_x = dt_y / z. Rotation and lateral translation trade off along
+          // that valley (a far point's image moves alike under both), and single-axis steps across
+          // it stall: a beam-scene start stopped 16 cm off the truth with a 0.4 px worse score.
+          if (axis == 6) d[1] = -d[3] * inv_depth;
+          if (axis == 7) d[0] = d[4] * inv_depth;
+          const Isometry3d Tc = boxplus(T, d);
+          if ((Tc.translation() - T0.translation()).norm() > o.max_translation_m) continue;
+          const double s = alignmentScore(views, Tc, tau);
+          ++evals;
+          if (s < best_score - 1e-9) {
+            best_score = s;
+            best_T = Tc;
+          }
         }
       }
-    }
-    if (best_score < best) {
-      T = best_T;
-      best = best_score;
-    } else {
-      rot /= 2.0;
-      trans /= 2.0;
-      tau = std::max(o.min_tau_px, tau * 0.7);
-      best = alignmentScore(views, T, tau);  // scores with different truncation do not compare
-      ++evals;
+      if (best_score < best) {
+        T = best_T;
+        best = best_score;
+      } else {
+        rot /= 2.0;
+        trans /= 2.0;
+        tau = std::max(o.min_tau_px, tau * 0.7);
+        best = alignmentScore(views, T, tau);  // scores with different truncation do not compare
+        ++evals;
+      }
     }
   }
-  return {T, alignmentScore(views, T, o.min_tau_px), evals + 1};
-}
+};
 
 }  // namespace
 
@@ -157,10 +176,49 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
   tbb::parallel_for(std::size_t(0), grid.size(), [&](std::size_t i) { grid[i].score = alignmentScore(views, grid[i].T, o.tau_px); });
   result.evaluations = static_cast<int>(grid.size()) + 1;
   std::stable_sort(grid.begin(), grid.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
-  const std::size_t nstarts = std::min<std::size_t>(static_cast<std::size_t>(o.starts), grid.size());
-  const int budget = std::max(1, (o.max_evaluations - result.evaluations) / static_cast<int>(nstarts));
+  // Screening: the grid ranks at tau_px, which cannot tell a basin from an alias a pixel or two
+  // worse (measured: beam and open starts whose truth cell ranked below the 4th). So more grid poses
+  // are polished a little, to screen_rotation_step_deg, and re-ranked at min_tau_px, where they do
+  // separate; the best `starts` of them are then polished to the end.
+  const std::size_t nscreen = std::min<std::size_t>(static_cast<std::size_t>(std::max(o.screen_starts, o.starts)), grid.size());
+  const std::size_t nstarts = std::min<std::size_t>(static_cast<std::size_t>(o.starts), nscreen);
+  const int budget = std::max(1, (o.max_evaluations - result.evaluations) / static_cast<int>(nscreen + nstarts));
+  // The reference depth of the lateral steps: the median camera-frame depth of the points in front.
+  double inverse_depth = 0.0;
+  if (o.parallax_steps) {
+    std::vector<double> z;
+    for (const auto& v : views)
+      for (const auto& P : *v.points) {
+        const double zc = (T0 * P).z();
+        if (zc > 0.1) z.push_back(zc);
+      }
+    if (!z.empty()) {
+      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+      inverse_depth = 1.0 / z[z.size() / 2];
+    }
+  }
+  std::vector<PatternSearch> searches;
+  for (std::size_t i = 0; i < nscreen; ++i) searches.emplace_back(views, grid[i].T, T0, o, inverse_depth);
+  std::vector<double> screen(nscreen, 0.0);
+  std::vector<std::size_t> order(nscreen);
+  for (std::size_t i = 0; i < nscreen; ++i) order[i] = i;
+  if (nscreen > nstarts) {
+    const double screen_rot = o.screen_rotation_step_deg * M_PI / 180.0;
+    tbb::parallel_for(std::size_t(0), nscreen, [&](std::size_t i) {
+      searches[i].run(views, o, screen_rot, budget);
+      screen[i] = alignmentScore(views, searches[i].T, o.min_tau_px);
+    });
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return screen[a] < screen[b]; });
+  }
+  for (const auto& ps : searches) result.evaluations += ps.evals + 1;
   std::vector<Candidate> refined(nstarts);
-  tbb::parallel_for(std::size_t(0), nstarts, [&](std::size_t i) { refined[i] = patternSearch(views, grid[i].T, o, budget); });
+  const double min_rot = o.min_rotation_step_deg * M_PI / 180.0;
+  tbb::parallel_for(std::size_t(0), nstarts, [&](std::size_t i) {
+    PatternSearch& ps = searches[order[i]];
+    const int before = ps.evals;
+    ps.run(views, o, min_rot, before + budget);
+    refined[i] = {ps.T, alignmentScore(views, ps.T, o.min_tau_px), ps.evals - before + 1};
+  });
   Candidate best{T0, result.initial_score, 0};
   for (const auto& c : refined) {
     result.evaluations += c.evaluations;

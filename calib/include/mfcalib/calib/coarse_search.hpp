@@ -3,8 +3,9 @@
 // score of a pose is the mean, over (a deterministic subsample of) the projected LiDAR edge points, of
 // the image edges' distance transform truncated at tau pixels (points off the image count tau), so it
 // is robust to unmatched points and does not reward pushing points out of view. A rotation grid around
-// the guess picks the best starts; a 6-DoF pattern search (rotation and translation steps, halved when
-// no neighbour improves, with tau shrinking alongside) polishes each; the best pose wins.
+// the guess picks the best poses; a 6-DoF pattern search (rotation and translation steps, halved when
+// no neighbour improves, with tau shrinking alongside) polishes them briefly, they are re-ranked at the
+// final truncation, and the best few are polished to the end; the best pose wins.
 #include <cstddef>
 #include <vector>
 
@@ -19,6 +20,13 @@ struct CoarseOptions {
   double rotation_range_deg = 6.0;   ///< rotation grid half-width about each axis, degrees
   double rotation_step_deg = 2.0;    ///< rotation grid step, degrees
   int starts = 4;                    ///< best grid poses refined by the pattern search
+  /// Grid poses polished briefly (to screen_rotation_step_deg) and re-ranked at min_tau_px before
+  /// the best `starts` are polished to the end; at most `starts` switches the screening off.
+  int screen_starts = 12;
+  double screen_rotation_step_deg = 0.25;  ///< where the screening polish stops, degrees
+  /// The pattern search's lateral translation steps turn the camera so the points at the median
+  /// depth keep their image (steps along the rotation-translation valley, not across it).
+  bool parallax_steps = true;
   double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
   /// The search never moves the translation farther than this from the guess, metres: a CAD or
   /// tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly flat in

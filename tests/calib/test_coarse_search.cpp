@@ -1,0 +1,92 @@
+// The coarse stage on an analytic scene: from a start that lies along the rotation-translation
+// valley (a lateral camera offset whose image motion at mid depth a rotation cancels), and from the
+// paper's 5 deg / 10 cm starts, it must end in the truth's basin; its options are validated.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "mfcalib/calib/coarse_search.hpp"
+#include "mfcalib/core/error.hpp"
+#include "synthetic_scene.hpp"
+
+namespace mfcalib::calib {
+namespace {
+
+struct Fixture {
+  CameraModel cam = synth::testCamera();
+  Isometry3d T_true = synth::testExtrinsic();
+  ImageEdges edges;
+  std::vector<Eigen::Vector3d> points, dirs;
+  Fixture() {
+    const auto segs = synth::boxScene();
+    edges = synth::renderEdges(segs, cam, T_true);
+    for (const auto& p : synth::sampleEdges(segs, 0.02, 0.0, 1, synth::aviaBeam(), false).points) {
+      points.push_back(p.point);
+      dirs.push_back(p.direction);
+    }
+  }
+  CoarseResult run(const Isometry3d& T0, const CoarseOptions& o) const {
+    CoarseView v;
+    v.points = &points;
+    v.directions = &dirs;
+    v.max_angle_deg = 25.0;
+    v.camera = &cam;
+    v.edges = &edges;
+    return coarseSearch({v}, T0, o);
+  }
+};
+
+double rotDeg(const Isometry3d& a, const Isometry3d& b) { return so3Log(a.linear() * b.linear().transpose()).norm() * 180.0 / M_PI; }
+double transCm(const Isometry3d& a, const Isometry3d& b) { return (a.translation() - b.translation()).norm() * 100.0; }
+
+TEST(CoarseSearch, LeavesTheValleyBetweenRotationAndLateralTranslation) {
+  const Fixture f;
+  // 15 cm to the camera's right, turned so the boxes' mid depth (about 6.5 m) keeps its image.
+  Vector6d d = Vector6d::Zero();
+  d[3] = 0.15;
+  d[1] = -0.15 / 6.5;
+  const Isometry3d T0 = boxplus(f.T_true, d);
+  const CoarseResult r = f.run(T0, CoarseOptions{});
+  EXPECT_LT(rotDeg(r.T_camera_lidar, f.T_true), 0.1) << "from " << rotDeg(T0, f.T_true) << " deg";
+  EXPECT_LT(transCm(r.T_camera_lidar, f.T_true), 2.0) << "from " << transCm(T0, f.T_true) << " cm";
+  EXPECT_LT(r.final_score, 0.5 * r.initial_score);
+  // The premise: single-axis steps stall in this valley (measured: 1.2 deg / 16 cm; with the
+  // screening but not the turned steps, 0.44 deg / 5.6 cm).
+  CoarseOptions plain;
+  plain.parallax_steps = false;
+  const CoarseResult p = f.run(T0, plain);
+  EXPECT_GT(transCm(p.T_camera_lidar, f.T_true), 3.0);
+}
+
+TEST(CoarseSearch, BringsThePapersStartsIntoTheBasin) {
+  const Fixture f;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 6; ++trial) {
+    Eigen::Vector3d a(g(rng), g(rng), g(rng)), b(g(rng), g(rng), g(rng));
+    Vector6d d;
+    d << a.normalized() * (5.0 * M_PI / 180.0), b.normalized() * 0.10;
+    const Isometry3d T0 = boxplus(f.T_true, d);
+    const CoarseResult r = f.run(T0, CoarseOptions{});
+    // The fine stage's basin is about 1 deg / 5 cm wide (validation.md's basin sweep).
+    EXPECT_LT(rotDeg(r.T_camera_lidar, f.T_true), 0.3) << "trial " << trial;
+    EXPECT_LT(transCm(r.T_camera_lidar, f.T_true), 3.0) << "trial " << trial;
+    ASSERT_FALSE(r.candidates.empty());
+  }
+}
+
+TEST(CoarseSearch, OptionsAreChecked) {
+  CoarseOptions o;
+  EXPECT_NO_THROW(o.check());
+  o.screen_starts = 0;
+  EXPECT_THROW(o.check(), Error);
+  o = CoarseOptions{};
+  o.screen_rotation_step_deg = 0.01;  // below min_rotation_step_deg
+  EXPECT_THROW(o.check(), Error);
+  o = CoarseOptions{};
+  o.screen_starts = 1;  // at most `starts`: no screening, still valid
+  EXPECT_NO_THROW(o.check());
+}
+
+}  // namespace
+}  // namespace mfcalib::calib
