@@ -63,6 +63,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("coarse.screen_starts", o.coarse.screen_starts);
   f("coarse.screen_rotation_step_deg", o.coarse.screen_rotation_step_deg);
   f("coarse.parallax_steps", o.coarse.parallax_steps);
+  f("coarse.view_cone_only", o.coarse.view_cone_only);
   f("coarse.translation_step_m", o.coarse.translation_step_m);
   f("coarse.max_translation_m", o.coarse.max_translation_m);
   f("coarse.min_rotation_step_deg", o.coarse.min_rotation_step_deg);

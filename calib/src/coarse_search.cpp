@@ -68,6 +68,22 @@ double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T,
 
 namespace {
 
+// Half-angle (radians) of the cone about the optical axis that the search can bring into the image:
+// the widest ray through the image border, plus the rotation grid's diagonal and a 5 degree margin
+// for the pattern search and the translation.
+double viewConeRad(const CameraModel& cam, const CoarseOptions& o) {
+  double widest = 0.0;
+  const double w = cam.width - 1.0, h = cam.height - 1.0;
+  for (const Eigen::Vector2d& uv : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h), Eigen::Vector2d(w, h),
+                                   Eigen::Vector2d(w / 2, 0), Eigen::Vector2d(w / 2, h), Eigen::Vector2d(0, h / 2),
+                                   Eigen::Vector2d(w, h / 2)}) {
+    Eigen::Vector3d ray;
+    if (!cam.unproject(uv, &ray)) return M_PI;  // cannot tell: keep everything
+    widest = std::max(widest, std::acos(std::clamp(ray.normalized().z(), -1.0, 1.0)));
+  }
+  return std::min(M_PI, widest + (o.rotation_range_deg * std::sqrt(3.0) + 5.0) * M_PI / 180.0);
+}
+
 struct Candidate {
   Isometry3d T;
   double score;
@@ -138,18 +154,41 @@ struct PatternSearch {
 CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometry3d& T0, const CoarseOptions& o) {
   o.check();
   const auto t0 = std::chrono::steady_clock::now();
+  // Only points that any pose of the search can bring into the image take part: a 360-degree sweep
+  // has 5-6 times more edge points behind and beside the camera than in its view, and as each of
+  // them scores tau wherever the search goes, they dilute every score difference (road-b: 7.81 px at
+  // the guess, and the 5 % improvement test was never met).
+  std::vector<std::vector<char>> keep(views_in.size());
+  std::size_t total = 0, total_all = 0;
+  for (std::size_t i = 0; i < views_in.size(); ++i) {
+    const auto* dirs = views_in[i].directions;
+    if (dirs && dirs->size() != views_in[i].points->size()) throw Error("coarse: directions and points differ in number");
+    const double cos_cone = o.view_cone_only ? std::cos(viewConeRad(*views_in[i].camera, o)) : -2.0;
+    keep[i].resize(views_in[i].points->size());
+    for (std::size_t j = 0; j < views_in[i].points->size(); ++j) {
+      const Eigen::Vector3d Pc = T0 * (*views_in[i].points)[j];
+      const double n = Pc.norm();
+      keep[i][j] = n > 0.0 && Pc.z() > cos_cone * n;
+      total += keep[i][j] ? 1 : 0;
+    }
+    total_all += views_in[i].points->size();
+  }
+  if (total_all == 0) throw Error("coarse: no LiDAR edge points");
+  if (total < 10) {  // none can come into view: keep them all, so the caller's visibility test speaks
+    for (auto& k : keep) std::fill(k.begin(), k.end(), 1);
+    total = total_all;
+  }
   // Even subsample, proportional over views, so the score costs the same for any cloud size.
-  std::size_t total = 0;
-  for (const auto& v : views_in) total += v.points->size();
-  if (total == 0) throw Error("coarse: no LiDAR edge points");
   const std::size_t stride = std::max<std::size_t>(1, (total + o.max_points - 1) / o.max_points);
   std::vector<std::vector<Eigen::Vector3d>> sub(views_in.size()), sub_dir(views_in.size());
   std::vector<CoarseView> views = views_in;
   CoarseResult result;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const auto* dirs = views_in[i].directions;
-    if (dirs && dirs->size() != views_in[i].points->size()) throw Error("coarse: directions and points differ in number");
-    for (std::size_t j = 0; j < views_in[i].points->size(); j += stride) {
+    std::size_t k = 0;
+    for (std::size_t j = 0; j < views_in[i].points->size(); ++j) {
+      if (!keep[i][j]) continue;
+      if (k++ % stride != 0) continue;
       sub[i].push_back((*views_in[i].points)[j]);
       if (dirs) sub_dir[i].push_back((*dirs)[j]);
     }

@@ -75,6 +75,38 @@ TEST(CoarseSearch, BringsThePapersStartsIntoTheBasin) {
   }
 }
 
+// A 360-degree sweep: the same boxes behind the camera too. Those points can never come into view,
+// and scoring them would only add tau everywhere and dilute the score's differences.
+TEST(CoarseSearch, ScoresOnlyThePointsTheSearchCanBringIntoView) {
+  Fixture f;
+  const std::size_t in_front = f.points.size();
+  for (std::size_t i = 0; i < in_front; ++i) {
+    f.points.push_back(Eigen::Vector3d(-f.points[i].x(), -f.points[i].y(), f.points[i].z()));  // turned 180 deg about z
+    f.dirs.push_back(f.dirs[i]);
+  }
+  CoarseOptions o;
+  o.enabled = false;  // just the subsample and the initial score
+  o.max_points = 100000;
+  const CoarseResult cone = f.run(f.T_true, o);
+  EXPECT_EQ(cone.points_used, in_front);
+  EXPECT_EQ(cone.visible_initial, in_front);
+  EXPECT_LT(cone.initial_score, 0.1);
+  o.view_cone_only = false;
+  const CoarseResult all = f.run(f.T_true, o);
+  EXPECT_EQ(all.points_used, 2 * in_front);
+  EXPECT_NEAR(all.initial_score, 0.5 * (o.min_tau_px + cone.initial_score), 1e-9);  // half of them score tau
+  // Nothing in the cone: every point is kept, so the caller's visibility test can say so.
+  Vector6d away = Vector6d::Zero();
+  away[1] = M_PI;  // the camera turned around
+  o.view_cone_only = true;
+  Fixture behind;
+  behind.points.resize(in_front);
+  behind.dirs.resize(in_front);
+  const CoarseResult none = behind.run(boxplus(behind.T_true, away), o);
+  EXPECT_EQ(none.points_used, in_front);
+  EXPECT_EQ(none.visible_initial, 0u);
+}
+
 TEST(CoarseSearch, OptionsAreChecked) {
   CoarseOptions o;
   EXPECT_NO_THROW(o.check());

@@ -27,6 +27,9 @@ struct CoarseOptions {
   /// The pattern search's lateral translation steps turn the camera so the points at the median
   /// depth keep their image (steps along the rotation-translation valley, not across it).
   bool parallax_steps = true;
+  /// Score only the points the search can bring into the image (within the camera's field of view
+  /// widened by the rotation range and 5 degrees, at the guess); the rest would only add tau.
+  bool view_cone_only = true;
   double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
   /// The search never moves the translation farther than this from the guess, metres: a CAD or
   /// tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly flat in
