@@ -86,6 +86,7 @@ EdgeSurfaces edgeSurfaces(const LidarEdgePoint& p, const BeamCorrectionOptions& 
   EdgeSurfaces s;
   if (p.type != EdgeType::kDepthDiscontinuous) return s;
   s.fg_reflectivity = reflectivityFromByte(p.fg_intensity, options);
+  s.bg_absent = p.bg_absent;
   if (p.bg_range > 0.0) {
     s.bg_range = p.bg_range;
     s.bg_reflectivity = reflectivityFromByte(p.bg_intensity, options);

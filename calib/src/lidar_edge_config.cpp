@@ -92,6 +92,9 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.ring.confirm_px", rg.confirm_px);
   f("spherical.ring.link_max_m", rg.link_max_m);
   f("spherical.ring.min_chain", rg.min_chain);
+  f("spherical.ring.sky_edges", rg.sky_edges);
+  f("spherical.ring.sky_gap_px", rg.sky_gap_px);
+  f("spherical.ring.sky_min_elevation_deg", rg.sky_min_elevation_deg);
   f("spherical.min_component_px", sp.min_component_px);
   f("spherical.tangent_window_px", sp.tangent_window_px);
   f("spherical.border_margin_px", sp.border_margin_px);

@@ -25,6 +25,10 @@ void RingEdgeOptions::check() const {
   if (confirm_px < 0 || confirm_px > 50) throw Error(who, "confirm_px must be in [0, 50]");
   if (!(link_max_m > 0.0)) throw Error(who, "link_max_m must be > 0 m");
   if (min_chain < 1) throw Error(who, "min_chain must be >= 1");
+  if (sky_gap_px <= max_gap_px || sky_gap_px > 1000)
+    throw Error(who, "sky_gap_px must be above max_gap_px (a shorter run is a dropout) and at most 1000");
+  if (!(sky_min_elevation_deg >= -90.0 && sky_min_elevation_deg <= 90.0))
+    throw Error(who, "sky_min_elevation_deg must be in [-90, 90]");
 }
 
 namespace {
@@ -39,6 +43,7 @@ struct Candidate {
   Eigen::Vector3d across;   ///< unit, along the ring toward the background / the bright side
   double strength = 0.0;    ///< paint: the step (non-maximum suppression)
   double fg_intensity = 0.0, bg_range = 0.0, bg_intensity = 0.0, intensity = 0.0;
+  bool sky = false;         ///< depth: no return beyond (bg_range 0)
   int up = -1, down = -1;   ///< linked candidate index on the row above / below
 };
 
@@ -95,6 +100,49 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     c.bg_range = g.R(bg);
     c.bg_intensity = g.I(bg);
     out.push_back(c);
+  }
+}
+
+// The last return of a ring before the sky: the columns beyond it hold no return for sky_gap_px or
+// more, and the point lies above sky_min_elevation_deg. The edge lies half a column beyond the
+// foreground's last bearing, like a range jump's (between the two bearings).
+void skyCandidates(const Ring& g, std::vector<Candidate>& out) {
+  const RingEdgeOptions& o = g.o;
+  const int n = static_cast<int>(g.cols.size()), W = g.img.width;
+  if (n < 2) return;
+  const double min_sin_el = std::sin(o.sky_min_elevation_deg * M_PI / 180.0);
+  for (int k = 0; k < n; ++k) {
+    for (int step : {-1, +1}) {  // step: from the edge into the foreground
+      // Empty columns on the other side of k (wrapping around the 360 degrees).
+      const int other = (k - step + n) % n;
+      const int gap = step < 0 ? (g.cols[other] - g.cols[k] - 1 + W) % W : (g.cols[k] - g.cols[other] - 1 + W) % W;
+      if (gap < o.sky_gap_px) continue;
+      const int last = k + step * std::max(1, o.continuity_points);
+      if (last < 0 || last >= n) continue;
+      if (!g.continues(k, step, o.continuity_points)) continue;
+      const Eigen::Vector3d a = g.P(k);
+      const double range = a.norm();
+      if (!(range > 0.0) || a.z() < min_sin_el * range) continue;
+      const Eigen::Vector3d ray = a / range;
+      const Eigen::Vector3d inner = g.P(k + step);
+      Eigen::Vector3d across = a - inner;  // along the ring, away from the foreground
+      across -= across.dot(ray) * ray;
+      if (across.norm() < 1e-9) continue;
+      across.normalize();
+      const double half = 0.5 * g.img.res_az * std::sqrt(std::max(0.0, 1.0 - ray.z() * ray.z()));
+      Candidate c;
+      c.col = g.cols[k];
+      c.kind = kDepth;
+      c.side = step < 0 ? +1 : -1;  // +1: background (sky) at higher columns
+      c.point = (ray + std::tan(half) * across).normalized() * range;
+      c.across = across;
+      double fi = g.I(k);
+      for (int j = 1; j <= o.continuity_points; ++j) fi += g.I(k + j * step);
+      c.intensity = g.I(k);
+      c.fg_intensity = fi / (1 + o.continuity_points);
+      c.sky = true;
+      out.push_back(c);
+    }
   }
 }
 
@@ -157,6 +205,7 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
     for (int c = 0; c < W; ++c)
       if (img.filled(img.pixel(c, r))) g.cols.push_back(c);
     if (depth) depthCandidates(g, rows[r]);
+    if (depth && o.sky_edges) skyCandidates(g, rows[r]);
     if (paint) paintCandidates(g, rows[r]);
   }
   RingEdgeStats st;
@@ -223,6 +272,7 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
         e.fg_intensity = c.fg_intensity;
         e.bg_range = c.bg_range;
         e.bg_intensity = c.bg_intensity;
+        e.bg_absent = c.sky;
         out_depth.push_back(e);
       } else {
         e.type = EdgeType::kIntensity;

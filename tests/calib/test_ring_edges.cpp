@@ -79,6 +79,12 @@ TEST(RingEdges, DepthEdgesOnThePoleSidesPointAway) {
   std::size_t sides = 0;
   for (const auto& e : res.edges.points) {
     if (e.type != EdgeType::kDepthDiscontinuous) continue;
+    if (e.bg_absent) {  // the wall's ends above the sensor, with no return beyond them
+      EXPECT_NEAR(e.point.x(), 25.0, 0.1);
+      EXPECT_NEAR(std::abs(e.point.y()), 20.0, 0.2 * M_PI / 180.0 * e.range);
+      EXPECT_GE(e.point.z(), 0.0);
+      continue;
+    }
     // Only the pole jumps (to the wall, or to the road behind it): its front face at x = 7.85..8.
     EXPECT_NEAR(e.point.x(), 8.0, 0.1);
     const double tol = 0.2 * M_PI / 180.0 * e.range + 0.02;
@@ -95,6 +101,43 @@ TEST(RingEdges, DepthEdgesOnThePoleSidesPointAway) {
   }
   // The pole spans z = -1.8..2.8 m at 8 m: elevations -12.7..19 deg, rings -12.7..6 deg.
   EXPECT_GE(sides, 2u * 20u);
+}
+
+// A pole rising above a low wall: above the sensor (elevation > 0) nothing lies behind it, so
+// there is no range jump, only the last return before the sky.
+TEST(RingEdges, SkyEdgesOutlineAPoleAboveTheSensor) {
+  std::vector<test::Rect> scene = roadScene();
+  scene[2] = test::Rect{Eigen::Vector3d(25, 0, -1.0), Y, Z, 20.0, 0.8, 40.f};  // wall top at z = -0.2 m
+  const PointCloud cloud = test::scan(scene, spinning());
+  LidarEdgeOptions o = sphericalOnly();
+  const LidarEdgeResult res = extractLidarEdges(cloud, o);
+  std::size_t left = 0, right = 0, sky = 0;
+  for (const auto& e : res.edges.points) {
+    if (e.type != EdgeType::kDepthDiscontinuous || !e.bg_absent) continue;
+    ++sky;
+    EXPECT_NEAR(e.point.x(), 8.0, 0.1);
+    EXPECT_GE(e.point.z(), 0.0) << "a sky edge below the sensor";
+    // Half a column beyond the pole's last return: within one point spacing of its side.
+    const double tol = 0.2 * M_PI / 180.0 * e.range + 0.02;
+    const double y = e.point.y();
+    const bool r = std::abs(y - (-0.85)) < tol, l = std::abs(y - (-1.15)) < tol;
+    EXPECT_TRUE(l || r) << "sky edge at y = " << y;
+    if (l) {
+      ++left;
+      EXPECT_GT(e.outward.dot(-Y), 0.9);
+    }
+    if (r) {
+      ++right;
+      EXPECT_GT(e.outward.dot(Y), 0.9);
+    }
+    EXPECT_EQ(e.bg_range, 0.0);
+  }
+  // Rings 0..6 deg: the pole's top at 2.8 m is at 19 deg, so every ring above the horizon sees it.
+  EXPECT_GE(left, 5u);
+  EXPECT_GE(right, 5u);
+  o.spherical.ring.sky_edges = false;
+  for (const auto& e : extractLidarEdges(cloud, o).edges.points) EXPECT_FALSE(e.bg_absent);
+  EXPECT_GT(sky, 0u);
 }
 
 TEST(RingEdges, RingsAreEstimatedFromElevationBandsWithoutARingField) {
@@ -137,6 +180,9 @@ TEST(RingEdges, OptionsAreChecked) {
   EXPECT_THROW(o.check(), Error);
   o = {};
   o.min_chain = 0;
+  EXPECT_THROW(o.check(), Error);
+  o = {};
+  o.sky_gap_px = o.max_gap_px;  // a run that short is a dropout
   EXPECT_THROW(o.check(), Error);
 }
 

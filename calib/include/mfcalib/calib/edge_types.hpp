@@ -27,6 +27,7 @@ struct LidarEdgePoint {
   double fg_intensity = 0.0;
   double bg_range = 0.0;
   double bg_intensity = 0.0;
+  bool bg_absent = false;      ///< nothing returned beyond the edge (sky): only the detection threshold ends the foreground
   /// False for intensity edges that only the ground's incidence compensation reveals
   /// (spherical_edges.hpp): the calibrator finds the pose without them and then refines it with them.
   bool primary = true;

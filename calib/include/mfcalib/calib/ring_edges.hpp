@@ -7,7 +7,8 @@
 // kept only when the neighbouring ring confirms them:
 //  - depth edge: a range jump between neighbouring points of a ring, the nearer point kept (the
 //    foreground), and the foreground surface continuing smoothly for `continuity_points` more points
-//    away from the jump (leaves and branches do not);
+//    away from the jump (leaves and branches do not); or, above the sensor, the last return before
+//    the sky (a run of columns without returns);
 //  - paint edge: an intensity step between neighbouring points of a ring on one smooth surface (no
 //    range jump; the points on both sides lie on a line, as a ring does on a plane such as the road),
 //    bright side at least `paint_min_ratio` times the dark one;
@@ -40,6 +41,13 @@ struct RingEdgeOptions {
   int confirm_px = 4;             ///< columns searched on the adjacent rings
   double link_max_m = 1.5;        ///< a confirming candidate farther away (3D) is another edge
   int min_chain = 3;              ///< candidates linked across rings
+  /// Depth edges against the sky: a ring's last return before a run of at least sky_gap_px empty
+  /// columns, above sky_min_elevation_deg (LiDAR frame), is a foreground edge with nothing behind
+  /// it. Poles, posts and signs above the sensor are seen against the sky, where no range jump
+  /// exists (road-b: its traffic-light posts and lamp posts had no depth edge at all).
+  bool sky_edges = true;
+  int sky_gap_px = 4;             ///< columns without a return beyond the edge
+  double sky_min_elevation_deg = 0.0;  ///< below this, a run without returns may be a dark or far surface
   void check() const;             ///< throws mfcalib::Error
 };
 
