@@ -128,7 +128,9 @@ TEST(Scene, InvalidRaysAndShortPacketsAreMissesWithoutDisturbingTheirNeighbours)
       const bool invalid = (i >= 1 && i <= 4) || (count > 6 && i == 6);
       EXPECT_EQ(hits[i].hit, !invalid) << count << " rays, ray " << i;
       EXPECT_EQ(blocked[i], !invalid) << count << " rays, ray " << i;
-      if (!invalid) EXPECT_NEAR(hits[i].distance, Eigen::Vector3f(rays[i].direction).norm() * 5.0f, 1e-4f) << i;
+      if (!invalid) {
+        EXPECT_NEAR(hits[i].distance, Eigen::Vector3f(rays[i].direction).norm() * 5.0f, 1e-4f) << i;
+      }
     }
   }
 }
