@@ -9,6 +9,7 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "search.hpp"
+#include "timing.hpp"
 
 namespace mfcalib::calib {
 
@@ -50,10 +51,6 @@ void CalibratorOptions::check() const {
 }
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // The used points of one view: type selection, even subsampling per type, bias correction P_i - E_i.
 std::vector<MatchPoint> preparePoints(const CalibrationView& v, const CalibratorOptions& o, CalibrationResult& r) {

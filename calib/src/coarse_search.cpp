@@ -249,7 +249,7 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     });
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return screen[a] < screen[b]; });
   }
-  for (const auto& ps : searches) result.evaluations += ps.evals + 1;
+  for (const auto& ps : searches) result.evaluations += ps.evals + (nscreen > nstarts ? 1 : 0);  // + the screen score
   std::vector<Candidate> refined(nstarts);
   const double min_rot = o.min_rotation_step_deg * M_PI / 180.0;
   tbb::parallel_for(std::size_t(0), nstarts, [&](std::size_t i) {

@@ -9,14 +9,11 @@
 #include "mfcalib/calib/noise_model.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "mfcalib/core/se3.hpp"
+#include "timing.hpp"
 
 namespace mfcalib::calib {
 
 namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
 void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,

@@ -10,6 +10,7 @@
 #include "mfcalib/calib/lidar_edge_config.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "timing.hpp"
 
 namespace mfcalib::calib {
 
@@ -18,11 +19,6 @@ void PipelineOptions::check() const {
   calibrator.check();
 }
 
-namespace {
-double secondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-}  // namespace
 
 CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options) {
   CaptureLoadOptions load;

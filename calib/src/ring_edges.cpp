@@ -71,6 +71,15 @@ struct Ring {
   }
 };
 
+// A depth edge's intensities: the edge point's, and the foreground's averaged over the points that
+// continue it (fg, fg + step, ...; continues() has checked them), which the beam model reads.
+void setForegroundIntensity(const Ring& g, int fg, int step, Candidate* c) {
+  double fi = g.I(fg);
+  for (int j = 1; j <= g.o.continuity_points; ++j) fi += g.I(fg + j * step);
+  c->intensity = g.I(fg);
+  c->fg_intensity = fi / (1 + g.o.continuity_points);
+}
+
 void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
   const RingEdgeOptions& o = g.o;
   for (int k = 0; k + 1 < static_cast<int>(g.cols.size()); ++k) {
@@ -93,10 +102,7 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     across -= across.dot(dir) * dir;
     if (across.norm() < 1e-12) continue;
     c.across = across.normalized();
-    double fi = g.I(fg);
-    for (int j = 1; j <= o.continuity_points; ++j) fi += g.I(fg + j * step);
-    c.intensity = g.I(fg);
-    c.fg_intensity = fi / (1 + o.continuity_points);
+    setForegroundIntensity(g, fg, step, &c);
     c.bg_range = g.R(bg);
     c.bg_intensity = g.I(bg);
     out.push_back(c);
@@ -117,8 +123,7 @@ void skyCandidates(const Ring& g, std::vector<Candidate>& out) {
       const int other = (k - step + n) % n;
       const int gap = step < 0 ? (g.cols[other] - g.cols[k] - 1 + W) % W : (g.cols[k] - g.cols[other] - 1 + W) % W;
       if (gap < o.sky_gap_px) continue;
-      const int last = k + step * std::max(1, o.continuity_points);
-      if (last < 0 || last >= n) continue;
+      if (k + step < 0 || k + step >= n) continue;  // the point inside, for the direction along the ring
       if (!g.continues(k, step, o.continuity_points)) continue;
       const Eigen::Vector3d a = g.P(k);
       const double range = a.norm();
@@ -136,10 +141,7 @@ void skyCandidates(const Ring& g, std::vector<Candidate>& out) {
       c.side = step < 0 ? +1 : -1;  // +1: background (sky) at higher columns
       c.point = (ray + std::tan(half) * across).normalized() * range;
       c.across = across;
-      double fi = g.I(k);
-      for (int j = 1; j <= o.continuity_points; ++j) fi += g.I(k + j * step);
-      c.intensity = g.I(k);
-      c.fg_intensity = fi / (1 + o.continuity_points);
+      setForegroundIntensity(g, k, step, &c);
       c.sky = true;
       out.push_back(c);
     }

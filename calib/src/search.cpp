@@ -10,16 +10,10 @@
 #include "mfcalib/core/metrics.hpp"
 #include "probe.hpp"
 #include "run_choice.hpp"
+#include "timing.hpp"
 #include "verdict.hpp"
 
 namespace mfcalib::calib {
-namespace {
-
-double secondsSince(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
-
-}  // namespace
 
 std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts,
                                                  const std::vector<std::vector<MatchPoint>>* refine_with,

@@ -64,7 +64,7 @@ void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* devic
 
 /// Normalised direction (metres along it = Embree's t); false for a ray Embree must not see: a zero
 /// or non-finite direction, a non-finite origin, or a NaN or empty [tnear, tfar] interval.
-inline bool normalisedDirection(const Ray& r, Eigen::Vector3f* d) {
+inline bool traceableDirection(const Ray& r, Eigen::Vector3f* d) {
   const float n2 = r.direction.squaredNorm();
   if (!(n2 > 0.0f) || !std::isfinite(n2)) return false;
   if (!r.origin.allFinite() || !(r.tnear >= 0.0f) || !(r.tnear <= r.tfar)) return false;
@@ -163,7 +163,7 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
-      if (k >= n || !normalisedDirection(rays[i + k], &dirs[k])) {
+      if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
         deactivateLane(rh.ray, k);
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         continue;
@@ -196,7 +196,7 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
   for (; i < count; ++i) {
     hits[i] = Hit{};
     Eigen::Vector3f dir;
-    if (!normalisedDirection(rays[i], &dir)) continue;
+    if (!traceableDirection(rays[i], &dir)) continue;
     RTCRayHit r1;
     r1.ray.org_x = rays[i].origin.x();
     r1.ray.org_y = rays[i].origin.y();
@@ -232,7 +232,7 @@ void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
       valid[k] = 0;
       Eigen::Vector3f dir;
       if (k < n) blocked[i + k] = false;
-      if (k >= n || !normalisedDirection(rays[i + k], &dir)) {
+      if (k >= n || !traceableDirection(rays[i + k], &dir)) {
         deactivateLane(r, k);
         continue;
       }
@@ -260,7 +260,7 @@ void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
   for (; i < count; ++i) {
     blocked[i] = false;
     Eigen::Vector3f dir;
-    if (!normalisedDirection(rays[i], &dir)) continue;
+    if (!traceableDirection(rays[i], &dir)) continue;
     RTCRay r1;
     r1.org_x = rays[i].origin.x();
     r1.org_y = rays[i].origin.y();

@@ -68,9 +68,10 @@ TEST(CoarseSearch, BringsThePapersStartsIntoTheBasin) {
     d << a.normalized() * (5.0 * M_PI / 180.0), b.normalized() * 0.10;
     const Isometry3d T0 = boxplus(f.T_true, d);
     const CoarseResult r = f.run(T0, CoarseOptions{});
-    // The fine stage's basin is about 1 deg / 5 cm wide (validation.md's basin sweep).
-    EXPECT_LT(rotDeg(r.T_camera_lidar, f.T_true), 0.3) << "trial " << trial;
-    EXPECT_LT(transCm(r.T_camera_lidar, f.T_true), 3.0) << "trial " << trial;
+    // Measured on these exact edges: at most 0.027 deg / 0.21 cm (the fine stage's basin is about
+    // 1 deg / 5 cm wide; the bounds keep a 4x margin over the measured, not the basin's width).
+    EXPECT_LT(rotDeg(r.T_camera_lidar, f.T_true), 0.1) << "trial " << trial;
+    EXPECT_LT(transCm(r.T_camera_lidar, f.T_true), 1.0) << "trial " << trial;
     ASSERT_FALSE(r.candidates.empty());
   }
 }
@@ -99,9 +100,7 @@ TEST(CoarseSearch, ScoresOnlyThePointsTheSearchCanBringIntoView) {
   Vector6d away = Vector6d::Zero();
   away[1] = M_PI;  // the camera turned around
   o.view_cone_only = true;
-  Fixture behind;
-  behind.points.resize(in_front);
-  behind.dirs.resize(in_front);
+  const Fixture behind;
   const CoarseResult none = behind.run(boxplus(behind.T_true, away), o);
   EXPECT_EQ(none.points_used, in_front);
   EXPECT_EQ(none.visible_initial, 0u);
