@@ -134,4 +134,25 @@ void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& groun
   });
 }
 
+std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o) {
+  const int W = img.width, H = img.height;
+  std::vector<std::uint8_t> border(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
+  if (!ground.found) return border;
+  // 0 unfilled, 1 off the ground, 2 on it.
+  std::vector<std::uint8_t> cls(border.size(), 0);
+  for (int p = 0; p < W * H; ++p)
+    if (img.filled(p)) cls[static_cast<std::size_t>(p)] = ground.contains(img.fg_centroid[p].cast<double>(), o) ? 2 : 1;
+  const auto mark = [&](int a, int b) {
+    const std::uint8_t ca = cls[static_cast<std::size_t>(a)], cb = cls[static_cast<std::size_t>(b)];
+    if (ca && cb && ca != cb) border[static_cast<std::size_t>(a)] = border[static_cast<std::size_t>(b)] = 1;
+  };
+  for (int row = 0; row < H; ++row)
+    for (int col = 0; col < W; ++col) {
+      const int p = img.pixel(col, row);
+      if (col + 1 < W) mark(p, img.pixel(col + 1, row));
+      if (row + 1 < H) mark(p, img.pixel(col, row + 1));
+    }
+  return border;
+}
+
 }  // namespace mfcalib::calib

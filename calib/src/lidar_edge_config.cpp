@@ -76,6 +76,7 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.intensity.planar_rms", sp.intensity.planar_rms);
   f("spherical.intensity.planar_rms_relative", sp.intensity.planar_rms_relative);
   f("spherical.intensity.depth_edge_clearance_px", sp.intensity.depth_edge_clearance_px);
+  f("spherical.intensity.ground_border_clearance_px", sp.intensity.ground_border_clearance_px);
   RingEdgeOptions& rg = sp.ring;
   f("spherical.ring.enabled", rg.enabled);
   f("spherical.ring.max_gap_px", rg.max_gap_px);

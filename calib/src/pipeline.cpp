@@ -75,10 +75,10 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     warnings->push_back(name + ": no LiDAR model and no beam divergence given: depth-discontinuous edges are not "
                                "bias-corrected (give beam.divergence_vertical_deg/_horizontal_deg in --config)");
   }
+  // Every enabled type is extracted whatever calibrator.use_types selects: the types share the
+  // spherical image (a depth jump is not also an intensity edge), so extracting fewer would change
+  // the selected ones, and `calibrate --edges int` would not replay `validate --configs int`.
   LidarEdgeOptions lo = options.lidar_edges;
-  lo.depth_continuous.enabled = lo.depth_continuous.enabled && options.calibrator.use_types[0];
-  lo.spherical.depth.enabled = lo.spherical.depth.enabled && options.calibrator.use_types[1];
-  lo.spherical.intensity.enabled = lo.spherical.intensity.enabled && options.calibrator.use_types[2];
   if (!c.cloud.hasIntensity() && lo.spherical.intensity.enabled) {
     warnings->push_back(name + ": the cloud has no intensity field: intensity edges switched off, depth edges still used");
     lo.spherical.intensity.enabled = false;

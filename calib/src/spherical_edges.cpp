@@ -38,6 +38,8 @@ void IntensityEdgeOptions::check() const {
     throw Error(who, "planar_rms must be > 0 m and planar_rms_relative >= 0");
   if (depth_edge_clearance_px < 0 || depth_edge_clearance_px > 20)
     throw Error(who, "depth_edge_clearance_px must be in [0, 20]");
+  if (ground_border_clearance_px < -1 || ground_border_clearance_px > 20)
+    throw Error(who, "ground_border_clearance_px must be in [-1, 20] (-1: off)");
 }
 
 void SphericalEdgeOptions::check() const {
@@ -277,6 +279,17 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
         cv::dilate(canny, inten_primary, cv::Mat::ones(3, 3, CV_8U));
         divideByGroundIncidence(img, ground, opt.intensity.ground, opt.intensity.min_cos_incidence, I.ptr<float>());
         canny = cannyOf(I);
+        const int gc = opt.intensity.ground_border_clearance_px;
+        if (gc >= 0) {
+          std::vector<std::uint8_t> border = groundBorder(img, ground, opt.intensity.ground);
+          cv::Mat near_border(H, W, CV_8U, border.data());
+          cv::dilate(near_border, near_border, cv::Mat::ones(2 * gc + 1, 2 * gc + 1, CV_8U));
+          for (int p = 0; p < npix; ++p)
+            if (canny.data[p] && near_border.data[p] && !inten_primary.data[p]) {
+              canny.data[p] = 0;
+              ++st.intensity_rejected_ground_border;
+            }
+        }
       }
     }
     cv::Mat near_depth;

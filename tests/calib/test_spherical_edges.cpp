@@ -205,6 +205,43 @@ TEST(SphericalEdges, GroundIncidenceCompensationFindsFarPaint) {
   EXPECT_LE(std::get<2>(with), 3 * (std::get<0>(without) + std::get<1>(without)) + 10u);
 }
 
+// A wall standing on a floor 1.6 m below the sensor, both of one reflectivity. The wall's foot
+// lies within the ground plane's inlier tolerance (5 cm), so the compensation divides it by the
+// floor's grazing cosine too: a bright band whose top, 5 cm up the wall, is no edge of the scene.
+// It must not become an intensity edge; the crease itself (a raw step, primary) may.
+TEST(SphericalEdges, TheCompensationMakesNoEdgeAtTheTopOfTheWallsFoot) {
+  test::ScanSpec spec;
+  spec.az_min_deg = -20;
+  spec.az_max_deg = 20;
+  spec.el_min_deg = -22;
+  spec.el_max_deg = -8;
+  spec.step_deg = 0.03;
+  spec.intensity_sigma = 0.5;
+  spec.lambertian = true;
+  const std::vector<Rect> scene{{{4.0, 0.0, -1.6}, X, Y, 4.0, 6.0, 60.f},   // floor, x in [0, 8]
+                                {{6.0, 0.0, 0.4}, Y, Z, 6.0, 2.0, 60.f}};  // wall at x = 6, z in [-1.6, 2.4]
+  const PointCloud cloud = test::scan(scene, spec);
+  auto footEdges = [&](int clearance) {
+    LidarEdgeOptions o = sphericalOnly();
+    o.spherical.depth.enabled = false;
+    o.spherical.intensity.ground_border_clearance_px = clearance;
+    const LidarEdgeResult res = extractLidarEdges(cloud, o);
+    EXPECT_TRUE(res.spherical.ground_found);
+    std::size_t band_top = 0;
+    for (const auto& e : res.edges.points)
+      if (e.type == EdgeType::kIntensity && std::abs(e.point.x() - 6.0) < 0.05 && e.point.z() > -1.6 + 0.025 &&
+          e.point.z() < -1.6 + 0.12)
+        ++band_top;
+    return std::make_pair(band_top, res.spherical.intensity_rejected_ground_border);
+  };
+  const auto [off, off_rejected] = footEdges(-1);
+  const auto [on, on_rejected] = footEdges(2);
+  EXPECT_GT(off, 100u) << "premise: without the clearance the band's top is an edge";
+  EXPECT_EQ(off_rejected, 0u);
+  EXPECT_LT(on, off / 20 + 1) << "with it, the band's top is not";
+  EXPECT_GT(on_rejected, 100u);
+}
+
 TEST(SphericalEdges, RingFieldSelectsRingImage) {
   test::ScanSpec s = boardSpec();
   s.rings = 48;

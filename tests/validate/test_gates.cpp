@@ -15,6 +15,10 @@
 
 #include <filesystem>
 
+#include "mfcalib/calib/pipeline.hpp"
+#include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/capture.hpp"
+#include "mfcalib/core/metrics.hpp"
 #include "validate/plan.hpp"
 #include "validate/runner.hpp"
 
@@ -36,13 +40,15 @@ RunnerOptions gateOptions() {
 }
 
 std::vector<TrialRecord> run(const std::string& scene, int trials, const std::vector<std::string>& configs,
-                              double integration_s = 2.0) {
+                              double integration_s = 2.0, const std::filesystem::path& trial_log_dir = {}) {
   ValidationPlan plan;
   plan.scenes = {scene};
   plan.trials = trials;
   plan.integration_s = integration_s;
   plan.configs = configs;
-  return runTrials(expandPlan(plan), plan, gateOptions());
+  RunnerOptions o = gateOptions();
+  o.trial_log_dir = trial_log_dir;
+  return runTrials(expandPlan(plan), plan, o);
 }
 
 void expectConverged(const std::string& scene, double max_rotation_deg, double max_translation_cm) {
@@ -63,10 +69,18 @@ TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("off
 TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.063, 0.75); }
 
 TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
-  for (const auto& r : run("degenerate", 2, {"all"})) {
+  // With trial logs: each trial's calibrator narration ends in the verdict the record carries.
+  const std::filesystem::path logs = gateOptions().cache_dir / "logs";
+  for (const auto& r : run("degenerate", 2, {"all"}, 2.0, logs)) {
     ASSERT_TRUE(r.ran) << r.reason;
     EXPECT_FALSE(r.calibrator_converged) << "the degenerate scene must not be reported as calibrated";
     EXPECT_FALSE(r.reason.empty());
+    const std::filesystem::path log = logs / ("degenerate_all_t" + std::to_string(r.spec.trial) + "_s" +
+                                              std::to_string(r.spec.seed) + ".log");
+    ASSERT_TRUE(std::filesystem::exists(log)) << log;
+    const std::string text = readText(log);
+    EXPECT_EQ(text.rfind("edge points used: ", 0), 0u) << text;
+    EXPECT_NE(text.find("result: not converged: " + r.reason), std::string::npos) << text;
   }
 }
 
@@ -101,4 +115,31 @@ TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
                                   << rot[1] / 3 << " deg";
   EXPECT_LT(trans[0], 0.5 * trans[1]) << "translation error with / without: " << trans[0] / 3 << " / " << trans[1] / 3
                                       << " cm";
+}
+
+// A validate trial is replayed exactly by `mfcalib calibrate CAPTURE --edges TYPES --perturb-deg D
+// --perturb-cm C --seed SEED` (the pipeline the command runs): both extract every edge type and then
+// select, so an ablation row of trials.csv can be rerun and inspected by hand.
+TEST(Gates, AnAblationTrialReplaysThroughTheCalibratePipeline) {
+  ValidationPlan plan;
+  plan.scenes = {"office"};
+  plan.trials = 1;
+  plan.integration_s = 4.0;
+  plan.configs = {"int"};
+  const RunnerOptions o = gateOptions();
+  const std::vector<TrialRecord> records = runTrials(expandPlan(plan), plan, o);
+  ASSERT_EQ(records.size(), 1u);
+  ASSERT_TRUE(records[0].ran) << records[0].reason;
+  const std::filesystem::path dir = ensureCapture("office", "avia", 4.0, o);
+  calib::PipelineOptions po;
+  po.calibrator.use_types = {false, false, true};
+  const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(po));
+  ASSERT_TRUE(c.ground_truth);
+  const Isometry3d& T_gt = c.ground_truth->T_camera_lidar;
+  const Isometry3d T0 = applyPerturbation(T_gt, makePerturbation(plan.perturb_deg, plan.perturb_cm / 100.0, records[0].spec.seed));
+  const calib::CalibrationResult res = calib::runPipeline({c}, T0, po).result;
+  EXPECT_EQ(res.converged, records[0].calibrator_converged) << res.reason;
+  EXPECT_EQ(res.reason, records[0].reason);
+  EXPECT_DOUBLE_EQ(rotationErrorDeg(res.T_camera_lidar, T_gt), records[0].rotation_deg);
+  EXPECT_DOUBLE_EQ(translationErrorCm(res.T_camera_lidar, T_gt), records[0].translation_cm);
 }

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 struct ValidateFlags {
   std::vector<std::string> scenes;
   std::string output = "out/validate", scenes_dir, cache, shard, config;
+  bool trial_logs = false;
   std::vector<std::string> models{"avia"}, configs{"all"};
   mfcalib::validate::ValidationPlan plan;
   mfcalib::validate::SimSettings sim;
@@ -63,6 +64,7 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   ro.cache_dir = f.cache.empty() ? out / "captures" : fs::path(f.cache);
   ro.sim = f.sim;
   ro.threads = f.jobs;
+  if (f.trial_logs) ro.trial_log_dir = out / "logs";
   if (!common.quiet) ro.progress = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
   ValidationPlan& plan = f.plan;
   plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
@@ -101,6 +103,7 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("scenes", f->scenes, "Bundled scene names, .glb files or capture folders (default: all bundled)");
   sub.add_option("-o,--output", f->output, "Output folder")->capture_default_str();
   sub.add_option("--scenes-dir", f->scenes_dir, "Folder of the bundled scenes");
+  sub.add_flag("--trial-logs", f->trial_logs, "Write each trial's calibrator log to OUTPUT/logs/");
   sub.add_option("--cache", f->cache, "Folder for simulated captures (default OUTPUT/captures)");
   sub.add_option("--lidar-model", f->models, "LiDAR model(s)")->delimiter(',')->capture_default_str();
   sub.add_option("--configs", f->configs, "Calibrator configurations: all, dc, dd, int, a+b, ...-nobeam")

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "mfcalib/sim/simulate.hpp"
@@ -182,7 +183,16 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         const Isometry3d T0 = applyPerturbation(p.T_gt, makePerturbation(r.spec.perturb_deg, r.spec.perturb_cm / 100.0,
                                                                           r.spec.seed));
         const calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
-        const calib::CalibrationResult res = calib::calibrate(p.views, T0, po.calibrator);
+        std::string log;
+        const calib::ProgressFn narrate =
+            o.trial_log_dir.empty() ? calib::ProgressFn() : calib::ProgressFn([&log](const std::string& m) { log += m + "\n"; });
+        const calib::CalibrationResult res = calib::calibrate(p.views, T0, po.calibrator, narrate);
+        if (!o.trial_log_dir.empty()) {
+          log += "result: " + std::string(res.converged ? "converged" : "not converged") + ": " + res.reason + "\n";
+          writeTextAtomic(o.trial_log_dir / (r.spec.scene + "_" + r.spec.config + "_t" + std::to_string(r.spec.trial) + "_s" +
+                                             std::to_string(r.spec.seed) + ".log"),
+                          log);
+        }
         r.ran = true;
         r.calibrator_converged = res.converged;
         r.reason = res.reason;

@@ -4,6 +4,7 @@
 // (divideByGroundIncidence, used by the spherical edges when incidence_compensation is on).
 #include <Eigen/Core>
 #include <cstdint>
+#include <vector>
 
 #include "mfcalib/calib/spherical_image.hpp"
 
@@ -36,5 +37,13 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
 /// holds width * height values (the spherical image's layout).
 void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options,
                              double min_cos, float* intensity);
+
+/// 1 for every filled pixel on the ground with a filled 4-neighbour off it, and for that neighbour:
+/// where the division switches on or off. The division makes an intensity step there that is no
+/// reflectivity edge: the foot of a wall or a cabinet lies within the inlier tolerance of the floor
+/// (5 cm), is divided by the floor's grazing cosine, and outlines a bright band 5 cm high (office:
+/// intensity edges 12 px above the cabinets' bottoms at the true pose). Unfilled pixels count as
+/// neither, so holes in the scan make no border. Same layout as the image.
+std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options);
 
 }  // namespace mfcalib::calib

@@ -60,6 +60,9 @@ struct IntensityEdgeOptions {
   double planar_rms = 0.01;      ///< m: window planar when the PCA RMS is below this ...
   double planar_rms_relative = 0.002;  ///< ... or this times the range
   int depth_edge_clearance_px = 2;  ///< dropped within this many pixels of a depth-edge pixel
+  /// Edges the compensation adds are dropped within this many pixels of the ground's border, where
+  /// the division itself makes a step (groundBorder in ground_plane.hpp); -1: not dropped.
+  int ground_border_clearance_px = 2;
   void check() const;
 };
 
@@ -85,6 +88,7 @@ struct SphericalEdgeStats {
   double ground_inlier_fraction = 0.0;     ///< of the sampled filled pixels, those on it
   std::size_t intensity_rejected_depth = 0;      ///< Canny pixels near a depth edge
   std::size_t intensity_rejected_nonplanar = 0;  ///< Canny pixels on a non-planar neighbourhood
+  std::size_t intensity_rejected_ground_border = 0;  ///< compensation-only Canny pixels at the ground's border
   std::size_t speck_pixels = 0;            ///< pixels dropped with short components (both types)
   std::size_t depth_points = 0, intensity_points = 0;
   double image_s = 0.0, depth_s = 0.0, intensity_s = 0.0, points_s = 0.0;  ///< wall time
