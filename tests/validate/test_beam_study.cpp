@@ -82,6 +82,10 @@ void expectMeasuredAndPredicted(const StudyRun& r, const std::string& what) {
     ++compared;
     EXPECT_NEAR(b.ratio(), 1.0, 0.10) << what << ": bin " << b.range_lo_m << "-" << b.range_hi_m << " m, "
                                       << b.angle_lo_deg << "-" << b.angle_hi_deg << " deg";
+    // Offsets spread evenly over the band: the standard error of twice their mean is e / sqrt(3 n).
+    const double uniform_se = b.measured_m / std::sqrt(3.0 * b.points);
+    EXPECT_NEAR(b.measured_se_m, uniform_se, 0.25 * uniform_se) << what;
+    EXPECT_NEAR(b.ratioSe(), b.ratio() * uniform_se / b.measured_m, 0.25 * b.ratio() * uniform_se / b.measured_m) << what;
   }
   EXPECT_GT(compared, 0) << what;
 }

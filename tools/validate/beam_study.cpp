@@ -250,7 +250,11 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
       sum_measured += v.first[j];
       sum_predicted += v.second[j];
     }
-    b.measured_m = 2.0 * sum_measured / static_cast<double>(v.first.size());
+    const double n = static_cast<double>(v.first.size()), mean = sum_measured / n;
+    double ss = 0;
+    for (const double m : v.first) ss += (m - mean) * (m - mean);
+    b.measured_m = 2.0 * mean;
+    b.measured_se_m = n > 1 ? 2.0 * std::sqrt(ss / (n - 1) / n) : 0.0;
     b.predicted_m = sum_predicted / static_cast<double>(v.second.size());
     b.measured_quantile_m = quantileOf(v.first, options.quantile);
     b.predicted_quantile_m = quantileOf(v.second, options.quantile);
@@ -268,13 +272,13 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
 std::string beamBinsMarkdown(const BeamStudyResult& r) {
   std::ostringstream os;
   os << "| outward angle from vertical axis | range [m] | points | measured [mm] | predicted [mm] | predicted/measured "
-        "| measured q [mm] | predicted q [mm] |\n"
+        "(± 1 s.e.) | measured q [mm] | predicted q [mm] |\n"
         "|---|---|---|---|---|---|---|---|\n";
   char buf[256];
   for (const auto& b : r.bins) {
-    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f | %.1f | %.1f |\n",
+    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f ± %.2f | %.1f | %.1f |\n",
                   b.angle_lo_deg, b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m,
-                  1000 * b.predicted_m, b.ratio(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m);
+                  1000 * b.predicted_m, b.ratio(), b.ratioSe(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m);
     os << buf;
   }
   return os.str();

@@ -70,10 +70,16 @@ struct BeamBin {
   double angle_lo_deg = 0, angle_hi_deg = 0;
   int points = 0;
   double measured_m = 0;    ///< 2 x mean measured offset: the inflation width (see above)
+  /// Standard error of measured_m from the offsets' own spread, 2 sd / sqrt(n) (for offsets spread
+  /// evenly over [0, e] that is e / sqrt(3 n): 5% of it on 137 points), so a bin's ratio can be read
+  /// against the scatter of its estimate.
+  double measured_se_m = 0;
   double predicted_m = 0;   ///< mean predicted inflation of the same points
   double measured_quantile_m = 0;   ///< reference: the options' quantile of the measured offsets ...
   double predicted_quantile_m = 0;  ///< ... and of the predictions
   double ratio() const { return measured_m > 0 ? predicted_m / measured_m : 0.0; }
+  /// One standard error of ratio(), from measured_se_m (the predictions are exact for their points).
+  double ratioSe() const { return measured_m > 0 ? ratio() * measured_se_m / measured_m : 0.0; }
 };
 
 struct BeamStudyResult {
