@@ -11,8 +11,9 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "mfcalib/calib/ground_plane.hpp"
 #include "mfcalib/core/error.hpp"
+#include "intensity_edge_pixels.hpp"
+#include "pca.hpp"
 
 namespace mfcalib::calib {
 
@@ -62,30 +63,6 @@ double since(Clock::time_point t0) {
 
 constexpr int kDx[4] = {1, -1, 0, 0};
 constexpr int kDy[4] = {0, 0, 1, -1};
-
-struct Pca {
-  Eigen::Vector3d mean, axis0, axis2;  // axis0: smallest eigenvalue (normal), axis2: largest
-  Eigen::Vector3d ev;                  // ascending
-  int n = 0;
-};
-
-bool pca(const std::vector<Eigen::Vector3d>& pts, Pca& out) {
-  out.n = static_cast<int>(pts.size());
-  if (pts.size() < 3) return false;
-  Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (const auto& p : pts) m += p;
-  m /= double(pts.size());
-  Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) c.noalias() += (p - m) * (p - m).transpose();
-  c /= double(pts.size());
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  es.computeDirect(c);
-  out.mean = m;
-  out.ev = es.eigenvalues().cwiseMax(0.0);
-  out.axis0 = es.eigenvectors().col(0).normalized();
-  out.axis2 = es.eigenvectors().col(2).normalized();
-  return true;
-}
 
 Eigen::Vector3d canonicalSign(Eigen::Vector3d d) {
   int big = 0;
@@ -233,105 +210,18 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
   st.depth_pixels = static_cast<std::size_t>(cv::countNonZero(depth_mask));
   st.depth_s = since(t0);
 
-  // --- Intensity edges: Canny, then planar and clear of depth edges.
+  // --- Intensity edges: Canny, then planar and clear of depth edges (intensity_edge_pixels.hpp).
   t0 = Clock::now();
-  cv::Mat inten_mask = cv::Mat::zeros(H, W, CV_8U);
-  cv::Mat inten_primary;  // empty: every intensity edge is primary
-  std::vector<Eigen::Vector3f> inten_normal(npix, Eigen::Vector3f::Zero());
-  const bool use_intensity = opt.intensity.enabled && cloud.hasIntensity();
-  if (use_intensity) {
-    float imax = 0.f;
-    for (int p = 0; p < npix; ++p) imax = std::max(imax, img.intensity[p]);
-    const float scale = imax <= 1.0f ? 255.f : 1.f;  // normalised intensities -> 0..255
-    cv::Mat I(H, W, CV_32F), M(H, W, CV_32F);
-    for (int p = 0; p < npix; ++p) {
-      I.ptr<float>()[p] = img.filled(p) ? img.intensity[p] * scale : 0.f;
-      M.ptr<float>()[p] = img.filled(p) ? 1.f : 0.f;
-    }
-    // Hole filling (the mean of the filled neighbours, so that Canny does not outline holes),
-    // blur and Canny on an intensity image.
-    cv::Mat Ms;  // the filled pixels' count around each pixel: the same for every intensity image
-    cv::boxFilter(M, Ms, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
-    const auto cannyOf = [&](const cv::Mat& In) {
-      cv::Mat Is;
-      cv::boxFilter(In, Is, CV_32F, cv::Size(5, 5), cv::Point(-1, -1), false);
-      cv::Mat I8(H, W, CV_8U);
-      for (int p = 0; p < npix; ++p) {
-        const float v = img.filled(p) ? In.ptr<float>()[p]
-                        : Ms.ptr<float>()[p] > 0.f ? Is.ptr<float>()[p] / Ms.ptr<float>()[p] : 0.f;
-        I8.data[p] = cv::saturate_cast<std::uint8_t>(v);
-      }
-      if (opt.intensity.blur_sigma_px > 0.0)
-        cv::GaussianBlur(I8, I8, cv::Size(0, 0), opt.intensity.blur_sigma_px);
-      cv::Mat out;
-      cv::Canny(I8, out, opt.intensity.canny_low, opt.intensity.canny_high, 3, true);
-      return out;
-    };
-    cv::Mat canny = cannyOf(I);
-    if (opt.intensity.incidence_compensation) {
-      const GroundPlane ground = findGroundPlane(img, opt.intensity.ground);
-      st.ground_found = ground.found;
-      st.ground_inlier_fraction = ground.inlier_fraction;
-      if (ground.found) {
-        // Edges of the uncompensated image (within a pixel) are `primary`; those the division
-        // adds (paint and tiles seen at grazing incidence) are many, periodic and weakly
-        // localised, and only refine a pose found without them (calibrator.hpp).
-        cv::dilate(canny, inten_primary, cv::Mat::ones(3, 3, CV_8U));
-        divideByGroundIncidence(img, ground, opt.intensity.ground, opt.intensity.min_cos_incidence, I.ptr<float>());
-        canny = cannyOf(I);
-        const int gc = opt.intensity.ground_border_clearance_px;
-        if (gc >= 0) {
-          std::vector<std::uint8_t> border = groundBorder(img, ground, opt.intensity.ground);
-          cv::Mat near_border(H, W, CV_8U, border.data());
-          cv::dilate(near_border, near_border, cv::Mat::ones(2 * gc + 1, 2 * gc + 1, CV_8U));
-          for (int p = 0; p < npix; ++p)
-            if (canny.data[p] && near_border.data[p] && !inten_primary.data[p]) {
-              canny.data[p] = 0;
-              ++st.intensity_rejected_ground_border;
-            }
-        }
-      }
-    }
-    cv::Mat near_depth;
-    const int cl = opt.intensity.depth_edge_clearance_px;
-    cv::dilate(depth_mask, near_depth, cv::Mat::ones(2 * cl + 1, 2 * cl + 1, CV_8U));
-    std::vector<std::size_t> canny_row(H, 0), rej_d(H, 0), rej_p(H, 0);
-    tbb::enumerable_thread_specific<std::vector<Eigen::Vector3d>> bufs;
-    const int w = opt.intensity.planar_window_px;
-    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const auto& r) {
-      auto& pts = bufs.local();
-      for (int row = r.begin(); row != r.end(); ++row)
-        for (int col = 0; col < W; ++col) {
-          const int p = img.pixel(col, row);
-          if (!canny.data[p] || !support.data[p]) continue;
-          ++canny_row[row];
-          if (near_depth.data[p]) { ++rej_d[row]; continue; }
-          pts.clear();
-          for (int dy = -w; dy <= w; ++dy)
-            for (int dx = -w; dx <= w; ++dx) {
-              if (!x.inside(col + dx, row + dy)) continue;
-              const int q = img.pixel(col + dx, row + dy);
-              if (img.filled(q)) pts.push_back(x.fg(q));
-            }
-          Pca pc;
-          const double d = img.min_range[p];
-          const double tol = std::max(opt.intensity.planar_rms, opt.intensity.planar_rms_relative * d);
-          if (!pca(pts, pc) || pc.n < 6 || std::sqrt(pc.ev(0)) > tol || pc.ev(1) < 4.0 * pc.ev(0)) {
-            ++rej_p[row];
-            continue;
-          }
-          Eigen::Vector3d nrm = pc.axis0;
-          if (nrm.dot(pc.mean) > 0.0) nrm = -nrm;
-          inten_mask.data[p] = 255;
-          inten_normal[p] = nrm.cast<float>();
-        }
-    });
-    for (int r = 0; r < H; ++r) {
-      st.canny_pixels += canny_row[r];
-      st.intensity_rejected_depth += rej_d[r];
-      st.intensity_rejected_nonplanar += rej_p[r];
-    }
+  IntensityEdgePixels inten;
+  if (opt.intensity.enabled && cloud.hasIntensity()) {
+    inten = findIntensityEdgePixels(img, support, depth_mask, opt.intensity, &st);
+  } else {
+    inten.mask = cv::Mat::zeros(H, W, CV_8U);
+    inten.normal.assign(static_cast<std::size_t>(npix), Eigen::Vector3f::Zero());
   }
+  cv::Mat& inten_mask = inten.mask;
+  const cv::Mat& inten_primary = inten.primary;
+  const std::vector<Eigen::Vector3f>& inten_normal = inten.normal;
   st.intensity_s = since(t0);
 
   // --- Clean lines: drop short chains (8-connected), then 3D points per pixel.
