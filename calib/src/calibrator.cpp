@@ -38,6 +38,8 @@ void CalibratorOptions::check() const {
   if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))
     throw Error("calibrator: covariance bounds must be > 0");
   if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("calibrator: jump bounds must be > 0");
+  if (!(search_margin_fraction > 0.0 && search_margin_fraction <= 1.0))
+    throw Error("calibrator: search_margin_fraction must be in (0, 1]");
   if (!(max_rms_residual_px > 0.0)) throw Error("calibrator: max_rms_residual_px must be > 0");
   if (!(min_match_fraction >= 0.0 && min_match_fraction <= 1.0)) throw Error("calibrator: min_match_fraction must be in [0, 1]");
   if (!(independence_cell_px >= 0.0)) throw Error("calibrator: independence_cell_px must be >= 0");

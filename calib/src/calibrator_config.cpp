@@ -90,6 +90,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("weak_sigma_translation_cm", o.weak_sigma_translation_cm);
   f("max_jump_rotation_deg", o.max_jump_rotation_deg);
   f("max_jump_translation_cm", o.max_jump_translation_cm);
+  f("search_margin_fraction", o.search_margin_fraction);
   f("max_rms_residual_px", o.max_rms_residual_px);
   f("min_match_fraction", o.min_match_fraction);
   f("fine_starts", o.fine_starts);

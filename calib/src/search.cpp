@@ -134,6 +134,17 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
   }
   const Verdict verdict = judge(views, *judged, matches, residuals, last, fo.settle, o, r);
   r.addTiming("covariance", secondsSince(t));
+  const double moved_deg = rotationErrorDeg(r.T_camera_lidar, T_initial), moved_cm = translationErrorCm(r.T_camera_lidar, T_initial);
+  if (verdict.failure == FailureReason::kNone && (moved_deg > o.search_margin_fraction * o.max_jump_rotation_deg ||
+                                                  moved_cm > o.search_margin_fraction * o.max_jump_translation_cm)) {
+    std::ostringstream s;
+    s.precision(3);
+    s << "the pose lies " << moved_deg << " deg / " << moved_cm << " cm from the initial guess, beyond "
+      << o.search_margin_fraction << " of the search bounds (" << o.max_jump_rotation_deg << " deg / "
+      << o.max_jump_translation_cm << " cm): the search around it was cut off there, so it is not verified; "
+         "start from a better guess (or raise max_jump_rotation_deg / max_jump_translation_cm)";
+    return std::make_pair(FailureReason::kDiverged, s.str());
+  }
   if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return std::make_pair(FailureReason::kAmbiguous, ambiguity);
   return std::make_pair(verdict.failure, verdict.reason);
 }

@@ -139,6 +139,26 @@ TEST(Calibrator, HonestFailures) {
   EXPECT_TRUE(r.converged) << r.reason;
 }
 
+// A pose near the edge of the search region is refused, not returned: 5 deg from the guess under a
+// 6 deg bound is beyond 0.8 of it. With the margin off (1) the same run converges to the truth.
+TEST(Calibrator, APoseAtTheEdgeOfTheSearchRegionIsNotReturned) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(5.0, 0.10, 1));
+  CalibratorOptions o = fastOptions();
+  o.max_jump_rotation_deg = 6.0;
+  const CalibrationResult refused = calibrate(views, T0, o);
+  EXPECT_FALSE(refused.converged);
+  EXPECT_EQ(refused.failure, FailureReason::kDiverged) << refused.reason;
+  EXPECT_NE(refused.reason.find("not verified"), std::string::npos) << refused.reason;
+  o.search_margin_fraction = 1.0;
+  const CalibrationResult accepted = calibrate(views, T0, o);
+  EXPECT_TRUE(accepted.converged) << accepted.reason;
+  EXPECT_LT(poseError(accepted.T_camera_lidar, T_true).rotation_deg, 0.05);
+  o.search_margin_fraction = 0.0;
+  EXPECT_THROW(calibrate(views, T0, o), Error);
+}
+
 TEST(Calibrator, DivergenceIsReported) {
   const Isometry3d T_true = synth::testExtrinsic();
   CalibratorOptions o = fastOptions();

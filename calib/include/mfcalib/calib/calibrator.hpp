@@ -63,6 +63,12 @@ struct CalibratorOptions {
   /// the scene did not pin the translation (measured: corridor runs drifting 40-55 cm along the
   /// corridor while reporting small 1-sigma), so it is reported as diverged rather than returned.
   double max_jump_translation_cm = 30.0;
+  /// A result farther from the guess than this fraction of either jump bound is refused (kDiverged):
+  /// the search around it was cut off by the bounds (its probes and other starts cross them and
+  /// stop), so nothing checked that a better pose lies beyond. Basin sweep: a corridor start
+  /// 15 deg / 30 cm off was accepted 0.41 deg / 6.9 cm from the truth, 14.6 deg from the guess, with
+  /// all four probes and two starts stopped at the bounds. 1: off.
+  double search_margin_fraction = 0.8;
   double max_rms_residual_px = 3.0;        ///< larger final RMS residual: kPoorFit
   double min_match_fraction = 0.6;         ///< fewer of the visible used points matched at the end: kPoorFit
   int fine_starts = 3;                     ///< fine stage from this many distinct starts (coarse best poses, the guess)
