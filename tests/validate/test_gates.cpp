@@ -75,8 +75,9 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
     ASSERT_TRUE(r.ran) << r.reason;
     EXPECT_FALSE(r.calibrator_converged) << "the degenerate scene must not be reported as calibrated";
     EXPECT_FALSE(r.reason.empty());
-    const std::filesystem::path log = logs / ("degenerate_all_t" + std::to_string(r.spec.trial) + "_s" +
-                                              std::to_string(r.spec.seed) + ".log");
+    const std::filesystem::path log = logs / r.spec.logFileName();
+    EXPECT_EQ(r.spec.logFileName(), "degenerate_avia_2s_all_5deg_10cm_t" + std::to_string(r.spec.trial) + "_s" +
+                                        std::to_string(r.spec.seed) + ".log");
     ASSERT_TRUE(std::filesystem::exists(log)) << log;
     const std::string text = readText(log);
     EXPECT_EQ(text.rfind("edge points used: ", 0), 0u) << text;

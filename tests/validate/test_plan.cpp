@@ -151,3 +151,30 @@ TEST(Table, MeansOverConvergedRunsAndRates) {
   EXPECT_NE(md.find("0.200/2.00"), std::string::npos);
   EXPECT_NE(md.find("(1/2)"), std::string::npos);
 }
+
+// Trial log names: one file per trial of a plan (the basin's and the time sweep's trials share a
+// scene, configuration and index), and a scene given as a path names its file, not a folder.
+TEST(Records, TrialLogNamesAreUniqueAndFlat) {
+  ValidationPlan plan;
+  plan.scenes = {"office", "/tmp/some dir/street5.glb"};
+  plan.trials = 2;
+  plan.basin = true;
+  plan.time_sweep = true;
+  std::set<std::string> names;
+  const auto trials = expandPlan(plan);
+  std::size_t distinct = 0;
+  std::set<std::string> keys;
+  for (const auto& t : trials) {
+    const std::string n = t.logFileName();
+    EXPECT_EQ(n.find('/'), std::string::npos) << n;
+    EXPECT_EQ(n.find(' '), std::string::npos) << n;
+    EXPECT_EQ(n.substr(n.size() - 4), ".log");
+    EXPECT_TRUE(n.rfind("office_", 0) == 0 || n.rfind("street5_", 0) == 0) << n;
+    TrialSpec k = t;
+    k.study.clear();  // studies share trials: the same trial runs once, under one name
+    if (keys.insert(k.key() + "|" + std::to_string(k.seed)).second) ++distinct;
+    names.insert(n);
+  }
+  EXPECT_EQ(names.size(), distinct);
+  EXPECT_GT(distinct, 20u);
+}

@@ -189,9 +189,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         const calib::CalibrationResult res = calib::calibrate(p.views, T0, po.calibrator, narrate);
         if (!o.trial_log_dir.empty()) {
           log += "result: " + std::string(res.converged ? "converged" : "not converged") + ": " + res.reason + "\n";
-          writeTextAtomic(o.trial_log_dir / (r.spec.scene + "_" + r.spec.config + "_t" + std::to_string(r.spec.trial) + "_s" +
-                                             std::to_string(r.spec.seed) + ".log"),
-                          log);
+          writeTextAtomic(o.trial_log_dir / r.spec.logFileName(), log);
         }
         r.ran = true;
         r.calibrator_converged = res.converged;

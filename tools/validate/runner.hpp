@@ -32,7 +32,7 @@ struct RunnerOptions {
   SimSettings sim;
   calib::PipelineOptions pipeline;    ///< base calibrator options; each configuration switches edges/beam
   int threads = 0;                    ///< 0 = all cores
-  /// Non-empty: each trial's stage-by-stage calibrator log goes to DIR/SCENE_CONFIG_tTRIAL_sSEED.log,
+  /// Non-empty: each trial's stage-by-stage calibrator log goes to DIR/TrialSpec::logFileName(),
   /// so a surprising row of trials.csv can be read without re-running it by hand.
   std::filesystem::path trial_log_dir;
   std::function<void(const std::string&)> progress;  ///< one line per event; may be empty

@@ -3,6 +3,8 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <cctype>
+#include <filesystem>
 #include <sstream>
 
 #include "mfcalib/core/error.hpp"
@@ -16,6 +18,20 @@ std::string TrialSpec::key() const {
   os << scene << '|' << lidar_model << '|' << integration_s << '|' << config << '|' << perturb_deg << '|'
      << perturb_cm << '|' << trial << '|' << study;
   return os.str();
+}
+
+std::string TrialSpec::logFileName() const {
+  std::string stem = std::filesystem::path(scene).filename().string();
+  if (stem.empty()) stem = std::filesystem::path(scene).parent_path().filename().string();  // "dir/"
+  for (const std::string ext : {".glb", ".gltf"})
+    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) stem.resize(stem.size() - ext.size());
+  std::ostringstream os;
+  os << stem << '_' << lidar_model << '_' << integration_s << "s_" << config << '_' << perturb_deg << "deg_" << perturb_cm
+     << "cm_t" << trial << "_s" << seed;
+  std::string name = os.str();
+  for (char& c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-' || c == '_')) c = '_';
+  return name + ".log";
 }
 
 std::string csvHeader() {

@@ -23,6 +23,10 @@ struct TrialSpec {
 
   /// Stable key, e.g. "office|avia|10|all|5|10|3" (used to match shards and cached results).
   std::string key() const;
+  /// File name of the trial's calibrator log (validate --trial-logs), unique within a plan, e.g.
+  /// "office_avia_10s_all_5deg_10cm_t3_s1234.log": the scene's file stem (a path's last part), then
+  /// every field that tells trials apart; characters other than [A-Za-z0-9.+-] become '_'.
+  std::string logFileName() const;
 };
 
 struct TrialRecord {
