@@ -80,6 +80,8 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   RingEdgeOptions& rg = sp.ring;
   f("spherical.ring.enabled", rg.enabled);
   f("spherical.ring.max_gap_px", rg.max_gap_px);
+  f("spherical.ring.thin_posts", rg.thin_posts);
+  f("spherical.ring.thin_min_elevation_deg", rg.thin_min_elevation_deg);
   f("spherical.ring.jump_min", rg.jump_min);
   f("spherical.ring.jump_relative", rg.jump_relative);
   f("spherical.ring.continuity_points", rg.continuity_points);

@@ -29,6 +29,8 @@ void RingEdgeOptions::check() const {
     throw Error(who, "sky_gap_px must be above max_gap_px (a shorter run is a dropout) and at most 1000");
   if (!(sky_min_elevation_deg >= -90.0 && sky_min_elevation_deg <= 90.0))
     throw Error(who, "sky_min_elevation_deg must be in [-90, 90]");
+  if (!(thin_min_elevation_deg >= -90.0 && thin_min_elevation_deg <= 90.0))
+    throw Error(who, "thin_min_elevation_deg must be in [-90, 90]");
 }
 
 namespace {
@@ -80,6 +82,23 @@ void setForegroundIntensity(const Ring& g, int fg, int step, Candidate* c) {
   c->fg_intensity = fi / (1 + g.o.continuity_points);
 }
 
+// A post narrower than continuity_points + 1 columns, above thin_min_elevation_deg: the foreground
+// that starts at fg runs on smoothly for fewer than continuity_points points along `step`, then
+// jumps back to a farther surface. Below the sensor such runs are mostly fence wires and foliage.
+bool thinPost(const Ring& g, int fg, int step) {
+  const RingEdgeOptions& o = g.o;
+  if (!o.thin_posts) return false;
+  const Eigen::Vector3d a = g.P(fg);
+  if (a.z() < std::sin(o.thin_min_elevation_deg * M_PI / 180.0) * a.norm()) return false;
+  for (int m = 0; m < o.continuity_points; ++m) {
+    if (!g.continues(fg, step, m)) return false;
+    const int last = fg + m * step, next = last + step;
+    if (next < 0 || next >= static_cast<int>(g.cols.size()) || !g.adjacent(std::min(last, next))) return false;
+    if (g.R(next) - g.R(last) > std::max(o.jump_min, o.jump_relative * g.R(last))) return true;
+  }
+  return false;
+}
+
 void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
   const RingEdgeOptions& o = g.o;
   for (int k = 0; k + 1 < static_cast<int>(g.cols.size()); ++k) {
@@ -89,7 +108,7 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     if (rb - ra > std::max(o.jump_min, o.jump_relative * ra)) fg = k, bg = k + 1, step = -1;
     else if (ra - rb > std::max(o.jump_min, o.jump_relative * rb)) fg = k + 1, bg = k, step = +1;
     else continue;
-    if (!g.continues(fg, step, o.continuity_points)) continue;
+    if (!g.continues(fg, step, o.continuity_points) && !thinPost(g, fg, step)) continue;
     const Eigen::Vector3d a = g.P(fg), b = g.P(bg);
     const Eigen::Vector3d ra_u = a.normalized();
     Eigen::Vector3d dir = (ra_u + b.normalized()).normalized();

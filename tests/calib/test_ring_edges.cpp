@@ -140,6 +140,39 @@ TEST(RingEdges, SkyEdgesOutlineAPoleAboveTheSensor) {
   EXPECT_GT(sky, 0u);
 }
 
+// A post 5 cm wide at 8 m is 0.36 deg, under two 0.2 deg columns: the continuity test (two more
+// foreground points past the jump) cannot see it, the thin-post rule does, above the sensor only.
+TEST(RingEdges, ThinPostsAboveTheSensorHaveDepthEdges) {
+  std::vector<test::Rect> scene = roadScene();
+  scene[1] = test::Rect{Eigen::Vector3d(8, -1, 0.5), Y, Z, 0.025, 2.3, 30.f};
+  const PointCloud cloud = test::scan(scene, spinning());
+  auto postEdges = [&](bool thin, std::size_t* below) {
+    LidarEdgeOptions o = sphericalOnly();
+    o.spherical.ring.thin_posts = thin;
+    std::size_t above = 0;
+    *below = 0;
+    for (const auto& e : extractLidarEdges(cloud, o).edges.points) {
+      if (e.type != EdgeType::kDepthDiscontinuous || std::abs(e.point.x() - 8.0) > 0.3 || std::abs(e.point.y() + 1.0) > 0.2)
+        continue;
+      if (e.point.z() < 0.0) {
+        ++*below;
+        continue;
+      }
+      ++above;
+      // Between the post's last return and the wall's first: within a column of its side.
+      const double tol = 0.2 * M_PI / 180.0 * e.range + 0.02;
+      EXPECT_LT(std::min(std::abs(e.point.y() + 0.975), std::abs(e.point.y() + 1.025)), tol) << e.point.transpose();
+      EXPECT_NEAR(e.bg_range, 25.0 / std::cos(std::atan2(1.0, 25.0)), 1.0);
+      EXPECT_FALSE(e.bg_absent);
+    }
+    return above;
+  };
+  std::size_t below_off = 0, below_on = 0;
+  EXPECT_EQ(postEdges(false, &below_off), 0u) << "premise: the continuity test alone finds no edge on the post";
+  EXPECT_GE(postEdges(true, &below_on), 10u);  // about 9 rings above the horizon, both sides
+  EXPECT_EQ(below_on, below_off) << "below the sensor the thin-post rule adds nothing";
+}
+
 TEST(RingEdges, RingsAreEstimatedFromElevationBandsWithoutARingField) {
   const PointCloud with = test::scan(roadScene(), spinning());
   const PointCloud without = withoutRingField(with);

@@ -7,8 +7,9 @@
 // kept only when the neighbouring ring confirms them:
 //  - depth edge: a range jump between neighbouring points of a ring, the nearer point kept (the
 //    foreground), and the foreground surface continuing smoothly for `continuity_points` more points
-//    away from the jump (leaves and branches do not); or, above the sensor, the last return before
-//    the sky (a run of columns without returns);
+//    away from the jump (leaves and branches do not), or, above the sensor, ending again within
+//    that many points (a thin post); or, above the sensor, the last return before the sky (a run of
+//    columns without returns);
 //  - paint edge: an intensity step between neighbouring points of a ring on one smooth surface (no
 //    range jump; the points on both sides lie on a line, as a ring does on a plane such as the road),
 //    bright side at least `paint_min_ratio` times the dark one;
@@ -48,6 +49,15 @@ struct RingEdgeOptions {
   bool sky_edges = true;
   int sky_gap_px = 4;             ///< columns without a return beyond the edge
   double sky_min_elevation_deg = 0.0;  ///< below this, a run without returns may be a dark or far surface
+  /// Depth edges of thin posts: a foreground narrower than continuity_points + 1 columns, with a
+  /// jump back to a farther surface on both sides, above thin_min_elevation_deg. A 0.2 deg column
+  /// is 7 cm at 20 m, so lamp and traffic-light posts are one or two columns wide and the
+  /// continuity test dropped them (road-b: 180 more depth edge points, and from the reference
+  /// 0.31 deg / 8.0 cm instead of 0.33 deg / 11.1 cm). Below the sensor such runs are mostly
+  /// fence wires and foliage (without the elevation limit road-b had 8,015 depth edge points, not
+  /// 2,355, and matched fewer of them).
+  bool thin_posts = true;
+  double thin_min_elevation_deg = 0.0;
   void check() const;             ///< throws mfcalib::Error
 };
 
