@@ -73,30 +73,32 @@ struct Ring {
   }
 };
 
-// A depth edge's intensities: the edge point's, and the foreground's averaged over the points that
-// continue it (fg, fg + step, ...; continues() has checked them), which the beam model reads.
-void setForegroundIntensity(const Ring& g, int fg, int step, Candidate* c) {
+// A depth edge's intensities: the edge point's, and the foreground's averaged over it and the
+// `more` points that continue it (fg + step, ...; checked to lie on the foreground), which the beam
+// model reads.
+void setForegroundIntensity(const Ring& g, int fg, int step, int more, Candidate* c) {
   double fi = g.I(fg);
-  for (int j = 1; j <= g.o.continuity_points; ++j) fi += g.I(fg + j * step);
+  for (int j = 1; j <= more; ++j) fi += g.I(fg + j * step);
   c->intensity = g.I(fg);
-  c->fg_intensity = fi / (1 + g.o.continuity_points);
+  c->fg_intensity = fi / (1 + more);
 }
 
 // A post narrower than continuity_points + 1 columns, above thin_min_elevation_deg: the foreground
-// that starts at fg runs on smoothly for fewer than continuity_points points along `step`, then
-// jumps back to a farther surface. Below the sensor such runs are mostly fence wires and foliage.
-bool thinPost(const Ring& g, int fg, int step) {
+// that starts at fg runs on smoothly for m < continuity_points more points along `step`, then jumps
+// back to a farther surface. Returns m (the post's points past fg), or -1 when it is no such post.
+// Below the sensor such runs are mostly fence wires and foliage.
+int thinPostPoints(const Ring& g, int fg, int step) {
   const RingEdgeOptions& o = g.o;
-  if (!o.thin_posts) return false;
+  if (!o.thin_posts) return -1;
   const Eigen::Vector3d a = g.P(fg);
-  if (a.z() < std::sin(o.thin_min_elevation_deg * M_PI / 180.0) * a.norm()) return false;
+  if (a.z() < std::sin(o.thin_min_elevation_deg * M_PI / 180.0) * a.norm()) return -1;
   for (int m = 0; m < o.continuity_points; ++m) {
-    if (!g.continues(fg, step, m)) return false;
+    if (!g.continues(fg, step, m)) return -1;
     const int last = fg + m * step, next = last + step;
-    if (next < 0 || next >= static_cast<int>(g.cols.size()) || !g.adjacent(std::min(last, next))) return false;
-    if (g.R(next) - g.R(last) > std::max(o.jump_min, o.jump_relative * g.R(last))) return true;
+    if (next < 0 || next >= static_cast<int>(g.cols.size()) || !g.adjacent(std::min(last, next))) return -1;
+    if (g.R(next) - g.R(last) > std::max(o.jump_min, o.jump_relative * g.R(last))) return m;
   }
-  return false;
+  return -1;
 }
 
 void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
@@ -108,7 +110,10 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     if (rb - ra > std::max(o.jump_min, o.jump_relative * ra)) fg = k, bg = k + 1, step = -1;
     else if (ra - rb > std::max(o.jump_min, o.jump_relative * rb)) fg = k + 1, bg = k, step = +1;
     else continue;
-    if (!g.continues(fg, step, o.continuity_points) && !thinPost(g, fg, step)) continue;
+    // The foreground's points past fg: continuity_points on a surface, fewer on a thin post (whose
+    // next point is background again, and must not enter the foreground's intensity).
+    const int more = g.continues(fg, step, o.continuity_points) ? o.continuity_points : thinPostPoints(g, fg, step);
+    if (more < 0) continue;
     const Eigen::Vector3d a = g.P(fg), b = g.P(bg);
     const Eigen::Vector3d ra_u = a.normalized();
     Eigen::Vector3d dir = (ra_u + b.normalized()).normalized();
@@ -121,7 +126,7 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     across -= across.dot(dir) * dir;
     if (across.norm() < 1e-12) continue;
     c.across = across.normalized();
-    setForegroundIntensity(g, fg, step, &c);
+    setForegroundIntensity(g, fg, step, more, &c);
     c.bg_range = g.R(bg);
     c.bg_intensity = g.I(bg);
     out.push_back(c);
@@ -160,7 +165,7 @@ void skyCandidates(const Ring& g, std::vector<Candidate>& out) {
       c.side = step < 0 ? +1 : -1;  // +1: background (sky) at higher columns
       c.point = (ray + std::tan(half) * across).normalized() * range;
       c.across = across;
-      setForegroundIntensity(g, k, step, &c);
+      setForegroundIntensity(g, k, step, o.continuity_points, &c);
       c.sky = true;
       out.push_back(c);
     }

@@ -24,6 +24,11 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
   const CalibratorOptions& o = ctx.options;
   const std::size_t held_back = ctx.held_back;
   auto say = [&](const std::string& m) { if (ctx.say) ctx.say(m); };
+  // One line for a run that is not narrated round by round: why it stopped, or how it ended.
+  const auto summary = [](const FineOutcome& f) {
+    return f.failure != FailureReason::kNone ? f.reason
+                                             : std::to_string(f.iterations) + " rounds, " + describeMatchFraction(f.matches);
+  };
   std::chrono::steady_clock::time_point t;
   // Fine stage (Sec. III-D) from several starts: the coarse stage's best poses and the guess. The
   // edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
@@ -51,9 +56,7 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
     if (starts.size() > 1) {
       std::ostringstream s;
       s.precision(3);
-      s << prefix << (runs.back().failure != FailureReason::kNone
-                          ? runs.back().reason
-                          : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
+      s << prefix << summary(runs.back());
       say(s.str());
     }
   }
@@ -70,9 +73,7 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
         s.precision(3);
         s << "probe " << (k + 1) << " (" << rotationErrorDeg(probes[k], runs[first_best].T) << " deg / "
           << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
-          << (runs.back().failure != FailureReason::kNone
-                  ? runs.back().reason
-                  : std::to_string(runs.back().iterations) + " rounds, " + describeMatchFraction(runs.back().matches));
+          << summary(runs.back());
         say(s.str());
       }
     }

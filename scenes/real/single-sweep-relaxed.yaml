@@ -1,6 +1,5 @@
 # Relaxed verdict bounds for one sweep of a spinning LiDAR: an experiment, not a default. On simulated
-# sweeps they accept only good poses; on the real road-b they accepted wrong ones before the thin-post
-# depth edges, and two right ones since (docs/real-data.md).
+# sweeps they accept only good poses; on the real road-b they accept wrong ones (docs/real-data.md).
 # Used by scripts/real-data.sh and scripts/spin-sweeps.sh.
 min_matches: 40
 min_match_fraction: 0.2

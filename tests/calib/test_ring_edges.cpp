@@ -164,6 +164,8 @@ TEST(RingEdges, ThinPostsAboveTheSensorHaveDepthEdges) {
       EXPECT_LT(std::min(std::abs(e.point.y() + 0.975), std::abs(e.point.y() + 1.025)), tol) << e.point.transpose();
       EXPECT_NEAR(e.bg_range, 25.0 / std::cos(std::atan2(1.0, 25.0)), 1.0);
       EXPECT_FALSE(e.bg_absent);
+      // The foreground's intensity is the post's (30), not averaged with the wall behind it (40).
+      EXPECT_NEAR(e.fg_intensity, 30.0, 3.0) << e.point.transpose();
     }
     return above;
   };

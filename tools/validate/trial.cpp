@@ -21,12 +21,11 @@ std::string TrialSpec::key() const {
 }
 
 std::string TrialSpec::logFileName() const {
-  std::string stem = std::filesystem::path(scene).filename().string();
-  if (stem.empty()) stem = std::filesystem::path(scene).parent_path().filename().string();  // "dir/"
-  for (const std::string ext : {".glb", ".gltf"})
-    if (stem.size() > ext.size() && stem.compare(stem.size() - ext.size(), ext.size(), ext) == 0) stem.resize(stem.size() - ext.size());
+  std::filesystem::path p(scene);
+  if (p.filename().empty()) p = p.parent_path();  // "captures/office/"
+  const bool scene_file = p.extension() == ".glb" || p.extension() == ".gltf";
   std::ostringstream os;
-  os << stem << '_' << lidar_model << '_' << integration_s << "s_" << config << '_' << perturb_deg << "deg_" << perturb_cm
+  os << (scene_file ? p.stem() : p.filename()).string() << '_' << lidar_model << '_' << integration_s << "s_" << config << '_' << perturb_deg << "deg_" << perturb_cm
      << "cm_t" << trial << "_s" << seed;
   std::string name = os.str();
   for (char& c : name)

@@ -53,7 +53,7 @@ struct RingEdgeOptions {
   /// jump back to a farther surface on both sides, above thin_min_elevation_deg. A 0.2 deg column
   /// is 7 cm at 20 m, so lamp and traffic-light posts are one or two columns wide and the
   /// continuity test dropped them (road-b: 180 more depth edge points, and from the reference
-  /// 0.31 deg / 8.0 cm instead of 0.33 deg / 11.1 cm). Below the sensor such runs are mostly
+  /// 0.30 deg / 7.8 cm instead of 0.33 deg / 11.1 cm). Below the sensor such runs are mostly
   /// fence wires and foliage (without the elevation limit road-b had 8,015 depth edge points, not
   /// 2,355, and matched fewer of them).
   bool thin_posts = true;
