@@ -22,6 +22,8 @@ namespace mfcalib::sim {
 namespace {
 
 constexpr int kPacket = 16;  // pulses whose central rays share one packet
+constexpr int kProbes = 8;           // edge refinement's probe rays per pulse ...
+constexpr double kProbeSigmas = 3.5; // ... on this footprint ellipse (256 sub-rays reach 3.5 sigma)
 
 struct PointRecord {
   Eigen::Vector3f p, p0, ps;
@@ -33,7 +35,7 @@ struct PointRecord {
 
 struct TaskOutput {
   std::vector<PointRecord> points;
-  std::uint64_t blocked = 0, no_echo = 0, multi_echo = 0, rays = 0;
+  std::uint64_t blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0;
 };
 
 /// Everything a worker needs, fixed for the run.
@@ -43,11 +45,14 @@ struct Context {
   const ScanPattern& pattern;
   const LidarSimOptions& options;
   BeamSampler sampler;
+  BeamSampler edge_sampler;  // edge_sub_rays of them (unused when refinement is off)
+  bool refine = false;
   EchoOptions echo;
   Eigen::Matrix3f R_world_lidar;
   Eigen::Vector3f origin;
   double range_sigma = 0.0;
   double beam_sigma_max = 0.0;
+  double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
 };
 
 /// Scratch buffers reused across the packets of one task.
@@ -56,6 +61,10 @@ struct Scratch {
   std::vector<Hit> hits;
   std::vector<Eigen::Vector3d> dirs;
   std::vector<double> weights;
+  std::vector<Ray> edge_rays;  // one pulse's refinement
+  std::vector<Hit> edge_hits;
+  std::vector<Eigen::Vector3d> edge_dirs;
+  std::vector<double> edge_weights;
   std::vector<SubRayReturn> returns;
   std::vector<Echo> echoes;
   std::vector<int> selected;
@@ -85,8 +94,36 @@ int labelFor(const Context& c, double echo_range, const Hit& central, const Eige
   return best_range < rc ? kLabelInflation : kLabelErosion;
 }
 
+/// Do the sub-rays straddle an edge: some hit and some miss, more than one object, or ranges parted
+/// by more than the pulse's range resolution (3 range sigmas, about 0.76 m for the Avia)?
+bool straddlesEdge(const Context& c, const Hit& central, const Hit* hits, int n) {
+  bool any_hit = central.hit, any_miss = !central.hit;
+  std::uint32_t object = central.hit ? central.object_id : 0;
+  bool have_object = central.hit;
+  float lo = central.hit ? central.distance : std::numeric_limits<float>::infinity();
+  float hi = central.hit ? central.distance : -std::numeric_limits<float>::infinity();
+  for (int k = 0; k < n; ++k) {
+    const Hit& h = hits[k];
+    if (!h.hit) {
+      any_miss = true;
+      continue;
+    }
+    any_hit = true;
+    if (!have_object) {
+      object = h.object_id;
+      have_object = true;
+    } else if (h.object_id != object) {
+      return true;
+    }
+    lo = std::min(lo, h.distance);
+    hi = std::max(hi, h.distance);
+  }
+  return (any_hit && any_miss) || (any_hit && hi - lo > 3.0 * c.echo.rangeSigmaM());
+}
+
 void processPulse(const Context& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
-                  const Ray* sub_rays, const Hit* sub_hits, int n_sub, Scratch& s, TaskOutput& out) {
+                  const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub, Scratch& s,
+                  TaskOutput& out) {
   s.returns.clear();
   for (int k = 0; k < n_sub; ++k) {
     const Hit& h = sub_hits[k];
@@ -96,7 +133,7 @@ void processPulse(const Context& c, std::uint64_t index, const PulseDirection& p
     const double r = h.distance;
     const double cos_i = std::abs(h.normal.dot(sub_rays[k].direction));
     // Equal-weight sampling (beam.hpp): every pulse has the same weights, 1 / N.
-    const double e = s.weights[k] * (retro ? rho * c.options.retro_gain : rho * cos_i) / (r * r);
+    const double e = weights[k] * (retro ? rho * c.options.retro_gain : rho * cos_i) / (r * r);
     if (e > 0.0) s.returns.push_back({r, e, h.object_id, k});
   }
   detectEchoes(s.returns, c.echo, &s.echoes);
@@ -133,11 +170,20 @@ void processPulse(const Context& c, std::uint64_t index, const PulseDirection& p
 void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutput& out) {
   Scratch s;
   const int n_sub = c.sampler.size();
+  // With refinement, each pulse also traces kProbes rays on the footprint's 3.5-sigma ellipse, for
+  // the straddle test only: a pulse whose tail barely reaches an edge (all 32 sub-rays in the sky,
+  // the lid's last few percent of energy beyond the outermost sub-ray at 2.9 sigma) is found too.
+  const int n_probe = c.refine ? kProbes : 0, stride = n_sub + n_probe;
   const Ray blank{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), 0.0f, 1e30f};
-  s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + n_sub), blank);
+  s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + stride), blank);
   s.hits.resize(s.rays.size());
   s.dirs.resize(static_cast<std::size_t>(n_sub));
   s.weights.resize(static_cast<std::size_t>(n_sub));
+  const auto n_edge = static_cast<std::size_t>(c.refine ? c.edge_sampler.size() : 0);
+  s.edge_rays.assign(n_edge, blank);
+  s.edge_hits.resize(n_edge);
+  s.edge_dirs.resize(n_edge);
+  s.edge_weights.resize(n_edge);
   PulseDirection pulses[kPacket];
   std::uint64_t indices[kPacket];
   const float tfar = static_cast<float>(c.model.max_range_m * 1.05);
@@ -164,21 +210,55 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
     }
     for (int k = 0; k < n; ++k) {
       c.sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.dirs.data(), s.weights.data());
-      Ray* sub = s.rays.data() + n + static_cast<std::size_t>(k) * n_sub;
+      Ray* sub = s.rays.data() + n + static_cast<std::size_t>(k) * stride;
       for (int j = 0; j < n_sub; ++j) {
         sub[j].origin = c.origin;
         sub[j].direction = c.R_world_lidar * s.dirs[static_cast<std::size_t>(j)].cast<float>();
         sub[j].tnear = 0.0f;
         sub[j].tfar = tfar;
       }
+      if (n_probe > 0) {
+        Eigen::Vector3d v, h;
+        c.sampler.axes(pulses[k].direction, &v, &h);
+        for (int j = 0; j < n_probe; ++j) {
+          const double phi = 2.0 * M_PI * j / n_probe;
+          const Eigen::Vector3d u = pulses[k].direction + std::tan(kProbeSigmas * c.sigma_v * std::cos(phi)) * v +
+                                    std::tan(kProbeSigmas * c.sigma_h * std::sin(phi)) * h;
+          Ray& r = sub[n_sub + j];
+          r.origin = c.origin;
+          r.direction = c.R_world_lidar * u.normalized().cast<float>();
+          r.tnear = 0.0f;
+          r.tfar = tfar;
+        }
+      }
     }
-    const std::size_t count = static_cast<std::size_t>(n) * (1 + n_sub);
+    const std::size_t count = static_cast<std::size_t>(n) * (1 + stride);
     c.caster.intersect(s.rays.data(), s.hits.data(), count);
     out.rays += count;
     for (int k = 0; k < n; ++k) {
-      const std::size_t base = n + static_cast<std::size_t>(k) * n_sub;
-      processPulse(c, indices[k], pulses[k], s.hits[static_cast<std::size_t>(k)], s.rays.data() + base,
-                   s.hits.data() + base, n_sub, s, out);
+      const std::size_t base = n + static_cast<std::size_t>(k) * stride;
+      const Hit& central = s.hits[static_cast<std::size_t>(k)];
+      if (c.refine && straddlesEdge(c, central, s.hits.data() + base, stride)) {
+        // The same sampler construction with more sub-rays; its own spiral rotation from (seed, index).
+        const int n_edge = c.edge_sampler.size();
+        c.edge_sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.edge_dirs.data(),
+                                  s.edge_weights.data());
+        for (int j = 0; j < n_edge; ++j) {
+          Ray& r = s.edge_rays[static_cast<std::size_t>(j)];
+          r.origin = c.origin;
+          r.direction = c.R_world_lidar * s.edge_dirs[static_cast<std::size_t>(j)].cast<float>();
+          r.tnear = 0.0f;
+          r.tfar = tfar;
+        }
+        c.caster.intersect(s.edge_rays.data(), s.edge_hits.data(), static_cast<std::size_t>(n_edge));
+        out.rays += static_cast<std::uint64_t>(n_edge);
+        ++out.refined;
+        processPulse(c, indices[k], pulses[k], central, s.edge_rays.data(), s.edge_hits.data(), s.edge_weights.data(),
+                     n_edge, s, out);
+        continue;
+      }
+      processPulse(c, indices[k], pulses[k], central, s.rays.data() + base, s.hits.data() + base, s.weights.data(),
+                   n_sub, s, out);
     }
   }
 }
@@ -199,6 +279,7 @@ void LidarSimOptions::check() const {
   if (!(integration_time_s >= 0.0) || !std::isfinite(integration_time_s))
     throw Error("lidar: integration_time_s must be finite and >= 0");
   if (sub_rays < 1 || sub_rays > 4096) throw Error("lidar: sub_rays must be in [1, 4096]");
+  if (edge_sub_rays < 0 || edge_sub_rays > 4096) throw Error("lidar: edge_sub_rays must be in [0, 4096]");
   if (!std::isfinite(range_sigma_m)) throw Error("lidar: range_sigma_m must be finite");
   if (!(retro_gain >= 1.0)) throw Error("lidar: retro_gain must be >= 1");
   if (!(label_tolerance_m > 0.0)) throw Error("lidar: label_tolerance_m must be positive");
@@ -218,8 +299,12 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
   BeamSamplingOptions bo;
   bo.sub_rays = options.sub_rays;
   bo.rotate_per_pulse = options.rotate_beam_per_pulse;
-  Context c{caster, model, pattern, options, BeamSampler(model.beam, bo), EchoOptions{},
-            T_world_lidar.rotation().cast<float>(), T_world_lidar.translation().cast<float>()};
+  BeamSamplingOptions edge_bo = bo;
+  // A thin beam (sub_rays = 1) has no footprint to refine, and sub_rays >= edge_sub_rays needs none.
+  const bool refine = options.sub_rays > 1 && options.edge_sub_rays > options.sub_rays;
+  edge_bo.sub_rays = refine ? options.edge_sub_rays : 1;
+  Context c{caster, model, pattern, options, BeamSampler(model.beam, bo), BeamSampler(model.beam, edge_bo), refine,
+            EchoOptions{}, T_world_lidar.rotation().cast<float>(), T_world_lidar.translation().cast<float>()};
   c.echo.pulse_width_ns = options.pulse_width_ns > 0.0 ? options.pulse_width_ns : model.pulse_width_ns;
   c.echo.detection_threshold = options.detection_threshold > 0.0
                                    ? options.detection_threshold
@@ -227,6 +312,8 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
   c.echo.check();
   c.range_sigma = options.range_sigma_m >= 0.0 ? options.range_sigma_m : model.range_sigma_m;
   c.beam_sigma_max = std::max(model.beam.sigmaVerticalRad(), model.beam.sigmaHorizontalRad());
+  c.sigma_v = model.beam.sigmaVerticalRad();
+  c.sigma_h = model.beam.sigmaHorizontalRad();
 
   LidarSimResult result;
   result.detection_threshold = c.echo.detection_threshold;
@@ -260,6 +347,7 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
     result.pulses_no_echo += outputs[t].no_echo;
     result.pulses_multi_echo += outputs[t].multi_echo;
     result.rays_traced += outputs[t].rays;
+    result.pulses_refined += outputs[t].refined;
   }
   PointCloud& cloud = result.cloud;
   const std::size_t n = offset[tasks];

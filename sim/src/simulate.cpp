@@ -45,6 +45,7 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                 {"integration_time_s", l.integration_time_s},
                 {"first_pulse", l.first_pulse},
                 {"sub_rays", l.sub_rays},
+                {"edge_sub_rays", l.edge_sub_rays},
                 {"rotate_beam_per_pulse", l.rotate_beam_per_pulse},
                 {"return_mode", returnModeName(l.return_mode)},
                 {"range_sigma_m", lidar.range_sigma_m},
@@ -136,6 +137,7 @@ std::string SimulateResult::toJson() const {
   j["pulses"] = pulses;
   j["pulses_no_echo"] = pulses_no_echo;
   j["rays_traced"] = rays_traced;
+  j["pulses_refined"] = pulses_refined;
   j["lidar_seconds"] = lidar_seconds;
   j["lidar_rays_per_second"] = lidar_rays_per_second;
   j["lidar_pulses_per_second"] = lidar_pulses_per_second;
@@ -179,6 +181,7 @@ SimulateResult simulateCapture(const SimulateOptions& o) {
   res.pulses = lidar.pulses;
   res.pulses_no_echo = lidar.pulses_no_echo;
   res.rays_traced = lidar.rays_traced;
+  res.pulses_refined = lidar.pulses_refined;
   res.lidar_seconds = lidar.wall_s;
   res.lidar_rays_per_second = lidar.rays_per_second;
   res.lidar_pulses_per_second = lidar.pulses_per_second;

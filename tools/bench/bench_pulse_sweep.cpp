@@ -9,7 +9,7 @@
 // the simulator reports for pulses wholly on and wholly off the foreground.
 //
 //   bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] [lidar_model=avia]
-//                     [sub_rays=32]
+//                     [sub_rays=32] [edge_sub_rays=256]
 //
 // X Y Z: a point on the foreground near the edge, LiDAR frame (m; the beam study's per-sample CSV
 // gives inflation points, whose direction lies just beyond an edge: step back inside with OX OY OZ).
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   using namespace mfcalib;
   if (argc < 8) {
     std::cerr << "usage: bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] "
-                 "[lidar_model=avia] [sub_rays=32]\n";
+                 "[lidar_model=avia] [sub_rays=32] [edge_sub_rays=256]\n";
     return 2;
   }
   try {
@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
     const double step = argc > 9 ? std::atof(argv[9]) : 0.1;
     const LidarModel& model = lidarModel(argc > 10 ? argv[10] : "avia");
     const int sub_rays = argc > 11 ? std::atoi(argv[11]) : 32;
+    // The simulator's edge refinement (lidar_sim.hpp): pulses across the edge get this many sub-rays.
+    const int edge_sub_rays = argc > 12 ? std::atoi(argv[12]) : sim::LidarSimOptions{}.edge_sub_rays;
     if (!(P.norm() > 0.1) || !(O.norm() > 0.0) || per_step < 1 || !(step > 0.0))
       throw Error("bench_pulse_sweep: the point must be over 0.1 m away, the outward direction non-zero, "
                   "pulses_per_step >= 1 and step_sigmas > 0");
@@ -102,6 +104,7 @@ int main(int argc, char** argv) {
     so.integration_time_s = 0.0;  // a ListPattern fires each direction once
     so.range_sigma_m = 0.0;  // which surface answers, not how noisily
     so.sub_rays = sub_rays;
+    so.edge_sub_rays = edge_sub_rays;
     const sim::LidarSimResult r = sim::simulateLidar(caster, model, pattern, T, so);
     const PointField* object = r.cloud.field("object");
     const PointField* time = r.cloud.field("time");

@@ -123,6 +123,8 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_flag("--basin", p.basin, "Initial perturbation sweep (convergence basin)");
   sub.add_flag("--time-sweep", p.time_sweep, "Integration-time sweep");
   sub.add_option("--sub-rays", f->sim.sub_rays, "Sub-rays per LiDAR pulse")->capture_default_str();
+  sub.add_option("--edge-sub-rays", f->sim.edge_sub_rays, "Sub-rays of a pulse across an edge (<= --sub-rays: no refinement)")
+      ->capture_default_str();
   sub.add_option("--spp", f->sim.samples_per_pixel, "Camera samples per pixel")->capture_default_str();
   sub.add_option("--width", f->sim.camera_width, "Camera width, pixels")->capture_default_str();
   sub.add_option("--height", f->sim.camera_height, "Camera height, pixels")->capture_default_str();

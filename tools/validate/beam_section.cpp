@@ -24,7 +24,10 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         "as the footprint centred on the edge sees them (waveform peaks of reflectivity x cos(incidence) / range^2, "
         "sky counted in the background's share; beam_surfaces.hpp). Points beyond corners and bar ends, where the "
         "edge is not straight within the footprint, are counted apart and not binned. The inflation points of an edge "
-        "spread evenly over [0, e], so a bin compares twice their mean offset (the inflation width e) with the "
+        "spread over [0, e] as the scan's pulses do; each is weighted by the inverse of the scan pattern's pulse "
+        "density at its direction (in a window "
+     << 2.0 * PulseDensityOptions{}.half_across_deg
+     << " deg wide across its edge: the rosette is not even at that scale), so a bin compares twice their weighted mean offset (the inflation width e) with the weighted "
         "mean prediction; the "
      << BeamStudyOptions{}.quantile
      << " quantiles of both are shown for reference (they are not comparable: a prediction is a point value).\n\n";
@@ -41,8 +44,12 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         const BeamModel beam = options.pipeline.calibrator.beam.beam.value_or(lidarModel(model).beam);
         BeamStudyOptions study;
         study.pulse_width_ns = lidarModel(model).pulse_width_ns;
-        const BeamStudyResult r =
-            measureInflation(cloud, caster, s.rig().T_world_lidar, beam, options.pipeline.calibrator.beam, study);
+        // The pulses that made the capture (ensureCapture simulates from the first pulse), to weight
+        // the points by the pattern's density.
+        const auto pattern = sim::ScanPattern::create(lidarModel(model));
+        const PulseDensity density(*pattern, 0, pattern->pulseCount(plan.integration_s));
+        const BeamStudyResult r = measureInflation(cloud, caster, s.rig().T_world_lidar, beam,
+                                                   options.pipeline.calibrator.beam, study, &density);
         md << "### " << scene << " (" << model << ")\n\n"
            << r.inflation_points << " inflation points, " << r.measured_points << " measured on straight edges, "
            << r.corner_points << " at corners (not binned); worst bin |predicted/measured - 1| = "

@@ -137,7 +137,7 @@ bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, cons
 
 BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
                                  const BeamModel& beam, const calib::BeamCorrectionOptions& prediction,
-                                 const BeamStudyOptions& options) {
+                                 const BeamStudyOptions& options, const PulseDensity* density) {
   options.check();
   const PointField* label = cloud.field("label");
   const PointField* object = cloud.field("object");
@@ -224,40 +224,52 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
     s.predicted_m = predicted.inflation_m;
     s.surfaces = predicted.surfaces;
+    if (density) {
+      // Where the pattern fires nothing but this point's own pulse counts, density() is never 0.
+      s.pulse_density_per_deg2 = density->density(u_out, outward) * (M_PI / 180.0) * (M_PI / 180.0);
+      if (!(s.pulse_density_per_deg2 > 0)) continue;
+    }
     result.samples.push_back(s);
   }
   result.measured_points = static_cast<int>(result.samples.size());
 
   // Bin by range and orientation.
-  std::map<std::pair<int, int>, std::pair<std::vector<double>, std::vector<double>>> bins;
+  struct BinSamples {
+    std::vector<double> measured, predicted, weight;
+  };
+  std::map<std::pair<int, int>, BinSamples> bins;
   const double abin = 90.0 / options.orientation_bins;
   for (const auto& s : result.samples) {
     const int ri = static_cast<int>(std::floor(s.range_m / options.range_bin_m));
     const int ai = std::min(options.orientation_bins - 1, static_cast<int>(s.angle_from_vertical_deg / abin));
-    bins[{ai, ri}].first.push_back(s.measured_m);
-    bins[{ai, ri}].second.push_back(s.predicted_m);
+    BinSamples& b = bins[{ai, ri}];
+    b.measured.push_back(s.measured_m);
+    b.predicted.push_back(s.predicted_m);
+    b.weight.push_back(density ? 1.0 / s.pulse_density_per_deg2 : 1.0);
   }
   for (const auto& [key, v] : bins) {
-    if (static_cast<int>(v.first.size()) < options.min_points_per_bin) continue;
+    if (static_cast<int>(v.measured.size()) < options.min_points_per_bin) continue;
     BeamBin b;
     b.angle_lo_deg = key.first * abin;
     b.angle_hi_deg = (key.first + 1) * abin;
     b.range_lo_m = key.second * options.range_bin_m;
     b.range_hi_m = (key.second + 1) * options.range_bin_m;
-    b.points = static_cast<int>(v.first.size());
-    double sum_measured = 0, sum_predicted = 0;
-    for (std::size_t j = 0; j < v.first.size(); ++j) {
-      sum_measured += v.first[j];
-      sum_predicted += v.second[j];
+    b.points = static_cast<int>(v.measured.size());
+    double sum_w = 0, sum_measured = 0, sum_predicted = 0;
+    for (std::size_t j = 0; j < v.measured.size(); ++j) {
+      sum_w += v.weight[j];
+      sum_measured += v.weight[j] * v.measured[j];
+      sum_predicted += v.weight[j] * v.predicted[j];
     }
-    const double n = static_cast<double>(v.first.size()), mean = sum_measured / n;
+    const double mean = sum_measured / sum_w;
+    // The weighted mean's standard error (with n / (n - 1): equal weights give 2 sd / sqrt(n) exactly).
     double ss = 0;
-    for (const double m : v.first) ss += (m - mean) * (m - mean);
+    for (std::size_t j = 0; j < v.measured.size(); ++j) ss += std::pow(v.weight[j] * (v.measured[j] - mean), 2);
     b.measured_m = 2.0 * mean;
-    b.measured_se_m = n > 1 ? 2.0 * std::sqrt(ss / (n - 1) / n) : 0.0;
-    b.predicted_m = sum_predicted / static_cast<double>(v.second.size());
-    b.measured_quantile_m = quantileOf(v.first, options.quantile);
-    b.predicted_quantile_m = quantileOf(v.second, options.quantile);
+    b.measured_se_m = b.points > 1 ? 2.0 * std::sqrt(ss * b.points / (b.points - 1.0)) / sum_w : 0.0;
+    b.predicted_m = sum_predicted / sum_w;
+    b.measured_quantile_m = quantileOf(v.measured, options.quantile);
+    b.predicted_quantile_m = quantileOf(v.predicted, options.quantile);
     result.worst_ratio_error = std::max(result.worst_ratio_error, std::abs(b.ratio() - 1.0));
     if (b.points >= options.large_bin_points) {
       ++result.large_bins;
@@ -287,14 +299,15 @@ std::string beamBinsMarkdown(const BeamStudyResult& r) {
 std::string beamSamplesCsv(const BeamStudyResult& r, const std::vector<std::string>& object_names) {
   std::ostringstream os;
   os << "object,name,x,y,z,range_m,angle_from_vertical_deg,measured_m,predicted_m,fg_reflectivity,bg_range_m,"
-        "bg_reflectivity,bg_absent\n";
+        "bg_reflectivity,bg_absent,pulse_density_per_deg2\n";
   char buf[320];
   for (const auto& s : r.samples) {
     std::string name = s.object < object_names.size() ? object_names[s.object] : "";
     std::replace(name.begin(), name.end(), ',', '_');  // one CSV field, unquoted
-    std::snprintf(buf, sizeof(buf), "%u,%s,%.5f,%.5f,%.5f,%.4f,%.2f,%.6f,%.6f,%.4f,%.4f,%.4f,%d\n", s.object, name.c_str(), s.point.x(),
-                  s.point.y(), s.point.z(), s.range_m, s.angle_from_vertical_deg, s.measured_m, s.predicted_m,
-                  s.surfaces.fg_reflectivity, s.surfaces.bg_range, s.surfaces.bg_reflectivity, s.surfaces.bg_absent ? 1 : 0);
+    std::snprintf(buf, sizeof(buf), "%u,%s,%.5f,%.5f,%.5f,%.4f,%.2f,%.6f,%.6f,%.4f,%.4f,%.4f,%d,%.1f\n", s.object, name.c_str(),
+                  s.point.x(), s.point.y(), s.point.z(), s.range_m, s.angle_from_vertical_deg, s.measured_m, s.predicted_m,
+                  s.surfaces.fg_reflectivity, s.surfaces.bg_range, s.surfaces.bg_reflectivity, s.surfaces.bg_absent ? 1 : 0,
+                  s.pulse_density_per_deg2);
     os << buf;
   }
   return os.str();

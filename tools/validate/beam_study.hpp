@@ -13,10 +13,11 @@
 // (beam_surfaces.hpp).
 //
 // Per bin, what is compared. The prediction e is where the foreground stops being reported; the
-// inflation points of an edge lie between the true edge and there, evenly (the scan is far denser
-// than the inflation band), so their offsets are spread over [0, e] and twice their mean estimates
-// e. A bin mixes edges, edge k having a number of points proportional to its length times e_k; the
-// predictions of the same points weight each e_k the same way, so mean(predicted) against
+// inflation points of an edge lie between the true edge and there, so for pulses placed evenly
+// across the band their offsets are spread over [0, e] and twice their mean estimates e. The
+// rosette does not place them evenly at that scale (pulse_density.hpp): given the pattern's pulse
+// density, each point is weighted by its inverse, and twice the weighted mean is the estimate. A bin mixes edges, edge k having a (weighted) number of points proportional to its length times
+// e_k; the predictions of the same points, with the same weights, weight each e_k the same way, so mean(predicted) against
 // 2 x mean(measured) compares like with like. A quantile does not: the q-quantile of the
 // predictions is a point value (the most inflated edges of the bin), that of the offsets a fraction
 // of the band; it is reported too, for reference.
@@ -30,6 +31,7 @@
 #include "mfcalib/core/point_cloud.hpp"
 #include "mfcalib/core/se3.hpp"
 #include "mfcalib/sim/ray_caster.hpp"
+#include "validate/pulse_density.hpp"
 
 namespace mfcalib::validate {
 
@@ -62,6 +64,9 @@ struct BeamSample {
   double angle_from_vertical_deg = 0;  ///< of the outward direction, in [0, 90]
   double measured_m = 0;               ///< inflation offset from geometry
   double predicted_m = 0;              ///< calibrator's predictedInflation() for these surfaces
+  /// The scan pattern's pulses per square degree at the point, in a window narrow across its edge
+  /// (0: not counted, no pulse density given); the point's weight is its inverse.
+  double pulse_density_per_deg2 = 0;
   calib::EdgeSurfaces surfaces;        ///< foreground and background at the edge, from the geometry
 };
 
@@ -69,12 +74,12 @@ struct BeamBin {
   double range_lo_m = 0, range_hi_m = 0;
   double angle_lo_deg = 0, angle_hi_deg = 0;
   int points = 0;
-  double measured_m = 0;    ///< 2 x mean measured offset: the inflation width (see above)
-  /// Standard error of measured_m from the offsets' own spread, 2 sd / sqrt(n) (for offsets spread
-  /// evenly over [0, e] that is e / sqrt(3 n): 5% of it on 137 points), so a bin's ratio can be read
-  /// against the scatter of its estimate.
+  double measured_m = 0;    ///< 2 x (weighted) mean measured offset: the inflation width (see above)
+  /// Standard error of measured_m from the offsets' own spread, 2 sqrt(sum w^2 (x - mean)^2) / sum w
+  /// (unweighted, 2 sd / sqrt(n); for offsets spread evenly over [0, e] that is e / sqrt(3 n): 5% of
+  /// it on 137 points), so a bin's ratio can be read against the scatter of its estimate.
   double measured_se_m = 0;
-  double predicted_m = 0;   ///< mean predicted inflation of the same points
+  double predicted_m = 0;   ///< (weighted) mean predicted inflation of the same points
   double measured_quantile_m = 0;   ///< reference: the options' quantile of the measured offsets ...
   double predicted_quantile_m = 0;  ///< ... and of the predictions
   double ratio() const { return measured_m > 0 ? predicted_m / measured_m : 0.0; }
@@ -95,10 +100,12 @@ struct BeamStudyResult {
 };
 
 /// `cloud` is the simulator's output (LiDAR frame, fields label, x0 y0 z0, object); `caster` the
-/// scene it was simulated from; T_world_lidar the LiDAR pose used.
+/// scene it was simulated from; T_world_lidar the LiDAR pose used. `density`: the pulses of the scan
+/// that made the cloud (pulse_density.hpp), to weight each point by; null weights all points alike
+/// (right only for a pattern that is even at the scale of the inflation band).
 BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
                                  const BeamModel& beam, const calib::BeamCorrectionOptions& prediction,
-                                 const BeamStudyOptions& options);
+                                 const BeamStudyOptions& options, const PulseDensity* density = nullptr);
 
 /// Markdown table of the bins.
 std::string beamBinsMarkdown(const BeamStudyResult& r);

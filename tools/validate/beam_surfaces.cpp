@@ -44,11 +44,13 @@ void FootprintSamplingOptions::check() const {
   if (!(range_sigma_m > 0.0)) throw Error("beam study: range_sigma_m must be positive");
   if (!(echo_gap_sigmas > 0.0)) throw Error("beam study: echo_gap_sigmas must be positive");
   if (end_refinements < 0 || end_refinements > 10) throw Error("beam study: end_refinements must be in [0, 10]");
+  if (across_half_steps < 1 || across_half_steps > 200 || along_half_steps < 1 || along_half_steps > 50)
+    throw Error("beam study: footprint across_half_steps must be in [1, 200] and along_half_steps in [1, 50]");
 }
 
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                        std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
-                       calib::EdgeSurfaces* surfaces, double* fg_range_m) {
+                       calib::EdgeSurfaces* surfaces, double* fg_range_m, const Eigen::Vector3d& outward) {
   // Footprint axes as the simulator builds them (sim/src/beam.cpp): vertical in the plane of the
   // ray and z, turned by the beam's orientation about the ray.
   const Eigen::Vector3d d = edge_dir.normalized();
@@ -65,19 +67,43 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
   std::vector<sim::Ray> rays;
   std::vector<double> weights;
   const Eigen::Matrix3d R = T_world_lidar.linear();
-  // Midpoints of the grid's cells: no row or column of samples lies on the edge itself, where a
-  // sub-ray of the simulator lands with probability zero but a grid row would hit the foreground's
-  // grazing rim (a board's top face, a crate's lid) with the largest Gaussian weight of all.
-  for (int i = -n; i < n; ++i)
-    for (int j = -n; j < n; ++j) {
-      const double a = (i + 0.5) * step, b = (j + 0.5) * step;
-      if (a * a + b * b > options.extent_sigmas * options.extent_sigmas) continue;  // an elliptical footprint
-      sim::Ray ray;
-      ray.origin = T_world_lidar.translation().cast<float>();
-      ray.direction = (R * (d + std::tan(a * sv) * v + std::tan(b * sh) * h)).normalized().cast<float>();
-      rays.push_back(ray);
-      weights.push_back(std::exp(-0.5 * (a * a + b * b)));
-    }
+  const auto addRay = [&](const Eigen::Vector3d& dir, double weight) {
+    sim::Ray ray;
+    ray.origin = T_world_lidar.translation().cast<float>();
+    ray.direction = (R * dir).normalized().cast<float>();
+    rays.push_back(ray);
+    weights.push_back(weight);
+  };
+  const double e2 = options.extent_sigmas * options.extent_sigmas;
+  Eigen::Vector3d across = outward - outward.dot(d) * d;
+  if (across.norm() > 1e-9) {
+    // Edge-aligned: angular offsets alpha across and beta along, equal cells, each weighted by the
+    // elliptical Gaussian at its centre (expressed on the footprint's axes).
+    across.normalize();
+    const Eigen::Vector3d along = d.cross(across);
+    const double s_across = std::hypot(across.dot(v) * sv, across.dot(h) * sh);
+    const double s_along = std::hypot(along.dot(v) * sv, along.dot(h) * sh);
+    const int na = options.across_half_steps, nb = options.along_half_steps;
+    for (int i = -na; i < na; ++i)
+      for (int j = -nb; j < nb; ++j) {
+        const double alpha = (i + 0.5) * options.extent_sigmas / na * s_across;
+        const double beta = (j + 0.5) * options.extent_sigmas / nb * s_along;
+        const Eigen::Vector3d p = alpha * across + beta * along;
+        const double m2 = std::pow(p.dot(v) / sv, 2) + std::pow(p.dot(h) / sh, 2);
+        if (m2 > e2) continue;
+        addRay(d + std::tan(alpha) * across + std::tan(beta) * along, std::exp(-0.5 * m2));
+      }
+  } else {
+    // Midpoints of the grid's cells: no row or column of samples lies on the edge itself, where a
+    // sub-ray of the simulator lands with probability zero but a grid row would hit the foreground's
+    // grazing rim (a board's top face, a crate's lid) with the largest Gaussian weight of all.
+    for (int i = -n; i < n; ++i)
+      for (int j = -n; j < n; ++j) {
+        const double a = (i + 0.5) * step, b = (j + 0.5) * step;
+        if (a * a + b * b > e2) continue;  // an elliptical footprint
+        addRay(d + std::tan(a * sv) * v + std::tan(b * sh) * h, std::exp(-0.5 * (a * a + b * b)));
+      }
+  }
   std::vector<sim::Hit> hits(rays.size());
   caster.intersect(rays.data(), hits.data(), rays.size());
   // The foreground's range at the edge: the central sub-ray's hit on it, else the nearest fg hit.
@@ -135,13 +161,13 @@ bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar
   const Eigen::Vector3d d = edge_dir.normalized();
   const Eigen::Vector3d o = (outward - outward.dot(d) * d).normalized();
   EdgePrediction p;
-  if (!footprintSurfaces(caster, T_world_lidar, d, fg_object, beam, options, &p.surfaces, &p.fg_range_m)) return false;
+  if (!footprintSurfaces(caster, T_world_lidar, d, fg_object, beam, options, &p.surfaces, &p.fg_range_m, o)) return false;
   p.inflation_m = calib::predictedInflation(p.fg_range_m, outward, ray, beam, prediction, p.surfaces);
   for (int k = 0; k < options.end_refinements; ++k) {
     const Eigen::Vector3d centre = (d + std::tan(p.inflation_m / p.fg_range_m) * o).normalized();
     calib::EdgeSurfaces s;
     double r = 0.0;
-    if (!footprintSurfaces(caster, T_world_lidar, centre, fg_object, beam, options, &s, &r)) break;
+    if (!footprintSurfaces(caster, T_world_lidar, centre, fg_object, beam, options, &s, &r, o)) break;
     p.surfaces = s;
     p.fg_range_m = r;
     p.inflation_m = calib::predictedInflation(r, outward, ray, beam, prediction, s);

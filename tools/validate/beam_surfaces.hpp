@@ -28,8 +28,13 @@
 namespace mfcalib::validate {
 
 struct FootprintSamplingOptions {
-  int half_steps = 6;           ///< grid of (2n)^2 sub-rays (cell midpoints) per edge ...
+  int half_steps = 6;           ///< grid of (2n)^2 sub-rays (cell midpoints) along the footprint's axes ...
   double extent_sigmas = 3.0;   ///< ... over +-this many footprint sigmas along each axis
+  /// With the edge's outward direction given, the grid is aligned with the edge instead: fine
+  /// across it, where the surfaces change (a board's top face is a sliver 0.2-0.3 sigma wide in the
+  /// scan, which a 0.5 sigma grid samples on some rows and not on others), coarse along it.
+  int across_half_steps = 30;   ///< 0.1 sigma across the edge at the default extent
+  int along_half_steps = 4;
   double retro_gain = 20.0;     ///< retroreflector energy gain (the simulator's retro_gain)
   double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
   double range_sigma_m = 0.2548;  ///< the pulse's range sigma, c tau / 2 / 2.3548 (Avia: tau = 4 ns FWHM)
@@ -41,10 +46,12 @@ struct FootprintSamplingOptions {
 /// Surfaces at the edge crossed by the LiDAR-frame direction `edge_dir` (unit), the foreground being
 /// object `fg_object`. fg range and reflectivity come back in `*fg_range_m` and the result's
 /// fg_reflectivity (= A_fg fg_range^2); bg_absent when no sub-ray off the foreground hits anything.
-/// Returns false when no sub-ray hits the foreground.
+/// Returns false when no sub-ray hits the foreground. `outward` (LiDAR frame; zero: unknown) aligns
+/// the grid with the edge (across_half_steps, along_half_steps).
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                        std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
-                       calib::EdgeSurfaces* surfaces, double* fg_range_m);
+                       calib::EdgeSurfaces* surfaces, double* fg_range_m,
+                       const Eigen::Vector3d& outward = Eigen::Vector3d::Zero());
 
 /// The echo model's prediction at an edge, from the surfaces as the pulse at the end of the inflation
 /// sees them: the footprint is centred on the edge first, then moved out along `outward` by the

@@ -20,12 +20,16 @@ namespace fs = std::filesystem;
 
 void SimSettings::check() const {
   if (sub_rays < 1) throw Error("simulation: sub_rays must be at least 1");
+  if (edge_sub_rays < 0) throw Error("simulation: edge_sub_rays must be at least 0");
   if (camera_width < 16 || camera_height < 16) throw Error("simulation: camera must be at least 16x16 pixels");
   if (samples_per_pixel < 1) throw Error("simulation: samples_per_pixel must be at least 1");
 }
 
 std::string SimSettings::tag() const {
-  const std::string text = std::to_string(sub_rays) + "|" + std::to_string(camera_width) + "x" +
+  // Edge refinement joined the settings later: without it the text (and the folder names of the
+  // captures cached before it) stays as it was.
+  const std::string edge = edge_sub_rays > 0 ? "|edge" + std::to_string(edge_sub_rays) : "";
+  const std::string text = std::to_string(sub_rays) + edge + "|" + std::to_string(camera_width) + "x" +
                            std::to_string(camera_height) + "|" + std::to_string(samples_per_pixel) + "|" + distortion +
                            "|" + std::to_string(seed);
   std::uint32_t h = 2166136261u;  // FNV-1a, 32 bits is plenty for a folder name
@@ -71,6 +75,7 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
   so.lidar_model = model;
   so.lidar.integration_time_s = integration_s;
   so.lidar.sub_rays = o.sim.sub_rays;
+  so.lidar.edge_sub_rays = o.sim.edge_sub_rays;
   so.lidar.seed = o.sim.seed;
   so.camera.width = o.sim.camera_width;
   so.camera.height = o.sim.camera_height;

@@ -60,6 +60,7 @@ struct SimulateResult {
   std::size_t points = 0;
   std::array<std::uint64_t, 4> label_counts{};
   std::uint64_t pulses = 0, pulses_no_echo = 0, rays_traced = 0;
+  std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays (lidar_sim.hpp)
   double lidar_seconds = 0.0, lidar_rays_per_second = 0.0, lidar_pulses_per_second = 0.0;
   // Camera
   std::size_t camera_rays = 0;

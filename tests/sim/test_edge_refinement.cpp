@@ -1,0 +1,137 @@
+// Edge refinement (lidar_sim.hpp): only pulses whose footprint straddles an edge are traced again
+// with edge_sub_rays sub-rays, and each of them is then the finely sampled pulse exactly, on a grazing
+// lid against the sky where 32 sub-rays fall short.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "analytic_caster.hpp"
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/sim/lidar_sim.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::sim;
+using mfcalib::test::AnalyticCaster;
+using mfcalib::test::Rect;
+using mfcalib::test::wall;
+
+namespace {
+
+/// `per_step` pulses at each of the offsets -from..+to footprint sigmas (steps of `step`) from
+/// direction `edge`, moved along the unit `outward` (perpendicular to it).
+std::vector<Eigen::Vector3d> sweepAcross(const Eigen::Vector3d& edge, const Eigen::Vector3d& outward, double sigma,
+                                         double from, double to, double step, int per_step, std::vector<double>* offsets) {
+  std::vector<Eigen::Vector3d> dirs;
+  for (double x = -from; x <= to + 1e-9; x += step) {
+    offsets->push_back(x);
+    for (int k = 0; k < per_step; ++k) dirs.push_back((edge + std::tan(x * sigma) * outward).normalized());
+  }
+  return dirs;
+}
+
+struct SweepResult {
+  double expected_inflation_sigmas = 0.0;  ///< integral of P(foreground | x) over x >= 0
+  std::uint64_t pulses = 0, refined = 0;
+};
+
+SweepResult sweep(const AnalyticCaster& caster, const Eigen::Vector3d& edge, const Eigen::Vector3d& outward, double from,
+                  double to, double step, int per_step, int sub_rays, int edge_sub_rays) {
+  const LidarModel& m = lidarModel("avia");
+  const double sigma = m.beam.sigmaVerticalRad();
+  std::vector<double> offsets;
+  const ListPattern pattern(sweepAcross(edge, outward, sigma, from, to, step, per_step, &offsets), 1e5);
+  LidarSimOptions o;
+  o.integration_time_s = 0.0;  // each direction once
+  o.range_sigma_m = 0.0;
+  o.sub_rays = sub_rays;
+  o.edge_sub_rays = edge_sub_rays;
+  const LidarSimResult r = simulateLidar(caster, m, pattern, Isometry3d::Identity(), o);
+  std::vector<int> fg(offsets.size(), 0);
+  const auto* object = r.cloud.field("object");
+  const auto* time = r.cloud.field("time");
+  for (std::size_t i = 0; i < r.cloud.size(); ++i) {
+    const auto pulse = static_cast<std::size_t>(std::llround(time->values[i] * 1e5));
+    if (object->values[i] == 1.0) ++fg[pulse / static_cast<std::size_t>(per_step)];
+  }
+  SweepResult s;
+  s.pulses = r.pulses;
+  s.refined = r.pulses_refined;
+  for (std::size_t k = 0; k + 1 < offsets.size(); ++k)
+    if (offsets[k] >= -1e-9)
+      s.expected_inflation_sigmas += 0.5 * (fg[k] + fg[k + 1]) / per_step * step;
+  return s;
+}
+
+}  // namespace
+
+TEST(EdgeRefinement, OnlyPulsesAcrossAnEdgeAreTracedAgain) {
+  // A board below the x axis at 10 m before a wall at 20 m: a horizontal edge, the footprint's wide
+  // (vertical) axis across it. Pulses from -6 to +6 sigma.
+  AnalyticCaster caster;
+  caster.rects = {wall(10.0, 0.5f, 1, -1, true), wall(20.0, 0.5f, 2)};
+  const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
+  const SweepResult r = sweep(caster, edge, up, 6.0, 6.0, 0.05, 20, 32, 256);
+  // Every pulse within 3 sigma of the edge has a sub-ray or a probe ray (on the 3.5-sigma ellipse)
+  // on each side: a half of the sweep; none beyond 3.5 sigma has.
+  EXPECT_GE(r.refined, r.pulses * 45 / 100);
+  EXPECT_LE(r.refined, r.pulses * 3.6 / 6);
+  // Wholly on one wall: nothing to refine. Off (edge_sub_rays <= sub_rays): nothing refined.
+  AnalyticCaster plain;
+  plain.rects = {wall(20.0, 0.5f, 2)};
+  EXPECT_EQ(sweep(plain, edge, up, 6.0, 6.0, 0.05, 20, 32, 256).refined, 0u);
+  EXPECT_EQ(sweep(caster, edge, up, 6.0, 6.0, 0.05, 20, 32, 32).refined, 0u);
+  EXPECT_EQ(sweep(caster, edge, up, 6.0, 6.0, 0.05, 20, 32, 0).refined, 0u);
+}
+
+TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
+  // The open scene's crate (test_beam_study.cpp): a bright front face at 18 m and above it a lid
+  // seen at grazing incidence, whose far edge is the silhouette, sky behind. The last pulses that
+  // report the crate hang on a few sub-rays on the dim lid: with 32 the simulator stops short.
+  AnalyticCaster caster;
+  Rect front;
+  front.center = {18.0, 0.0, -0.86 - 24.57};
+  front.u = Eigen::Vector3d::UnitY();
+  front.v = Eigen::Vector3d::UnitZ();
+  front.half_u = 20.0;
+  front.half_v = 24.57;
+  front.reflectivity = 0.5f;
+  Rect lid;
+  lid.center = {18.5, 0.0, -0.86};
+  lid.u = Eigen::Vector3d::UnitX();
+  lid.v = Eigen::Vector3d::UnitY();
+  lid.half_u = 0.5;
+  lid.half_v = 20.0;
+  lid.reflectivity = 0.5f;
+  caster.rects = {front, lid};
+  const Eigen::Vector3d edge = Eigen::Vector3d(19.0, 0.0, -0.86).normalized();
+  const Eigen::Vector3d up = (Eigen::Vector3d::UnitZ() - edge.z() * edge).normalized();
+  const int per_step = 200;
+  const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 0);
+  const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256);
+  const SweepResult everywhere = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 256, 0);
+  const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 512, 0);
+  std::printf("grazing lid: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 at the edge, %.3f at 256 and %.3f at "
+              "512 on every pulse\n",
+              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas,
+              fine.expected_inflation_sigmas);
+  // Every pulse that reports the lid straddles its silhouette (probe rays reach 3.5 sigma): refined,
+  // it is the 256-sub-ray pulse exactly (same sampler, same rotation).
+  EXPECT_GT(refined.refined, refined.pulses * 8 / 10);
+  EXPECT_NEAR(refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
+  // 32 sub-rays fall short of both finer samplings (measured: 1.60 against 1.75 and 1.91 sigma; the
+  // sampled tail converges slowly and not monotonically, 1.76 at 1024).
+  EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * everywhere.expected_inflation_sigmas);
+  EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * fine.expected_inflation_sigmas);
+}
+
+TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
+  LidarSimOptions o;
+  o.edge_sub_rays = -1;
+  EXPECT_THROW(o.check(), Error);
+  o.edge_sub_rays = 5000;
+  EXPECT_THROW(o.check(), Error);
+  o.edge_sub_rays = 0;
+  EXPECT_NO_THROW(o.check());
+}
