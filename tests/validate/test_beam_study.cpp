@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <random>
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
@@ -61,7 +62,10 @@ StudyRun run(const AnalyticCaster& caster, EdgeOffset edge_offset) {
   r.exact_mean_rad = r.inflation > 0 ? sum / r.inflation : 0.0;
   calib::BeamCorrectionOptions prediction;
   prediction.beam = m.beam;
-  r.study = validate::measureInflation(sim.cloud, caster, Isometry3d::Identity(), m.beam, prediction, {});
+  // As the validation's beam section does: the points weighted by the rosette's own pulse density
+  // (1.5 s of it is too sparse for a density in the narrow window: the bins stay unweighted).
+  const validate::PulseDensity density(*pattern, 0, pattern->pulseCount(o.integration_time_s));
+  r.study = validate::measureInflation(sim.cloud, caster, Isometry3d::Identity(), m.beam, prediction, {}, &density);
   return r;
 }
 
@@ -257,4 +261,115 @@ TEST(BeamStudy, PredictsAtTheEndOfTheInflationBehindAGrazingLid) {
   std::printf("lid: measured %.1f mm, predicted %.1f mm at the inflation's end, %.1f mm centred on the edge\n",
               1000 * measured, 1000 * r.study.bins.front().predicted_m, 1000 * at_edge);
   EXPECT_GT(at_edge - measured, 2.0 * std::abs(r.study.bins.front().predicted_m - measured));
+}
+
+namespace {
+
+/// Pulses uniformly at random over azimuth [-1, 1] deg and elevation [-0.5, 0.6] deg, plus as many
+/// again over elevation [0, dense_to_deg) when that is positive: twice the density there.
+std::vector<Eigen::Vector3d> randomPulses(int n, double dense_to_deg, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> az(-1.0, 1.0), el(-0.5, 0.6), band(0.0, dense_to_deg > 0 ? dense_to_deg : 1.0);
+  const auto dir = [](double a, double e) {
+    a *= M_PI / 180.0;
+    e *= M_PI / 180.0;
+    return Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+  };
+  std::vector<Eigen::Vector3d> d;
+  for (int i = 0; i < n; ++i) d.push_back(dir(az(rng), el(rng)));
+  if (dense_to_deg > 0) {
+    const int extra = static_cast<int>(n * dense_to_deg / 1.1);
+    for (int i = 0; i < extra; ++i) d.push_back(dir(az(rng), band(rng)));
+  }
+  return d;
+}
+
+/// The study's single bin over the inflation beyond a plate's top edge at 10 m, before a wall at 20 m.
+validate::BeamBin plateBin(const std::vector<Eigen::Vector3d>& dirs, bool weighted) {
+  AnalyticCaster caster;
+  caster.rects.push_back(plate(10.0, 100.0));
+  Rect wall = plate(20.0, 200.0);
+  wall.center.z() = 0.0;
+  wall.object_id = 2;
+  caster.rects.push_back(wall);
+  const LidarModel& m = lidarModel("avia");
+  const sim::ListPattern pattern(dirs, 1e5);
+  sim::LidarSimOptions o;
+  o.integration_time_s = 0.0;  // each direction once
+  const sim::LidarSimResult sim = sim::simulateLidar(caster, m, pattern, Isometry3d::Identity(), o);
+  calib::BeamCorrectionOptions prediction;
+  prediction.beam = m.beam;
+  const validate::PulseDensity density(pattern, 0, dirs.size());
+  const validate::BeamStudyResult r = validate::measureInflation(sim.cloud, caster, Isometry3d::Identity(), m.beam,
+                                                                 prediction, {}, weighted ? &density : nullptr);
+  EXPECT_EQ(r.bins.size(), 1u);
+  return r.bins.empty() ? validate::BeamBin{} : r.bins.front();
+}
+
+}  // namespace
+
+TEST(BeamStudy, WeightsThePointsByThePatternsPulseDensity) {
+  // Twice as many pulses in the first 0.06 deg (half a footprint sigma) beyond the edge as elsewhere,
+  // as in the bands of the Avia's 30 s rosette (pulse_density.hpp): the inflation points crowd near
+  // the edge and twice their plain mean falls short of the band. Weighted by the inverse of the
+  // pattern's density, the estimate is that of evenly spread pulses.
+  const validate::BeamBin even = plateBin(randomPulses(40000, 0.0, 1), false);
+  const validate::BeamBin crowded = plateBin(randomPulses(40000, 0.06, 2), false);
+  const validate::BeamBin weighted = plateBin(randomPulses(40000, 0.06, 2), true);
+  std::printf("plate at 10 m: twice the mean offset %.2f mm (even pulses), %.2f mm (crowded), %.2f mm (crowded, "
+              "weighted); predicted %.2f mm\n",
+              1000 * even.measured_m, 1000 * crowded.measured_m, 1000 * weighted.measured_m, 1000 * weighted.predicted_m);
+  ASSERT_GT(even.points, 1000);
+  EXPECT_TRUE(weighted.weighted);  // 18,000 pulses per square degree: every point's density is known
+  EXPECT_FALSE(crowded.weighted);
+  EXPECT_LT(crowded.measured_m, 0.9 * even.measured_m);  // the premise
+  EXPECT_NEAR(weighted.measured_m, even.measured_m, 0.04 * even.measured_m);
+  EXPECT_NEAR(weighted.ratio(), even.ratio(), 0.05);
+  // The weighted standard error is larger than the plain one, not smaller.
+  EXPECT_GT(weighted.measured_se_m, 0.8 * crowded.measured_se_m);
+}
+
+TEST(BeamStudy, TheEdgeAlignedFootprintResolvesASliverAtTheSilhouette) {
+  // A bright board's top edge at 6 m seen from 0.7 m above it (the beam scene's nearest board): its
+  // top face, 2 cm deep, is a sliver about 0.2 footprint sigmas tall in the scan at cos(incidence)
+  // 0.11, between the bright front face and the silhouette. Where the inflation ends, the footprint's
+  // foreground part is dominated by that sliver. Sampled 0.5 sigma apart (the footprint's own axes)
+  // some offsets put a grid row on it and others do not; sampled 0.1 sigma apart across the edge,
+  // the foreground's echo varies smoothly with the offset and agrees with a grid 10 times finer.
+  AnalyticCaster caster;
+  Rect front = plate(6.0, 100.0);
+  front.center.z() = -0.7 - 50.0;
+  front.reflectivity = 0.9f;
+  Rect top;
+  top.center = {6.01, 0.0, -0.7};
+  top.u = Eigen::Vector3d::UnitX();
+  top.v = Eigen::Vector3d::UnitY();
+  top.half_u = 0.01;
+  top.half_v = 20.0;
+  top.reflectivity = 0.9f;
+  Rect wall = plate(11.0, 200.0);
+  wall.center.z() = 0.0;
+  wall.object_id = 2;
+  wall.reflectivity = 0.9f;
+  caster.rects = {front, top, wall};
+  const BeamModel beam = lidarModel("avia").beam;
+  const Eigen::Vector3d edge = Eigen::Vector3d(6.02, 0.0, -0.7).normalized();
+  const Eigen::Vector3d up = (Eigen::Vector3d::UnitZ() - edge.z() * edge).normalized();
+  validate::FootprintSamplingOptions fine;
+  fine.across_half_steps = 300;
+  double worst_aligned = 0.0, worst_axes = 0.0;
+  for (double x = 0.5; x <= 0.9 + 1e-9; x += 0.05) {
+    const Eigen::Vector3d centre = (edge + std::tan(x * beam.sigmaVerticalRad()) * up).normalized();
+    calib::EdgeSurfaces axes, aligned, reference;
+    double r = 0.0;
+    ASSERT_TRUE(validate::footprintSurfaces(caster, Isometry3d::Identity(), centre, 1, beam, {}, &axes, &r));
+    ASSERT_TRUE(validate::footprintSurfaces(caster, Isometry3d::Identity(), centre, 1, beam, {}, &aligned, &r, up));
+    ASSERT_TRUE(validate::footprintSurfaces(caster, Isometry3d::Identity(), centre, 1, beam, fine, &reference, &r, up));
+    worst_aligned = std::max(worst_aligned, std::abs(aligned.fg_reflectivity / reference.fg_reflectivity - 1.0));
+    worst_axes = std::max(worst_axes, std::abs(axes.fg_reflectivity / reference.fg_reflectivity - 1.0));
+  }
+  std::printf("sliver: worst foreground echo error %.3f edge-aligned, %.3f on the footprint's axes\n", worst_aligned,
+              worst_axes);
+  EXPECT_LT(worst_aligned, 0.05);
+  EXPECT_GT(worst_axes, 0.15);  // the premise: what the beam scene's board bin suffered from
 }

@@ -9,7 +9,7 @@
 // the simulator reports for pulses wholly on and wholly off the foreground.
 //
 //   bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] [lidar_model=avia]
-//                     [sub_rays=32] [edge_sub_rays=256]
+//                     [sub_rays=32] [edge_sub_rays=0]
 //
 // X Y Z: a point on the foreground near the edge, LiDAR frame (m; the beam study's per-sample CSV
 // gives inflation points, whose direction lies just beyond an edge: step back inside with OX OY OZ).
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   using namespace mfcalib;
   if (argc < 8) {
     std::cerr << "usage: bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] "
-                 "[lidar_model=avia] [sub_rays=32] [edge_sub_rays=256]\n";
+                 "[lidar_model=avia] [sub_rays=32] [edge_sub_rays=0]\n";
     return 2;
   }
   try {

@@ -54,7 +54,8 @@ void printSummary(const mfcalib::sim::SimulateResult& r) {
               static_cast<unsigned long long>(r.pulses_no_echo), static_cast<unsigned long long>(l[0]),
               static_cast<unsigned long long>(l[1]), static_cast<unsigned long long>(l[2]),
               static_cast<unsigned long long>(l[3]));
-  std::printf("edge refinement: %llu pulses (%.1f%%) traced again with more sub-rays\n",
+  if (r.pulses_refined > 0)
+    std::printf("edge refinement: %llu pulses (%.1f%%) traced again with more sub-rays\n",
               static_cast<unsigned long long>(r.pulses_refined),
               r.pulses > 0 ? 100.0 * static_cast<double>(r.pulses_refined) / static_cast<double>(r.pulses) : 0.0);
   std::printf("lidar %.2f s (%.2f M rays/s, %.0f k pulses/s), camera %.2f s, load %.2f s, write %.2f s, wall %.2f s\n",
@@ -75,7 +76,7 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--sub-rays", o.lidar.sub_rays, "Sub-rays per pulse (256 for reference runs; 1 = thin beam)")
       ->capture_default_str();
   sub.add_option("--edge-sub-rays", o.lidar.edge_sub_rays,
-                 "Sub-rays of a pulse whose footprint straddles an edge (<= --sub-rays: no refinement)")
+                 "Sub-rays of a pulse whose footprint straddles an edge (<= --sub-rays: off; 256 for reference runs)")
       ->capture_default_str();
   sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
   sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")

@@ -25,6 +25,7 @@ void BeamStudyOptions::check() const {
   if (!(pulse_width_ns > 0)) throw Error("beam study: pulse_width_ns must be positive");
   if (!(max_edge_misfit > 0)) throw Error("beam study: max_edge_misfit must be positive");
   if (large_bin_points < 1 || !(target_ratio_error > 0)) throw Error("beam study: large_bin_points must be >= 1 and target_ratio_error > 0");
+  if (!(min_weighted_fraction > 0 && min_weighted_fraction <= 1)) throw Error("beam study: min_weighted_fraction must be in (0, 1]");
 }
 
 namespace {
@@ -224,11 +225,7 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
     s.predicted_m = predicted.inflation_m;
     s.surfaces = predicted.surfaces;
-    if (density) {
-      // Where the pattern fires nothing but this point's own pulse counts, density() is never 0.
-      s.pulse_density_per_deg2 = density->density(u_out, outward) * (M_PI / 180.0) * (M_PI / 180.0);
-      if (!(s.pulse_density_per_deg2 > 0)) continue;
-    }
+    if (density) s.pulse_density_per_deg2 = density->density(u_out, outward) * (M_PI / 180.0) * (M_PI / 180.0);
     result.samples.push_back(s);
   }
   result.measured_points = static_cast<int>(result.samples.size());
@@ -245,16 +242,24 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     BinSamples& b = bins[{ai, ri}];
     b.measured.push_back(s.measured_m);
     b.predicted.push_back(s.predicted_m);
-    b.weight.push_back(density ? 1.0 / s.pulse_density_per_deg2 : 1.0);
+    b.weight.push_back(s.pulse_density_per_deg2 > 0 ? 1.0 / s.pulse_density_per_deg2 : 0.0);
   }
-  for (const auto& [key, v] : bins) {
+  for (auto& [key, v] : bins) {
     if (static_cast<int>(v.measured.size()) < options.min_points_per_bin) continue;
+    // Weighted when the density is known for nearly every point (the few without one, at the
+    // pattern's sparse rim, are left out of the weighted estimate and its prediction alike);
+    // otherwise every point weighs the same. A bin of mixed weights would compare unlike estimates.
+    const auto known = static_cast<std::size_t>(std::count_if(v.weight.begin(), v.weight.end(), [](double w) { return w > 0; }));
+    const bool weighted = known > 0 && static_cast<double>(known) >= options.min_weighted_fraction * v.weight.size();
+    if (!weighted) std::fill(v.weight.begin(), v.weight.end(), 1.0);
     BeamBin b;
     b.angle_lo_deg = key.first * abin;
     b.angle_hi_deg = (key.first + 1) * abin;
     b.range_lo_m = key.second * options.range_bin_m;
     b.range_hi_m = (key.second + 1) * options.range_bin_m;
     b.points = static_cast<int>(v.measured.size());
+    b.weighted = weighted;
+    b.unweighed_points = weighted ? static_cast<int>(v.measured.size() - known) : 0;
     double sum_w = 0, sum_measured = 0, sum_predicted = 0;
     for (std::size_t j = 0; j < v.measured.size(); ++j) {
       sum_w += v.weight[j];
@@ -265,8 +270,9 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     // The weighted mean's standard error (with n / (n - 1): equal weights give 2 sd / sqrt(n) exactly).
     double ss = 0;
     for (std::size_t j = 0; j < v.measured.size(); ++j) ss += std::pow(v.weight[j] * (v.measured[j] - mean), 2);
+    const double n_used = static_cast<double>(b.points - b.unweighed_points);
     b.measured_m = 2.0 * mean;
-    b.measured_se_m = b.points > 1 ? 2.0 * std::sqrt(ss * b.points / (b.points - 1.0)) / sum_w : 0.0;
+    b.measured_se_m = n_used > 1 ? 2.0 * std::sqrt(ss * n_used / (n_used - 1.0)) / sum_w : 0.0;
     b.predicted_m = sum_predicted / sum_w;
     b.measured_quantile_m = quantileOf(v.measured, options.quantile);
     b.predicted_quantile_m = quantileOf(v.predicted, options.quantile);
@@ -284,13 +290,15 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
 std::string beamBinsMarkdown(const BeamStudyResult& r) {
   std::ostringstream os;
   os << "| outward angle from vertical axis | range [m] | points | measured [mm] | predicted [mm] | predicted/measured "
-        "(± 1 s.e.) | measured q [mm] | predicted q [mm] |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+        "(± 1 s.e.) | measured q [mm] | predicted q [mm] | weighted by pulse density |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   char buf[256];
   for (const auto& b : r.bins) {
-    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f ± %.2f | %.1f | %.1f |\n",
+    std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f ± %.2f | %.1f | %.1f | %s |\n",
                   b.angle_lo_deg, b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m,
-                  1000 * b.predicted_m, b.ratio(), b.ratioSe(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m);
+                  1000 * b.predicted_m, b.ratio(), b.ratioSe(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m,
+                  b.weighted ? (b.unweighed_points > 0 ? ("yes (" + std::to_string(b.unweighed_points) + " left out)").c_str() : "yes")
+                             : "no");
     os << buf;
   }
   return os.str();

@@ -54,6 +54,9 @@ struct BeamStudyOptions {
   /// a curve tighter than the footprint), the point is counted as a corner point, not binned.
   double max_edge_misfit = 0.05;
   double pulse_width_ns = 4.0;       ///< the LiDAR model's pulse FWHM: the echo's width in range (beam_surfaces.hpp)
+  /// A bin is weighted by pulse density when at least this fraction of its points has a known one
+  /// (the others are left out of it); otherwise all its points weigh the same.
+  double min_weighted_fraction = 0.99;
   void check() const;
 };
 
@@ -65,7 +68,7 @@ struct BeamSample {
   double measured_m = 0;               ///< inflation offset from geometry
   double predicted_m = 0;              ///< calibrator's predictedInflation() for these surfaces
   /// The scan pattern's pulses per square degree at the point, in a window narrow across its edge
-  /// (0: not counted, no pulse density given); the point's weight is its inverse.
+  /// (0: unknown, no pulse density given or too few pulses); the point's weight is its inverse.
   double pulse_density_per_deg2 = 0;
   calib::EdgeSurfaces surfaces;        ///< foreground and background at the edge, from the geometry
 };
@@ -74,6 +77,10 @@ struct BeamBin {
   double range_lo_m = 0, range_hi_m = 0;
   double angle_lo_deg = 0, angle_hi_deg = 0;
   int points = 0;
+  /// The points were weighted by the inverse pulse density: given, and known (PulseDensity::density
+  /// > 0) for at least min_weighted_fraction of the bin's points; otherwise all weigh the same.
+  bool weighted = false;
+  int unweighed_points = 0;  ///< of a weighted bin, the points without a known density, left out of it
   double measured_m = 0;    ///< 2 x (weighted) mean measured offset: the inflation width (see above)
   /// Standard error of measured_m from the offsets' own spread, 2 sqrt(sum w^2 (x - mean)^2) / sum w
   /// (unweighted, 2 sd / sqrt(n); for offsets spread evenly over [0, e] that is e / sqrt(3 n): 5% of

@@ -110,9 +110,10 @@ double PulseDensity::density(const Eigen::Vector3d& u_in, const Eigen::Vector3d&
   const double h = options_.half_across_deg * kDeg;
   for (double a = options_.half_along_deg * kDeg;; a *= 2.0) {
     const int n = count(u, across, along, h, a);
-    // The longest window's count, however small, when no window reaches min_count.
-    if (n >= options_.min_count || a * 2.0 > options_.max_half_along_deg * kDeg * (1.0 + 1e-9))
-      return n / (4.0 * h * a);
+    if (n >= options_.min_count) return n / (4.0 * h * a);
+    // Too few pulses even in the longest window: a density from a handful of them would make a few
+    // weights tens of times the others (a 1.5 s rosette holds about 4 there).
+    if (a * 2.0 > options_.max_half_along_deg * kDeg * (1.0 + 1e-9)) return 0.0;
   }
 }
 

@@ -43,8 +43,7 @@ class PulseDensity {
 
   /// Pulses per steradian around unit direction u, counted in the window whose narrow side lies
   /// along `across` (a unit vector perpendicular to u: the edge's outward normal). The window grows
-  /// along the edge until it holds min_count pulses; the longest window's count when none does (0
-  /// only where the pattern fires nothing).
+  /// along the edge until it holds min_count pulses; 0 (unknown) when even the longest does not.
   double density(const Eigen::Vector3d& u, const Eigen::Vector3d& across) const;
 
  private:
