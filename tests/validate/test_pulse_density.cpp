@@ -60,22 +60,26 @@ TEST(PulseDensity, SeesADensityStepAcrossTheWindowsNarrowSide) {
 }
 
 TEST(PulseDensity, GrowsTheWindowWhereThePatternIsSparse) {
-  // Pulses every 0.1 deg in azimuth and elevation, seen from a point on one row. The default window,
-  // 0.02 deg across, holds that row only: 1 pulse per 0.1 deg along it, so it grows along the row to
-  // +-1.6 deg (32 pulses, min_count) and reads the row as a strip: 32 / (0.02 x 3.2) = 500 per
-  // square degree. Between rows and columns, a window 0.4 deg across holds four rows and reaches 32
+  // Pulses every 0.1 deg in azimuth and elevation, seen from a point on one row between two
+  // columns. The default window, 0.02 deg across, holds that row only: 1 pulse per 0.1 deg along
+  // it, so it grows along the row to +-1.6 deg (32 pulses, min_count) and reads the row as a strip:
+  // 32 / (0.02 x 3.2) = 500 per square degree. Between rows and columns, a window 0.4 deg across holds four rows and reaches 32
   // pulses at +-0.4 deg: the grid's own 100.
   std::vector<Eigen::Vector3d> d;
   grid(&d, -5.0, 5.0, 0.1, -5.0, 5.0, 0.1);
   const sim::ListPattern pattern(d, 1e5);
   const validate::PulseDensity narrow(pattern, 0, d.size());
-  EXPECT_NEAR(perDeg2(narrow, azEl(0.05, 0.05), Eigen::Vector3d::UnitZ()), 500.0, 20.0);
+  EXPECT_NEAR(perDeg2(narrow, azEl(0.0, 0.05), Eigen::Vector3d::UnitZ()), 500.0, 1.0);
   validate::PulseDensityOptions wide;
   wide.half_across_deg = 0.2;
   const validate::PulseDensity dense(pattern, 0, d.size(), wide);
   EXPECT_NEAR(perDeg2(dense, azEl(0.0, 0.0), Eigen::Vector3d::UnitZ()), 100.0, 2.0);
-  // Between rows the narrow window finds nothing, however long.
-  EXPECT_EQ(narrow.density(azEl(0.05, 0.0), Eigen::Vector3d::UnitZ()), 0.0);
+  // Between rows the narrow window finds nothing, however long: unknown (0), not a small density.
+  EXPECT_EQ(narrow.density(azEl(0.0, 0.0), Eigen::Vector3d::UnitZ()), 0.0);
+  // Under min_count even at the longest window: unknown too.
+  validate::PulseDensityOptions strict;
+  strict.min_count = 40;
+  EXPECT_EQ(validate::PulseDensity(pattern, 0, d.size(), strict).density(azEl(0.0, 0.05), Eigen::Vector3d::UnitZ()), 0.0);
 }
 
 TEST(PulseDensity, CountsAcrossTheAzimuthSeam) {
