@@ -104,6 +104,9 @@ std::string resultToJson(const CalibrationResult& r) {
                     {"sigma_translation_cm", w.sigma_translation_cm},
                     {"sigma_rotation_deg", w.sigma_rotation_deg}});
   j["weakly_determined"] = weak;
+  j["equally_good_runs"] = {{"count", r.equally_good_runs},
+                            {"max_rotation_deg", r.equally_good_rotation_deg},
+                            {"max_translation_cm_camera", vec3(r.equally_good_translation_cm)}};
   json tm = json::object();
   for (const auto& s : r.timings) tm[s.stage] = tm.contains(s.stage) ? tm[s.stage].get<double>() + s.seconds : s.seconds;
   tm["total"] = r.total_seconds;

@@ -1,6 +1,7 @@
 // The choice among fine-stage runs (see run_choice.hpp).
 #include "run_choice.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <sstream>
 
@@ -49,6 +50,23 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
     }
   }
   return c;
+}
+
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const CalibratorOptions& o) {
+  RivalSpread s;
+  if (best >= runs.size()) return s;
+  const FineOutcome& fo = runs[best];
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k == best || runs[k].failure != FailureReason::kNone) continue;
+    if (runs[k].match_fraction < fo.match_fraction - o.ambiguity_margin ||
+        costPerResidual(runs[k]) > o.ambiguity_cost_ratio * costPerResidual(fo))
+      continue;
+    ++s.runs;
+    s.rotation_deg = std::max(s.rotation_deg, rotationErrorDeg(runs[k].T, fo.T));
+    // T_camera_lidar's translation is in the camera frame: its difference is per camera axis.
+    s.translation_cm = s.translation_cm.cwiseMax(100.0 * (runs[k].T.translation() - fo.T.translation()).cwiseAbs());
+  }
+  return s;
 }
 
 }  // namespace mfcalib::calib

@@ -31,4 +31,17 @@ double costPerResidual(const FineOutcome& f);
 
 RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o);
 
+/// How far the other runs that fit about as well as `best` lie from it: no hard failure, settled or
+/// not, matched fraction within ambiguity_margin of the best's and robust cost per residual within
+/// ambiguity_cost_ratio of it. They are poses the data cannot tell from the result, so their spread
+/// is a floor on its uncertainty that the Hessian, which trusts the last round's matches, does not
+/// show. On road-b (one sweep) such runs lie up to 25 cm away along the camera's y axis, where the
+/// Hessian claims 1.3 cm.
+struct RivalSpread {
+  int runs = 0;                                                   ///< how many fit about as well
+  double rotation_deg = 0.0;                                      ///< the largest rotation from the best
+  Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();       ///< largest |difference| per camera axis
+};
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const CalibratorOptions& o);
+
 }  // namespace mfcalib::calib

@@ -106,6 +106,10 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
   r.addTiming("matching", match_s);
   r.addTiming("optimisation", solve_s);
   const FineOutcome& fo = runs[best];
+  const RivalSpread spread = equallyGoodSpread(runs, best, o);
+  r.equally_good_runs = spread.runs;
+  r.equally_good_rotation_deg = spread.rotation_deg;
+  r.equally_good_translation_cm = spread.translation_cm;
   r.T_camera_lidar = fo.T;
   r.history = fo.history;
   r.iterations = fo.iterations;

@@ -47,3 +47,24 @@ void expectHonest(const std::string& name, std::uint64_t seed) {
 TEST(RealCaptures, RoadBFromAPerturbedStartIsHonest) { expectHonest("road-b", 1); }
 
 TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) { expectHonest("road-a", 1); }
+
+TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
+  // Started at the reference, road-b's fine-stage runs (starts and probes) end at poses that match
+  // about as many edge points over some 20 cm along the camera's y (down) axis, coupled with pitch,
+  // where the Hessian claims about 1.3 cm. The result must say so (equally_good_runs), not only
+  // give the Hessian's 1-sigma.
+  const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b";
+  const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
+  if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
+  calib::PipelineOptions o;
+  calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
+  const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
+  ASSERT_TRUE(c.ground_truth.has_value());
+  const calib::CalibrationResult r = calib::runPipeline({c}, c.ground_truth->T_camera_lidar, o).result;
+  ASSERT_GT(r.equally_good_runs, 0) << r.reason;
+  int widest = 0;
+  r.equally_good_translation_cm.maxCoeff(&widest);
+  EXPECT_EQ(widest, 1) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
+  EXPECT_GT(r.equally_good_translation_cm.y(), 10.0);
+  EXPECT_GT(r.equally_good_translation_cm.y(), 3.0 * r.sigma_translation_cm.y());
+}

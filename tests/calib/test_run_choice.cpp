@@ -74,3 +74,20 @@ TEST(RunChoice, FailedAndUnsettledRunsNeitherWinNorRival) {
   // Two results closer than the ambiguity distances are one pose, not rivals.
   EXPECT_TRUE(chooseRun({run(0.0, 0.0, 0.738, 0.235), run(0.1, 1.0, 0.737, 0.24)}, o).ambiguity.empty());
 }
+
+TEST(RunChoice, ReportsHowFarTheRunsThatFitAboutAsWellLie) {
+  const CalibratorOptions o;
+  // The best run; one as good 0.6 deg / 20 cm away along x; one matching far fewer points; one with a
+  // much looser fit; one that failed.
+  std::vector<FineOutcome> runs = {run(0.0, 0.0, 0.32, 0.40), run(0.6, 20.0, 0.31, 0.42), run(2.0, 50.0, 0.20, 0.40),
+                                   run(1.0, 30.0, 0.32, 0.90), run(3.0, 80.0, 0.33, 0.40)};
+  runs[4].failure = FailureReason::kTooFewMatches;
+  const RivalSpread s = equallyGoodSpread(runs, 0, o);
+  EXPECT_EQ(s.runs, 1);
+  EXPECT_NEAR(s.rotation_deg, 0.6, 1e-9);
+  EXPECT_NEAR(s.translation_cm.x(), 20.0, 1e-9);
+  EXPECT_NEAR(s.translation_cm.y(), 0.0, 1e-9);
+  // Alone, or with an out-of-range index: nothing to report.
+  EXPECT_EQ(equallyGoodSpread({runs[0]}, 0, o).runs, 0);
+  EXPECT_EQ(equallyGoodSpread(runs, 9, o).runs, 0);
+}

@@ -130,6 +130,15 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
       s << "1-sigma at the last pose: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation "
         << r.sigma_translation_cm.transpose() << " cm (camera x right, y down, z forward; Hessian)\n";
   }
+  // Other runs that fit about as well (CalibrationResult::equally_good_runs), when they lie farther
+  // than 3 of the Hessian's 1-sigma on some axis: the Hessian understates the uncertainty there.
+  const bool wider = r.equally_good_rotation_deg > 3.0 * r.sigma_rotation_deg.maxCoeff() ||
+                     (r.equally_good_translation_cm.array() > 3.0 * r.sigma_translation_cm.array()).any();
+  if (r.equally_good_runs > 0 && wider)
+    s << r.equally_good_runs << " other fine-stage run(s) fit about as well, up to " << r.equally_good_rotation_deg
+      << " deg / " << r.equally_good_translation_cm.transpose()
+      << " cm (camera x, y, z) away: the capture does not determine the pose better than that, whatever the "
+         "1-sigma says\n";
   if (r.error_final) {
     s << "vs ground truth: start " << r.error_initial->rotation_deg << " deg / " << r.error_initial->translation_cm
       << " cm, " << (r.converged ? "result " : "last pose ") << r.error_final->rotation_deg << " deg / "

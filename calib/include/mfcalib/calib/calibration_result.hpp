@@ -99,6 +99,13 @@ struct CalibrationResult {
   double worst_direction_ratio = 0.0;  ///< largest 1-sigma / bound over all pose directions (> 1: unconstrained)
   Vector6d worst_direction = Vector6d::Zero();  ///< that direction (unit, in bound-scaled tangent units)
   std::vector<WeakDirection> weakly_determined;  ///< accepted weak directions (converged runs only)
+  /// Other fine-stage runs (starts and probes) that fit about as well as the result (run_choice.hpp,
+  /// equallyGoodSpread): how many, and how far from it they lie at most (rotation; translation per
+  /// camera axis). Reported whether or not the run converged: where it is large the capture does not
+  /// determine the pose that well, whatever the Hessian says.
+  int equally_good_runs = 0;
+  double equally_good_rotation_deg = 0.0;
+  Eigen::Vector3d equally_good_translation_cm = Eigen::Vector3d::Zero();
 
   std::vector<StageTiming> timings;  ///< wall time per stage
   double total_seconds = 0.0;
