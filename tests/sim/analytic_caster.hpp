@@ -77,4 +77,27 @@ inline Rect wall(double distance, float reflectivity, std::uint32_t id, int keep
   return r;
 }
 
+/// The open scene's crate as the LiDAR sees it from 0.86 m above its lid: a front face at 18 m
+/// (reflectivity 0.5, 49 m tall below the lid, 40 m wide) and the lid, 1 m deep, at grazing
+/// incidence (cos 0.046), whose far edge at x = 19 m, z = -0.86 m is the silhouette; object 1,
+/// sky behind. Its inflation hangs on the few sub-rays left on the dim lid (beam study, edge
+/// refinement).
+inline std::vector<Rect> grazingLidCrate() {
+  Rect front;
+  front.center = {18.0, 0.0, -0.86 - 24.57};
+  front.u = Eigen::Vector3d::UnitY();
+  front.v = Eigen::Vector3d::UnitZ();
+  front.half_u = 20.0;
+  front.half_v = 24.57;
+  front.reflectivity = 0.5f;
+  Rect lid;
+  lid.center = {18.5, 0.0, -0.86};
+  lid.u = Eigen::Vector3d::UnitX();
+  lid.v = Eigen::Vector3d::UnitY();
+  lid.half_u = 0.5;
+  lid.half_v = 20.0;
+  lid.reflectivity = 0.5f;
+  return {front, lid};
+}
+
 }  // namespace mfcalib::test

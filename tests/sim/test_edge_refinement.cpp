@@ -14,7 +14,6 @@
 using namespace mfcalib;
 using namespace mfcalib::sim;
 using mfcalib::test::AnalyticCaster;
-using mfcalib::test::Rect;
 using mfcalib::test::wall;
 
 namespace {
@@ -90,21 +89,7 @@ TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
   // seen at grazing incidence, whose far edge is the silhouette, sky behind. The last pulses that
   // report the crate hang on a few sub-rays on the dim lid: with 32 the simulator stops short.
   AnalyticCaster caster;
-  Rect front;
-  front.center = {18.0, 0.0, -0.86 - 24.57};
-  front.u = Eigen::Vector3d::UnitY();
-  front.v = Eigen::Vector3d::UnitZ();
-  front.half_u = 20.0;
-  front.half_v = 24.57;
-  front.reflectivity = 0.5f;
-  Rect lid;
-  lid.center = {18.5, 0.0, -0.86};
-  lid.u = Eigen::Vector3d::UnitX();
-  lid.v = Eigen::Vector3d::UnitY();
-  lid.half_u = 0.5;
-  lid.half_v = 20.0;
-  lid.reflectivity = 0.5f;
-  caster.rects = {front, lid};
+  caster.rects = mfcalib::test::grazingLidCrate();
   const Eigen::Vector3d edge = Eigen::Vector3d(19.0, 0.0, -0.86).normalized();
   const Eigen::Vector3d up = (Eigen::Vector3d::UnitZ() - edge.z() * edge).normalized();
   const int per_step = 200;

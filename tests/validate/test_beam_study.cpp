@@ -222,21 +222,10 @@ TEST(BeamStudy, PredictsAtTheEndOfTheInflationBehindAGrazingLid) {
   // silhouette is the lid's far edge, with sky behind. The last pulses that still report the crate
   // see only the dim lid: a footprint centred on the edge averages in the front face and predicts
   // the sky-backed limit of the beam's tail (2.15 sigma); centred where the inflation ends it comes
-  // within 30% (measured 49.7 mm, 62.7 predicted, 82.4 centred on the edge). Not within the issue's
+  // within 30% (measured 49.7 mm, 61.9 predicted, 82.4 centred on the edge). Not within the issue's
   // 20%: the lid's echo, spread over a metre of range, is weaker still than the model has it.
   AnalyticCaster caster;
-  Rect front = plate(18.0, 49.14);
-  front.center.z() = -0.86 - 24.57;
-  front.reflectivity = 0.5f;
-  Rect lid;
-  lid.center = {18.5, 0.0, -0.86};
-  lid.u = Eigen::Vector3d::UnitX();
-  lid.v = Eigen::Vector3d::UnitY();
-  lid.half_u = 0.5;
-  lid.half_v = 20.0;
-  lid.reflectivity = 0.5f;
-  caster.rects.push_back(front);
-  caster.rects.push_back(lid);
+  caster.rects = grazingLidCrate();
   const Eigen::Vector3d up = Eigen::Vector3d(0.86, 0.0, 19.0).normalized();  // normal of the LiDAR-edge plane
   const StudyRun r = run(caster, [&](const Eigen::Vector3d& p) { return std::asin(p.normalized().dot(up)); });
   ASSERT_GT(r.inflation, 300);
