@@ -16,8 +16,9 @@ Example (office's desk top, docs/validation.md):
       4.187 -1.155 -0.5803 4.147 -1.097 -0.5803 0 0 -1
 """
 import math
-import struct
 import sys
+
+import simcloud
 
 
 def main(argv):
@@ -42,18 +43,8 @@ def main(argv):
         sys.exit("edge-strip-count: A and B must differ and O must not lie along the edge")
     O = [c / On for c in O]
     n = cross(u, O)  # normal of the plane through the edge and O
-    path = cap.rstrip("/") + "/cloud.pcd"
-    try:
-        data = open(path, "rb").read()
-    except OSError as e:
-        sys.exit(f"{path}: {e.strerror}")
-    head = b"DATA binary\n"
-    if head not in data[:4096] or b"FIELDS x y z intensity label x0 y0 z0 xs ys zs object" not in data[:4096]:
-        sys.exit(f"{path}: not a simulator cloud in binary PCD (fields x y z intensity label x0 y0 z0 ... object)")
-    rec = struct.Struct("<ffffBffffffIBBBd")  # the simulator's point layout (56 bytes)
-    start = data.index(head) + len(head)
     tot, fg, infl = {}, {}, {}
-    for (_, _, _, _, lab, x0, y0, z0, _, _, _, obj, _, ri, _, _) in rec.iter_unpack(data[start:start + (len(data) - start) // 56 * 56]):
+    for lab, x0, y0, z0, obj, ri in simcloud.points(cap, "edge-strip-count"):
         r = math.sqrt(x0 * x0 + y0 * y0 + z0 * z0)
         if r < 1e-6:
             continue

@@ -20,7 +20,20 @@ run() {  # pass capture seed args...
   log=$($bin calibrate "scenes/real/$cap" -o "$out/$pass/$cap/$seed" --no-pictures "$@" 2>&1)
   verdict=$(grep -E '^(converged|NOT CONVERGED)' <<<"$log" | head -1 | cut -c1-90)
   err=$(grep -E '^vs ground truth' <<<"$log" | sed 's/vs ground truth: //')
-  printf '%-7s %s seed %2s | %s | vs reference: %s\n' "$pass" "$cap" "$seed" "$verdict" "$err"
+  # Per camera axis: the result's (or last pose's) T_camera_lidar translation minus the reference's,
+  # which is where the seed-0 run of the pass started.
+  axes=$(python3 - "$out/$pass/$cap/$seed/result.json" "$out/$pass/$cap/0/result.json" <<'PY'
+import json, sys
+try:
+    r, r0 = (json.load(open(f)) for f in sys.argv[1:3])
+    T = (r.get("extrinsic") or r["last_pose_not_a_result"])["T_camera_lidar"]
+    R = r0["initial"]["T_camera_lidar"]
+    print("; t - t_ref (camera x y z) " + " ".join("%+.1f" % (100 * (T[i][3] - R[i][3])) for i in range(3)) + " cm")
+except (OSError, KeyError, ValueError):
+    pass
+PY
+)
+  printf '%-7s %s seed %2s | %s | vs reference: %s%s\n' "$pass" "$cap" "$seed" "$verdict" "$err" "$axes"
 }
 for cap in road-a road-b; do
   if ! $bin info -q "scenes/real/$cap" >/dev/null 2>&1; then

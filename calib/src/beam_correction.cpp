@@ -64,8 +64,9 @@ double beamSigmaAcross(const Eigen::Vector3d& ray_in, const Eigen::Vector3d& out
   if (v.norm() < 1e-9) v = Eigen::Vector3d::UnitX() - ray.x() * ray;  // ray along z: any axis
   v.normalize();
   if (beam.orientation_deg != 0.0) {
+    // Turned toward v x ray, as the simulator turns its footprint (sim/src/beam.cpp, axes).
     const double o = beam.orientation_deg * M_PI / 180.0;
-    v = std::cos(o) * v + std::sin(o) * ray.cross(v);
+    v = std::cos(o) * v + std::sin(o) * v.cross(ray);
   }
   const Eigen::Vector3d h = ray.cross(v);
   Eigen::Vector3d u = outward - outward.dot(ray) * ray;

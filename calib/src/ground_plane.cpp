@@ -111,6 +111,17 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
   return best;
 }
 
+std::vector<std::uint8_t> groundPixels(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o) {
+  const int npix = img.width * img.height;
+  std::vector<std::uint8_t> cls(static_cast<std::size_t>(npix), 0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, npix), [&](const auto& r) {
+    for (int p = r.begin(); p != r.end(); ++p)
+      if (img.filled(p))
+        cls[static_cast<std::size_t>(p)] = ground.found && ground.contains(img.fg_centroid[p].cast<double>(), o) ? 2 : 1;
+  });
+  return cls;
+}
+
 // The echo of a diffuse surface falls with the cosine of its incidence, so a paint line on a plaza
 // seen from 1.6 m steps 6 grey levels at 10 m and 2 at 16 m (open scene, plaza 0.3 / paint 0.65
 // reflectivity), under any fixed Canny threshold; divided by that cosine it steps about 35
@@ -119,29 +130,23 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
 // obliquely that noise, multiplied into a bright intensity, made Canny outline thousands of false
 // edges (office, corridor). The floor min_cos keeps the ground near the horizon from being
 // amplified without bound.
-void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o,
+void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const std::vector<std::uint8_t>& on_ground,
                              double min_cos, float* intensity) {
   if (!ground.found) return;
   const int npix = img.width * img.height;
   tbb::parallel_for(tbb::blocked_range<int>(0, npix), [&](const auto& r) {
     for (int p = r.begin(); p != r.end(); ++p) {
-      if (!img.filled(p)) continue;
+      if (on_ground[static_cast<std::size_t>(p)] != 2) continue;
       const Eigen::Vector3d P = img.fg_centroid[p].cast<double>();
-      if (!ground.contains(P, o)) continue;
       const double c = std::abs(ground.normal.dot(P.normalized()));
       intensity[p] = static_cast<float>(intensity[p] / std::max(c, min_cos));
     }
   });
 }
 
-std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o) {
+std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const std::vector<std::uint8_t>& cls) {
   const int W = img.width, H = img.height;
   std::vector<std::uint8_t> border(static_cast<std::size_t>(W) * static_cast<std::size_t>(H), 0);
-  if (!ground.found) return border;
-  // 0 unfilled, 1 off the ground, 2 on it.
-  std::vector<std::uint8_t> cls(border.size(), 0);
-  for (int p = 0; p < W * H; ++p)
-    if (img.filled(p)) cls[static_cast<std::size_t>(p)] = ground.contains(img.fg_centroid[p].cast<double>(), o) ? 2 : 1;
   const auto mark = [&](int a, int b) {
     const std::uint8_t ca = cls[static_cast<std::size_t>(a)], cb = cls[static_cast<std::size_t>(b)];
     if (ca && cb && ca != cb) border[static_cast<std::size_t>(a)] = border[static_cast<std::size_t>(b)] = 1;

@@ -59,11 +59,12 @@ IntensityEdgePixels findIntensityEdgePixels(const SphericalImage& img, const cv:
       // adds (paint and tiles seen at grazing incidence) are many, periodic and weakly
       // localised, and only refine a pose found without them (calibrator.hpp).
       cv::dilate(canny, out.primary, cv::Mat::ones(3, 3, CV_8U));
-      divideByGroundIncidence(img, ground, o.ground, o.min_cos_incidence, I.ptr<float>());
+      const std::vector<std::uint8_t> on_ground = groundPixels(img, ground, o.ground);
+      divideByGroundIncidence(img, ground, on_ground, o.min_cos_incidence, I.ptr<float>());
       canny = cannyOf(I);
       const int gc = o.ground_border_clearance_px;
       if (gc >= 0) {
-        std::vector<std::uint8_t> border = groundBorder(img, ground, o.ground);
+        std::vector<std::uint8_t> border = groundBorder(img, on_ground);
         cv::Mat near_border(H, W, CV_8U, border.data());
         cv::dilate(near_border, near_border, cv::Mat::ones(2 * gc + 1, 2 * gc + 1, CV_8U));
         for (int p = 0; p < npix; ++p)

@@ -53,6 +53,12 @@ struct Context {
   double range_sigma = 0.0;
   double beam_sigma_max = 0.0;
   double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
+  double straddle_range_m = 0.0;        // sub-ray ranges parted by more: the pulse straddles an edge
+  float tfar = 0.0f;
+  /// A ray from the LiDAR along LiDAR-frame direction d.
+  Ray ray(const Eigen::Vector3d& d) const {
+    return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar};
+  }
 };
 
 /// Scratch buffers reused across the packets of one task.
@@ -95,7 +101,7 @@ int labelFor(const Context& c, double echo_range, const Hit& central, const Eige
 }
 
 /// Do the sub-rays straddle an edge: some hit and some miss, more than one object, or ranges parted
-/// by more than the pulse's range resolution (3 range sigmas, about 0.76 m for the Avia)?
+/// by more than the pulse's range resolution (straddle_range_m: 3 range sigmas, 0.76 m for the Avia)?
 bool straddlesEdge(const Context& c, const Hit& central, const Hit* hits, int n) {
   bool any_hit = central.hit, any_miss = !central.hit;
   std::uint32_t object = central.hit ? central.object_id : 0;
@@ -118,7 +124,7 @@ bool straddlesEdge(const Context& c, const Hit& central, const Hit* hits, int n)
     lo = std::min(lo, h.distance);
     hi = std::max(hi, h.distance);
   }
-  return (any_hit && any_miss) || (any_hit && hi - lo > 3.0 * c.echo.rangeSigmaM());
+  return (any_hit && any_miss) || (any_hit && hi - lo > c.straddle_range_m);
 }
 
 void processPulse(const Context& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
@@ -186,7 +192,6 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
   s.edge_weights.resize(n_edge);
   PulseDirection pulses[kPacket];
   std::uint64_t indices[kPacket];
-  const float tfar = static_cast<float>(c.model.max_range_m * 1.05);
   for (std::uint64_t first = begin; first < end; first += kPacket) {
     const std::uint64_t last = std::min<std::uint64_t>(first + kPacket, end);
     int n = 0;
@@ -201,22 +206,11 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
       ++n;
     }
     if (n == 0) continue;
-    for (int k = 0; k < n; ++k) {
-      Ray& r = s.rays[static_cast<std::size_t>(k)];
-      r.origin = c.origin;
-      r.direction = c.R_world_lidar * pulses[k].direction.cast<float>();
-      r.tnear = 0.0f;
-      r.tfar = tfar;
-    }
+    for (int k = 0; k < n; ++k) s.rays[static_cast<std::size_t>(k)] = c.ray(pulses[k].direction);
     for (int k = 0; k < n; ++k) {
       c.sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.dirs.data(), s.weights.data());
       Ray* sub = s.rays.data() + n + static_cast<std::size_t>(k) * stride;
-      for (int j = 0; j < n_sub; ++j) {
-        sub[j].origin = c.origin;
-        sub[j].direction = c.R_world_lidar * s.dirs[static_cast<std::size_t>(j)].cast<float>();
-        sub[j].tnear = 0.0f;
-        sub[j].tfar = tfar;
-      }
+      for (int j = 0; j < n_sub; ++j) sub[j] = c.ray(s.dirs[static_cast<std::size_t>(j)]);
       if (n_probe > 0) {
         Eigen::Vector3d v, h;
         c.sampler.axes(pulses[k].direction, &v, &h);
@@ -224,11 +218,7 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
           const double phi = 2.0 * M_PI * j / n_probe;
           const Eigen::Vector3d u = pulses[k].direction + std::tan(kProbeSigmas * c.sigma_v * std::cos(phi)) * v +
                                     std::tan(kProbeSigmas * c.sigma_h * std::sin(phi)) * h;
-          Ray& r = sub[n_sub + j];
-          r.origin = c.origin;
-          r.direction = c.R_world_lidar * u.normalized().cast<float>();
-          r.tnear = 0.0f;
-          r.tfar = tfar;
+          sub[n_sub + j] = c.ray(u.normalized());
         }
       }
     }
@@ -243,13 +233,8 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
         const int n_edge = c.edge_sampler.size();
         c.edge_sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.edge_dirs.data(),
                                   s.edge_weights.data());
-        for (int j = 0; j < n_edge; ++j) {
-          Ray& r = s.edge_rays[static_cast<std::size_t>(j)];
-          r.origin = c.origin;
-          r.direction = c.R_world_lidar * s.edge_dirs[static_cast<std::size_t>(j)].cast<float>();
-          r.tnear = 0.0f;
-          r.tfar = tfar;
-        }
+        for (int j = 0; j < n_edge; ++j)
+          s.edge_rays[static_cast<std::size_t>(j)] = c.ray(s.edge_dirs[static_cast<std::size_t>(j)]);
         c.caster.intersect(s.edge_rays.data(), s.edge_hits.data(), static_cast<std::size_t>(n_edge));
         out.rays += static_cast<std::uint64_t>(n_edge);
         ++out.refined;
@@ -310,6 +295,8 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
                                    ? options.detection_threshold
                                    : 0.1 / (model.detection_range_10pct_m * model.detection_range_10pct_m);
   c.echo.check();
+  c.straddle_range_m = 3.0 * c.echo.rangeSigmaM();
+  c.tfar = static_cast<float>(model.max_range_m * 1.05);
   c.range_sigma = options.range_sigma_m >= 0.0 ? options.range_sigma_m : model.range_sigma_m;
   c.beam_sigma_max = std::max(model.beam.sigmaVerticalRad(), model.beam.sigmaHorizontalRad());
   c.sigma_v = model.beam.sigmaVerticalRad();

@@ -79,7 +79,7 @@ TEST(GroundPlane, DividesOnlyGroundPixelsByTheirIncidence) {
   ASSERT_TRUE(g.found);
   std::vector<float> inten(img.intensity);
   const double min_cos = 0.1;
-  divideByGroundIncidence(img, g, o, min_cos, inten.data());
+  divideByGroundIncidence(img, g, groundPixels(img, g, o), min_cos, inten.data());
   int ground = 0, wall = 0;
   for (int p = 0; p < img.width * img.height; ++p) {
     if (!img.filled(p)) continue;

@@ -57,6 +57,20 @@ LidarEdgeOptions sphericalOnly() {
   return o;
 }
 
+/// A fine, noisy scan 40 deg wide of Lambertian surfaces below the sensor, between two elevations:
+/// the ground-compensation tests' view.
+test::ScanSpec groundScan(double el_min_deg, double el_max_deg) {
+  test::ScanSpec spec;
+  spec.az_min_deg = -20;
+  spec.az_max_deg = 20;
+  spec.el_min_deg = el_min_deg;
+  spec.el_max_deg = el_max_deg;
+  spec.step_deg = 0.03;
+  spec.intensity_sigma = 0.5;
+  spec.lambertian = true;
+  return spec;
+}
+
 }  // namespace
 
 TEST(SphericalEdges, BoardInFrontOfWallGivesForegroundOutline) {
@@ -161,14 +175,7 @@ TEST(SphericalEdges, PaintedStripeGivesIntensityEdges) {
 // echo falls with cos(incidence) = 0.13, so the line steps 7 grey levels, under Canny's
 // thresholds. On the ground plane the compensation divides by that cosine and finds both sides.
 TEST(SphericalEdges, GroundIncidenceCompensationFindsFarPaint) {
-  test::ScanSpec spec;
-  spec.az_min_deg = -20;
-  spec.az_max_deg = 20;
-  spec.el_min_deg = -12;
-  spec.el_max_deg = -4;
-  spec.step_deg = 0.03;
-  spec.intensity_sigma = 0.5;
-  spec.lambertian = true;
+  const test::ScanSpec spec = groundScan(-12, -4);
   Rect plaza{{15.0, 0.0, -1.6}, X, Y, 10.0, 10.0, 45.f};
   plaza.stripe_lo = -3.0;  // x in [12, 12.5]
   plaza.stripe_hi = -2.5;
@@ -210,14 +217,7 @@ TEST(SphericalEdges, GroundIncidenceCompensationFindsFarPaint) {
 // floor's grazing cosine too: a bright band whose top, 5 cm up the wall, is no edge of the scene.
 // It must not become an intensity edge; the crease itself (a raw step, primary) may.
 TEST(SphericalEdges, TheCompensationMakesNoEdgeAtTheTopOfTheWallsFoot) {
-  test::ScanSpec spec;
-  spec.az_min_deg = -20;
-  spec.az_max_deg = 20;
-  spec.el_min_deg = -22;
-  spec.el_max_deg = -8;
-  spec.step_deg = 0.03;
-  spec.intensity_sigma = 0.5;
-  spec.lambertian = true;
+  const test::ScanSpec spec = groundScan(-22, -8);
   const std::vector<Rect> scene{{{4.0, 0.0, -1.6}, X, Y, 4.0, 6.0, 60.f},   // floor, x in [0, 8]
                                 {{6.0, 0.0, 0.4}, Y, Z, 6.0, 2.0, 60.f}};  // wall at x = 6, z in [-1.6, 2.4]
   const PointCloud cloud = test::scan(scene, spec);

@@ -105,8 +105,8 @@ TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
   // it is the 256-sub-ray pulse exactly (same sampler, same rotation).
   EXPECT_GT(refined.refined, refined.pulses * 8 / 10);
   EXPECT_NEAR(refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
-  // 32 sub-rays fall short of both finer samplings (measured: 1.60 against 1.75 and 1.91 sigma; the
-  // sampled tail converges slowly and not monotonically, 1.76 at 1024).
+  // 32 sub-rays fall short of both finer samplings (the printed line: 1.60 against 1.75 and 1.91
+  // sigma).
   EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * everywhere.expected_inflation_sigmas);
   EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * fine.expected_inflation_sigmas);
 }

@@ -40,8 +40,12 @@ TEST(PulseDensity, CountsARegularGrid) {
   EXPECT_EQ(density.pulses(), d.size());
   for (const double el : {-1.0, 0.0, 0.5})
     EXPECT_NEAR(perDeg2(density, azEl(0.3, el), Eigen::Vector3d::UnitZ()), 1e4, 0.06e4) << el;
-  // Any orientation of the window (a narrow diagonal strip on a lattice holds 10% more or less).
-  EXPECT_NEAR(perDeg2(density, azEl(0.0, 0.0), Eigen::Vector3d(0.0, 1.0, 1.0).normalized()), 1e4, 0.15e4);
+  // Any orientation of the window. Turned 45 deg, a strip 0.02 deg wide holds 2 or 3 of the
+  // lattice's diagonal rows depending on where it lies; 0.2 deg wide it holds 28 +- 1.
+  validate::PulseDensityOptions wide;
+  wide.half_across_deg = 0.1;
+  const validate::PulseDensity diagonal(pattern, 0, d.size(), wide);
+  EXPECT_NEAR(perDeg2(diagonal, azEl(0.0, 0.0), Eigen::Vector3d(0.0, 1.0, 1.0).normalized()), 1e4, 0.06e4);
 }
 
 TEST(PulseDensity, SeesADensityStepAcrossTheWindowsNarrowSide) {

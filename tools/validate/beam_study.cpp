@@ -259,7 +259,7 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     b.range_hi_m = (key.second + 1) * options.range_bin_m;
     b.points = static_cast<int>(v.measured.size());
     b.weighted = weighted;
-    b.unweighed_points = weighted ? static_cast<int>(v.measured.size() - known) : 0;
+    b.unweighted_points = weighted ? static_cast<int>(v.measured.size() - known) : 0;
     double sum_w = 0, sum_measured = 0, sum_predicted = 0;
     for (std::size_t j = 0; j < v.measured.size(); ++j) {
       sum_w += v.weight[j];
@@ -270,7 +270,7 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
     // The weighted mean's standard error (with n / (n - 1): equal weights give 2 sd / sqrt(n) exactly).
     double ss = 0;
     for (std::size_t j = 0; j < v.measured.size(); ++j) ss += std::pow(v.weight[j] * (v.measured[j] - mean), 2);
-    const double n_used = static_cast<double>(b.points - b.unweighed_points);
+    const double n_used = static_cast<double>(b.points - b.unweighted_points);
     b.measured_m = 2.0 * mean;
     b.measured_se_m = n_used > 1 ? 2.0 * std::sqrt(ss * n_used / (n_used - 1.0)) / sum_w : 0.0;
     b.predicted_m = sum_predicted / sum_w;
@@ -297,7 +297,7 @@ std::string beamBinsMarkdown(const BeamStudyResult& r) {
     std::snprintf(buf, sizeof(buf), "| %.0f-%.0f deg | %.0f-%.0f | %d | %.1f | %.1f | %.2f ± %.2f | %.1f | %.1f | %s |\n",
                   b.angle_lo_deg, b.angle_hi_deg, b.range_lo_m, b.range_hi_m, b.points, 1000 * b.measured_m,
                   1000 * b.predicted_m, b.ratio(), b.ratioSe(), 1000 * b.measured_quantile_m, 1000 * b.predicted_quantile_m,
-                  b.weighted ? (b.unweighed_points > 0 ? ("yes (" + std::to_string(b.unweighed_points) + " left out)").c_str() : "yes")
+                  b.weighted ? (b.unweighted_points > 0 ? ("yes (" + std::to_string(b.unweighted_points) + " left out)").c_str() : "yes")
                              : "no");
     os << buf;
   }

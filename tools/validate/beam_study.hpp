@@ -80,7 +80,7 @@ struct BeamBin {
   /// The points were weighted by the inverse pulse density: given, and known (PulseDensity::density
   /// > 0) for at least min_weighted_fraction of the bin's points; otherwise all weigh the same.
   bool weighted = false;
-  int unweighed_points = 0;  ///< of a weighted bin, the points without a known density, left out of it
+  int unweighted_points = 0;  ///< of a weighted bin, the points without a known density, left out of it
   double measured_m = 0;    ///< 2 x (weighted) mean measured offset: the inflation width (see above)
   /// Standard error of measured_m from the offsets' own spread, 2 sqrt(sum w^2 (x - mean)^2) / sum w
   /// (unweighted, 2 sd / sqrt(n); for offsets spread evenly over [0, e] that is e / sqrt(3 n): 5% of

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/sim/beam.hpp"
 
 namespace mfcalib::validate {
 namespace {
@@ -51,15 +52,11 @@ void FootprintSamplingOptions::check() const {
 bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                        std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
                        calib::EdgeSurfaces* surfaces, double* fg_range_m, const Eigen::Vector3d& outward) {
-  // Footprint axes as the simulator builds them (sim/src/beam.cpp): vertical in the plane of the
-  // ray and z, turned by the beam's orientation about the ray.
+  // Footprint axes as the simulator builds them: vertical in the plane of the ray and z, turned by
+  // the beam's orientation about the ray.
   const Eigen::Vector3d d = edge_dir.normalized();
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ() - d.z() * d;
-  if (up.squaredNorm() < 1e-12) up = Eigen::Vector3d::UnitX() - d.x() * d;
-  up.normalize();
-  const Eigen::Vector3d side = up.cross(d);
-  const double o = beam.orientation_deg * M_PI / 180.0;
-  const Eigen::Vector3d v = std::cos(o) * up + std::sin(o) * side, h = -std::sin(o) * up + std::cos(o) * side;
+  Eigen::Vector3d v, h;
+  sim::BeamSampler(beam, sim::BeamSamplingOptions{1, false}).axes(d, &v, &h);
   const double sv = beam.sigmaVerticalRad(), sh = beam.sigmaHorizontalRad();
 
   const int n = options.half_steps;
@@ -81,8 +78,7 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     // elliptical Gaussian at its centre (expressed on the footprint's axes).
     across.normalize();
     const Eigen::Vector3d along = d.cross(across);
-    const double s_across = std::hypot(across.dot(v) * sv, across.dot(h) * sh);
-    const double s_along = std::hypot(along.dot(v) * sv, along.dot(h) * sh);
+    const double s_across = calib::beamSigmaAcross(d, across, beam), s_along = calib::beamSigmaAcross(d, along, beam);
     const int na = options.across_half_steps, nb = options.along_half_steps;
     for (int i = -na; i < na; ++i)
       for (int j = -nb; j < nb; ++j) {

@@ -33,9 +33,14 @@ struct GroundPlane {
 
 GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& options);
 
-/// For every filled pixel on the ground, intensity[p] /= max(cos(incidence), min_cos). `intensity`
-/// holds width * height values (the spherical image's layout).
-void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options,
+/// Per pixel of the image: 0 unfilled, 1 filled off the ground, 2 on it (GroundPlane::contains of
+/// its foreground centroid); all 0 or 1 when no ground was found. Computed once for the division
+/// and the border below, which both need it.
+std::vector<std::uint8_t> groundPixels(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options);
+
+/// For every pixel on the ground (`on_ground` from groundPixels), intensity[p] /= max(cos(incidence),
+/// min_cos). `intensity` holds width * height values (the spherical image's layout).
+void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& ground, const std::vector<std::uint8_t>& on_ground,
                              double min_cos, float* intensity);
 
 /// 1 for every filled pixel on the ground with a filled 4-neighbour off it, and for that neighbour:
@@ -44,6 +49,6 @@ void divideByGroundIncidence(const SphericalImage& img, const GroundPlane& groun
 /// (5 cm), is divided by the floor's grazing cosine, and outlines a bright band 5 cm high (office:
 /// intensity edges 12 px above the cabinets' bottoms at the true pose). Unfilled pixels count as
 /// neither, so holes in the scan make no border. Same layout as the image.
-std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& options);
+std::vector<std::uint8_t> groundBorder(const SphericalImage& img, const std::vector<std::uint8_t>& on_ground);
 
 }  // namespace mfcalib::calib

@@ -17,10 +17,10 @@
 // hangs on the beam's tail: on open's crate, whose silhouette is a lid seen at grazing incidence
 // against the sky, 32 sub-rays inflate it 1.64 footprint sigmas and 512-1024 sub-rays 1.91-1.96
 // (tools/bench/bench_pulse_sweep). It is off by default: the finer sampling also moves the end of
-// the beam's tail (the outermost of 32 equal-weight sub-rays lies at 2.9 sigma, of 256 at 3.5), so
-// a bright plate against the sky inflates about 35% farther, and the calibrator's tail limit
-// (BeamCorrectionOptions::min_fraction, 1/64) is set for the default 32. It costs 2.5-7x the LiDAR
-// time (30 s: lab 13% of the pulses refined, 75 s against 30; open, much sky, 25%, 341 s against 46).
+// the beam's tail (the outermost of 32 equal-weight sub-rays lies at 2.9 sigma, of 256 at 3.5),
+// which the calibrator's tail limit (BeamCorrectionOptions::min_fraction, 1/64) is set for: open's
+// sky-backed poles then read 0.73-0.80 in the beam study. It also costs several times the LiDAR
+// time (open, 30 s: 25% of the pulses refined, 341 s against 46; docs/simulator.md).
 //
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
