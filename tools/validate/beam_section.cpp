@@ -1,6 +1,8 @@
 #include "validate/beam_section.hpp"
 
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include "mfcalib/core/atomic_file.hpp"
@@ -31,6 +33,17 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         "mean prediction; the "
      << BeamStudyOptions{}.quantile
      << " quantiles of both are shown for reference (they are not comparable: a prediction is a point value).\n\n";
+  // The pulses that made each model's captures (ensureCapture simulates from the first pulse), to
+  // weight the points by the pattern's density: the same for every scene, so built once per model.
+  std::map<std::string, std::unique_ptr<PulseDensity>> densities;
+  const auto densityOf = [&](const std::string& model) -> const PulseDensity& {
+    auto& d = densities[model];
+    if (!d) {
+      const auto pattern = sim::ScanPattern::create(lidarModel(model));
+      d = std::make_unique<PulseDensity>(*pattern, 0, pattern->pulseCount(plan.integration_s));
+    }
+    return *d;
+  };
   for (const auto& scene : plan.scenes) {
     const auto file = resolveScene(scene, options.scenes_dir);
     if (file.empty()) continue;  // a real capture has no labels
@@ -44,12 +57,8 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
         const BeamModel beam = options.pipeline.calibrator.beam.beam.value_or(lidarModel(model).beam);
         BeamStudyOptions study;
         study.pulse_width_ns = lidarModel(model).pulse_width_ns;
-        // The pulses that made the capture (ensureCapture simulates from the first pulse), to weight
-        // the points by the pattern's density.
-        const auto pattern = sim::ScanPattern::create(lidarModel(model));
-        const PulseDensity density(*pattern, 0, pattern->pulseCount(plan.integration_s));
         const BeamStudyResult r = measureInflation(cloud, caster, s.rig().T_world_lidar, beam,
-                                                   options.pipeline.calibrator.beam, study, &density);
+                                                   options.pipeline.calibrator.beam, study, &densityOf(model));
         md << "### " << scene << " (" << model << ")\n\n"
            << r.inflation_points << " inflation points, " << r.measured_points << " measured on straight edges, "
            << r.corner_points << " at corners (not binned); worst bin |predicted/measured - 1| = "
