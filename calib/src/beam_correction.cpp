@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mfcalib/calib/footprint_tail.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
@@ -29,7 +30,6 @@ BeamBiasModel parseBeamBiasModel(const std::string& name) {
 void BeamCorrectionOptions::check() const {
   if (!(detection_fraction > 0.0 && detection_fraction < 0.5))
     throw Error("beam correction: detection_fraction must be in (0, 0.5)");
-  if (!(min_fraction > 0.0 && min_fraction < 0.5)) throw Error("beam correction: min_fraction must be in (0, 0.5)");
   if (!(detection_range_10pct_m > 0.0) || !std::isfinite(detection_range_10pct_m))
     throw Error("beam correction: detection_range_10pct_m must be positive");
   if (!(pulse_resolution_m >= 0.0) || !std::isfinite(pulse_resolution_m))
@@ -39,6 +39,8 @@ void BeamCorrectionOptions::check() const {
   if (beam && (!(beam->divergence_vertical_deg >= 0.0) || !(beam->divergence_horizontal_deg >= 0.0) ||
                beam->divergence_vertical_deg > 10.0 || beam->divergence_horizontal_deg > 10.0))
     throw Error("beam correction: beam divergences must be in [0, 10] degrees");
+  if (beam && !(beam->tail_sigmas >= 1.0 && beam->tail_sigmas <= 6.0))
+    throw Error("beam correction: beam.tail_sigmas must be in [1, 6] footprint sigmas");
 }
 
 double erfcInverse(double y) {
@@ -119,9 +121,10 @@ double foregroundEndFraction(double range, const EdgeSurfaces& surfaces, const B
     const double f_bg_undetected = a_bg > threshold ? 1.0 - threshold / a_bg : 0.0;
     f = std::max(f_detect, std::min(f_strongest, f_bg_undetected));
   }
-  // The beam's tail: a footprint has no energy beyond some radius, so neither inflation nor erosion
-  // reaches farther than the fraction min_fraction allows.
-  return std::clamp(f, options.min_fraction, 1.0 - options.min_fraction);
+  // f_detect can be tiny (a bright, near foreground) or above 1 (one too dark to be seen at all):
+  // the footprint's clipped tail bounds the first (footprint_tail.hpp), the second is an erosion of
+  // the whole footprint. Keep f inside (0, 1) for the inversion.
+  return std::clamp(f, 1e-12, 1.0 - 1e-12);
 }
 
 double predictedInflation(double range, const Eigen::Vector3d& outward, const Eigen::Vector3d& ray,
@@ -133,12 +136,12 @@ double predictedInflation(double range, const Eigen::Vector3d& outward, const Ei
     const double full = sigma * (beam.divergence_is_fwhm ? 2.0 * std::sqrt(2.0 * std::log(2.0)) : 4.0);
     return range * std::tan(full / 2.0);
   }
-  // The central ray lies x beyond the edge when the foreground's energy share erfc(x/(sqrt2 s))/2
-  // falls to the fraction at which it stops being reported.
+  // The central ray lies x beyond the edge when the foreground's energy share P_R(x / s) (the
+  // clipped footprint's erfc(x / (sqrt2 s)) / 2) falls to the fraction at which it stops being reported.
   const double s = range * std::tan(sigma);
   const double f = options.model == BeamBiasModel::kThreshold ? options.detection_fraction
                                                               : foregroundEndFraction(range, surfaces, options);
-  return std::sqrt(2.0) * s * erfcInverse(2.0 * f);
+  return s * footprintTailInverse(f, beam.tail_sigmas);
 }
 
 Eigen::Vector3d inflationBias(const LidarEdgePoint& p, const BeamModel& beam, const BeamCorrectionOptions& options) {

@@ -40,7 +40,6 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("beam.enabled", o.beam.enabled);
   f("beam.detection_fraction", o.beam.detection_fraction);
   f("beam.detection_range_10pct_m", o.beam.detection_range_10pct_m);
-  f("beam.min_fraction", o.beam.min_fraction);
   f("beam.pulse_resolution_m", o.beam.pulse_resolution_m);
   f("beam.retro_max_reflectivity", o.beam.retro_max_reflectivity);
   f("noise.enabled", o.noise.enabled);
@@ -164,6 +163,7 @@ std::string optionsToJson(const CalibratorOptions& options) {
     j["beam"]["divergence_horizontal_deg"] = o.beam.beam->divergence_horizontal_deg;
     j["beam"]["orientation_deg"] = o.beam.beam->orientation_deg;
     j["beam"]["divergence_is_fwhm"] = o.beam.beam->divergence_is_fwhm;
+    j["beam"]["tail_sigmas"] = o.beam.beam->tail_sigmas;
   }
   j["solver"]["loss"] = robustLossName(o.solver.loss);
   json types = json::array();
@@ -209,7 +209,8 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
     o.use_types = parseEdgeTypeList(list);
     ++special;
   }
-  for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm"}) {
+  for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm",
+                        "tail_sigmas"}) {
     if (!j.contains("beam") || !j["beam"].contains(k)) continue;
     if (!o.beam.beam) o.beam.beam = BeamModel{};
     const json& v = j["beam"][k];
@@ -217,6 +218,7 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
     else if (!v.is_number()) throw Error(source, std::string("'beam.") + k + "' must be a number");
     else if (std::string(k) == "divergence_vertical_deg") o.beam.beam->divergence_vertical_deg = v.get<double>();
     else if (std::string(k) == "divergence_horizontal_deg") o.beam.beam->divergence_horizontal_deg = v.get<double>();
+    else if (std::string(k) == "tail_sigmas") o.beam.beam->tail_sigmas = v.get<double>();
     else o.beam.beam->orientation_deg = v.get<double>();
     ++special;
   }
@@ -224,7 +226,8 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
     // Find the first key no option took, for the message.
     CalibratorOptions probe;
     json known = json::parse(optionsToJson(probe));
-    for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm"})
+    for (const char* k : {"divergence_vertical_deg", "divergence_horizontal_deg", "orientation_deg", "divergence_is_fwhm",
+                        "tail_sigmas"})
       known["beam"][k] = 0;
     for (const auto& k : keys)
       if (k != "edge_types" && !known.contains(pointer(k))) throw Error(source, "unknown option '" + k + "'");

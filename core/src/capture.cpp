@@ -39,8 +39,11 @@ BeamModel readBeam(const fs::path& file, const YAML::Node& beam) {
     if (f != "true" && f != "false") throw Error(file, "beam.divergence_is_fwhm must be true or false (got '" + f + "')");
     b.divergence_is_fwhm = f == "true";
   }
+  if (beam["tail_sigmas"]) b.tail_sigmas = number(file, beam["tail_sigmas"], "beam.tail_sigmas");
   if (!(b.divergence_vertical_deg > 0) || !(b.divergence_horizontal_deg > 0))
     throw Error(file, "beam divergences must be positive (degrees, full angle)");
+  if (!(b.tail_sigmas >= 1.0 && b.tail_sigmas <= 6.0))
+    throw Error(file, "beam.tail_sigmas must be in [1, 6] (footprint sigmas)");
   return b;
 }
 
@@ -117,7 +120,8 @@ void writeCaptureManifest(const CaptureManifest& m) {
     os << "beam: {divergence_vertical_deg: " << formatNumber(b.divergence_vertical_deg)
        << ", divergence_horizontal_deg: " << formatNumber(b.divergence_horizontal_deg)
        << ", orientation_deg: " << formatNumber(b.orientation_deg)
-       << ", divergence_is_fwhm: " << (b.divergence_is_fwhm ? "true" : "false") << "}\n";
+       << ", divergence_is_fwhm: " << (b.divergence_is_fwhm ? "true" : "false")
+       << ", tail_sigmas: " << formatNumber(b.tail_sigmas) << "}\n";
   }
   os << "cloud: " << quoted(manifestPath(m.dir, m.cloud)) << "\n"
      << (m.image.empty() ? "" : "image: " + quoted(manifestPath(m.dir, m.image)) + "\n")

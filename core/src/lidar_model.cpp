@@ -227,6 +227,7 @@ void LidarModel::check() const {
   if (!(detection_range_10pct_m > 0.0)) fail("detection_range_10pct_m must be positive");
   if (!(beam.divergence_vertical_deg >= 0.0 && beam.divergence_horizontal_deg >= 0.0))
     fail("beam divergences must be >= 0");
+  if (!(beam.tail_sigmas >= 1.0 && beam.tail_sigmas <= 6.0)) fail("beam.tail_sigmas must be in [1, 6]");
   if (kind == Kind::kRisley) {
     if (prisms.empty()) fail("a Risley model needs at least one prism");
     if (incident_beams.empty()) fail("a Risley model needs at least one incident beam");

@@ -38,9 +38,12 @@ BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& optio
     unit_.push_back(Eigen::Vector2d::Zero());
     return;
   }
+  // The footprint is the Gaussian clipped at tail_sigmas (core/lidar_model.hpp): the strata cover the
+  // mass F(R) = 1 - exp(-R^2 / 2) inside it, and each sub-ray carries 1/n of the clipped beam.
+  const double mass = 1.0 - std::exp(-0.5 * beam.tail_sigmas * beam.tail_sigmas);
   for (int i = 0; i < n; ++i) {
-    // Equal-probability radial strata: P(radius < rho) = 1 - exp(-rho^2 / 2) = (i + 0.5) / n.
-    const double u = (i + 0.5) / n;
+    // Equal-probability radial strata: P(radius < rho) = 1 - exp(-rho^2 / 2) = F(R) (i + 0.5) / n.
+    const double u = mass * (i + 0.5) / n;
     const double rho = std::sqrt(-2.0 * std::log(1.0 - u));
     const double phi = i * kGoldenAngle;
     unit_.emplace_back(rho * std::cos(phi), rho * std::sin(phi));

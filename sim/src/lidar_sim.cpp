@@ -22,8 +22,7 @@ namespace mfcalib::sim {
 namespace {
 
 constexpr int kPacket = 16;  // pulses whose central rays share one packet
-constexpr int kProbes = 8;           // edge refinement's probe rays per pulse ...
-constexpr double kProbeSigmas = 3.5; // ... on this footprint ellipse (256 sub-rays reach 3.5 sigma)
+constexpr int kProbes = 8;  // edge refinement's probe rays per pulse, on the footprint's clip ellipse
 
 struct PointRecord {
   Eigen::Vector3f p, p0, ps;
@@ -100,31 +99,30 @@ int labelFor(const Context& c, double echo_range, const Hit& central, const Eige
   return best_range < rc ? kLabelInflation : kLabelErosion;
 }
 
-/// Do the sub-rays straddle an edge: some hit and some miss, more than one object, or ranges parted
-/// by more than the pulse's range resolution (straddle_range_m: 3 range sigmas, 0.76 m for the Avia)?
-bool straddlesEdge(const Context& c, const Hit& central, const Hit* hits, int n) {
-  bool any_hit = central.hit, any_miss = !central.hit;
-  std::uint32_t object = central.hit ? central.object_id : 0;
-  bool have_object = central.hit;
-  float lo = central.hit ? central.distance : std::numeric_limits<float>::infinity();
-  float hi = central.hit ? central.distance : -std::numeric_limits<float>::infinity();
+/// Do the sub-rays (or probes) straddle an edge: some hit and some miss, more than one object, or a
+/// hit off the plane of the central ray's hit by more than the pulse's range resolution
+/// (straddle_range_m: 3 range sigmas, 0.76 m for the Avia)? The plane, not the central range, is the
+/// reference because a surface seen at grazing incidence (the ground 20 m out) spreads its sub-rays
+/// over metres of range without any edge in the footprint; a crease (a crate's front face and lid,
+/// one object) leaves the plane.
+bool straddlesEdge(const Context& c, const Ray& central_ray, const Hit& central, const Ray* rays, const Hit* hits,
+                   int n) {
+  if (!central.hit) {
+    for (int k = 0; k < n; ++k)
+      if (hits[k].hit) return true;
+    return false;
+  }
+  const float n_dot_c = central.normal.dot(central_ray.direction);
   for (int k = 0; k < n; ++k) {
     const Hit& h = hits[k];
-    if (!h.hit) {
-      any_miss = true;
-      continue;
-    }
-    any_hit = true;
-    if (!have_object) {
-      object = h.object_id;
-      have_object = true;
-    } else if (h.object_id != object) {
-      return true;
-    }
-    lo = std::min(lo, h.distance);
-    hi = std::max(hi, h.distance);
+    if (!h.hit || h.object_id != central.object_id) return true;
+    const float n_dot_k = central.normal.dot(rays[k].direction);
+    // Range along sub-ray k to the central hit's plane (the plane through o + d_c t_c with normal n).
+    const bool on_plane_ray = std::abs(n_dot_k) > 1e-4f;
+    const float expected = on_plane_ray ? central.distance * n_dot_c / n_dot_k : central.distance;
+    if (!(std::abs(h.distance - expected) <= c.straddle_range_m)) return true;
   }
-  return (any_hit && any_miss) || (any_hit && hi - lo > c.straddle_range_m);
+  return false;
 }
 
 void processPulse(const Context& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
@@ -176,9 +174,10 @@ void processPulse(const Context& c, std::uint64_t index, const PulseDirection& p
 void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutput& out) {
   Scratch s;
   const int n_sub = c.sampler.size();
-  // With refinement, each pulse also traces kProbes rays on the footprint's 3.5-sigma ellipse, for
-  // the straddle test only: a pulse whose tail barely reaches an edge (all 32 sub-rays in the sky,
-  // the lid's last few percent of energy beyond the outermost sub-ray at 2.9 sigma) is found too.
+  // With refinement, each pulse also traces kProbes rays on the footprint's clip ellipse (tail_sigmas),
+  // for the straddle test only: a pulse whose tail barely reaches an edge (all 32 sub-rays in the sky,
+  // the lid's last percent of energy beyond the outermost sub-ray at 2.7 sigma) is found too.
+  const double probe_sigmas = c.model.beam.tail_sigmas;
   const int n_probe = c.refine ? kProbes : 0, stride = n_sub + n_probe;
   const Ray blank{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), 0.0f, 1e30f};
   s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + stride), blank);
@@ -216,8 +215,8 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
         c.sampler.axes(pulses[k].direction, &v, &h);
         for (int j = 0; j < n_probe; ++j) {
           const double phi = 2.0 * M_PI * j / n_probe;
-          const Eigen::Vector3d u = pulses[k].direction + std::tan(kProbeSigmas * c.sigma_v * std::cos(phi)) * v +
-                                    std::tan(kProbeSigmas * c.sigma_h * std::sin(phi)) * h;
+          const Eigen::Vector3d u = pulses[k].direction + std::tan(probe_sigmas * c.sigma_v * std::cos(phi)) * v +
+                                    std::tan(probe_sigmas * c.sigma_h * std::sin(phi)) * h;
           sub[n_sub + j] = c.ray(u.normalized());
         }
       }
@@ -228,7 +227,8 @@ void runTask(const Context& c, std::uint64_t begin, std::uint64_t end, TaskOutpu
     for (int k = 0; k < n; ++k) {
       const std::size_t base = n + static_cast<std::size_t>(k) * stride;
       const Hit& central = s.hits[static_cast<std::size_t>(k)];
-      if (c.refine && straddlesEdge(c, central, s.hits.data() + base, stride)) {
+      if (c.refine && straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], central, s.rays.data() + base,
+                                    s.hits.data() + base, stride)) {
         // The same sampler construction with more sub-rays; its own spiral rotation from (seed, index).
         const int n_edge = c.edge_sampler.size();
         c.edge_sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.edge_dirs.data(),

@@ -58,7 +58,8 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                 {"beam", {{"divergence_vertical_deg", m.beam.divergence_vertical_deg},
                           {"divergence_horizontal_deg", m.beam.divergence_horizontal_deg},
                           {"orientation_deg", m.beam.orientation_deg},
-                          {"divergence_is_fwhm", m.beam.divergence_is_fwhm}}},
+                          {"divergence_is_fwhm", m.beam.divergence_is_fwhm},
+                          {"tail_sigmas", m.beam.tail_sigmas}}},
                 {"min_range_m", m.min_range_m},
                 {"max_range_m", m.max_range_m},
                 {"sources", m.sources}};

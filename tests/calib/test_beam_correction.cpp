@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/footprint_tail.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scene.hpp"
 
@@ -31,9 +32,12 @@ TEST(BeamCorrection, HorizontalEdgesInflateAlongTheWideAxis) {
   const double d = 10.0;
   const double up = predictedInflation(d, Eigen::Vector3d::UnitZ(), ray, beam, o);
   const double side = predictedInflation(d, Eigen::Vector3d::UnitY(), ray, beam, o);
-  EXPECT_NEAR(up, std::sqrt(2.0) * d * std::tan(sv) * erfcInverse(0.2), 1e-12);
+  // The clipped footprint's tail (footprint_tail.hpp); at 10% of the energy the clip at 3 sigma moves
+  // the edge 1.3% inward of the unclipped Gaussian's sqrt2 erfcinv(0.2).
+  EXPECT_NEAR(up, d * std::tan(sv) * footprintTailInverse(0.1, beam.tail_sigmas), 1e-12);
+  EXPECT_NEAR(up, std::sqrt(2.0) * d * std::tan(sv) * erfcInverse(0.2), 0.015 * up);
   EXPECT_NEAR(up / side, 0.28 / 0.03, 1e-4);  // about 10x (up to tan's curvature): the point of an elliptical model
-  EXPECT_NEAR(up, 0.0267, 0.0005);             // ~2.7 cm at 10 m across a horizontal edge
+  EXPECT_NEAR(up, 0.0262, 0.0005);             // ~2.6 cm at 10 m across a horizontal edge
   // Linear in range.
   EXPECT_NEAR(predictedInflation(2 * d, Eigen::Vector3d::UnitZ(), ray, beam, o), 2 * up, 1e-9);
   // A diagonal edge is in between, by the Gaussian marginal.

@@ -1,5 +1,5 @@
 // The echo-aware inflation model (BeamBiasModel::kEcho) against a direct numeric integration of the
-// Gaussian footprint over a straight edge: sample the footprint on a fine grid, move the central ray
+// Gaussian footprint, clipped at its tail_sigmas, over a straight edge: sample the footprint on a fine grid, move the central ray
 // across the edge and find where the foreground stops being the reported echo. Then its fallbacks,
 // the return modes, bleeding, the tail limit, the byte decoding and option validation.
 #include <gtest/gtest.h>
@@ -18,17 +18,20 @@ using namespace mfcalib::calib;
 namespace {
 
 constexpr double kThreshold = 0.1 / (190.0 * 190.0);  // the Avia's detection threshold (default option)
+constexpr double kTail = 3.0;                          // BeamModel::tail_sigmas' default
 
 // Footprint energy fraction on the foreground with the central ray x metres beyond a straight edge
 // whose outward normal makes angle `a` with the footprint's vertical axis: a 2-D grid over the
-// elliptical Gaussian (sigmas sv, sh in metres), fg where the sub-ray is still behind the edge line.
+// elliptical Gaussian (sigmas sv, sh in metres) inside its clip (Mahalanobis radius kTail), fg where
+// the sub-ray is still behind the edge line.
 // The grid of standard-normal samples is turned by an odd angle (the distribution is isotropic) so
 // that no row of it lines up with the edge, which would make the fraction jump in steps.
 double fgFraction(double x, double a, double sv, double sh) {
   const double nv = std::cos(a), nh = std::sin(a), c = std::cos(0.37), s = std::sin(0.37);
   double on = 0.0, all = 0.0;
-  for (double i = -6.0; i <= 6.0; i += 0.04)
-    for (double j = -6.0; j <= 6.0; j += 0.04) {
+  for (double i = -kTail; i <= kTail; i += 0.02)
+    for (double j = -kTail; j <= kTail; j += 0.02) {
+      if (i * i + j * j > kTail * kTail) continue;
       const double w = std::exp(-0.5 * (i * i + j * j));
       const double p = c * i - s * j, q = s * i + c * j;  // offsets along the vertical and horizontal axes
       all += w;
@@ -58,7 +61,6 @@ Eigen::Vector3d outwardAt(double a) {
 BeamCorrectionOptions echoOptions() {
   BeamCorrectionOptions o;
   o.model = BeamBiasModel::kEcho;
-  o.min_fraction = 1e-6;  // no tail limit: compare with the untruncated Gaussian
   return o;
 }
 
@@ -166,13 +168,20 @@ TEST(BeamEcho, BleedingTailLimitAndByteDecoding) {
   EXPECT_EQ(predictedInflation(6.0, up, ray, beam, o, s), 0.0);
   o.pulse_resolution_m = 0.0;  // treated as two echoes: inflated
   EXPECT_GT(predictedInflation(6.0, up, ray, beam, o, s), 0.01);
-  // The tail: an extreme contrast inflates only up to the min_fraction of the footprint.
+  // The tail: an extreme contrast inflates only up to the footprint's clip (footprint_tail.hpp).
   o = BeamCorrectionOptions{};
   s.bg_range = 30.0;
   s.bg_reflectivity = 0.01;
-  const double cap = std::sqrt(2.0) * 6.0 * std::tan(beam.sigmaVerticalRad()) * erfcInverse(2.0 * o.min_fraction);
-  EXPECT_NEAR(predictedInflation(6.0, up, ray, beam, o, s), cap, 1e-12);
-  EXPECT_NEAR(cap / (6.0 * std::tan(beam.sigmaVerticalRad())), 2.154, 0.001);  // 1/64: 2.15 sigma
+  const double s6 = 6.0 * std::tan(beam.sigmaVerticalRad());
+  const double e = predictedInflation(6.0, up, ray, beam, o, s);
+  EXPECT_GT(e, 2.5 * s6);
+  EXPECT_LT(e, beam.tail_sigmas * s6);
+  s.fg_reflectivity = 1e4;  // brighter than anything: the clip itself
+  EXPECT_NEAR(predictedInflation(6.0, up, ray, beam, o, s), beam.tail_sigmas * s6, 0.01 * s6);
+  BeamModel wide = beam;
+  wide.tail_sigmas = 4.0;
+  EXPECT_GT(predictedInflation(6.0, up, ray, wide, o, s), 3.9 * s6);
+  s.fg_reflectivity = 0.9;
   // Reflectivity bytes: 0..150 linear, above log-linear up to retro_max_reflectivity.
   EXPECT_DOUBLE_EQ(reflectivityFromByte(75.0, o), 0.5);
   EXPECT_DOUBLE_EQ(reflectivityFromByte(150.0, o), 1.0);
@@ -189,9 +198,10 @@ TEST(BeamEcho, OptionsAndNamesAreChecked) {
   EXPECT_THROW(parseReturnMode("last"), Error);
   BeamCorrectionOptions o;
   EXPECT_NO_THROW(o.check());
-  for (double bad : {0.0, 0.5, -0.1}) {
+  for (double bad : {0.5, 6.5, -1.0}) {
     o = BeamCorrectionOptions{};
-    o.min_fraction = bad;
+    o.beam = synth::aviaBeam();
+    o.beam->tail_sigmas = bad;
     EXPECT_THROW(o.check(), Error) << bad;
   }
   o = BeamCorrectionOptions{};
@@ -205,13 +215,15 @@ TEST(BeamEcho, OptionsAndNamesAreChecked) {
   EXPECT_THROW(o.check(), Error);
   // The configuration file knows the new keys, and writes them back.
   CalibratorOptions c;
-  applyCalibratorConfig("beam: {model: echo, return_mode: first, min_fraction: 0.01, pulse_resolution_m: 0.9}", "t.yaml", &c);
+  applyCalibratorConfig("beam: {model: echo, return_mode: first, tail_sigmas: 2.5, pulse_resolution_m: 0.9}", "t.yaml", &c);
   EXPECT_EQ(c.beam.model, BeamBiasModel::kEcho);
   EXPECT_EQ(c.beam.return_mode, ReturnMode::kFirst);
-  EXPECT_EQ(c.beam.min_fraction, 0.01);
+  ASSERT_TRUE(c.beam.beam.has_value());
+  EXPECT_EQ(c.beam.beam->tail_sigmas, 2.5);
   EXPECT_EQ(c.beam.pulse_resolution_m, 0.9);
   const std::string j = optionsToJson(c);
   EXPECT_NE(j.find("\"return_mode\":\"first\""), std::string::npos) << j;
   EXPECT_THROW(applyCalibratorConfig("beam: {return_mode: last}", "t.yaml", &c), Error);
-  EXPECT_THROW(applyCalibratorConfig("beam: {min_fraction: 0.7}", "t.yaml", &c), Error);
+  EXPECT_THROW(applyCalibratorConfig("beam: {tail_sigmas: 0.7}", "t.yaml", &c), Error);
+  EXPECT_THROW(applyCalibratorConfig("beam: {min_fraction: 0.01}", "t.yaml", &c), Error);  // gone: the clip
 }

@@ -76,7 +76,7 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--sub-rays", o.lidar.sub_rays, "Sub-rays per pulse (256 for reference runs; 1 = thin beam)")
       ->capture_default_str();
   sub.add_option("--edge-sub-rays", o.lidar.edge_sub_rays,
-                 "Sub-rays of a pulse whose footprint straddles an edge (<= --sub-rays: off; 256 for reference runs)")
+                 "Sub-rays of a pulse whose footprint straddles an edge (<= --sub-rays: no refinement)")
       ->capture_default_str();
   sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
   sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")

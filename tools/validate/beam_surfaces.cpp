@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "mfcalib/core/error.hpp"
@@ -18,20 +19,43 @@ struct Echo {
   double amplitude = 0.0, range = 0.0;
 };
 
-// The echo of returns [begin, end): its peak per unit of the surface's footprint share `share`,
-// lowered by the returns' energy-weighted spread in range s_r as a Gaussian spread lowers a
-// Gaussian pulse's peak, by sigma_r / sqrt(sigma_r^2 + s_r^2); its range the weighted mean range.
+// The echo of returns [begin, end) (sorted by range or not): the peak of their waveform, each return
+// a Gaussian pulse of range sigma sigma_r scaled by weight x amplitude, as the simulator's echo.hpp
+// forms it, per unit of the surface's footprint share `share`; its range the weighted mean range.
+// The peak, not a closed form: a dim lid seen at grazing incidence spreads its returns evenly over a
+// metre, whose peak is 28% below that of a Gaussian spread of the same variance.
 Echo echoOf(const std::vector<Return>& r, std::size_t begin, std::size_t end, double share, double sigma_r) {
-  double e = 0, er = 0, er2 = 0, w = 0, wr = 0;
+  double e = 0, w = 0, wr = 0, lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (std::size_t k = begin; k < end; ++k) {
-    const double x = r[k].weight * r[k].amplitude;
-    e += x, er += x * r[k].range, er2 += x * r[k].range * r[k].range, w += r[k].weight, wr += r[k].weight * r[k].range;
+    e += r[k].weight * r[k].amplitude, w += r[k].weight, wr += r[k].weight * r[k].range;
+    lo = std::min(lo, r[k].range), hi = std::max(hi, r[k].range);
   }
   Echo out;
   out.range = wr / w;
   if (!(e > 0) || !(share > 0)) return out;
-  const double mean = er / e, var = std::max(0.0, er2 / e - mean * mean);
-  out.amplitude = e / share * sigma_r / std::sqrt(sigma_r * sigma_r + var);
+  const double k2 = 0.5 / (sigma_r * sigma_r);
+  const auto wave = [&](double x) {
+    double v = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const double u = x - r[k].range;
+      v += r[k].weight * r[k].amplitude * std::exp(-u * u * k2);
+    }
+    return v;
+  };
+  // Coarse scan at sigma_r / 8 (the peak is then within 0.8% of its height), then golden-section.
+  const double step = sigma_r / 8.0;
+  double best_x = lo, best = wave(lo);
+  for (double x = lo + step; x <= hi + 0.5 * step; x += step) {
+    const double v = wave(x);
+    if (v > best) best = v, best_x = x;
+  }
+  double a = best_x - step, b = best_x + step;
+  for (int it = 0; it < 30; ++it) {
+    const double m1 = b - 0.618034 * (b - a), m2 = a + 0.618034 * (b - a);
+    if (wave(m1) > wave(m2)) b = m2;
+    else a = m1;
+  }
+  out.amplitude = std::max(best, wave(0.5 * (a + b))) / share;
   return out;
 }
 
@@ -39,12 +63,11 @@ Echo echoOf(const std::vector<Return>& r, std::size_t begin, std::size_t end, do
 
 void FootprintSamplingOptions::check() const {
   if (half_steps < 1 || half_steps > 50) throw Error("beam study: footprint half_steps must be in [1, 50]");
-  if (!(extent_sigmas > 0.0 && extent_sigmas <= 6.0)) throw Error("beam study: footprint extent_sigmas must be in (0, 6]");
   if (!(retro_gain >= 1.0)) throw Error("beam study: retro_gain must be >= 1");
   if (!(fg_tolerance_m >= 0.0)) throw Error("beam study: fg_tolerance_m must be >= 0");
   if (!(range_sigma_m > 0.0)) throw Error("beam study: range_sigma_m must be positive");
   if (!(echo_gap_sigmas > 0.0)) throw Error("beam study: echo_gap_sigmas must be positive");
-  if (end_refinements < 0 || end_refinements > 10) throw Error("beam study: end_refinements must be in [0, 10]");
+  if (end_iterations < 0 || end_iterations > 50) throw Error("beam study: end_iterations must be in [0, 50]");
   if (across_half_steps < 1 || across_half_steps > 200 || along_half_steps < 1 || along_half_steps > 50)
     throw Error("beam study: footprint across_half_steps must be in [1, 200] and along_half_steps in [1, 50]");
 }
@@ -60,7 +83,8 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
   const double sv = beam.sigmaVerticalRad(), sh = beam.sigmaHorizontalRad();
 
   const int n = options.half_steps;
-  const double step = options.extent_sigmas / n;  // in sigmas
+  const double extent = beam.tail_sigmas;  // the footprint ends at its clip, as the simulator's does
+  const double step = extent / n;          // in sigmas
   std::vector<sim::Ray> rays;
   std::vector<double> weights;
   const Eigen::Matrix3d R = T_world_lidar.linear();
@@ -71,7 +95,7 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     rays.push_back(ray);
     weights.push_back(weight);
   };
-  const double e2 = options.extent_sigmas * options.extent_sigmas;
+  const double e2 = extent * extent;
   Eigen::Vector3d across = outward - outward.dot(d) * d;
   if (across.norm() > 1e-9) {
     // Edge-aligned: angular offsets alpha across and beta along, equal cells, each weighted by the
@@ -82,8 +106,8 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     const int na = options.across_half_steps, nb = options.along_half_steps;
     for (int i = -na; i < na; ++i)
       for (int j = -nb; j < nb; ++j) {
-        const double alpha = (i + 0.5) * options.extent_sigmas / na * s_across;
-        const double beta = (j + 0.5) * options.extent_sigmas / nb * s_along;
+        const double alpha = (i + 0.5) * extent / na * s_across;
+        const double beta = (j + 0.5) * extent / nb * s_along;
         const Eigen::Vector3d p = alpha * across + beta * along;
         const double m2 = std::pow(p.dot(v) / sv, 2) + std::pow(p.dot(h) / sh, 2);
         if (m2 > e2) continue;
@@ -159,17 +183,64 @@ bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar
   EdgePrediction p;
   if (!footprintSurfaces(caster, T_world_lidar, d, fg_object, beam, options, &p.surfaces, &p.fg_range_m, o)) return false;
   p.inflation_m = calib::predictedInflation(p.fg_range_m, outward, ray, beam, prediction, p.surfaces);
-  for (int k = 0; k < options.end_refinements; ++k) {
-    const Eigen::Vector3d centre = (d + std::tan(p.inflation_m / p.fg_range_m) * o).normalized();
-    calib::EdgeSurfaces s;
+  // g(x) = model(surfaces at x) - x, x the footprint centre's offset beyond the edge (metres at the
+  // foreground's range). g(0) is the edge-centred prediction. Where no sub-ray reaches the
+  // foreground any more, it cannot be reported: g < 0 there (for inflation; > 0 for erosion).
+  struct Sample {
+    double x, g;
+    EdgePrediction at;
+    bool found;  // a sub-ray reached the foreground
+  };
+  const double sign = p.inflation_m >= 0.0 ? 1.0 : -1.0;
+  int budget = options.end_iterations;
+  const auto sample = [&](double x) {
+    Sample s{x, -sign * std::abs(x), p, false};
+    --budget;
+    calib::EdgeSurfaces sf;
     double r = 0.0;
-    if (!footprintSurfaces(caster, T_world_lidar, centre, fg_object, beam, options, &s, &r, o)) break;
-    p.surfaces = s;
-    p.fg_range_m = r;
-    p.inflation_m = calib::predictedInflation(r, outward, ray, beam, prediction, s);
+    const Eigen::Vector3d centre = (d + std::tan(x / p.fg_range_m) * o).normalized();
+    if (!footprintSurfaces(caster, T_world_lidar, centre, fg_object, beam, options, &sf, &r, o)) return s;
+    s.at.surfaces = sf;
+    s.at.fg_range_m = r;
+    s.at.inflation_m = calib::predictedInflation(r, outward, ray, beam, prediction, sf);
+    s.g = s.at.inflation_m - x;
+    s.found = true;
     ++p.refinements;
+    return s;
+  };
+  if (budget < 2 || p.inflation_m == 0.0) {
+    *out = p;
+    return true;
   }
-  *out = p;
+  // Bracket: g(0) has the sign of the edge-centred prediction; widen until g changes sign.
+  Sample a{0.0, p.inflation_m, p, true};
+  Sample b = sample(p.inflation_m);
+  for (int k = 0; k < 3 && budget > 0 && b.g * sign > 0.0; ++k) b = sample(1.5 * b.x);
+  if (b.g * sign > 0.0) {
+    EdgePrediction q = b.found ? b.at : p;  // no change of sign: the farthest prediction that saw the fg
+    q.refinements = p.refinements;
+    *out = q;
+    return true;
+  }
+  // Regula falsi with the Illinois step (halve the weight of an end kept twice).
+  int kept = 0;
+  while (budget > 0 && std::abs(b.x - a.x) > 1e-4 * std::abs(p.inflation_m) + 1e-7) {
+    const double x = b.x - b.g * (b.x - a.x) / (b.g - a.g);
+    const Sample c = sample(x);
+    if ((c.g > 0.0) == (b.g > 0.0)) {
+      b = c;
+      if (++kept >= 2) a.g *= 0.5;
+    } else {
+      a = b;
+      b = c;
+      kept = 0;
+    }
+  }
+  const Sample& best = std::abs(a.g) < std::abs(b.g) && a.found && a.x != 0.0 ? a : b;
+  EdgePrediction q = best.at;
+  q.refinements = p.refinements;
+  q.bracketed = true;
+  *out = q;
   return true;
 }
 

@@ -12,9 +12,9 @@
 //
 // A is the echo's peak, not its energy: sub-rays spread in range (a floor seen at grazing incidence
 // behind the edge) widen the echo and lower its peak, which is what the strongest-return choice
-// compares and what the reflectivity byte the calibrator reads reports. A surface's energy-weighted
-// range spread s_r lowers the peak by sigma_r / sqrt(sigma_r^2 + s_r^2), sigma_r being the pulse's
-// range sigma (the exact factor for a Gaussian spread, close for any unimodal one). Background hits
+// compares and what the reflectivity byte the calibrator reads reports: the peak of the sampled
+// returns' waveform (each a Gaussian pulse of the pulse's range sigma, as the simulator forms it).
+// Background hits
 // split into echoes by range; the strongest competes, and sub-rays into the sky count in the
 // background's share of the footprint without adding energy.
 #include <Eigen/Core>
@@ -28,8 +28,9 @@
 namespace mfcalib::validate {
 
 struct FootprintSamplingOptions {
-  int half_steps = 6;           ///< grid of (2n)^2 sub-rays (cell midpoints) along the footprint's axes ...
-  double extent_sigmas = 3.0;   ///< ... over +-this many footprint sigmas along each axis
+  /// Grid of (2n)^2 sub-rays (cell midpoints) along the footprint's axes, over +-tail_sigmas (the
+  /// beam's clip, BeamModel::tail_sigmas) along each axis.
+  int half_steps = 6;
   /// With the edge's outward direction given, the grid is aligned with the edge instead: fine
   /// across it, where the surfaces change (a board's top face is a sliver 0.2-0.3 sigma wide in the
   /// scan, which a 0.5 sigma grid samples on some rows and not on others), coarse along it.
@@ -39,7 +40,7 @@ struct FootprintSamplingOptions {
   double fg_tolerance_m = 0.3;  ///< half the Avia's pulse resolution: nearer hits merge into the fg echo
   double range_sigma_m = 0.2548;  ///< the pulse's range sigma, c tau / 2 / 2.3548 (Avia: tau = 4 ns FWHM)
   double echo_gap_sigmas = 3.0;   ///< background hits farther apart in range than this many range sigmas are separate echoes
-  int end_refinements = 2;        ///< predictAtEdge: footprint moves to where the predicted inflation ends
+  int end_iterations = 12;        ///< predictAtEdge: footprint samplings spent finding where the inflation ends
   void check() const;
 };
 
@@ -54,17 +55,19 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
                        const Eigen::Vector3d& outward = Eigen::Vector3d::Zero());
 
 /// The echo model's prediction at an edge, from the surfaces as the pulse at the end of the inflation
-/// sees them: the footprint is centred on the edge first, then moved out along `outward` by the
-/// predicted inflation and sampled again (options.end_refinements times). The model's condition
-/// (the foreground's echo against the background's and the threshold) then holds the amplitudes of
-/// the pulse it is about: where the foreground darkens toward its silhouette (a crate's lid seen at
-/// grazing incidence behind its bright front face), the footprint centred on the edge averages in
-/// surfaces the last pulses do not see.
+/// sees them: the inflation e such that the model, given the surfaces sampled by a footprint centred
+/// e beyond the edge along `outward`, predicts e again. The model's condition (the foreground's echo
+/// against the background's and the threshold) then holds the amplitudes of the pulse it is about:
+/// where the foreground darkens toward its silhouette (a crate's lid seen at grazing incidence behind
+/// its bright front face), the footprint centred on the edge averages in surfaces the last pulses do
+/// not see. Found by bisection on e (regula falsi): the plain iteration e <- model(e) swings between
+/// 1.6 and 1.95 sigma there, the bright face's share of the footprint changing fast with e.
 struct EdgePrediction {
   double inflation_m = 0.0;     ///< calib::predictedInflation, signed (negative = erosion)
   calib::EdgeSurfaces surfaces;  ///< as sampled at the last footprint centre
   double fg_range_m = 0.0;
-  int refinements = 0;          ///< footprint moves that found the foreground (0..end_refinements)
+  int refinements = 0;          ///< footprint samplings off the edge that found the foreground (0..end_iterations)
+  bool bracketed = false;       ///< the fixed point was bracketed (else: the edge-centred prediction)
 };
 bool predictAtEdge(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
                    const Eigen::Vector3d& outward, const Eigen::Vector3d& ray, std::uint32_t fg_object,

@@ -26,10 +26,11 @@ void SimSettings::check() const {
 }
 
 std::string SimSettings::tag() const {
-  // Edge refinement joined the settings later: without it the text (and the folder names of the
-  // captures cached before it) stays as it was.
-  const std::string edge = edge_sub_rays > 0 ? "|edge" + std::to_string(edge_sub_rays) : "";
-  const std::string text = std::to_string(sub_rays) + edge + "|" + std::to_string(camera_width) + "x" +
+  // kSimulatorRevision names the simulator's physics: captures cached by an older one (before the
+  // footprint was clipped at BeamModel::tail_sigmas, say) get another folder and are not reused.
+  constexpr const char* kSimulatorRevision = "beam-clip";
+  const std::string text = std::string(kSimulatorRevision) + "|" + std::to_string(sub_rays) + "|edge" +
+                           std::to_string(edge_sub_rays) + "|" + std::to_string(camera_width) + "x" +
                            std::to_string(camera_height) + "|" + std::to_string(samples_per_pixel) + "|" + distortion +
                            "|" + std::to_string(seed);
   std::uint32_t h = 2166136261u;  // FNV-1a, 32 bits is plenty for a folder name

@@ -17,7 +17,7 @@ namespace mfcalib::validate {
 /// How captures are simulated (the same for every scene of a run).
 struct SimSettings {
   int sub_rays = 32;                ///< per LiDAR pulse
-  int edge_sub_rays = 0;            ///< per pulse across an edge (lidar_sim.hpp); 0 = no refinement
+  int edge_sub_rays = 256;          ///< per pulse across an edge (lidar_sim.hpp); 0 = no refinement
   int camera_width = 1280, camera_height = 1024;
   int samples_per_pixel = 4;        ///< camera supersampling
   std::string distortion = "plumb_bob";

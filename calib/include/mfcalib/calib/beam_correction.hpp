@@ -8,14 +8,17 @@
 //
 // How far the foreground is reported beyond its edge depends on which echo the sensor reports
 // (kEcho, the default). With the central ray x beyond the edge, a fraction f(x) = erfc(x / (sqrt2 s)) / 2
-// of the footprint (s = range x angular sigma across the edge) is still on the foreground, whose echo
+// of the footprint (s = range x angular sigma across the edge; for the clipped footprint P_R(x / s),
+// below) is still on the foreground, whose echo
 // then has amplitude f A_fg, the background's (1 - f) A_bg, where A = reflectivity cos(incidence) /
 // range^2 is the full-footprint amplitude (recovered from the Livox reflectivity byte: A = I / 150 /
 // range^2). In strongest-return mode the foreground is reported while f A_fg > (1 - f) A_bg, i.e. down
 // to f* = A_bg / (A_fg + A_bg): e = sqrt2 s erfcinv(2 f*). A brighter or nearer foreground inflates, an
 // equal one does not move (f* = 1/2), a brighter background erodes the foreground (e < 0). Both echoes
 // must also exceed the detection threshold; in first-return (and dual) mode the threshold is all that
-// ends the foreground. See calib/src/beam_correction.cpp for bleeding and the tail limit.
+// ends the foreground. The footprint is the beam's Gaussian clipped at BeamModel::tail_sigmas, so
+// x solves P_R(x / s) = f* (footprint_tail.hpp), not erfc: no foreground reaches beyond R sigmas. See
+// calib/src/beam_correction.cpp for bleeding.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -28,7 +31,7 @@ namespace mfcalib::calib {
 
 enum class BeamBiasModel {
   kFootprintRadius,  ///< the paper: e = d tan(theta_along / 2), theta_along the full divergence across the edge
-  kThreshold,        ///< fixed detection fraction: e = sqrt(2) s erfcinv(2 f_th), s = d sigma_along (sensor-facts.md)
+  kThreshold,        ///< fixed detection fraction: P_R(e / s) = f_th, s = d sigma_along (sensor-facts.md's erfc, clipped)
   kEcho,             ///< which echo wins, from the fg/bg reflectivities and ranges (default; kThreshold when unknown)
 };
 std::string beamBiasModelName(BeamBiasModel m);             ///< "footprint_radius", "threshold", "echo"
@@ -51,12 +54,6 @@ struct BeamCorrectionOptions {
   /// kEcho: detection limit as the datasheet states it (m at which a 10% Lambertian target is still
   /// detected; Avia 190 m): the threshold amplitude is 0.1 / range^2, as in the simulator.
   double detection_range_10pct_m = 190.0;
-  /// kEcho: the smallest footprint fraction that can still carry the foreground (0 < x < 0.5): the
-  /// beam's tail. A Gaussian has no end, a real beam (and the simulator's 32 sub-rays, which reach
-  /// 2.9 sigma) has. Limits |e| to sqrt2 s erfcinv(2 x): 0.0156 -> 2.15 sigma, where the simulator's
-  /// default footprint (32 equal-weight sub-rays) ends the foreground on average once only one
-  /// sub-ray is left on it.
-  double min_fraction = 1.0 / 64.0;
   /// kEcho: range resolution of the pulse, c tau / 2 (m; 0.6 for the Avia's assumed 4 ns). A
   /// background nearer behind the edge than this merges with the foreground into one echo
   /// (bleeding): no correction there (see beam_correction.cpp). 0: treat every jump as two echoes.

@@ -37,6 +37,12 @@ struct BeamModel {
   double divergence_horizontal_deg = 0.0;  ///< full angle, degrees
   double orientation_deg = 0.0;            ///< rotation of the vertical axis about the ray, degrees
   bool divergence_is_fwhm = true;
+  /// Where the footprint ends: no energy beyond this Mahalanobis radius (in footprint sigmas; 3
+  /// keeps 98.9% of a 2-D Gaussian). A real beam is clipped by its optics; the clip also bounds how far
+  /// a bright surface can inflate (a Gaussian without end would let a retroreflector bloom without
+  /// limit). The simulator samples exactly this truncated Gaussian and the calibrator's inflation model
+  /// integrates it, so the two share one definition of the beam's tail.
+  double tail_sigmas = 3.0;
 
   double sigmaVerticalRad() const;    ///< 1-sigma angular radius of the footprint, radians
   double sigmaHorizontalRad() const;

@@ -2,8 +2,9 @@
 // The divergent beam: an elliptical Gaussian footprint (core's BeamModel) sampled by N sub-rays.
 //
 // Sampling: a Fibonacci spiral on the unit disc whose radii go through the inverse CDF of the 2-D
-// standard normal's radius (Rayleigh: rho = sqrt(-2 ln(1 - u))), so the N sub-rays are equal-weight,
-// low-discrepancy samples of the Gaussian; each pulse rotates the spiral by a random angle drawn
+// standard normal's radius (Rayleigh: rho = sqrt(-2 ln(1 - u))) over the mass inside the footprint's
+// clip (BeamModel::tail_sigmas), so the N sub-rays are equal-weight, low-discrepancy samples of the
+// clipped Gaussian (32 reach 2.7 sigma, 256 2.95, at the default clip of 3); each pulse rotates the spiral by a random angle drawn
 // from (seed, pulse index), so edges are not always cut by the same sub-rays. The samples are then
 // scaled by the footprint's 1-sigma angles along its vertical and horizontal axes.
 #include <Eigen/Core>

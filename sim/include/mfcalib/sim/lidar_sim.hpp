@@ -10,18 +10,18 @@
 // echo's range, plus Gaussian range noise: that is what makes inflation and bleeding points, nothing
 // paints them on.
 //
-// Edge refinement (opt-in, edge_sub_rays > sub_rays): a pulse whose N sub-rays, or 8 probe rays on
-// its 3.5-sigma footprint ellipse, do not all end on one surface (some hit and some miss, more than
-// one object, or ranges parted by more than the pulse's range resolution) is traced again with
-// edge_sub_rays sub-rays, and those make its echo. Its footprint straddles an edge, where the echo
-// hangs on the beam's tail: on open's crate, whose silhouette is a lid seen at grazing incidence
-// against the sky, 32 sub-rays inflate it 1.64 footprint sigmas and 512-1024 sub-rays 1.91-1.96
-// (tools/bench/bench_pulse_sweep). It is off by default: the finer sampling also moves the end of
-// the beam's tail (the outermost of 32 equal-weight sub-rays lies at 2.9 sigma, of 256 at 3.5),
-// which the calibrator's tail limit (BeamCorrectionOptions::min_fraction, 1/64) is set for: open's
-// sky-backed poles then read 0.73-0.80 in the beam study. It also costs several times the LiDAR
-// time (open, 30 s: 25% of the pulses refined, 341 s against 46; docs/simulator.md).
+// The footprint is the beam's Gaussian clipped at BeamModel::tail_sigmas (beam.hpp), the same
+// footprint the calibrator's inflation model integrates (calib/footprint_tail.hpp).
 //
+// Edge refinement (edge_sub_rays > sub_rays; 256 by default): a pulse whose N sub-rays, or 8 probe
+// rays on the rim of its footprint (the clip ellipse), do not all end on one surface (some hit and
+// some miss, more than one object, or a hit off the plane of the central ray's hit by more than the
+// pulse's range resolution) is traced again with edge_sub_rays sub-rays, and those make its echo.
+// Its footprint straddles an edge, where the echo hangs on the beam's tail, which 32 equal-weight
+// sub-rays sample too coarsely: against a sky-backed pole top on open, 32 sub-rays inflate the pole
+// 2.13 footprint sigmas, 256 at the edge 2.65 and the calibrator's model predicts 2.72; on open's
+// crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.78 and 1.98
+// (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
 //                   footprint's range spread on that surface (r sigma_beam tan(incidence));
@@ -54,7 +54,7 @@ struct LidarSimOptions {
   double integration_time_s = 10.0;   ///< seconds of scanning (pulses = floor(time x rate))
   std::uint64_t first_pulse = 0;      ///< index of the first pulse (continue a capture)
   int sub_rays = 32;                  ///< sub-rays per pulse (1 = ideal thin beam)
-  int edge_sub_rays = 0;              ///< sub-rays of a pulse across an edge (see above); <= sub_rays: none
+  int edge_sub_rays = 256;            ///< sub-rays of a pulse across an edge (see above); <= sub_rays: none
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's

@@ -1,12 +1,14 @@
 // Edge refinement (lidar_sim.hpp): only pulses whose footprint straddles an edge are traced again
-// with edge_sub_rays sub-rays, and each of them is then the finely sampled pulse exactly, on a grazing
-// lid against the sky where 32 sub-rays fall short.
+// with edge_sub_rays sub-rays, and each of them is then the finely sampled pulse exactly. Against the
+// sky, where only the detection threshold ends a bright foreground, 32 sub-rays stop well short of
+// the clipped footprint's edge; refined, the simulator meets the calibrator's model.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
-#include "analytic_caster.hpp"
+#include "sim/analytic_caster.hpp"
+#include "mfcalib/calib/beam_correction.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/lidar_sim.hpp"
@@ -72,8 +74,8 @@ TEST(EdgeRefinement, OnlyPulsesAcrossAnEdgeAreTracedAgain) {
   caster.rects = {wall(10.0, 0.5f, 1, -1, true), wall(20.0, 0.5f, 2)};
   const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
   const SweepResult r = sweep(caster, edge, up, 6.0, 6.0, 0.05, 20, 32, 256);
-  // Every pulse within 3 sigma of the edge has a sub-ray or a probe ray (on the 3.5-sigma ellipse)
-  // on each side: a half of the sweep; none beyond 3.5 sigma has.
+  // Every pulse within 3 sigma of the edge has a sub-ray or a probe ray (on the footprint's rim, 3
+  // sigma) on each side: a half of the sweep; none beyond 3 sigma has.
   EXPECT_GE(r.refined, r.pulses * 45 / 100);
   EXPECT_LE(r.refined, r.pulses * 3.6 / 6);
   // Wholly on one wall: nothing to refine. Off (edge_sub_rays <= sub_rays): nothing refined.
@@ -86,8 +88,7 @@ TEST(EdgeRefinement, OnlyPulsesAcrossAnEdgeAreTracedAgain) {
 
 TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
   // The open scene's crate (test_beam_study.cpp): a bright front face at 18 m and above it a lid
-  // seen at grazing incidence, whose far edge is the silhouette, sky behind. The last pulses that
-  // report the crate hang on a few sub-rays on the dim lid: with 32 the simulator stops short.
+  // seen at grazing incidence, whose far edge is the silhouette, sky behind.
   AnalyticCaster caster;
   caster.rects = mfcalib::test::grazingLidCrate();
   const Eigen::Vector3d edge = Eigen::Vector3d(19.0, 0.0, -0.86).normalized();
@@ -101,14 +102,38 @@ TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
               "512 on every pulse\n",
               coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas,
               fine.expected_inflation_sigmas);
-  // Every pulse that reports the lid straddles its silhouette (probe rays reach 3.5 sigma): refined,
-  // it is the 256-sub-ray pulse exactly (same sampler, same rotation).
+  // Every pulse that reports the lid straddles its silhouette (the probe rays lie on the footprint's
+  // rim): refined, it is the 256-sub-ray pulse exactly (same sampler, same rotation).
   EXPECT_GT(refined.refined, refined.pulses * 8 / 10);
   EXPECT_NEAR(refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
-  // 32 sub-rays fall short of both finer samplings (the printed line: 1.60 against 1.75 and 1.91
-  // sigma).
-  EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * everywhere.expected_inflation_sigmas);
-  EXPECT_LT(coarse.expected_inflation_sigmas, 0.95 * fine.expected_inflation_sigmas);
+  // The finer samplings agree (the printed line: 1.56 and 1.59 sigma).
+  EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.05 * fine.expected_inflation_sigmas);
+}
+
+TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
+  // A grey plate at 15 m below the x axis (open's poles against the sky), nothing behind: the plate
+  // is reported as long as its echo clears the detection threshold, down to 0.13% of the footprint.
+  // (Brighter and nearer, the end nears the clip, where 256 equal sub-rays thin out: a white plate
+  // at 10 m, 6e-5 of the footprint, ends at 2.65 sigma refined, 2.83 at 1024 and 2.87 in the model.)
+  AnalyticCaster caster;
+  caster.rects = {wall(15.0, 0.5f, 1, -1, true)};
+  const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
+  const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 0);
+  const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256);
+  const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 1024, 0);
+  calib::EdgeSurfaces s;
+  s.fg_reflectivity = 0.5;
+  s.bg_absent = true;
+  const LidarModel& m = lidarModel("avia");
+  const double sigma_m = 15.0 * std::tan(m.beam.sigmaVerticalRad());
+  const double model = calib::predictedInflation(15.0, up, edge, m.beam, calib::BeamCorrectionOptions{}, s) / sigma_m;
+  std::printf("sky-backed plate: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256, %.3f at 1024; model %.3f\n",
+              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, model);
+  // 32 equal sub-rays end the plate where the last of them leaves it, well inside the clip.
+  EXPECT_LT(coarse.expected_inflation_sigmas, 0.85 * fine.expected_inflation_sigmas);
+  EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.04 * fine.expected_inflation_sigmas);
+  EXPECT_NEAR(model, refined.expected_inflation_sigmas, 0.05 * refined.expected_inflation_sigmas);
+  EXPECT_LT(model, m.beam.tail_sigmas);
 }
 
 TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
