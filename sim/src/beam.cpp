@@ -23,6 +23,8 @@ inline double smallTan(double x) {
 
 void BeamSamplingOptions::check() const {
   if (sub_rays < 1 || sub_rays > 4096) throw Error("beam: sub_rays must be in [1, 4096]");
+  if (!(rim_share >= 0.0 && rim_share <= 0.9)) throw Error("beam: rim_share must be in [0, 0.9]");
+  if (!(rim_sigmas > 0.0)) throw Error("beam: rim_sigmas must be positive");
 }
 
 BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& options)
@@ -36,17 +38,28 @@ BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& optio
   const int n = options_.sub_rays;
   if (n == 1) {
     unit_.push_back(Eigen::Vector2d::Zero());
+    weight_.push_back(1.0);
     return;
   }
   // The footprint is the Gaussian clipped at tail_sigmas (core/lidar_model.hpp): the strata cover the
-  // mass F(R) = 1 - exp(-R^2 / 2) inside it, and each sub-ray carries 1/n of the clipped beam.
-  const double mass = 1.0 - std::exp(-0.5 * beam.tail_sigmas * beam.tail_sigmas);
+  // mass F(R) = 1 - exp(-R^2 / 2) inside it. Equal-probability radial strata, P(radius < rho) =
+  // 1 - exp(-rho^2 / 2): n_core of them over the mass inside rim_sigmas and n - n_core over the rim,
+  // each sub-ray weighted by its stratum's share of the clipped beam (1/n when rim_share is 0).
+  const auto mass = [](double rho) { return 1.0 - std::exp(-0.5 * rho * rho); };
+  const double total = mass(beam.tail_sigmas);
+  const bool rim = options_.rim_share > 0.0 && options_.rim_sigmas < beam.tail_sigmas;
+  const int n_rim = rim ? std::max(1, static_cast<int>(std::lround(options_.rim_share * n))) : 0;
+  const int n_core = n - n_rim;
+  const double split = rim ? mass(options_.rim_sigmas) : total;
   for (int i = 0; i < n; ++i) {
-    // Equal-probability radial strata: P(radius < rho) = 1 - exp(-rho^2 / 2) = F(R) (i + 0.5) / n.
-    const double u = mass * (i + 0.5) / n;
+    const bool in_core = i < n_core;
+    const double lo = in_core ? 0.0 : split, hi = in_core ? split : total;
+    const int k = in_core ? i : i - n_core, m = in_core ? n_core : n_rim;
+    const double u = lo + (hi - lo) * (k + 0.5) / m;
     const double rho = std::sqrt(-2.0 * std::log(1.0 - u));
     const double phi = i * kGoldenAngle;
     unit_.emplace_back(rho * std::cos(phi), rho * std::sin(phi));
+    weight_.push_back((hi - lo) / m / total);
   }
 }
 
@@ -58,12 +71,11 @@ void BeamSampler::offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayO
     c = std::cos(a);
     s = std::sin(a);
   }
-  const double w = 1.0 / static_cast<double>(unit_.size());
   for (std::size_t i = 0; i < unit_.size(); ++i) {
     const Eigen::Vector2d& p = unit_[i];
     out[i].along_vertical = sigma_v_ * (c * p.x() - s * p.y());
     out[i].along_horizontal = sigma_h_ * (s * p.x() + c * p.y());
-    out[i].weight = w;
+    out[i].weight = weight_[i];
   }
 }
 

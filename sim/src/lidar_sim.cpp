@@ -265,6 +265,7 @@ void LidarSimOptions::check() const {
     throw Error("lidar: integration_time_s must be finite and >= 0");
   if (sub_rays < 1 || sub_rays > 4096) throw Error("lidar: sub_rays must be in [1, 4096]");
   if (edge_sub_rays < 0 || edge_sub_rays > 4096) throw Error("lidar: edge_sub_rays must be in [0, 4096]");
+  if (!(edge_rim_share >= 0.0 && edge_rim_share <= 0.9)) throw Error("lidar: edge_rim_share must be in [0, 0.9]");
   if (!std::isfinite(range_sigma_m)) throw Error("lidar: range_sigma_m must be finite");
   if (!(retro_gain >= 1.0)) throw Error("lidar: retro_gain must be >= 1");
   if (!(label_tolerance_m > 0.0)) throw Error("lidar: label_tolerance_m must be positive");
@@ -288,6 +289,7 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
   // A thin beam (sub_rays = 1) has no footprint to refine, and sub_rays >= edge_sub_rays needs none.
   const bool refine = options.sub_rays > 1 && options.edge_sub_rays > options.sub_rays;
   edge_bo.sub_rays = refine ? options.edge_sub_rays : 1;
+  edge_bo.rim_share = refine ? options.edge_rim_share : 0.0;
   Context c{caster, model, pattern, options, BeamSampler(model.beam, bo), BeamSampler(model.beam, edge_bo), refine,
             EchoOptions{}, T_world_lidar.rotation().cast<float>(), T_world_lidar.translation().cast<float>()};
   c.echo.pulse_width_ns = options.pulse_width_ns > 0.0 ? options.pulse_width_ns : model.pulse_width_ns;

@@ -46,6 +46,7 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                 {"first_pulse", l.first_pulse},
                 {"sub_rays", l.sub_rays},
                 {"edge_sub_rays", l.edge_sub_rays},
+                {"edge_rim_share", l.edge_rim_share},
                 {"rotate_beam_per_pulse", l.rotate_beam_per_pulse},
                 {"return_mode", returnModeName(l.return_mode)},
                 {"range_sigma_m", lidar.range_sigma_m},

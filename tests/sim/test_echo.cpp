@@ -202,3 +202,53 @@ TEST(Beam, FootprintAxesFollowElevation) {
   s90.axes(d, &v90, &h90);
   EXPECT_NEAR(v90.dot(h), 1.0, 1e-12);
 }
+
+// The refined pulses' sampler (lidar_sim.hpp: edge_rim_share): half the sub-rays on the rim of the
+// clipped footprint, weighted by their strata. Weights sum to 1, the rim's sub-rays lie between 2
+// sigma and the clip, and the energy beyond an edge near the clip follows the clipped Gaussian.
+TEST(Beam, RimWeightedSubRaysSampleTheClippedFootprintsRim) {
+  const BeamModel& beam = lidarModel("avia").beam;
+  BeamSamplingOptions o;
+  o.sub_rays = 256;
+  o.rim_share = 0.5;
+  const BeamSampler s(beam, o);
+  ASSERT_EQ(s.size(), 256);
+  std::vector<SubRayOffset> off(256);
+  s.offsets(1, 0, off.data());
+  const double R = beam.tail_sigmas, F = 1.0 - std::exp(-0.5 * R * R);
+  double wsum = 0.0;
+  for (int i = 0; i < 256; ++i) {
+    const SubRayOffset& q = off[static_cast<std::size_t>(i)];
+    wsum += q.weight;
+    const double rho = std::hypot(q.along_vertical / beam.sigmaVerticalRad(), q.along_horizontal / beam.sigmaHorizontalRad());
+    if (i >= 128) {
+      EXPECT_GT(rho, 2.0);
+      EXPECT_LT(rho, R);
+      EXPECT_NEAR(q.weight, (std::exp(-2.0) - std::exp(-0.5 * R * R)) / F / 128, 1e-12);
+    } else {
+      EXPECT_LT(rho, 2.0);
+    }
+  }
+  EXPECT_NEAR(wsum, 1.0, 1e-12);
+  // Energy beyond x sigma, against a fine grid over the clipped disc.
+  for (double x : {1.0, 2.0, 2.6, 2.85}) {
+    double on = 0.0, all = 0.0;
+    for (double a = -R + 0.0025; a < R; a += 0.005)
+      for (double b = -R + 0.0025; b < R; b += 0.005) {
+        if (a * a + b * b > R * R) continue;
+        const double w = std::exp(-0.5 * (a * a + b * b));
+        all += w;
+        if (a > x) on += w;
+      }
+    double beyond = 0.0;
+    const int pulses = 4000;
+    for (int p = 0; p < pulses; ++p) {
+      s.offsets(1, static_cast<std::uint64_t>(p), off.data());
+      for (const SubRayOffset& q : off)
+        if (q.along_vertical > x * beam.sigmaVerticalRad()) beyond += q.weight;
+    }
+    EXPECT_NEAR(beyond / pulses, on / all, 0.03 * on / all + 2e-6) << "offset " << x << " sigma";
+  }
+  o.rim_share = 0.95;
+  EXPECT_THROW(BeamSampler(beam, o), Error);
+}

@@ -38,7 +38,8 @@ struct SweepResult {
 };
 
 SweepResult sweep(const AnalyticCaster& caster, const Eigen::Vector3d& edge, const Eigen::Vector3d& outward, double from,
-                  double to, double step, int per_step, int sub_rays, int edge_sub_rays) {
+                  double to, double step, int per_step, int sub_rays, int edge_sub_rays,
+                  double edge_rim_share = LidarSimOptions{}.edge_rim_share) {
   const LidarModel& m = lidarModel("avia");
   const double sigma = m.beam.sigmaVerticalRad();
   std::vector<double> offsets;
@@ -48,6 +49,7 @@ SweepResult sweep(const AnalyticCaster& caster, const Eigen::Vector3d& edge, con
   o.range_sigma_m = 0.0;
   o.sub_rays = sub_rays;
   o.edge_sub_rays = edge_sub_rays;
+  o.edge_rim_share = edge_rim_share;
   const LidarSimResult r = simulateLidar(caster, m, pattern, Isometry3d::Identity(), o);
   std::vector<int> fg(offsets.size(), 0);
   const auto* object = r.cloud.field("object");
@@ -96,44 +98,57 @@ TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
   const int per_step = 200;
   const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 0);
   const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256);
+  const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256, 0.0);
   const SweepResult everywhere = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 256, 0);
   const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 512, 0);
-  std::printf("grazing lid: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 at the edge, %.3f at 256 and %.3f at "
-              "512 on every pulse\n",
-              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas,
+  std::printf("grazing lid: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 at the edge (%.3f with equal "
+              "sub-rays), %.3f at 256 and %.3f at 512 on every pulse\n",
+              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas,
+              refined_equal.expected_inflation_sigmas, everywhere.expected_inflation_sigmas,
               fine.expected_inflation_sigmas);
   // Every pulse that reports the lid straddles its silhouette (the probe rays lie on the footprint's
-  // rim): refined, it is the 256-sub-ray pulse exactly (same sampler, same rotation).
+  // rim): refined with equal sub-rays, it is the 256-sub-ray pulse exactly (same sampler, same rotation).
   EXPECT_GT(refined.refined, refined.pulses * 8 / 10);
-  EXPECT_NEAR(refined.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
-  // The finer samplings agree (the printed line: 1.56 and 1.59 sigma).
+  EXPECT_NEAR(refined_equal.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
+  // The finer samplings agree, the default rim-weighted refinement too (the printed line).
   EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.05 * fine.expected_inflation_sigmas);
 }
 
 TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
-  // A grey plate at 15 m below the x axis (open's poles against the sky), nothing behind: the plate
-  // is reported as long as its echo clears the detection threshold, down to 0.13% of the footprint.
-  // (Brighter and nearer, the end nears the clip, where 256 equal sub-rays thin out: a white plate
-  // at 10 m, 6e-5 of the footprint, ends at 2.65 sigma refined, 2.83 at 1024 and 2.87 in the model.)
-  AnalyticCaster caster;
-  caster.rects = {wall(15.0, 0.5f, 1, -1, true)};
-  const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
-  const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 0);
-  const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256);
-  const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 1024, 0);
-  calib::EdgeSurfaces s;
-  s.fg_reflectivity = 0.5;
-  s.bg_absent = true;
-  const LidarModel& m = lidarModel("avia");
-  const double sigma_m = 15.0 * std::tan(m.beam.sigmaVerticalRad());
-  const double model = calib::predictedInflation(15.0, up, edge, m.beam, calib::BeamCorrectionOptions{}, s) / sigma_m;
-  std::printf("sky-backed plate: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256, %.3f at 1024; model %.3f\n",
-              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, model);
-  // 32 equal sub-rays end the plate where the last of them leaves it, well inside the clip.
-  EXPECT_LT(coarse.expected_inflation_sigmas, 0.85 * fine.expected_inflation_sigmas);
-  EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.04 * fine.expected_inflation_sigmas);
-  EXPECT_NEAR(model, refined.expected_inflation_sigmas, 0.05 * refined.expected_inflation_sigmas);
-  EXPECT_LT(model, m.beam.tail_sigmas);
+  // A plate below the x axis, nothing behind: it is reported as long as its echo clears the detection
+  // threshold. A grey one at 15 m (open's poles against the sky) down to 0.13% of the footprint; a
+  // white one at 10 m down to 0.006%, near the clip, where 256 equal sub-rays thin out: the
+  // refinement puts half of them on the rim.
+  struct Case {
+    double range;
+    float reflectivity;
+  };
+  for (const Case& c : {Case{15.0, 0.5f}, Case{10.0, 0.9f}}) {
+    AnalyticCaster caster;
+    caster.rects = {wall(c.range, c.reflectivity, 1, -1, true)};
+    const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
+    const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 0);
+    const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256);
+    const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256, 0.0);
+    const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 1024, 0);
+    calib::EdgeSurfaces s;
+    s.fg_reflectivity = c.reflectivity;
+    s.bg_absent = true;
+    const LidarModel& m = lidarModel("avia");
+    const double sigma_m = c.range * std::tan(m.beam.sigmaVerticalRad());
+    const double model =
+        calib::predictedInflation(c.range, up, edge, m.beam, calib::BeamCorrectionOptions{}, s) / sigma_m;
+    std::printf("sky-backed plate %.1f at %.0f m: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 (%.3f with "
+                "equal sub-rays), %.3f at 1024; model %.3f\n",
+                c.reflectivity, c.range, coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas,
+                refined_equal.expected_inflation_sigmas, fine.expected_inflation_sigmas, model);
+    // 32 equal sub-rays end the plate where the last of them leaves it, well inside the clip.
+    EXPECT_LT(coarse.expected_inflation_sigmas, 0.85 * fine.expected_inflation_sigmas);
+    EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas,
+                0.02 * fine.expected_inflation_sigmas);
+    EXPECT_NEAR(model, refined.expected_inflation_sigmas, 0.04 * refined.expected_inflation_sigmas);
+    EXPECT_LT(model, m.beam.tail_sigmas);
+  }
 }
 
 TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {

@@ -28,7 +28,7 @@ void SimSettings::check() const {
 std::string SimSettings::tag() const {
   // kSimulatorRevision names the simulator's physics: captures cached by an older one (before the
   // footprint was clipped at BeamModel::tail_sigmas, say) get another folder and are not reused.
-  constexpr const char* kSimulatorRevision = "beam-clip";
+  constexpr const char* kSimulatorRevision = "beam-clip-rim";
   const std::string text = std::string(kSimulatorRevision) + "|" + std::to_string(sub_rays) + "|edge" +
                            std::to_string(edge_sub_rays) + "|" + std::to_string(camera_width) + "x" +
                            std::to_string(camera_height) + "|" + std::to_string(samples_per_pixel) + "|" + distortion +

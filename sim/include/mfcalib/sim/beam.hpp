@@ -18,7 +18,13 @@ namespace mfcalib::sim {
 struct BeamSamplingOptions {
   int sub_rays = 32;             ///< per pulse (32 default, 256 for reference runs); 1 = central ray only
   bool rotate_per_pulse = true;  ///< random rotation of the sample spiral per pulse
-  void check() const;            ///< sub_rays in [1, 4096]
+  /// Share of the sub-rays on the footprint's rim, radii in [rim_sigmas, tail_sigmas], each then
+  /// weighted by its stratum's energy (0: all sub-rays equal). The rim carries 12.6% of the clipped
+  /// footprint's energy beyond 2 sigma, but it is where a bright surface against the sky stops being
+  /// reported: half the sub-rays there sample it as finely as 8x as many equal ones would.
+  double rim_share = 0.0;
+  double rim_sigmas = 2.0;
+  void check() const;            ///< sub_rays in [1, 4096], rim_share in [0, 0.9], rim_sigmas in (0, tail)
 };
 
 /// One sub-ray: angular offsets from the central ray (radians) along the footprint's vertical and
@@ -51,6 +57,7 @@ class BeamSampler {
   BeamModel beam_;
   BeamSamplingOptions options_;
   std::vector<Eigen::Vector2d> unit_;  // standard-normal samples (vertical, horizontal), unrotated
+  std::vector<double> weight_;         // their shares of the pulse energy (sum 1)
   double sigma_v_ = 0.0, sigma_h_ = 0.0, cos_o_ = 1.0, sin_o_ = 0.0;
 };
 

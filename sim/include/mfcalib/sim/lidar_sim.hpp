@@ -20,7 +20,7 @@
 // Its footprint straddles an edge, where the echo hangs on the beam's tail, which 32 equal-weight
 // sub-rays sample too coarsely: against a sky-backed pole top on open, 32 sub-rays inflate the pole
 // 2.13 footprint sigmas, 256 at the edge 2.65 and the calibrator's model predicts 2.72; on open's
-// crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.78 and 1.98
+// crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.78 and 1.76
 // (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
@@ -55,6 +55,7 @@ struct LidarSimOptions {
   std::uint64_t first_pulse = 0;      ///< index of the first pulse (continue a capture)
   int sub_rays = 32;                  ///< sub-rays per pulse (1 = ideal thin beam)
   int edge_sub_rays = 256;            ///< sub-rays of a pulse across an edge (see above); <= sub_rays: none
+  double edge_rim_share = 0.5;        ///< of those, on the footprint's rim beyond 2 sigma (beam.hpp's rim_share)
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
