@@ -6,8 +6,9 @@
 // 5 deg / 10 cm, `mfcalib validate office lab --trials 3 --time 4 --sub-rays 16 --width 640 --height 512
 // --spp 4`): office converges every time to 0.155 deg / 1.38 cm, lab to 0.048 deg / 0.55 cm (before
 // the pole filter, settling rules and probe step: 0.188 / 1.69 and 0.064 / 0.54). Measured again at
-// 98a3310 (after the depth-edge boundary rule): office 0.155 / 1.37, lab 0.042 / 0.50. The gates demand
-// convergence and bound the errors at the measured values x 1.5. (Half-resolution images and 4 s
+// 98a3310 (after the depth-edge boundary rule): office 0.155 / 1.37, lab 0.042 / 0.50. Measured again
+// at 1267cc0, on the simulator's clipped, edge-refined beam (new captures): office 0.134 / 1.25, lab
+// 0.036 / 0.38. The gates demand convergence and bound the errors at the measured values x 1.5. (Half-resolution images and 4 s
 // of scan are far from the 30 s / 1280x1024 captures of docs/validation.md, hence larger errors.)
 #include <gtest/gtest.h>
 
@@ -64,9 +65,9 @@ void expectConverged(const std::string& scene, double max_rotation_deg, double m
 
 }  // namespace
 
-TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.23, 2.1); }
+TEST(Gates, OfficeConvergesFromFiveDegreesTenCentimetres) { expectConverged("office", 0.20, 1.87); }
 
-TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.063, 0.75); }
+TEST(Gates, LabConvergesFromFiveDegreesTenCentimetres) { expectConverged("lab", 0.054, 0.57); }
 
 TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
   // With trial logs: each trial's calibrator narration ends in the verdict the record carries.
@@ -92,7 +93,9 @@ TEST(Gates, DegenerateSceneIsReportedAsNotConverged) {
 // the correction every start converges to 0.065 deg / 0.78 cm; without it they end at 0.401 deg /
 // 3.95 cm, accepted by the calibrator but over the table's 3 cm (ratios 0.16 and 0.20; before this
 // day's calibrator changes 0.120 / 1.28 with the correction). At 98a3310, after the depth-edge
-// boundary rule: 0.025 / 0.46 with the correction, 0.351 / 3.48 without (ratios 0.07 and 0.13).
+// boundary rule: 0.025 / 0.46 with the correction, 0.351 / 3.48 without (ratios 0.07 and 0.13). At
+// 1267cc0, on the new captures (clipped, edge-refined beam): 0.028 / 0.705 with, 0.370 / 3.72 without
+// (ratios 0.08 and 0.19).
 // Gates: the correction must at least halve both errors
 // (the target) and keep converging within measured x 1.5.
 TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
@@ -106,8 +109,8 @@ TEST(Gates, BeamCorrectionHalvesTheErrorOnTheBeamScene) {
     ++n[k];
     if (k == 0) {
       EXPECT_TRUE(r.calibrator_converged) << r.reason;
-      EXPECT_LT(r.rotation_deg, 0.038) << r.reason;
-      EXPECT_LT(r.translation_cm, 0.69) << r.reason;
+      EXPECT_LT(r.rotation_deg, 0.042) << r.reason;
+      EXPECT_LT(r.translation_cm, 1.06) << r.reason;
     }
   }
   ASSERT_EQ(n[0], 3);
