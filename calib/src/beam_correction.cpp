@@ -43,22 +43,6 @@ void BeamCorrectionOptions::check() const {
     throw Error("beam correction: beam.tail_sigmas must be in [1, 6] footprint sigmas");
 }
 
-double erfcInverse(double y) {
-  if (!(y > 0.0 && y < 2.0)) throw Error("erfcInverse: argument must be in (0, 2)");
-  // Start from a rough guess and refine with Newton: d/dx erfc(x) = -2/sqrt(pi) exp(-x^2).
-  double x = 0.0;
-  for (int i = 0; i < 100; ++i) {
-    const double f = std::erfc(x) - y;
-    const double df = -2.0 / std::sqrt(M_PI) * std::exp(-x * x);
-    double step = f / df;
-    if (step > 1.0) step = 1.0;  // keep the first steps in the tails tame
-    if (step < -1.0) step = -1.0;
-    x -= step;
-    if (std::abs(step) < 1e-14 * (1.0 + std::abs(x))) break;
-  }
-  return x;
-}
-
 double beamSigmaAcross(const Eigen::Vector3d& ray_in, const Eigen::Vector3d& outward, const BeamModel& beam) {
   const Eigen::Vector3d ray = ray_in.normalized();
   // Vertical footprint axis: the LiDAR z axis made perpendicular to the ray (in their common plane).

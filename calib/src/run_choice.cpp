@@ -14,6 +14,13 @@ double costPerResidual(const FineOutcome& f) {
                              : f.final_cost / static_cast<double>(f.residuals.size());
 }
 
+/// The ambiguity rule's "about as well": matched fraction within ambiguity_margin of `best`'s and
+/// robust cost per residual within ambiguity_cost_ratio of it.
+bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const CalibratorOptions& o) {
+  return run.match_fraction >= best.match_fraction - o.ambiguity_margin &&
+         costPerResidual(run) <= o.ambiguity_cost_ratio * costPerResidual(best);
+}
+
 std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
   std::size_t best = runs.size();
   for (std::size_t k = 0; k < runs.size(); ++k)
@@ -37,9 +44,7 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
   for (std::size_t k = 0; k < runs.size(); ++k) {
     if (k == c.best || runs[k].failure != FailureReason::kNone || !runs[k].settled()) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
-    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) &&
-        runs[k].match_fraction >= fo.match_fraction - o.ambiguity_margin &&
-        costPerResidual(runs[k]) <= o.ambiguity_cost_ratio * costPerResidual(fo)) {
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], fo, o)) {
       std::ostringstream s;
       s.precision(3);
       s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
@@ -57,10 +62,7 @@ RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t 
   if (best >= runs.size()) return s;
   const FineOutcome& fo = runs[best];
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == best || runs[k].failure != FailureReason::kNone) continue;
-    if (runs[k].match_fraction < fo.match_fraction - o.ambiguity_margin ||
-        costPerResidual(runs[k]) > o.ambiguity_cost_ratio * costPerResidual(fo))
-      continue;
+    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(runs[k], fo, o)) continue;
     ++s.runs;
     s.rotation_deg = std::max(s.rotation_deg, rotationErrorDeg(runs[k].T, fo.T));
     // T_camera_lidar's translation is in the camera frame: its difference is per camera axis.

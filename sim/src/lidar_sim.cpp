@@ -52,7 +52,7 @@ struct Context {
   double range_sigma = 0.0;
   double beam_sigma_max = 0.0;
   double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
-  double straddle_range_m = 0.0;        // sub-ray ranges parted by more: the pulse straddles an edge
+  double straddle_range_m = 0.0;        // a sub-ray hit farther off the central hit's plane: it straddles an edge
   float tfar = 0.0f;
   /// A ray from the LiDAR along LiDAR-frame direction d.
   Ray ray(const Eigen::Vector3d& d) const {

@@ -13,13 +13,6 @@
 using namespace mfcalib;
 using namespace mfcalib::calib;
 
-TEST(BeamCorrection, ErfcInverseInvertsErfc) {
-  for (double y : {1e-6, 0.01, 0.2, 0.5, 1.0, 1.3, 1.99}) EXPECT_NEAR(std::erfc(erfcInverse(y)), y, 1e-12 * std::max(1.0, y));
-  EXPECT_NEAR(erfcInverse(1.0), 0.0, 1e-15);
-  EXPECT_NEAR(erfcInverse(0.2), 0.9061938024368232, 1e-12);  // erfcinv(0.2), tabulated
-  EXPECT_THROW(erfcInverse(0.0), Error);
-}
-
 TEST(BeamCorrection, HorizontalEdgesInflateAlongTheWideAxis) {
   const BeamModel beam = synth::aviaBeam();
   const Eigen::Vector3d ray(1, 0, 0);  // straight ahead: vertical footprint axis = LiDAR z
@@ -35,7 +28,7 @@ TEST(BeamCorrection, HorizontalEdgesInflateAlongTheWideAxis) {
   // The clipped footprint's tail (footprint_tail.hpp); at 10% of the energy the clip at 3 sigma moves
   // the edge 1.3% inward of the unclipped Gaussian's sqrt2 erfcinv(0.2).
   EXPECT_NEAR(up, d * std::tan(sv) * footprintTailInverse(0.1, beam.tail_sigmas), 1e-12);
-  EXPECT_NEAR(up, std::sqrt(2.0) * d * std::tan(sv) * erfcInverse(0.2), 0.015 * up);
+  EXPECT_NEAR(up, d * std::tan(sv) * footprintTailInverse(0.1, 6.0), 0.015 * up);  // unclipped: sqrt2 erfcinv(0.2)
   EXPECT_NEAR(up / side, 0.28 / 0.03, 1e-4);  // about 10x (up to tan's curvature): the point of an elliptical model
   EXPECT_NEAR(up, 0.0262, 0.0005);             // ~2.6 cm at 10 m across a horizontal edge
   // Linear in range.

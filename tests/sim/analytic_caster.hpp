@@ -77,27 +77,33 @@ inline Rect wall(double distance, float reflectivity, std::uint32_t id, int keep
   return r;
 }
 
+/// A box's top edge seen from above: a front face at x = x_front (facing the LiDAR, reaching
+/// 2 half_height down from z_top) and a top face from there to x_front + depth at height z_top,
+/// whose far edge is the silhouette; both `half_width` to each side, object 1.
+inline std::vector<Rect> boxTopEdge(double x_front, double depth, double z_top, double half_height, float reflectivity,
+                                    double half_width = 20.0) {
+  Rect front;
+  front.center = {x_front, 0.0, z_top - half_height};
+  front.u = Eigen::Vector3d::UnitY();
+  front.v = Eigen::Vector3d::UnitZ();
+  front.half_u = half_width;
+  front.half_v = half_height;
+  front.reflectivity = reflectivity;
+  Rect top;
+  top.center = {x_front + 0.5 * depth, 0.0, z_top};
+  top.u = Eigen::Vector3d::UnitX();
+  top.v = Eigen::Vector3d::UnitY();
+  top.half_u = 0.5 * depth;
+  top.half_v = half_width;
+  top.reflectivity = reflectivity;
+  return {front, top};
+}
+
 /// The open scene's crate as the LiDAR sees it from 0.86 m above its lid: a front face at 18 m
 /// (reflectivity 0.5, 49 m tall below the lid, 40 m wide) and the lid, 1 m deep, at grazing
 /// incidence (cos 0.046), whose far edge at x = 19 m, z = -0.86 m is the silhouette; object 1,
 /// sky behind. Its inflation hangs on the few sub-rays left on the dim lid (beam study, edge
 /// refinement).
-inline std::vector<Rect> grazingLidCrate() {
-  Rect front;
-  front.center = {18.0, 0.0, -0.86 - 24.57};
-  front.u = Eigen::Vector3d::UnitY();
-  front.v = Eigen::Vector3d::UnitZ();
-  front.half_u = 20.0;
-  front.half_v = 24.57;
-  front.reflectivity = 0.5f;
-  Rect lid;
-  lid.center = {18.5, 0.0, -0.86};
-  lid.u = Eigen::Vector3d::UnitX();
-  lid.v = Eigen::Vector3d::UnitY();
-  lid.half_u = 0.5;
-  lid.half_v = 20.0;
-  lid.reflectivity = 0.5f;
-  return {front, lid};
-}
+inline std::vector<Rect> grazingLidCrate() { return boxTopEdge(18.0, 1.0, -0.86, 24.57, 0.5f); }
 
 }  // namespace mfcalib::test

@@ -221,9 +221,9 @@ TEST(BeamStudy, PredictsAtTheEndOfTheInflationBehindAGrazingLid) {
   // it, the lid at grazing incidence (cos 0.046), 1.2 footprint sigmas tall in the scan; the
   // silhouette is the lid's far edge, with sky behind. The last pulses that still report the crate
   // see only the dim lid: a footprint centred on the edge averages in the front face and predicts
-  // the sky-backed limit of the beam's tail (2.15 sigma); centred where the inflation ends it comes
-  // within 30% (measured 49.7 mm, 61.9 predicted, 82.4 centred on the edge). Not within the issue's
-  // 20%: the lid's echo, spread over a metre of range, is weaker still than the model has it.
+  // far beyond the end; centred where the inflation ends it comes within the 20% (the printed line:
+  // measured 54.2 mm, 60.1 predicted, 91.5 centred on the edge, at 2567370; at 7ad19cd, before the
+  // clipped, edge-refined beam, 49.7 / 61.9 / 82.4, within 30% only).
   AnalyticCaster caster;
   caster.rects = grazingLidCrate();
   const Eigen::Vector3d up = Eigen::Vector3d(0.86, 0.0, 19.0).normalized();  // normal of the LiDAR-edge plane
@@ -235,7 +235,7 @@ TEST(BeamStudy, PredictsAtTheEndOfTheInflationBehindAGrazingLid) {
   for (const auto& b : r.study.bins) {
     if (b.points < 100) continue;
     ++compared;
-    EXPECT_NEAR(b.ratio(), 1.0, 0.30) << "bin " << b.range_lo_m << "-" << b.range_hi_m << " m";
+    EXPECT_NEAR(b.ratio(), 1.0, 0.20) << "bin " << b.range_lo_m << "-" << b.range_hi_m << " m";
   }
   EXPECT_GT(compared, 0);
   // Centred on the edge alone, the prediction is off by more than twice as much.
@@ -326,21 +326,12 @@ TEST(BeamStudy, TheEdgeAlignedFootprintResolvesASliverAtTheSilhouette) {
   // some offsets put a grid row on it and others do not; sampled 0.1 sigma apart across the edge,
   // the foreground's echo varies smoothly with the offset and agrees with a grid 10 times finer.
   AnalyticCaster caster;
-  Rect front = plate(6.0, 100.0);
-  front.center.z() = -0.7 - 50.0;
-  front.reflectivity = 0.9f;
-  Rect top;
-  top.center = {6.01, 0.0, -0.7};
-  top.u = Eigen::Vector3d::UnitX();
-  top.v = Eigen::Vector3d::UnitY();
-  top.half_u = 0.01;
-  top.half_v = 20.0;
-  top.reflectivity = 0.9f;
+  const std::vector<Rect> board = mfcalib::test::boxTopEdge(6.0, 0.02, -0.7, 50.0, 0.9f);
   Rect wall = plate(11.0, 200.0);
   wall.center.z() = 0.0;
   wall.object_id = 2;
   wall.reflectivity = 0.9f;
-  caster.rects = {front, top, wall};
+  caster.rects = {board[0], board[1], wall};
   const BeamModel beam = lidarModel("avia").beam;
   const Eigen::Vector3d edge = Eigen::Vector3d(6.02, 0.0, -0.7).normalized();
   const Eigen::Vector3d up = (Eigen::Vector3d::UnitZ() - edge.z() * edge).normalized();

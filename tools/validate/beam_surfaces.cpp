@@ -42,20 +42,27 @@ Echo echoOf(const std::vector<Return>& r, std::size_t begin, std::size_t end, do
     }
     return v;
   };
-  // Coarse scan at sigma_r / 8 (the peak is then within 0.8% of its height), then golden-section.
+  // Coarse scan at sigma_r / 8 (the peak is then within 0.8% of its height), then golden-section
+  // search in the two steps around it, one waveform evaluation per step, to 1e-4 sigma_r.
   const double step = sigma_r / 8.0;
   double best_x = lo, best = wave(lo);
   for (double x = lo + step; x <= hi + 0.5 * step; x += step) {
     const double v = wave(x);
     if (v > best) best = v, best_x = x;
   }
+  constexpr double kInvPhi = 0.6180339887498949;
   double a = best_x - step, b = best_x + step;
-  for (int it = 0; it < 30; ++it) {
-    const double m1 = b - 0.618034 * (b - a), m2 = a + 0.618034 * (b - a);
-    if (wave(m1) > wave(m2)) b = m2;
-    else a = m1;
+  double m1 = b - kInvPhi * (b - a), m2 = a + kInvPhi * (b - a), w1 = wave(m1), w2 = wave(m2);
+  while (b - a > 1e-4 * sigma_r) {
+    if (w1 > w2) {
+      b = m2, m2 = m1, w2 = w1;
+      m1 = b - kInvPhi * (b - a), w1 = wave(m1);
+    } else {
+      a = m1, m1 = m2, w1 = w2;
+      m2 = a + kInvPhi * (b - a), w2 = wave(m2);
+    }
   }
-  out.amplitude = std::max(best, wave(0.5 * (a + b))) / share;
+  out.amplitude = std::max({best, w1, w2}) / share;
   return out;
 }
 

@@ -13,7 +13,7 @@
 // then has amplitude f A_fg, the background's (1 - f) A_bg, where A = reflectivity cos(incidence) /
 // range^2 is the full-footprint amplitude (recovered from the Livox reflectivity byte: A = I / 150 /
 // range^2). In strongest-return mode the foreground is reported while f A_fg > (1 - f) A_bg, i.e. down
-// to f* = A_bg / (A_fg + A_bg): e = sqrt2 s erfcinv(2 f*). A brighter or nearer foreground inflates, an
+// to f* = A_bg / (A_fg + A_bg): e = s P_R^-1(f*) (unclipped: sqrt2 s erfcinv(2 f*)). A brighter or nearer foreground inflates, an
 // equal one does not move (f* = 1/2), a brighter background erodes the foreground (e < 0). Both echoes
 // must also exceed the detection threshold; in first-return (and dual) mode the threshold is all that
 // ends the foreground. The footprint is the beam's Gaussian clipped at BeamModel::tail_sigmas, so
@@ -109,7 +109,5 @@ Eigen::Vector3d inflationBias(const LidarEdgePoint& p, const BeamModel& beam, co
 std::vector<Eigen::Vector3d> inflationBiases(const LidarEdges& edges, const BeamModel& beam,
                                              const BeamCorrectionOptions& options);
 
-/// erfc^-1(y) for y in (0, 2) (Newton on std::erfc), exposed for tests.
-double erfcInverse(double y);
 
 }  // namespace mfcalib::calib

@@ -21,7 +21,7 @@ struct BeamSamplingOptions {
   /// Share of the sub-rays on the footprint's rim, radii in [rim_sigmas, tail_sigmas], each then
   /// weighted by its stratum's energy (0: all sub-rays equal). The rim carries 12.6% of the clipped
   /// footprint's energy beyond 2 sigma, but it is where a bright surface against the sky stops being
-  /// reported: half the sub-rays there sample it as finely as 8x as many equal ones would.
+  /// reported: half of N sub-rays there sample it as finely as 4N equal ones would.
   double rim_share = 0.0;
   double rim_sigmas = 2.0;
   void check() const;            ///< sub_rays in [1, 4096], rim_share in [0, 0.9], rim_sigmas in (0, tail)

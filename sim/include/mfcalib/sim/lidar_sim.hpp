@@ -19,8 +19,8 @@
 // pulse's range resolution) is traced again with edge_sub_rays sub-rays, and those make its echo.
 // Its footprint straddles an edge, where the echo hangs on the beam's tail, which 32 equal-weight
 // sub-rays sample too coarsely: against a sky-backed pole top on open, 32 sub-rays inflate the pole
-// 2.13 footprint sigmas, 256 at the edge 2.65 and the calibrator's model predicts 2.72; on open's
-// crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.78 and 1.76
+// 2.13 footprint sigmas, 256 at the edge 2.68 and the calibrator's model predicts 2.72; on open's
+// crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.76 and 1.76
 // (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
