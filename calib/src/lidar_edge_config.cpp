@@ -98,6 +98,12 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.ring.sky_edges", rg.sky_edges);
   f("spherical.ring.sky_gap_px", rg.sky_gap_px);
   f("spherical.ring.sky_min_elevation_deg", rg.sky_min_elevation_deg);
+  f("spherical.ring.cross_edges", rg.cross_edges);
+  f("spherical.ring.cross_min_run", rg.cross_min_run);
+  f("spherical.ring.cross_max_spacing_deg", rg.cross_max_spacing_deg);
+  f("spherical.ring.cross_stride", rg.cross_stride);
+  f("spherical.ring.cross_surface_m", rg.cross_surface_m);
+  f("spherical.ring.cross_surface_relative", rg.cross_surface_relative);
   f("spherical.min_component_px", sp.min_component_px);
   f("spherical.tangent_window_px", sp.tangent_window_px);
   f("spherical.border_margin_px", sp.border_margin_px);

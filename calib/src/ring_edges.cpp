@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "cross_ring_edges.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
@@ -31,6 +32,12 @@ void RingEdgeOptions::check() const {
     throw Error(who, "sky_min_elevation_deg must be in [-90, 90]");
   if (!(thin_min_elevation_deg >= -90.0 && thin_min_elevation_deg <= 90.0))
     throw Error(who, "thin_min_elevation_deg must be in [-90, 90]");
+  if (cross_min_run < 2 || cross_min_run > 100) throw Error(who, "cross_min_run must be in [2, 100]");
+  if (!(cross_max_spacing_deg > 0.0 && cross_max_spacing_deg <= 5.0))
+    throw Error(who, "cross_max_spacing_deg must be in (0, 5] degrees");
+  if (cross_stride < 1 || cross_stride > 50) throw Error(who, "cross_stride must be in [1, 50]");
+  if (!(cross_surface_m > 0.0) || !(cross_surface_relative >= 0.0))
+    throw Error(who, "need cross_surface_m > 0 m and cross_surface_relative >= 0");
 }
 
 namespace {
@@ -312,6 +319,11 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
         out_paint.push_back(e);
       }
     }
+  if (depth) {
+    const std::vector<LidarEdgePoint> cross = extractCrossRingEdges(img, o, iscale, &st.cross_candidates);
+    st.cross_points = cross.size();
+    out_depth.insert(out_depth.end(), cross.begin(), cross.end());
+  }
   st.depth_points = out_depth.size();
   st.paint_points = out_paint.size();
   if (stats) *stats = st;

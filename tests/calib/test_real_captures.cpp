@@ -50,8 +50,8 @@ TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) { expectHonest("road-a", 1)
 
 TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   // Started at the reference, road-b's fine-stage runs (starts and probes) end at poses that match
-  // about as many edge points over some 20 cm along the camera's y (down) axis, coupled with pitch,
-  // where the Hessian claims about 1.3 cm. The result must say so (equally_good_runs), not only
+  // about as many edge points over some 8 cm along the camera's y (down) axis, coupled with pitch,
+  // where the Hessian claims about 0.9 cm (23 cm and 1.3 cm before the edges across rings). The result must say so (equally_good_runs), not only
   // give the Hessian's 1-sigma.
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b";
   const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
@@ -65,6 +65,6 @@ TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   int widest = 0;
   r.equally_good_translation_cm.maxCoeff(&widest);
   EXPECT_EQ(widest, 1) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
-  EXPECT_GT(r.equally_good_translation_cm.y(), 10.0);
+  EXPECT_GT(r.equally_good_translation_cm.y(), 5.0);
   EXPECT_GT(r.equally_good_translation_cm.y(), 3.0 * r.sigma_translation_cm.y());
 }

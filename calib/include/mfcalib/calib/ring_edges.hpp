@@ -58,12 +58,23 @@ struct RingEdgeOptions {
   /// 2,355, and matched fewer of them).
   bool thin_posts = true;
   double thin_min_elevation_deg = 0.0;
+  /// Depth edges across rings (cross_ring_edges.hpp): the tops and bottoms of objects, which run
+  /// along the rings and fix the vertical translation against the pitch.
+  bool cross_edges = true;
+  int cross_min_run = 3;               ///< ring neighbours in a run (a straight, smooth foreground)
+  double cross_max_spacing_deg = 0.5;  ///< rings farther apart leave the edge's elevation too open
+  int cross_stride = 2;                ///< one edge point every this many columns of a run
+  /// m: the other ring's return within this of the foreground's surface (this + relative *
+  /// range), across the surface) continues it (the ground's next ring) and is no edge
+  double cross_surface_m = 0.2;
+  double cross_surface_relative = 0.005;
   void check() const;             ///< throws mfcalib::Error
 };
 
 struct RingEdgeStats {
   std::size_t depth_candidates = 0, paint_candidates = 0;  ///< before confirmation
   std::size_t depth_points = 0, paint_points = 0;
+  std::size_t cross_candidates = 0, cross_points = 0;  ///< across rings (included in depth_points)
 };
 
 /// Edges of a ring-grid image (img.grid == kRing). Depth edges first, then paint edges, each in
