@@ -33,6 +33,10 @@ void CalibratorOptions::check() const {
   if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
   if (!(probe_translation_cm >= 0.0 && probe_translation_cm <= 100.0) || !(probe_rotation_deg >= 0.0 && probe_rotation_deg <= 15.0))
     throw Error("calibrator: probe_translation_cm must be in [0, 100] and probe_rotation_deg in [0, 15]");
+  if (!(global_rotation_deg >= 0.0 && global_rotation_deg <= 15.0)) throw Error("calibrator: global_rotation_deg must be in [0, 15]");
+  if (!(global_min_z >= 0.0 && global_min_z <= 10.0)) throw Error("calibrator: global_min_z must be in [0, 10]");
+  if (global_rounds < 0 || global_rounds > 10) throw Error("calibrator: global_rounds must be in [0, 10]");
+  if (!(global_below_fraction >= 0.0 && global_below_fraction <= 1.0)) throw Error("calibrator: global_below_fraction must be in [0, 1]");
   if (!(weak_sigma_translation_cm == 0.0 || weak_sigma_translation_cm > max_sigma_translation_cm))
     throw Error("calibrator: weak_sigma_translation_cm must be 0 (off) or above max_sigma_translation_cm");
   if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))

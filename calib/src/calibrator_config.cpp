@@ -95,6 +95,10 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("fine_starts", o.fine_starts);
   f("probe_translation_cm", o.probe_translation_cm);
   f("probe_rotation_deg", o.probe_rotation_deg);
+  f("global_rotation_deg", o.global_rotation_deg);
+  f("global_rounds", o.global_rounds);
+  f("global_below_fraction", o.global_below_fraction);
+  f("global_min_z", o.global_min_z);
   f("ambiguity_rotation_deg", o.ambiguity_rotation_deg);
   f("ambiguity_translation_cm", o.ambiguity_translation_cm);
   f("ambiguity_margin", o.ambiguity_margin);

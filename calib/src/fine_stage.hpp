@@ -27,6 +27,10 @@ struct FineOutcome {
   double final_cost = 0.0;
   double match_s = 0.0, solve_s = 0.0;    ///< wall time
   double match_fraction = 0.0;            ///< matched / visible points of the last round
+  /// A global-step run that did not match significantly more than the pose it started around
+  /// (run_choice.hpp): it never becomes the result, but it still counts as a rival (ambiguity,
+  /// equally_good_runs).
+  bool rival_only = false;
 };
 
 /// Matched / visible (projecting into the image) points over all views and types.

@@ -28,4 +28,17 @@ std::vector<Isometry3d> probeStarts(const FineOutcome& best, const std::vector<C
   return {boxplus(best.T, d), boxplus(best.T, -d)};
 }
 
+std::vector<Isometry3d> rotationHypotheses(const Isometry3d& best, const CalibratorOptions& o) {
+  std::vector<Isometry3d> out;
+  if (!(o.global_rotation_deg > 0.0)) return out;
+  for (double angle : {o.global_rotation_deg / 3.0, o.global_rotation_deg})
+    for (int axis = 0; axis < 3; ++axis)
+      for (int sign : {-1, +1}) {
+        Vector6d d = Vector6d::Zero();
+        d[axis] = sign * angle * M_PI / 180.0;
+        out.push_back(boxplus(best, d));
+      }
+  return out;
+}
+
 }  // namespace mfcalib::calib

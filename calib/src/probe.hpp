@@ -18,4 +18,12 @@ namespace mfcalib::calib {
 std::vector<Isometry3d> probeStarts(const FineOutcome& best, const std::vector<CameraModel>& cameras,
                                     const CalibratorOptions& options);
 
+/// The global step's starts around `best` (empty when off): best turned about each camera axis,
+/// both ways, by global_rotation_deg and by a third of it (left perturbations, so the image moves
+/// alike at every depth): 12 starts. The coarse stage and the fine stage are local: on a zebra
+/// crossing a rotation 2.5-3 deg off scores as well as the right one, and on one sweep of road-b
+/// three of ten starts settled 0.5-1.2 deg away from where the other seven agree. Each start is
+/// refined by the fine stage and the run choice keeps the best (run_choice.hpp).
+std::vector<Isometry3d> rotationHypotheses(const Isometry3d& best, const CalibratorOptions& options);
+
 }  // namespace mfcalib::calib

@@ -2,6 +2,8 @@
 #include "run_choice.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <limits>
 #include <sstream>
 
@@ -24,9 +26,32 @@ bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const Cali
 std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
   std::size_t best = runs.size();
   for (std::size_t k = 0; k < runs.size(); ++k)
-    if (runs[k].failure == FailureReason::kNone && (best == runs.size() || runs[k].match_fraction > runs[best].match_fraction))
+    if (runs[k].failure == FailureReason::kNone && !runs[k].rival_only &&
+        (best == runs.size() || runs[k].match_fraction > runs[best].match_fraction))
       best = k;
   return best;
+}
+
+double pairedMatchZ(const FineOutcome& a, const FineOutcome& b) {
+  std::size_t only_a = 0, only_b = 0;
+  const std::size_t views = std::min(a.matches.size(), b.matches.size());
+  for (std::size_t v = 0; v < views; ++v) {
+    std::vector<int> pa, pb;
+    for (const auto& m : a.matches[v].matches) pa.push_back(m.point);
+    for (const auto& m : b.matches[v].matches) pb.push_back(m.point);
+    std::sort(pa.begin(), pa.end());
+    std::sort(pb.begin(), pb.end());
+    pa.erase(std::unique(pa.begin(), pa.end()), pa.end());
+    pb.erase(std::unique(pb.begin(), pb.end()), pb.end());
+    std::vector<int> d;
+    std::set_difference(pa.begin(), pa.end(), pb.begin(), pb.end(), std::back_inserter(d));
+    only_a += d.size();
+    d.clear();
+    std::set_difference(pb.begin(), pb.end(), pa.begin(), pa.end(), std::back_inserter(d));
+    only_b += d.size();
+  }
+  if (only_a + only_b == 0) return 0.0;
+  return (static_cast<double>(only_b) - static_cast<double>(only_a)) / std::sqrt(static_cast<double>(only_a + only_b));
 }
 
 RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o) {
@@ -37,7 +62,8 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
   c.best = m;
   const double most = runs[c.best].match_fraction;
   for (std::size_t k = 0; k < runs.size(); ++k)
-    if (runs[k].failure == FailureReason::kNone && runs[k].settled() && runs[k].match_fraction >= most - o.ambiguity_margin &&
+    if (runs[k].failure == FailureReason::kNone && !runs[k].rival_only && runs[k].settled() &&
+        runs[k].match_fraction >= most - o.ambiguity_margin &&
         costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
       c.best = k;
   const FineOutcome& fo = runs[c.best];

@@ -23,8 +23,16 @@ struct RunChoice {
   std::string ambiguity;  ///< non-empty: the message naming the rival run
 };
 
-/// The run without a hard failure that matched the largest fraction (runs.size() when none).
+/// The run without a hard failure that matched the largest fraction (runs.size() when none); runs
+/// marked rival_only are not candidates.
 std::size_t mostMatched(const std::vector<FineOutcome>& runs);
+
+/// How much more `b` matches than `a`, on the same points (McNemar's paired statistic): with
+/// n_a the points matched at a only and n_b at b only, (n_b - n_a) / sqrt(n_a + n_b), 0 when both
+/// match the same points. On a sweep with a few hundred points in view, matched fractions of 0.64
+/// and 0.67 are within noise (a roll alias of a simulated street matched more than the pose 1.1 deg
+/// from it, near the truth), while a corridor alias at 0.69 against 0.85 is far beyond it.
+double pairedMatchZ(const FineOutcome& a, const FineOutcome& b);
 
 /// Robust cost per residual of a run's last round (infinity without residuals).
 double costPerResidual(const FineOutcome& f);

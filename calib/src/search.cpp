@@ -78,6 +78,33 @@ std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const
       }
     }
   }
+  // The global step (probe.hpp): restarts from the best pose turned about each camera axis, again
+  // from a better pose when one turns up. A restart becomes a candidate for the result only when it
+  // matches significantly more than that pose (pairedMatchZ); the others stay as rivals.
+  for (int round = 0; round < o.global_rounds; ++round) {
+    const std::size_t centre = mostMatched(runs);
+    if (centre >= runs.size() || runs[centre].match_fraction >= o.global_below_fraction) break;
+    const Isometry3d T_centre = runs[centre].T;
+    const std::vector<Isometry3d> hyps = rotationHypotheses(T_centre, o);
+    bool better = false;
+    for (std::size_t k = 0; k < hyps.size(); ++k) {
+      runs.push_back(fineStage(views, pts, cameras, hyps[k], T_initial, o, ProgressFn()));
+      FineOutcome& h = runs.back();
+      match_s += h.match_s;
+      solve_s += h.solve_s;
+      const double z = h.failure == FailureReason::kNone ? pairedMatchZ(runs[centre], h) : 0.0;
+      h.rival_only = !(z >= o.global_min_z);
+      better = better || !h.rival_only;
+      std::ostringstream s;
+      s.precision(3);
+      s << "hypothesis " << round + 1 << "." << (k + 1) << " (" << rotationErrorDeg(hyps[k], T_centre)
+        << " deg about camera " << "xyz"[(k / 2) % 3] << "): " << summary(h) << ", ends "
+        << rotationErrorDeg(h.T, T_centre) << " deg / " << translationErrorCm(h.T, T_centre) << " cm off the best";
+      if (h.failure == FailureReason::kNone) s << ", paired z " << z << (h.rival_only ? "" : " (better)");
+      say(s.str());
+    }
+    if (!better) break;  // nothing significantly better: the neighbourhood is searched
+  }
   // The run that explains the most visible edges, or about as many with a clearly tighter fit
   // (run_choice.hpp); the first one when all stopped early.
   const RunChoice choice = chooseRun(runs, o);

@@ -91,3 +91,51 @@ TEST(RunChoice, ReportsHowFarTheRunsThatFitAboutAsWellLie) {
   EXPECT_EQ(equallyGoodSpread({runs[0]}, 0, o).runs, 0);
   EXPECT_EQ(equallyGoodSpread(runs, 9, o).runs, 0);
 }
+
+namespace {
+
+// Matches of points `first`..`last - 1` (one view).
+MatchResult matchedPoints(int first, int last) {
+  MatchResult m;
+  for (int i = first; i < last; ++i) {
+    EdgeMatch e;
+    e.point = i;
+    m.matches.push_back(e);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(RunChoice, PairedMatchZCountsOnlyThePointsMatchedAtOneRunAlone) {
+  FineOutcome a = run(0.0, 0.0, 0.5, 0.3), b = run(1.0, 0.0, 0.5, 0.3);
+  // Both match points 0..99; b also 100..115, a also 116..119 (and 116 twice: counted once):
+  // (16 - 4) / sqrt(20).
+  a.matches = {matchedPoints(0, 100)};
+  for (int i : {116, 116, 117, 118, 119}) a.matches[0].matches.push_back(matchedPoints(i, i + 1).matches[0]);
+  b.matches = {matchedPoints(0, 116)};
+  EXPECT_NEAR(pairedMatchZ(a, b), 12.0 / std::sqrt(20.0), 1e-12);
+  EXPECT_NEAR(pairedMatchZ(b, a), -12.0 / std::sqrt(20.0), 1e-12);
+  EXPECT_EQ(pairedMatchZ(a, a), 0.0);
+  // The same counts matter more when the runs disagree on fewer points: 1000 common points and
+  // 30 more at b change nothing in the fractions' noise but are z = 5.5 on the pair.
+  FineOutcome c = run(0.0, 0.0, 0.5, 0.3), d = run(1.0, 0.0, 0.5, 0.3);
+  c.matches = {matchedPoints(0, 1000)};
+  d.matches = {matchedPoints(0, 1030)};
+  EXPECT_NEAR(pairedMatchZ(c, d), std::sqrt(30.0), 1e-12);
+}
+
+TEST(RunChoice, ARivalOnlyRunNeverWinsButStillMakesTheResultAmbiguous) {
+  const CalibratorOptions o;
+  std::vector<FineOutcome> runs{run(0.0, 0.0, 0.643, 0.3), run(1.18, 6.6, 0.672, 0.3)};
+  EXPECT_EQ(chooseRun(runs, o).best, 1u) << "premise: the most matched run wins";
+  runs[1].rival_only = true;  // a global-step restart not significantly better (a roll alias)
+  EXPECT_EQ(mostMatched(runs), 0u);
+  const RunChoice c = chooseRun(runs, o);
+  EXPECT_EQ(c.best, 0u);
+  EXPECT_NE(c.ambiguity.find("two alignments fit about equally well"), std::string::npos) << c.ambiguity;
+  EXPECT_EQ(equallyGoodSpread(runs, 0, o).runs, 1);
+  // A rival-only run with a much tighter fit within the margin does not take over either.
+  runs[1].final_cost = 0.1 * 100.0;
+  EXPECT_EQ(chooseRun(runs, o).best, 0u);
+}

@@ -79,6 +79,17 @@ struct CalibratorOptions {
   /// truth from 25 cm; on the shared real sweeps the relaxed profile's two accepts over 2 deg went.
   double probe_translation_cm = 25.0;
   double probe_rotation_deg = 2.0;
+  /// The global step (probe.hpp): the fine stage again from the best pose turned this far, and a
+  /// third as far, about each camera axis, both ways (degrees, 0: off); repeated from a better
+  /// pose when one is found, global_rounds times at most. Only when the best run so far matched
+  /// under global_below_fraction of the visible edge points: the right pose of a 30 s Livox capture
+  /// matches 0.70-0.95 and needs none of it (each start costs a fine-stage run, about 0.7 s there).
+  double global_rotation_deg = 1.5;
+  int global_rounds = 2;
+  double global_below_fraction = 0.75;
+  /// A restart of the global step replaces the best pose only when it matches more points by this
+  /// paired z (run_choice.hpp, pairedMatchZ); otherwise it is kept as a rival only.
+  double global_min_z = 2.0;
   double ambiguity_rotation_deg = 0.3;     ///< starts/results closer than this (and the next) count as one pose
   double ambiguity_translation_cm = 3.0;
   double ambiguity_margin = 0.03;          ///< another pose within this matched fraction of the best: kAmbiguous ...
