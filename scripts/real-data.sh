@@ -2,8 +2,8 @@
 # The real-capture study of docs/real-data.md. Each shared capture (scenes/real/*) is calibrated from
 # its reference extrinsic (seed 0) and from 10 starts perturbed by exactly 3 deg / 10 cm (seeds 1-10):
 #  - "default": the options of scenes/real/config.yaml;
-#  - "relaxed": the same plus the single-sweep bounds of scenes/real/single-sweep-relaxed.yaml;
-#  - "paint": the relaxed options, intensity (paint) edges only, from the reference.
+#  - "single": the same plus the single-sweep verdict profile of scenes/real/single-sweep.yaml;
+#  - "paint": the single-sweep options, intensity (paint) edges only, from the reference.
 # Prints one line per run; results in OUT/<pass>/<capture>/<seed>/.
 # Usage: scripts/real-data.sh [OUT]   (needs ../shared/data/real next to the clone, and a build)
 set -uo pipefail
@@ -12,7 +12,7 @@ out=${1:-out/real-data}
 bin=build/tools/mfcalib
 [ -x "$bin" ] || { echo "real-data.sh: build first (scripts/build.sh): $bin not found" >&2; exit 1; }
 mkdir -p "$out"
-cat scenes/real/config.yaml scenes/real/single-sweep-relaxed.yaml > "$out/relaxed.yaml"
+cat scenes/real/config.yaml scenes/real/single-sweep.yaml > "$out/single.yaml"
 run() {  # pass capture seed args...
   local pass=$1 cap=$2 seed=$3
   shift 3
@@ -40,14 +40,14 @@ for cap in road-a road-b; do
     echo "real-data.sh: scenes/real/$cap: the shared capture is not readable (is ../shared/data/real present?)" >&2
     exit 1
   fi
-  for pass in default relaxed; do
+  for pass in default single; do
     cfg=scenes/real/config.yaml
-    [ "$pass" = relaxed ] && cfg="$out/relaxed.yaml"
+    [ "$pass" = single ] && cfg="$out/single.yaml"
     for seed in 0 1 2 3 4 5 6 7 8 9 10; do
       args=(--config "$cfg")
       [ "$seed" != 0 ] && args+=(--perturb-deg 3 --perturb-cm 10 --seed "$seed")
       run "$pass" "$cap" "$seed" "${args[@]}"
     done
   done
-  run paint "$cap" 0 --config "$out/relaxed.yaml" --edges int
+  run paint "$cap" 0 --config "$out/single.yaml" --edges int
 done

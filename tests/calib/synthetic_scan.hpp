@@ -57,6 +57,21 @@ inline bool castRay(const std::vector<Rect>& scene, const Eigen::Vector3d& dir, 
   return std::isfinite(t_hit);
 }
 
+/// A spinning LiDAR over +-40 deg of azimuth at 0.2 deg steps, `rings` rings between el_min_deg
+/// and el_max_deg, 1 cm range noise.
+inline ScanSpec spinningScan(int rings, double el_min_deg, double el_max_deg) {
+  ScanSpec s;
+  s.rings = rings;
+  s.el_min_deg = el_min_deg;
+  s.el_max_deg = el_max_deg;
+  s.az_min_deg = -40;
+  s.az_max_deg = 40;
+  s.step_deg = 0.2;
+  s.range_sigma = 0.01;
+  s.intensity_sigma = 1.0;
+  return s;
+}
+
 inline PointCloud scan(const std::vector<Rect>& scene, const ScanSpec& s) {
   PointCloud cloud;
   std::mt19937 rng(s.seed);

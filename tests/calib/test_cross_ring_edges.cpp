@@ -25,18 +25,7 @@ std::vector<test::Rect> scene() {
   return {road, box, wall};
 }
 
-test::ScanSpec spinning() {
-  test::ScanSpec s;
-  s.rings = 60;  // 0.27 deg apart
-  s.el_min_deg = -12;
-  s.el_max_deg = 4;
-  s.az_min_deg = -40;
-  s.az_max_deg = 40;
-  s.step_deg = 0.2;
-  s.range_sigma = 0.01;
-  s.intensity_sigma = 1.0;
-  return s;
-}
+test::ScanSpec spinning() { return test::spinningScan(60, -12, 4); }
 
 LidarEdgeOptions options(bool cross) {
   LidarEdgeOptions o;

@@ -23,18 +23,7 @@ std::vector<test::Rect> roadScene() {
   return {road, pole, wall};
 }
 
-test::ScanSpec spinning() {
-  test::ScanSpec s;
-  s.rings = 40;
-  s.el_min_deg = -20;
-  s.el_max_deg = 6;
-  s.az_min_deg = -40;
-  s.az_max_deg = 40;
-  s.step_deg = 0.2;
-  s.range_sigma = 0.01;
-  s.intensity_sigma = 1.0;
-  return s;
-}
+test::ScanSpec spinning() { return test::spinningScan(40, -20, 6); }
 
 LidarEdgeOptions sphericalOnly() {
   LidarEdgeOptions o;

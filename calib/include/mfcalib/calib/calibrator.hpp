@@ -56,7 +56,7 @@ struct CalibratorOptions {
   /// stays within max_sigma_rotation_deg and whose translation 1-sigma stays under this, does not
   /// fail the run: it is reported as weakly determined, with its 1-sigma (result.json
   /// `weakly_determined`, and the summary). For single sweeps of a spinning LiDAR, whose forward
-  /// translation one sweep barely observes (scenes/real/config.yaml sets 10).
+  /// translation one sweep barely observes (scenes/real/single-sweep.yaml sets 2).
   double weak_sigma_translation_cm = 0.0;
   double max_jump_rotation_deg = 15.0;     ///< farther from the initial guess: kDiverged
   /// A CAD guess is rarely more than 10-20 cm off; a result farther than this from the guess means
@@ -82,8 +82,9 @@ struct CalibratorOptions {
   /// The global step (probe.hpp): the fine stage again from the best pose turned this far, and a
   /// third as far, about each camera axis, both ways (degrees, 0: off); repeated from a better
   /// pose when one is found, global_rounds times at most. Only when the best run so far matched
-  /// under global_below_fraction of the visible edge points: the right pose of a 30 s Livox capture
-  /// matches 0.70-0.95 and needs none of it (each start costs a fine-stage run, about 0.7 s there).
+  /// under global_below_fraction of the visible edge points: the right pose of most 30 s Livox
+  /// captures matches more (0.78-0.87) and skips it; each restart costs a fine-stage run, about
+  /// 0.4 s there (open, which matches 0.74: 12.4 s instead of 7.6 s).
   double global_rotation_deg = 1.5;
   int global_rounds = 2;
   double global_below_fraction = 0.75;

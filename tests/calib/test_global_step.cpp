@@ -1,0 +1,53 @@
+// The global step's restarts (calib/src/probe.hpp, rotationHypotheses): the best pose turned by
+// global_rotation_deg and a third of it about each camera axis, both ways, and nothing when off.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "../../calib/src/probe.hpp"
+#include "mfcalib/core/metrics.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::calib;
+
+TEST(GlobalStep, TurnsTheBestPoseAboutEachCameraAxisBothWaysAtTwoAngles) {
+  Isometry3d best = Isometry3d::Identity();
+  best.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  best.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+  CalibratorOptions o;
+  o.global_rotation_deg = 1.5;
+  const std::vector<Isometry3d> h = rotationHypotheses(best, o);
+  ASSERT_EQ(h.size(), 12u);
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    const double angle = k < 6 ? 0.5 : 1.5;
+    EXPECT_NEAR(rotationErrorDeg(h[k], best), angle, 1e-9) << k;
+    // A left perturbation: about the camera axis k / 2 % 3, in the camera frame.
+    const Eigen::AngleAxisd d(h[k].linear() * best.linear().transpose());
+    const int axis = static_cast<int>(k / 2 % 3);
+    EXPECT_NEAR(std::abs(d.axis()[axis]), 1.0, 1e-9) << k;
+    // Both ways: consecutive restarts turn opposite ways.
+    if (k % 2 == 1) {
+      const Eigen::AngleAxisd prev(h[k - 1].linear() * best.linear().transpose());
+      EXPECT_LT((prev.angle() * prev.axis()).dot(d.angle() * d.axis()), 0.0) << k;
+    }
+  }
+  o.global_rotation_deg = 0.0;
+  EXPECT_TRUE(rotationHypotheses(best, o).empty());
+}
+
+TEST(GlobalStep, OptionsAreChecked) {
+  CalibratorOptions o;
+  o.global_rotation_deg = -1.0;
+  EXPECT_THROW(o.check(), std::exception);
+  o = CalibratorOptions{};
+  o.global_rounds = 11;
+  EXPECT_THROW(o.check(), std::exception);
+  o = CalibratorOptions{};
+  o.global_min_z = -0.5;
+  EXPECT_THROW(o.check(), std::exception);
+  o = CalibratorOptions{};
+  o.global_below_fraction = 1.5;
+  EXPECT_THROW(o.check(), std::exception);
+  EXPECT_NO_THROW(CalibratorOptions{}.check());
+}
