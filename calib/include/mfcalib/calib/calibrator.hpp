@@ -84,7 +84,7 @@ struct CalibratorOptions {
   /// pose when one is found, global_rounds times at most. Only when the best run so far matched
   /// under global_below_fraction of the visible edge points: the right pose of most 30 s Livox
   /// captures matches more (0.78-0.87) and skips it; each restart costs a fine-stage run, about
-  /// 0.4 s there (open, which matches 0.74: 12.4 s instead of 7.6 s).
+  /// 0.1-0.2 s there (open, which matches 0.74: 6.8 s end to end instead of 5.2 s).
   double global_rotation_deg = 1.5;
   int global_rounds = 2;
   double global_below_fraction = 0.75;
