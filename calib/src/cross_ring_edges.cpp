@@ -6,20 +6,7 @@
 #include <limits>
 
 namespace mfcalib::calib {
-namespace {
-
-struct Rows {
-  const SphericalImage& img;
-  const RingEdgeOptions& o;
-  std::vector<double> elevation;  ///< per row: mean elevation of its returns (rad), NaN when empty
-
-  bool filled(int c, int r) const { return c >= 0 && c < img.width && img.filled(img.pixel(c, r)); }
-  Eigen::Vector3d P(int c, int r) const { return img.fg_centroid[img.pixel(c, r)].cast<double>(); }
-  double R(int c, int r) const { return img.min_range[img.pixel(c, r)]; }
-  double jump(double r) const { return std::max(o.jump_min, o.jump_relative * r); }
-};
-
-std::vector<double> rowElevations(const SphericalImage& img) {
+std::vector<double> ringRowElevations(const SphericalImage& img) {
   std::vector<double> el(img.height, std::nan(""));
   for (int r = 0; r < img.height; ++r) {
     double sum = 0.0;
@@ -36,17 +23,28 @@ std::vector<double> rowElevations(const SphericalImage& img) {
   return el;
 }
 
-// Distance of b from the foreground surface through c (the ring on the far side) and a, in the
-// vertical plane of the bearing (horizontal distance, height). Measured across the surface, not
-// along the ray: on the ground, seen at a few degrees, a range along the ray would swing by metres
-// with centimetres of height noise.
-double offSurface(const Eigen::Vector3d& a, const Eigen::Vector3d& c, const Eigen::Vector3d& b) {
+// Measured across the surface, not along the ray: on the ground, seen at a few degrees, a range
+// along the ray would swing by metres with centimetres of height noise.
+double offRingSurface(const Eigen::Vector3d& a, const Eigen::Vector3d& c, const Eigen::Vector3d& b) {
   const Eigen::Vector2d A(std::hypot(a.x(), a.y()), a.z()), C(std::hypot(c.x(), c.y()), c.z()),
       B(std::hypot(b.x(), b.y()), b.z());
   const Eigen::Vector2d u = A - C, v = B - C;
   if (u.norm() < 1e-9) return v.norm();
   return std::abs(u.x() * v.y() - u.y() * v.x()) / u.norm();
 }
+
+namespace {
+
+struct Rows {
+  const SphericalImage& img;
+  const RingEdgeOptions& o;
+  std::vector<double> elevation;  ///< per row: mean elevation of its returns (rad), NaN when empty
+
+  bool filled(int c, int r) const { return c >= 0 && c < img.width && img.filled(img.pixel(c, r)); }
+  Eigen::Vector3d P(int c, int r) const { return img.fg_centroid[img.pixel(c, r)].cast<double>(); }
+  double R(int c, int r) const { return img.min_range[img.pixel(c, r)]; }
+  double jump(double r) const { return std::max(o.jump_min, o.jump_relative * r); }
+};
 
 // Column c of row r is a candidate against row r2 = r + step: 0 no, 1 background, 2 sky.
 int classify(const Rows& g, int c, int r, int step, double* bg_range, double* bg_intensity, double* bg_el) {
@@ -85,7 +83,7 @@ int classify(const Rows& g, int c, int r, int step, double* bg_range, double* bg
     if (c3 < 0 && r3 >= 0 && r3 < g.img.height && g.filled(c + dc, r3)) c3 = c + dc;
   if (c3 < 0) return 0;
   if (g.R(c3, r3) - Ra <= g.jump(Ra) &&
-      offSurface(a, g.P(c3, r3), b) <= g.o.cross_surface_m + g.o.cross_surface_relative * Ra)
+      offRingSurface(a, g.P(c3, r3), b) <= g.o.cross_surface_m + g.o.cross_surface_relative * Ra)
     return 0;
   *bg_range = far / filled;
   *bg_intensity = far_i / filled;
@@ -148,7 +146,7 @@ std::vector<LidarEdgePoint> extractCrossRingEdges(const SphericalImage& img, con
                                                   float iscale, std::size_t* candidates) {
   std::vector<LidarEdgePoint> out;
   if (!o.cross_edges || img.grid != ImageGrid::kRing) return out;
-  const Rows g{img, o, rowElevations(img)};
+  const Rows g{img, o, ringRowElevations(img)};
   const double max_gap = o.cross_max_spacing_deg * M_PI / 180.0;
   for (int r = 0; r < img.height; ++r) {
     for (int step : {-1, +1}) {

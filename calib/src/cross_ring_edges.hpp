@@ -32,6 +32,13 @@
 
 namespace mfcalib::calib {
 
+/// Per row of a ring-grid image: the mean elevation of its returns (rad), NaN for an empty row.
+std::vector<double> ringRowElevations(const SphericalImage& img);
+
+/// Distance of b from the surface through c and a (m), in the vertical plane of the bearing
+/// (horizontal distance, height): 0 when b continues the surface the rings of c and a lie on.
+double offRingSurface(const Eigen::Vector3d& a, const Eigen::Vector3d& c, const Eigen::Vector3d& b);
+
 /// Depth edges across rings of a ring-grid image (options in RingEdgeOptions, cross_*). Adds the
 /// number of candidate columns before the run test to *candidates when given.
 std::vector<LidarEdgePoint> extractCrossRingEdges(const SphericalImage& img, const RingEdgeOptions& options,

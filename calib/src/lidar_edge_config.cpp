@@ -104,6 +104,8 @@ void bindAll(LidarEdgeOptions& o, F&& f) {
   f("spherical.ring.cross_stride", rg.cross_stride);
   f("spherical.ring.cross_surface_m", rg.cross_surface_m);
   f("spherical.ring.cross_surface_relative", rg.cross_surface_relative);
+  f("spherical.ring.cross_paint", rg.cross_paint);
+  f("spherical.ring.cross_paint_max_spacing_deg", rg.cross_paint_max_spacing_deg);
   f("spherical.min_component_px", sp.min_component_px);
   f("spherical.tangent_window_px", sp.tangent_window_px);
   f("spherical.border_margin_px", sp.border_margin_px);

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "cross_ring_edges.hpp"
+#include "cross_ring_paint.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
@@ -38,6 +39,8 @@ void RingEdgeOptions::check() const {
   if (cross_stride < 1 || cross_stride > 50) throw Error(who, "cross_stride must be in [1, 50]");
   if (!(cross_surface_m > 0.0) || !(cross_surface_relative >= 0.0))
     throw Error(who, "need cross_surface_m > 0 m and cross_surface_relative >= 0");
+  if (!(cross_paint_max_spacing_deg > 0.0 && cross_paint_max_spacing_deg <= 5.0))
+    throw Error(who, "cross_paint_max_spacing_deg must be in (0, 5] degrees");
 }
 
 namespace {
@@ -323,6 +326,11 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
     const std::vector<LidarEdgePoint> cross = extractCrossRingEdges(img, o, iscale, &st.cross_candidates);
     st.cross_points = cross.size();
     out_depth.insert(out_depth.end(), cross.begin(), cross.end());
+  }
+  if (paint) {
+    const std::vector<LidarEdgePoint> cross = extractCrossRingPaint(img, o, iscale, &st.cross_paint_candidates);
+    st.cross_paint_points = cross.size();
+    out_paint.insert(out_paint.end(), cross.begin(), cross.end());
   }
   st.depth_points = out_depth.size();
   st.paint_points = out_paint.size();

@@ -1,8 +1,10 @@
 // The calibrator on the shared real captures (docs/real-data.md): single sweeps of a 64-ring spinning
-// LiDAR, with the owner's reference extrinsic. Today no run on them converges (the accuracy
-// target is not met), so what is asserted is honesty: from a perturbed start the calibrator either
-// says "not converged" with a reason, or converges within the bound of 0.5 deg / 10 cm of the
-// reference; it never returns its start as a result. Skipped when ../shared is absent.
+// LiDAR, with the owner's reference extrinsic. With the default options no run on them says
+// "converged" (one sweep leaves the translation's 1-sigma over the default bound), so what is
+// asserted is honesty: from a perturbed start the calibrator either says "not converged" with a
+// reason, or converges within the bound of 0.5 deg / 10 cm of the reference; it never returns
+// its start as a result. On road-b its pose must also end within that bound, converged or not.
+// Skipped when ../shared is absent.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -17,14 +19,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void expectHonest(const std::string& name, std::uint64_t seed) {
+// The run's pose (the result, or the last pose of a refused run) against the reference.
+PoseError expectHonest(const std::string& name, std::uint64_t seed) {
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real" / name;
-  const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
-  if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
   calib::PipelineOptions o;
   calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
-  ASSERT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
+  EXPECT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
+  if (!c.ground_truth) return {};
   const Isometry3d T_ref = c.ground_truth->T_camera_lidar;
   const Isometry3d T0 = applyPerturbation(T_ref, makePerturbation(3.0, 0.10, seed));
   const calib::PipelineRun run = calib::runPipeline({c}, T0, o);
@@ -40,19 +42,32 @@ void expectHonest(const std::string& name, std::uint64_t seed) {
     EXPECT_NE(r.failure, calib::FailureReason::kNone);
     EXPECT_FALSE(r.reason.empty());
   }
+  return poseError(r.T_camera_lidar, T_ref);
 }
+
+bool sharedDataPresent() { return fs::exists(fs::path(MFCALIB_SHARED_DIR) / "data/real"); }
 
 }  // namespace
 
-TEST(RealCaptures, RoadBFromAPerturbedStartIsHonest) { expectHonest("road-b", 1); }
+// Seed 1 is the start that ended 1.17 deg / 13.9 cm off before the paint edges across rings
+// (docs/real-data.md); since then every start ends within 0.26 deg / 7.4 cm.
+TEST(RealCaptures, RoadBFromAPerturbedStartIsHonestAndEndsWithinTheBound) {
+  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
+  const PoseError e = expectHonest("road-b", 1);
+  EXPECT_LT(e.rotation_deg, 0.5);
+  EXPECT_LT(e.translation_cm, 10.0);
+}
 
-TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) { expectHonest("road-a", 1); }
+TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) {
+  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
+  expectHonest("road-a", 1);
+}
 
 TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
-  // Started at the reference, road-b's fine-stage runs (starts and probes) end at poses that match
-  // about as many edge points over some 8 cm along the camera's y (down) axis, coupled with pitch,
-  // where the Hessian claims about 0.9 cm (23 cm and 1.3 cm before the edges across rings). The result must say so (equally_good_runs), not only
-  // give the Hessian's 1-sigma.
+  // Started at the reference, road-b's fine-stage runs (starts, probes, global-step restarts) end at
+  // poses that match about as many edge points up to 0.86 deg (mostly about the camera axis) and
+  // 4 cm away, where the Hessian claims 0.3-0.6 cm and 0.02 deg (before the edges across rings, 23 cm
+  // along y). The result must say so (equally_good_runs), not only give the Hessian's 1-sigma.
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b";
   const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
   if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
@@ -63,8 +78,8 @@ TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   const calib::CalibrationResult r = calib::runPipeline({c}, c.ground_truth->T_camera_lidar, o).result;
   ASSERT_GT(r.equally_good_runs, 0) << r.reason;
   int widest = 0;
-  r.equally_good_translation_cm.maxCoeff(&widest);
-  EXPECT_EQ(widest, 1) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
-  EXPECT_GT(r.equally_good_translation_cm.y(), 5.0);
-  EXPECT_GT(r.equally_good_translation_cm.y(), 3.0 * r.sigma_translation_cm.y());
+  const double spread = r.equally_good_translation_cm.maxCoeff(&widest);
+  EXPECT_GT(spread, 3.0) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
+  EXPECT_GT(spread, 3.0 * r.sigma_translation_cm[widest]) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
+  EXPECT_GT(r.equally_good_rotation_deg, 0.3);
 }

@@ -68,6 +68,11 @@ struct RingEdgeOptions {
   /// range), across the surface) continues it (the ground's next ring) and is no edge
   double cross_surface_m = 0.2;
   double cross_surface_relative = 0.005;
+  /// Paint edges across rings (cross_ring_paint.hpp): the boundaries that run along the rings (a
+  /// zebra stripe's ends, stop lines), with the paint thresholds above, on ring pairs at most
+  /// cross_paint_max_spacing_deg apart (the boundary's elevation is only known to half of that).
+  bool cross_paint = true;
+  double cross_paint_max_spacing_deg = 0.25;
   void check() const;             ///< throws mfcalib::Error
 };
 
@@ -75,6 +80,7 @@ struct RingEdgeStats {
   std::size_t depth_candidates = 0, paint_candidates = 0;  ///< before confirmation
   std::size_t depth_points = 0, paint_points = 0;
   std::size_t cross_candidates = 0, cross_points = 0;  ///< across rings (included in depth_points)
+  std::size_t cross_paint_candidates = 0, cross_paint_points = 0;  ///< paint across rings (in paint_points)
 };
 
 /// Edges of a ring-grid image (img.grid == kRing). Depth edges first, then paint edges, each in
