@@ -30,6 +30,8 @@ void CalibratorOptions::check() const {
     throw Error("calibrator: converge_sigma_fraction must be in [0, 1)");
   if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0))
     throw Error("calibrator: converge_cycle_sigma must be in [0, 3]");
+  if (converge_cycle_rounds < 2 || converge_cycle_rounds > 20)
+    throw Error("calibrator: converge_cycle_rounds must be in [2, 20]");
   if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
   if (!(probe_translation_cm >= 0.0 && probe_translation_cm <= 100.0) || !(probe_rotation_deg >= 0.0 && probe_rotation_deg <= 15.0))
     throw Error("calibrator: probe_translation_cm must be in [0, 100] and probe_rotation_deg in [0, 15]");

@@ -80,6 +80,7 @@ void bindAll(CalibratorOptions& o, F&& f) {
   f("converge_translation_cm", o.converge_translation_cm);
   f("converge_sigma_fraction", o.converge_sigma_fraction);
   f("converge_cycle_sigma", o.converge_cycle_sigma);
+  f("converge_cycle_rounds", o.converge_cycle_rounds);
   f("max_points_per_type", o.max_points_per_type);
   f("min_edge_points", o.min_edge_points);
   f("min_image_edge_pixels", o.min_image_edge_pixels);

@@ -75,6 +75,16 @@ std::string num(double v) {
 }
 }  // namespace
 
+int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>& previous, const Isometry3d& T,
+                int longest, double rotation_deg, double translation_cm) {
+  const int n = static_cast<int>(previous.size());
+  for (int back = 2; back <= longest && back <= n; ++back) {
+    const Isometry3d& Tb = previous[static_cast<std::size_t>(n - back)];
+    if (rotationErrorDeg(T, Tb) < rotation_deg && translationErrorCm(T, Tb) < translation_cm) return back;
+  }
+  return 0;
+}
+
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
                       const CalibratorOptions& o, const std::function<void(const std::string&)>& say) {
@@ -154,15 +164,13 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
           f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
         break;
       }
-      // A small cycle: the matches flip between two or three sets and the pose comes back to where
-      // it was, each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg /
-      // 0.04 cm back and forth for 20 rounds, 0.37 sigma). A large cycle (a real single spinning
-      // sweep jumping 0.06 deg / 2 cm back and forth, 1.2 sigma) has not settled.
-      bool cycle = false;
-      for (std::size_t back = 2; back <= 3 && back <= final_poses.size() && !cycle; ++back) {
-        const Isometry3d& Tb = final_poses[final_poses.size() - back];
-        cycle = rotationErrorDeg(f.T, Tb) < o.converge_rotation_deg && translationErrorCm(f.T, Tb) < o.converge_translation_cm;
-      }
+      // A small cycle: the matches flip between a few sets and the pose comes back to where it was,
+      // each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg / 0.04 cm
+      // back and forth for 20 rounds, 0.37 sigma; on road-b a period of 5 rounds, 0.16 cm steps).
+      // A large cycle (a real single spinning sweep jumping 0.06 deg / 2 cm back and forth, 1.2
+      // sigma) has not settled.
+      const bool cycle =
+          cyclePeriod(final_poses, f.T, o.converge_cycle_rounds, o.converge_rotation_deg, o.converge_translation_cm) > 0;
       final_poses.push_back(f.T);
       if (cycle && step < o.converge_cycle_sigma) {
           f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +

@@ -40,6 +40,12 @@ std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchRe
 /// "matched fraction 0.735 (dc 0.80, dd 0.70, int 0.72)" for progress lines.
 std::string describeMatchFraction(const std::vector<MatchResult>& matches);
 
+/// The matches cycle when the pose T comes back to within rotation_deg / translation_cm of where it
+/// was 2 to `longest` rounds before (`previous`: the poses of the earlier rounds, oldest first).
+/// Returns that number of rounds (the period), or 0.
+int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>& previous, const Isometry3d& T,
+                int longest, double rotation_deg, double translation_cm);
+
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
                       const CalibratorOptions& options, const std::function<void(const std::string&)>& say);

@@ -42,9 +42,11 @@ struct CalibratorOptions {
   /// direction the matches change a little every round and the pose creeps by hundredths of its
   /// uncertainty without ever meeting the absolute bounds.
   double converge_sigma_fraction = 0.05;
-  /// A pose that comes back (within the absolute bounds) to where it was 2-3 rounds before, by
-  /// steps under this many of its 1-sigma, has settled too: the matches cycle. 0: off.
+  /// A pose that comes back (within the absolute bounds) to where it was 2 to converge_cycle_rounds
+  /// rounds before, by steps under this many of its 1-sigma, has settled too: the matches cycle.
+  /// 0: off. Measured periods: 2-3 rounds on the simulated street, 5 on road-b (docs/real-data.md).
   double converge_cycle_sigma = 0.5;
+  int converge_cycle_rounds = 6;
   std::size_t max_points_per_type = 15000; ///< per capture, evenly subsampled for matching and solving
 
   std::size_t min_edge_points = 100;       ///< fewer LiDAR edge points (all used types): kTooFewEdges
