@@ -153,10 +153,17 @@ Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::
     static const char* names[6] = {"rotation x", "rotation y", "rotation z", "translation x", "translation y", "translation z"};
     int main_axis = 0;
     r.worst_direction.cwiseAbs().maxCoeff(&main_axis);
-    return {FailureReason::kUnconstrained,
-            "the scene does not constrain the pose: along a direction dominated by " + std::string(names[main_axis]) +
-                " the 1-sigma is " + fmt(r.worst_direction_ratio) + "x the bound (" + fmt(o.max_sigma_rotation_deg) + " deg / " +
-                fmt(o.max_sigma_translation_cm) + " cm)"};
+    std::string why = "the scene does not constrain the pose: along a direction dominated by " + std::string(names[main_axis]) +
+                      " the 1-sigma is " + fmt(r.worst_direction_ratio) + "x the bound (" + fmt(o.max_sigma_rotation_deg) +
+                      " deg / " + fmt(o.max_sigma_translation_cm) + " cm)";
+    // A translation held too weakly (one sweep of a spinning LiDAR, docs/real-data.md) is worth its
+    // number, and the way on. Not "accept it as weakly determined": the degenerate scene's 1.6x
+    // comes with a pose 9 cm off (validation.md).
+    const Vector6d w = r.worst_direction;
+    if (w.tail<3>().squaredNorm() > 0.5)
+      why += "; its translation 1-sigma is " + fmt(r.worst_direction_ratio * w.tail<3>().norm() * o.max_sigma_translation_cm) +
+             " cm: captures of the rig in other places, calibrated together (mfcalib calibrate CAP1 CAP2 ...), hold it better";
+    return {FailureReason::kUnconstrained, why};
   }
   if (r.match_fraction < o.min_match_fraction)
     return {FailureReason::kPoorFit, "only " + fmt(100.0 * r.match_fraction, 3) + "% of the LiDAR edge points in view match an image edge (need " +
