@@ -2,8 +2,8 @@
 # The overlay figures of docs/real-data.md (docs/figures/real/), from the shared real captures:
 #  - road-a: the edges at the reference next to the single-sweep run's last pose (from the reference);
 #  - road-b: the zebra crossing, the car and the fences at the reference next to the single-sweep
-#    result (from the reference), and a crop around the yellow centre line, at the reference next
-#    to the paint-only run's last pose.
+#    run's last pose (from the reference), and a crop around the yellow centre line, at the
+#    reference next to the paint-only run's last pose.
 # The images are reduced derivatives of the OpenCalib captures (Apache-2.0, see
 # ../shared/data/real/README.md). Needs a build, ../shared/data/real and oiiotool (openimageio-tools).
 # Usage: scripts/real-overlays.sh [WORK_DIR]

@@ -35,19 +35,8 @@ double offRingSurface(const Eigen::Vector3d& a, const Eigen::Vector3d& c, const 
 
 namespace {
 
-struct Rows {
-  const SphericalImage& img;
-  const RingEdgeOptions& o;
-  std::vector<double> elevation;  ///< per row: mean elevation of its returns (rad), NaN when empty
-
-  bool filled(int c, int r) const { return c >= 0 && c < img.width && img.filled(img.pixel(c, r)); }
-  Eigen::Vector3d P(int c, int r) const { return img.fg_centroid[img.pixel(c, r)].cast<double>(); }
-  double R(int c, int r) const { return img.min_range[img.pixel(c, r)]; }
-  double jump(double r) const { return std::max(o.jump_min, o.jump_relative * r); }
-};
-
 // Column c of row r is a candidate against row r2 = r + step: 0 no, 1 background, 2 sky.
-int classify(const Rows& g, int c, int r, int step, double* bg_range, double* bg_intensity, double* bg_el) {
+int classify(const RingGrid& g, const std::vector<double>& elevation, int c, int r, int step, double* bg_range, double* bg_intensity, double* bg_el) {
   const int r2 = r + step, r3 = r - step;
   const double Ra = g.R(c, r);
   int filled = 0;
@@ -60,17 +49,17 @@ int classify(const Rows& g, int c, int r, int step, double* bg_range, double* bg
     ++filled;
     if (nearest_c < 0 || dc == 0) nearest_c = c + dc;
     far += rb;
-    far_i += g.img.intensity[g.img.pixel(c + dc, r2)];
+    far_i += g.I(c + dc, r2);
   }
   const Eigen::Vector3d a = g.P(c, r);
   if (filled == 0) {
     // Sky: only above the foreground, and above the elevation below which a dark or far surface may
     // give no return.
-    if (step > 0 || std::isnan(g.elevation[r2])) return 0;
+    if (step > 0 || std::isnan(elevation[r2])) return 0;
     if (a.z() < std::sin(g.o.sky_min_elevation_deg * M_PI / 180.0) * a.norm()) return 0;
     *bg_range = 0.0;
     *bg_intensity = 0.0;
-    *bg_el = g.elevation[r2];
+    *bg_el = elevation[r2];
     return 2;
   }
   const Eigen::Vector3d b = g.P(nearest_c, r2);
@@ -78,13 +67,9 @@ int classify(const Rows& g, int c, int r, int step, double* bg_range, double* bg
   // return nearest to column c): on the ground the next ring is farther by metres but on that
   // surface, so no edge. A thin object (a lamp arm, a sign seen edge-on) has the far side
   // farther too. Without a return on the other side there is no telling: no edge.
-  int c3 = -1;
-  for (int dc : {0, -1, 1})
-    if (c3 < 0 && r3 >= 0 && r3 < g.img.height && g.filled(c + dc, r3)) c3 = c + dc;
+  const int c3 = g.nearest(c, r3);
   if (c3 < 0) return 0;
-  if (g.R(c3, r3) - Ra <= g.jump(Ra) &&
-      offRingSurface(a, g.P(c3, r3), b) <= g.o.cross_surface_m + g.o.cross_surface_relative * Ra)
-    return 0;
+  if (g.R(c3, r3) - Ra <= g.jump(Ra) && offRingSurface(a, g.P(c3, r3), b) <= g.surface(Ra)) return 0;
   *bg_range = far / filled;
   *bg_intensity = far_i / filled;
   *bg_el = std::atan2(b.z(), std::hypot(b.x(), b.y()));
@@ -97,8 +82,7 @@ struct Column {
 };
 
 // Emits the run's edge points when the run is long, smooth and straight enough.
-void emitRun(const Rows& g, int r, int step, const std::vector<Column>& run, float iscale,
-             std::vector<LidarEdgePoint>& out) {
+void emitRun(const RingGrid& g, int r, int step, const std::vector<Column>& run, std::vector<LidarEdgePoint>& out) {
   const RingEdgeOptions& o = g.o;
   if (static_cast<int>(run.size()) < o.cross_min_run) return;
   const Eigen::Vector3d e0 = g.P(run.front().c, r), e1 = g.P(run.back().c, r);
@@ -108,7 +92,7 @@ void emitRun(const Rows& g, int r, int step, const std::vector<Column>& run, flo
   for (const Column& k : run) {
     const Eigen::Vector3d p = g.P(k.c, r), v = p - e0;
     if ((v - v.dot(u) * u).norm() > o.line_tolerance + o.line_tolerance_relative * g.R(k.c, r)) return;  // not straight
-    fg_i += g.img.intensity[g.img.pixel(k.c, r)] * iscale;
+    fg_i += g.I(k.c, r);
   }
   fg_i /= static_cast<double>(run.size());
   const int n = static_cast<int>(run.size());
@@ -131,10 +115,10 @@ void emitRun(const Rows& g, int r, int step, const std::vector<Column>& run, flo
     Eigen::Vector3d d = u - u.dot(ray) * ray;
     if (d.norm() > 1e-9) e.direction = d.normalized();
     e.outward = step < 0 ? up : Eigen::Vector3d(-up);
-    e.intensity = g.img.intensity[g.img.pixel(col.c, r)] * iscale;
+    e.intensity = g.I(col.c, r);
     e.fg_intensity = fg_i;
     e.bg_range = col.bg_range;
-    e.bg_intensity = col.bg_intensity * iscale;
+    e.bg_intensity = col.bg_intensity;
     e.bg_absent = col.kind == 2;
     out.push_back(e);
   }
@@ -142,36 +126,35 @@ void emitRun(const Rows& g, int r, int step, const std::vector<Column>& run, flo
 
 }  // namespace
 
-std::vector<LidarEdgePoint> extractCrossRingEdges(const SphericalImage& img, const RingEdgeOptions& o,
-                                                  float iscale, std::size_t* candidates) {
+std::vector<LidarEdgePoint> extractCrossRingEdges(const RingGrid& g, const std::vector<double>& elevation) {
   std::vector<LidarEdgePoint> out;
+  const SphericalImage& img = g.img;
+  const RingEdgeOptions& o = g.o;
   if (!o.cross_edges || img.grid != ImageGrid::kRing) return out;
-  const Rows g{img, o, ringRowElevations(img)};
   const double max_gap = o.cross_max_spacing_deg * M_PI / 180.0;
   for (int r = 0; r < img.height; ++r) {
     for (int step : {-1, +1}) {
       const int r2 = r + step;
-      if (r2 < 0 || r2 >= img.height || std::isnan(g.elevation[r]) || std::isnan(g.elevation[r2])) continue;
-      if (std::abs(g.elevation[r] - g.elevation[r2]) > max_gap) continue;
+      if (r2 < 0 || r2 >= img.height || std::isnan(elevation[r]) || std::isnan(elevation[r2])) continue;
+      if (std::abs(elevation[r] - elevation[r2]) > max_gap) continue;
       std::vector<Column> run;
       int last_c = -1000;
       for (int c = 0; c < img.width; ++c) {
         if (!g.filled(c, r)) continue;
         Column col;
         col.c = c;
-        col.kind = classify(g, c, r, step, &col.bg_range, &col.bg_intensity, &col.bg_el);
-        if (col.kind && candidates) ++*candidates;
+        col.kind = classify(g, elevation, c, r, step, &col.bg_range, &col.bg_intensity, &col.bg_el);
         // A run continues over ring neighbours of one kind on one smooth surface.
         const bool continues = !run.empty() && col.kind == run.back().kind && c - last_c <= o.max_gap_px + 1 &&
-                               std::abs(g.R(c, r) - g.R(last_c, r)) <= std::max(o.smooth_min, o.smooth_relative * g.R(c, r));
+                               std::abs(g.R(c, r) - g.R(last_c, r)) <= g.smooth(g.R(c, r));
         if (!continues) {
-          emitRun(g, r, step, run, iscale, out);
+          emitRun(g, r, step, run, out);
           run.clear();
         }
         if (col.kind) run.push_back(col);
         last_c = c;
       }
-      emitRun(g, r, step, run, iscale, out);
+      emitRun(g, r, step, run, out);
     }
   }
   return out;

@@ -23,7 +23,8 @@
 // foreground's range (as along the rings, the beam model then moves it back, Sec. III-C). One point
 // every cross_stride columns of a run: the run's points share one quantisation error (where between
 // the rings the edge lies), so more of them would only weigh that one error more.
-#include <cstddef>
+#include <Eigen/Core>
+#include <algorithm>
 #include <vector>
 
 #include "mfcalib/calib/edge_types.hpp"
@@ -35,13 +36,36 @@ namespace mfcalib::calib {
 /// Per row of a ring-grid image: the mean elevation of its returns (rad), NaN for an empty row.
 std::vector<double> ringRowElevations(const SphericalImage& img);
 
+/// A ring-grid image seen by column c and row (ring) r, for the edges across rings (depth here,
+/// paint in cross_ring_paint.hpp); the thresholds of RingEdgeOptions as functions of the range.
+struct RingGrid {
+  const SphericalImage& img;
+  const RingEdgeOptions& o;
+  float iscale;  ///< the image's intensities times this are 0-255
+
+  bool filled(int c, int r) const {
+    return r >= 0 && r < img.height && c >= 0 && c < img.width && img.filled(img.pixel(c, r));
+  }
+  Eigen::Vector3d P(int c, int r) const { return img.fg_centroid[img.pixel(c, r)].cast<double>(); }
+  double R(int c, int r) const { return img.min_range[img.pixel(c, r)]; }
+  double I(int c, int r) const { return img.intensity[img.pixel(c, r)] * iscale; }
+  double jump(double range) const { return std::max(o.jump_min, o.jump_relative * range); }
+  double smooth(double range) const { return std::max(o.smooth_min, o.smooth_relative * range); }
+  double surface(double range) const { return o.cross_surface_m + o.cross_surface_relative * range; }
+  /// The return of row r nearest to column c (c itself first), -1 when none within a column.
+  int nearest(int c, int r) const {
+    for (int dc : {0, -1, 1})
+      if (filled(c + dc, r)) return c + dc;
+    return -1;
+  }
+};
+
 /// Distance of b from the surface through c and a (m), in the vertical plane of the bearing
 /// (horizontal distance, height): 0 when b continues the surface the rings of c and a lie on.
 double offRingSurface(const Eigen::Vector3d& a, const Eigen::Vector3d& c, const Eigen::Vector3d& b);
 
-/// Depth edges across rings of a ring-grid image (options in RingEdgeOptions, cross_*). Adds the
-/// number of candidate columns before the run test to *candidates when given.
-std::vector<LidarEdgePoint> extractCrossRingEdges(const SphericalImage& img, const RingEdgeOptions& options,
-                                                  float intensity_scale, std::size_t* candidates);
+/// Depth edges across rings of a ring-grid image (options in RingEdgeOptions, cross_*), with the
+/// rows' elevations of ringRowElevations.
+std::vector<LidarEdgePoint> extractCrossRingEdges(const RingGrid& grid, const std::vector<double>& elevation);
 
 }  // namespace mfcalib::calib

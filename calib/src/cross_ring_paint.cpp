@@ -10,26 +10,8 @@
 namespace mfcalib::calib {
 namespace {
 
-struct Grid {
-  const SphericalImage& img;
-  const RingEdgeOptions& o;
-  float iscale;
-
-  bool filled(int c, int r) const {
-    return r >= 0 && r < img.height && c >= 0 && c < img.width && img.filled(img.pixel(c, r));
-  }
-  Eigen::Vector3d P(int c, int r) const { return img.fg_centroid[img.pixel(c, r)].cast<double>(); }
-  double R(int c, int r) const { return img.min_range[img.pixel(c, r)]; }
-  double I(int c, int r) const { return img.intensity[img.pixel(c, r)] * iscale; }
-  double smooth(double range) const { return std::max(o.smooth_min, o.smooth_relative * range); }
-  double surface(double range) const { return o.cross_surface_m + o.cross_surface_relative * range; }
-
-  // The return of row r nearest to column c (c itself first), -1 when none within a column.
-  int nearest(int c, int r) const {
-    for (int dc : {0, -1, 1})
-      if (filled(c + dc, r)) return c + dc;
-    return -1;
-  }
+// The ring-grid accessors, and the tests of a paint step between two rings.
+struct Grid : RingGrid {
   // Mean intensity of row r around column c over the points on c's surface (smooth in range).
   double meanI(int c, int r) const {
     const int w = o.paint_window - 1;
@@ -70,25 +52,27 @@ std::vector<std::vector<double>> pairSteps(const Grid& g, const std::vector<doub
   for (int r = 0; r + 1 < img.height; ++r) {
     if (std::isnan(elevation[r]) || std::isnan(elevation[r + 1]) || std::abs(elevation[r] - elevation[r + 1]) > max_gap)
       continue;
-    std::vector<double> raw(img.width, std::nan(""));
+    std::vector<double> upper(img.width, std::nan("")), lower(img.width, 0.0);  // mean intensities
     std::vector<double> diffs;
     for (int c = 0; c < img.width; ++c) {
       if (!g.filled(c, r)) continue;
       const int c2 = g.nearest(c, r + 1);
       if (c2 < 0 || !g.oneSurface(c, r, c2)) continue;
-      raw[c] = g.meanI(c2, r + 1) - g.meanI(c, r);
+      upper[c] = g.meanI(c, r);
+      lower[c] = g.meanI(c2, r + 1);
       partner[r][c] = c2;
-      diffs.push_back(raw[c]);
+      diffs.push_back(lower[c] - upper[c]);
     }
     if (diffs.empty()) continue;
     std::nth_element(diffs.begin(), diffs.begin() + static_cast<long>(diffs.size() / 2), diffs.end());
     const double median = diffs.size() >= 10 ? diffs[diffs.size() / 2] : 0.0;
     for (int c = 0; c < img.width; ++c) {
-      if (std::isnan(raw[c])) continue;
-      const double upper = g.meanI(c, r) + median, lower = upper + (raw[c] - median);
-      const double bright = std::max(upper, lower), dark = std::min(upper, lower);
+      if (std::isnan(upper[c])) continue;
+      // The upper ring read as the lower ring's laser would read it.
+      const double up = upper[c] + median;
+      const double bright = std::max(up, lower[c]), dark = std::min(up, lower[c]);
       if (bright - dark >= g.o.paint_min_step && bright >= g.o.paint_min_ratio * std::max(dark, 1.0))
-        steps[r][c] = lower - upper;
+        steps[r][c] = lower[c] - up;
     }
   }
   return steps;
@@ -138,13 +122,14 @@ void emitRun(const Grid& g, int r, const std::vector<int>& run, const std::vecto
 
 }  // namespace
 
-std::vector<LidarEdgePoint> extractCrossRingPaint(const SphericalImage& img, const RingEdgeOptions& o, float iscale,
-                                                  std::size_t* candidates) {
+std::vector<LidarEdgePoint> extractCrossRingPaint(const RingGrid& grid, const std::vector<double>& elevation) {
   std::vector<LidarEdgePoint> out;
+  const SphericalImage& img = grid.img;
+  const RingEdgeOptions& o = grid.o;
   if (!o.cross_paint || img.grid != ImageGrid::kRing) return out;
-  const Grid g{img, o, iscale};
+  const Grid g{grid};
   std::vector<std::vector<int>> partner;
-  const std::vector<std::vector<double>> steps = pairSteps(g, ringRowElevations(img), partner);
+  const std::vector<std::vector<double>> steps = pairSteps(g, elevation, partner);
   for (int r = 0; r + 1 < img.height; ++r) {
     // A candidate: a step that no neighbouring pair beats at this column with the same sign.
     auto candidate = [&](int c) {
@@ -159,7 +144,6 @@ std::vector<LidarEdgePoint> extractCrossRingPaint(const SphericalImage& img, con
     for (int c = 0; c < img.width; ++c) {
       if (!g.filled(c, r)) continue;
       const int k = candidate(c);
-      if (k && candidates) ++*candidates;
       const bool continues = !run.empty() && k == side && c - last_c <= o.max_gap_px + 1 &&
                              std::abs(g.R(c, r) - g.R(last_c, r)) <= g.smooth(g.R(c, r));
       if (!continues) {

@@ -24,9 +24,9 @@
 // Edge point: halfway between the two returns (on the surface), one every cross_stride columns of a
 // run (they share one quantisation error), tangent along the run, normal across the surface toward
 // the sensor.
-#include <cstddef>
 #include <vector>
 
+#include "cross_ring_edges.hpp"
 #include "mfcalib/calib/edge_types.hpp"
 #include "mfcalib/calib/ring_edges.hpp"
 #include "mfcalib/calib/spherical_image.hpp"
@@ -34,9 +34,8 @@
 namespace mfcalib::calib {
 
 /// Paint (intensity) edges across rings of a ring-grid image (options in RingEdgeOptions:
-/// cross_paint*, the paint thresholds, cross_min_run, cross_stride, cross_surface_*). Adds the
-/// number of candidate columns before the run test to *candidates when given.
-std::vector<LidarEdgePoint> extractCrossRingPaint(const SphericalImage& img, const RingEdgeOptions& options,
-                                                  float intensity_scale, std::size_t* candidates);
+/// cross_paint*, the paint thresholds, cross_min_run, cross_stride, cross_surface_*), with the
+/// rows' elevations of ringRowElevations.
+std::vector<LidarEdgePoint> extractCrossRingPaint(const RingGrid& grid, const std::vector<double>& elevation);
 
 }  // namespace mfcalib::calib

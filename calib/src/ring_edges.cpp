@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numeric>
 
-#include "cross_ring_edges.hpp"
 #include "cross_ring_paint.hpp"
 #include "mfcalib/core/error.hpp"
 
@@ -322,15 +321,19 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
         out_paint.push_back(e);
       }
     }
-  if (depth) {
-    const std::vector<LidarEdgePoint> cross = extractCrossRingEdges(img, o, iscale, &st.cross_candidates);
-    st.cross_points = cross.size();
-    out_depth.insert(out_depth.end(), cross.begin(), cross.end());
-  }
-  if (paint) {
-    const std::vector<LidarEdgePoint> cross = extractCrossRingPaint(img, o, iscale, &st.cross_paint_candidates);
-    st.cross_paint_points = cross.size();
-    out_paint.insert(out_paint.end(), cross.begin(), cross.end());
+  // Across rings (cross_ring_edges.hpp, cross_ring_paint.hpp), on the rows' elevations.
+  const bool cross_depth = depth && o.cross_edges, cross_paint = paint && o.cross_paint;
+  if (cross_depth || cross_paint) {
+    const RingGrid grid{img, o, iscale};
+    const std::vector<double> elevation = ringRowElevations(img);
+    if (cross_depth) {
+      const std::vector<LidarEdgePoint> cross = extractCrossRingEdges(grid, elevation);
+      out_depth.insert(out_depth.end(), cross.begin(), cross.end());
+    }
+    if (cross_paint) {
+      const std::vector<LidarEdgePoint> cross = extractCrossRingPaint(grid, elevation);
+      out_paint.insert(out_paint.end(), cross.begin(), cross.end());
+    }
   }
   st.depth_points = out_depth.size();
   st.paint_points = out_paint.size();

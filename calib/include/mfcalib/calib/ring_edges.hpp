@@ -78,9 +78,7 @@ struct RingEdgeOptions {
 
 struct RingEdgeStats {
   std::size_t depth_candidates = 0, paint_candidates = 0;  ///< before confirmation
-  std::size_t depth_points = 0, paint_points = 0;
-  std::size_t cross_candidates = 0, cross_points = 0;  ///< across rings (included in depth_points)
-  std::size_t cross_paint_candidates = 0, cross_paint_points = 0;  ///< paint across rings (in paint_points)
+  std::size_t depth_points = 0, paint_points = 0;  ///< both include the edges across rings
 };
 
 /// Edges of a ring-grid image (img.grid == kRing). Depth edges first, then paint edges, each in
