@@ -166,6 +166,21 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
     put("overlay_depth_final.png", drawDepthOverlay(image, *cloud, view.camera, T_final));
   }
   put("matches.png", drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final));
+  {
+    // The LiDAR edge points as matched (bias-corrected, LiDAR frame), for checks outside the
+    // calibrator: projected with any extrinsic, they can be compared with the image (docs/real-data.md).
+    PointCloud edges;
+    PointField type;
+    type.name = "edge_type";  // 0 depth-continuous, 1 depth-discontinuous, 2 intensity
+    type.type = FieldType::kU8;
+    for (const MatchPoint& p : diag.points) {
+      edges.points.push_back(p.P.cast<float>());
+      type.values.push_back(static_cast<double>(static_cast<int>(p.type)));
+    }
+    edges.fields.push_back(std::move(type));
+    written.push_back(dir / (prefix + "lidar_edges.pcd"));
+    writePcd(written.back(), edges, PcdEncoding::kAscii);
+  }
   if (cloud) {
     // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
     const auto colours = colourFromImage(*cloud, image, view.camera, T_final);

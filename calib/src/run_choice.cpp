@@ -67,8 +67,13 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
         costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
       c.best = k;
   const FineOutcome& fo = runs[c.best];
+  // A rival need not have settled: a run stopped by max_fine_iterations, or still cycling, at a
+  // distinct pose that fits about as well is a pose the data cannot tell from the result, as
+  // equallyGoodSpread reports it. Counting settled runs only, road-b's seed 28 (single-sweep
+  // profile) said "converged" 0.62 deg / 22.8 cm off the reference while unsettled runs that fit
+  // as well lay 11.7 cm from it.
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == c.best || runs[k].failure != FailureReason::kNone || !runs[k].settled()) continue;
+    if (k == c.best || runs[k].failure != FailureReason::kNone) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
     if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], fo, o)) {
       std::ostringstream s;

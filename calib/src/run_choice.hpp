@@ -6,9 +6,9 @@
 // many (within ambiguity_margin) with a clearly tighter fit: an alias (paint stripes one period
 // off, a facade's next window) matches as many points, with larger residuals. Measured on the open
 // scene with the ground compensation on: robust cost per residual 0.47 at an alias 0.55 deg / 4.6 cm
-// off against 0.235 at the truth, matched fractions 0.735 and 0.738. Another settled, distinct run
-// within the margin whose cost per residual is within ambiguity_cost_ratio of the winner's makes
-// the result ambiguous.
+// off against 0.235 at the truth, matched fractions 0.735 and 0.738. Another distinct run, settled
+// or not, within the margin whose cost per residual is within ambiguity_cost_ratio of the winner's
+// makes the result ambiguous.
 #include <cstddef>
 #include <string>
 #include <vector>

@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/camera_io.hpp"
@@ -65,12 +68,12 @@ struct CliRun {
   fs::path out;
 };
 
-CliRun calibrate(const fs::path& capture, const std::string& extra = "") {
+CliRun calibrate(const fs::path& capture, const std::string& extra = "", bool pictures = false) {
   CliRun r;
   r.out = capture.parent_path() / (capture.filename().string() + "_out");
   const fs::path log = capture.parent_path() / (capture.filename().string() + ".log");
   const std::string cmd = std::string(MFCALIB_BINARY) + " calibrate " + capture.string() + " -o " + r.out.string() +
-                          " --no-pictures " + extra + " > " + log.string() + " 2>&1";
+                          (pictures ? " " : " --no-pictures ") + extra + " > " + log.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.output = readText(log);
@@ -101,6 +104,30 @@ TEST_F(CalibrateCli, NoIntensitySwitchesIntensityEdgesOffAndStillRuns) {
   EXPECT_TRUE(contains(r.output, "no intensity")) << r.output;
   EXPECT_TRUE(fs::exists(r.out / "result.json"));
   EXPECT_TRUE(contains(readText(r.out / "result.json"), "\"intensity\""));
+}
+
+// The pictures include the LiDAR edge points as matched, for checks outside the calibrator
+// (scripts/paint-line-offsets.py): one point per used edge point, its type in `edge_type`.
+TEST_F(CalibrateCli, PicturesIncludeTheEdgePointsWithTheirTypes) {
+  const CliRun r = calibrate(makeCapture("pictures", {}), "", true);
+  ASSERT_TRUE(r.code == 0 || r.code == 3) << r.output;
+  ASSERT_TRUE(fs::exists(r.out / "lidar_edges.pcd")) << r.output;
+  const PointCloud edges = readPointCloud(r.out / "lidar_edges.pcd");
+  const PointField* type = nullptr;
+  for (const auto& f : edges.fields)
+    if (f.name == "edge_type") type = &f;
+  ASSERT_NE(type, nullptr);
+  std::array<std::size_t, 3> count{};
+  for (double t : type->values) {
+    ASSERT_TRUE(t == 0.0 || t == 1.0 || t == 2.0) << t;
+    ++count[static_cast<std::size_t>(t)];
+  }
+  const nlohmann::json j = nlohmann::json::parse(readText(r.out / "result.json"));
+  const char* names[] = {"depth_continuous", "depth_discontinuous", "intensity"};
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_EQ(count[k], j["edge_types"][names[k]]["used_points"].get<std::size_t>()) << names[k];
+  EXPECT_GT(count[1], 0u);
+  EXPECT_GT(count[2], 0u);
 }
 
 TEST_F(CalibrateCli, CloudOutsideTheViewIsReportedNotCalibrated) {

@@ -19,11 +19,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The run's pose (the result, or the last pose of a refused run) against the reference.
-PoseError expectHonest(const std::string& name, std::uint64_t seed) {
+// The run's pose (the result, or the last pose of a refused run) against the reference. With
+// `single_sweep`, the verdict profile scenes/real/single-sweep.yaml is applied after config.yaml.
+PoseError expectHonest(const std::string& name, std::uint64_t seed, bool single_sweep = false,
+                       bool* converged = nullptr) {
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real" / name;
   calib::PipelineOptions o;
   calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
+  if (single_sweep)
+    calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/single-sweep.yaml", &o.calibrator);
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
   EXPECT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
   if (!c.ground_truth) return {};
@@ -42,6 +46,7 @@ PoseError expectHonest(const std::string& name, std::uint64_t seed) {
     EXPECT_NE(r.failure, calib::FailureReason::kNone);
     EXPECT_FALSE(r.reason.empty());
   }
+  if (converged) *converged = r.converged;
   return poseError(r.T_camera_lidar, T_ref);
 }
 
@@ -50,10 +55,21 @@ bool sharedDataPresent() { return fs::exists(fs::path(MFCALIB_SHARED_DIR) / "dat
 }  // namespace
 
 // Seed 1 is the start that ended 1.17 deg / 13.9 cm off before the paint edges across rings
-// (docs/real-data.md); since then every start ends within 0.26 deg / 7.4 cm.
+// (docs/real-data.md); since then every start of seeds 1-10 ends within 0.26 deg / 7.4 cm.
 TEST(RealCaptures, RoadBFromAPerturbedStartIsHonestAndEndsWithinTheBound) {
   if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
   const PoseError e = expectHonest("road-b", 1);
+  EXPECT_LT(e.rotation_deg, 0.5);
+  EXPECT_LT(e.translation_cm, 10.0);
+}
+
+// With the single-sweep verdict profile, seeds 1-10 all say "converged" since edges across a
+// dropout are placed half a column past the foreground (before: 7 of 10, seed 1 `ambiguous`).
+TEST(RealCaptures, RoadBWithTheSingleSweepProfileConvergesWithinTheBound) {
+  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
+  bool converged = false;
+  const PoseError e = expectHonest("road-b", 1, true, &converged);
+  EXPECT_TRUE(converged);
   EXPECT_LT(e.rotation_deg, 0.5);
   EXPECT_LT(e.translation_cm, 10.0);
 }
@@ -65,9 +81,9 @@ TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) {
 
 TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   // Started at the reference, road-b's fine-stage runs (starts, probes, global-step restarts) end at
-  // poses that match about as many edge points up to 0.86 deg (mostly about the camera axis) and
-  // 4 cm away, where the Hessian claims 0.3-0.6 cm and 0.02 deg (before the edges across rings, 23 cm
-  // along y). The result must say so (equally_good_runs), not only give the Hessian's 1-sigma.
+  // poses that match about as many edge points up to 0.21 deg and 6.9 cm (along y) away, where the
+  // Hessian claims 0.3-0.6 cm and 0.02 deg (before the edges across rings, 23 cm along y). The
+  // result must say so (equally_good_runs), not only give the Hessian's 1-sigma.
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b";
   const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
   if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
@@ -81,5 +97,6 @@ TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   const double spread = r.equally_good_translation_cm.maxCoeff(&widest);
   EXPECT_GT(spread, 3.0) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
   EXPECT_GT(spread, 3.0 * r.sigma_translation_cm[widest]) << "spread " << r.equally_good_translation_cm.transpose() << " cm";
-  EXPECT_GT(r.equally_good_rotation_deg, 0.3);
+  EXPECT_GT(r.equally_good_rotation_deg, 3.0 * r.sigma_rotation_deg.maxCoeff())
+      << "rotation spread " << r.equally_good_rotation_deg << " deg, 1-sigma " << r.sigma_rotation_deg.transpose();
 }

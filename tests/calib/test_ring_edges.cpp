@@ -2,6 +2,9 @@
 // bands (clouds without a ring field), on ray-cast scenes with known geometry.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <set>
+
 #include "mfcalib/calib/lidar_edges.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scan.hpp"
@@ -90,6 +93,56 @@ TEST(RingEdges, DepthEdgesOnThePoleSidesPointAway) {
   }
   // The pole spans z = -1.8..2.8 m at 8 m: elevations -12.7..19 deg, rings -12.7..6 deg.
   EXPECT_GE(sides, 2u * 20u);
+}
+
+// Real sweeps drop the firing that straddles an edge (road-b: 16 % of its depth jumps in view lie
+// across such a dropout). The pole's right side with the first firing past it removed on every ring:
+// the edge stays half a column past the pole's last return, not midway to the wall's next one.
+TEST(RingEdges, ADropoutPastTheForegroundDoesNotMoveTheEdgeOut) {
+  const PointCloud full = test::scan(roadScene(), spinning());
+  const auto& ring = full.fields.front().values;
+  const auto onPole = [&](std::size_t i) {
+    const Eigen::Vector3d p = full.points[i].cast<double>();
+    return std::abs(p.x() - 8.0) < 0.2 && std::abs(p.y() + 1.0) < 0.2;
+  };
+  // Per ring: the bearing of the pole's last return toward +y; the next return of the ring is dropped.
+  std::map<int, double> last_az;
+  std::set<std::size_t> dropped;
+  for (std::size_t i = 0; i + 1 < full.points.size(); ++i) {
+    if (!onPole(i) || onPole(i + 1) || ring[i + 1] != ring[i]) continue;
+    const double az = std::atan2(full.points[i].y(), full.points[i].x());
+    if (std::atan2(full.points[i + 1].y(), full.points[i + 1].x()) <= az) continue;  // the left side: as it is
+    last_az[static_cast<int>(ring[i])] = az;
+    dropped.insert(i + 1);
+  }
+  ASSERT_GE(dropped.size(), 15u) << "premise: the pole's right side is seen by many rings";
+  PointCloud cut;
+  PointField f = full.fields.front();
+  f.values.clear();
+  for (std::size_t i = 0; i < full.points.size(); ++i) {
+    if (dropped.count(i)) continue;
+    cut.points.push_back(full.points[i]);
+    cut.intensity.push_back(full.intensity[i]);
+    f.values.push_back(ring[i]);
+  }
+  cut.fields.push_back(f);
+  // The scan's ring elevations, to find each edge point's ring.
+  const test::ScanSpec s = spinning();
+  const double half_column = 0.1 * M_PI / 180.0;
+  std::size_t checked = 0;
+  for (const auto& e : extractLidarEdges(cut, sphericalOnly()).edges.points) {
+    if (e.type != EdgeType::kDepthDiscontinuous || e.bg_absent || e.outward.dot(Y) < 0.9) continue;
+    if (std::abs(e.point.x() - 8.0) > 0.2) continue;
+    const double el = std::atan2(e.point.z(), std::hypot(e.point.x(), e.point.y())) * 180.0 / M_PI;
+    const int r = static_cast<int>(std::lround((el - s.el_min_deg) / (s.el_max_deg - s.el_min_deg) * (s.rings - 1)));
+    const auto it = last_az.find(r);
+    if (it == last_az.end()) continue;
+    ++checked;
+    // Midway to the wall's return two columns on would be a whole column (0.2 deg) past the pole.
+    EXPECT_NEAR(std::atan2(e.point.y(), e.point.x()) - it->second, half_column, 0.02 * M_PI / 180.0)
+        << "ring " << r << ": the edge is not half a column past the pole's last return";
+  }
+  EXPECT_GE(checked, 15u);
 }
 
 // A pole rising above a low wall: above the sensor (elevation > 0) nothing lies behind it, so

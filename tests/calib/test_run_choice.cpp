@@ -57,16 +57,26 @@ TEST(RunChoice, AnAliasWithALooserFitIsNotARival) {
   EXPECT_FALSE(chooseRun({run(0.55, 4.6, 0.735, 0.47), run(0.0, 0.0, 0.738, 0.235)}, loose).ambiguity.empty());
 }
 
-TEST(RunChoice, FailedAndUnsettledRunsNeitherWinNorRival) {
+TEST(RunChoice, FailedRunsNeitherWinNorRivalAndUnsettledOnesDoNotWin) {
   const CalibratorOptions o;
   FineOutcome failed = run(2.0, 10.0, 0.95, 0.1);
   failed.failure = FailureReason::kDiverged;
-  FineOutcome moving = run(0.6, 5.0, 0.73, 0.1);  // a tighter fit, but still moving
+  const RunChoice f = chooseRun({failed, run(0.0, 0.0, 0.738, 0.235)}, o);
+  EXPECT_TRUE(f.any_ok);
+  EXPECT_EQ(f.best, 1u);
+  EXPECT_TRUE(f.ambiguity.empty());
+  // A tighter fit that is still moving does not become the result, but a pose the data cannot
+  // tell from it is a rival all the same (road-b's seed 28 said "converged" 22.8 cm off beside
+  // unsettled runs that fit as well 10-12 cm from it).
+  FineOutcome moving = run(0.6, 5.0, 0.73, 0.1);
   moving.settle.clear();
   const RunChoice c = chooseRun({failed, run(0.0, 0.0, 0.738, 0.235), moving}, o);
-  EXPECT_TRUE(c.any_ok);
   EXPECT_EQ(c.best, 1u);
-  EXPECT_TRUE(c.ambiguity.empty());
+  EXPECT_FALSE(c.ambiguity.empty());
+  // Unsettled and matching clearly fewer points: no rival.
+  FineOutcome fewer = run(0.6, 5.0, 0.60, 0.1);
+  fewer.settle.clear();
+  EXPECT_TRUE(chooseRun({run(0.0, 0.0, 0.738, 0.235), fewer}, o).ambiguity.empty());
   // Nothing finished: the first run is reported, any_ok false.
   const RunChoice none = chooseRun({failed, failed}, o);
   EXPECT_FALSE(none.any_ok);

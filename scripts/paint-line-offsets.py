@@ -1,0 +1,176 @@
+#!/usr/bin/env python3
+"""How far a run's paint edge points lie from a near-vertical painted line in the image, at the
+reference extrinsic and at the run's pose (docs/real-data.md, "The reference may be off").
+
+The image side is measured here, not by the calibrator: for each LiDAR paint (intensity) edge point
+projecting into the region at the reference, the nearest maximum of the horizontal luminance
+gradient on its image row (5 rows averaged, within 25 px) is taken as the line's border, and the
+signed horizontal offset of the projected point from it is printed, at both poses.
+
+Usage: scripts/paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1]
+  RUN_DIR      an `mfcalib calibrate` output folder written with pictures (lidar_edges.pcd,
+               result.json)
+  CAPTURE_DIR  its capture folder (capture.yaml names the image, the OpenCalib intrinsics JSON and
+               the reference as ground_truth)
+Default region: road-b's yellow centre line (u 830-1130, v 850-1150 px). Needs oiiotool.
+Pure Python (no numpy): about 10 s.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def fail(msg):
+    sys.exit("paint-line-offsets.py: " + msg)
+
+
+def manifest(capture_dir):
+    path = os.path.join(capture_dir, "capture.yaml")
+    if not os.path.exists(path):
+        fail(path + ": not found")
+    keys = {}
+    for line in open(path):
+        line = line.split("#", 1)[0].strip()
+        if ":" in line:
+            k, v = line.split(":", 1)
+            keys[k.strip()] = v.strip()
+    for k in ("image", "camera", "ground_truth"):
+        if k not in keys:
+            fail(path + ": no '" + k + "'")
+    return {k: os.path.normpath(os.path.join(capture_dir, keys[k])) for k in ("image", "camera", "ground_truth")}
+
+
+def opencalib_param(path):
+    try:
+        doc = json.load(open(path))
+    except (OSError, ValueError) as e:
+        fail(path + ": " + str(e))
+    return next(iter(doc.values()))["param"]
+
+
+def read_camera(path):
+    p = opencalib_param(path)
+    K = p["cam_K"]["data"]
+    d = p["cam_dist"]["data"][0]
+    if len(d) != 4:
+        fail(path + ": expected 4 distortion terms (k1 k2 p1 p2)")
+    return K[0][0], K[1][1], K[0][2], K[1][2], d
+
+
+def read_reference(path):
+    return opencalib_param(path)["sensor_calib"]["data"]
+
+
+def read_result_pose(run_dir):
+    path = os.path.join(run_dir, "result.json")
+    try:
+        r = json.load(open(path))
+    except (OSError, ValueError) as e:
+        fail(path + ": " + str(e))
+    pose = r.get("extrinsic") if r.get("converged") else r.get("last_pose_not_a_result")
+    if not pose:
+        fail(path + ": no pose (the run stopped before it had one)")
+    return pose["T_camera_lidar"], ("converged" if r.get("converged") else r.get("failure", "not converged"))
+
+
+def read_paint_points(run_dir):
+    path = os.path.join(run_dir, "lidar_edges.pcd")
+    if not os.path.exists(path):
+        fail(path + ": not found (run `mfcalib calibrate` without --no-pictures)")
+    pts, fields, data = [], [], False
+    for line in open(path):
+        if data:
+            v = line.split()
+            if len(v) == len(fields) and int(float(v[fields.index("edge_type")])) == 2:
+                pts.append(tuple(float(v[fields.index(a)]) for a in "xyz"))
+        elif line.startswith("FIELDS"):
+            fields = line.split()[1:]
+        elif line.startswith("DATA"):
+            if line.split()[1] != "ascii" or "edge_type" not in fields:
+                fail(path + ": expected an ASCII PCD with an edge_type field")
+            data = True
+    return pts
+
+
+def read_luminance(image):
+    with tempfile.TemporaryDirectory() as tmp:
+        ppm = os.path.join(tmp, "image.ppm")
+        try:
+            subprocess.run(["oiiotool", image, "--ch", "R,G,B", "-d", "uint8", "-o", ppm], check=True,
+                           stdout=subprocess.DEVNULL)
+        except (OSError, subprocess.CalledProcessError) as e:
+            fail(image + ": could not convert it with oiiotool (" + str(e) + ")")
+        raw = open(ppm, "rb").read()
+    parts = raw.split(b"\n", 3)
+    w, h = map(int, parts[1].split())
+    pix = parts[3]
+    return w, h, lambda u, v: 0.299 * pix[3 * (v * w + u)] + 0.587 * pix[3 * (v * w + u) + 1] + 0.114 * pix[3 * (v * w + u) + 2]
+
+
+def project(T, p, cam):
+    fx, fy, cx, cy, (k1, k2, p1, p2) = cam
+    X = [sum(T[i][j] * p[j] for j in range(3)) + T[i][3] for i in range(3)]
+    if X[2] <= 0.5:
+        return None
+    x, y = X[0] / X[2], X[1] / X[2]
+    r2 = x * x + y * y
+    radial = 1 + k1 * r2 + k2 * r2 * r2
+    xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x)
+    yd = y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y
+    return fx * xd + cx, fy * yd + cy, X[2]
+
+
+def borders(lum, w, h, v, u0, u1):
+    """Local maxima of |d luminance / du| on row v (5 rows averaged), as u positions."""
+    lo, hi = max(u0 - 30, 2), min(u1 + 30, w - 3)
+    rows = [r for r in range(v - 2, v + 3) if 0 <= r < h]
+    row = [sum(lum(u, r) for r in rows) / len(rows) for u in range(lo, hi)]
+    g = [0.0, 0.0] + [(row[i + 2] - row[i - 2]) / 4 for i in range(2, len(row) - 2)] + [0.0, 0.0]
+    return [lo + i for i in range(1, len(g) - 1) if abs(g[i]) > 3 and abs(g[i]) >= abs(g[i - 1]) and abs(g[i]) >= abs(g[i + 1])]
+
+
+def main(argv):
+    if len(argv) not in (2, 7) or (len(argv) == 7 and argv[2] != "--region"):
+        fail("usage: paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1]")
+    run_dir, capture_dir = argv[0], argv[1]
+    u0, u1, v0, v1 = (830, 1130, 850, 1150) if len(argv) == 2 else map(int, argv[3:7])
+    m = manifest(capture_dir)
+    cam = read_camera(m["camera"])
+    T_ref = read_reference(m["ground_truth"])
+    T_run, verdict = read_result_pose(run_dir)
+    pts = read_paint_points(run_dir)
+    w, h, lum = read_luminance(m["image"])
+    chosen = []
+    for p in pts:
+        q = project(T_ref, p, cam)
+        if q and u0 <= q[0] <= u1 and v0 <= q[1] <= v1:
+            chosen.append(p)
+    if not chosen:
+        fail("no paint edge point projects into the region at the reference")
+    for name, T in (("reference", T_ref), ("run (" + verdict + ")", T_run)):
+        offsets = []
+        print(name + ":")
+        for p in chosen:
+            u, v, depth = project(T, p, cam)
+            vi = int(round(v))
+            if not 2 <= vi < h - 2:
+                continue
+            near = [b for b in borders(lum, w, h, vi, u0, u1) if abs(b - u) < 25]
+            if not near:
+                print("  v %4d  u %7.1f  depth %5.1f m  no border within 25 px" % (vi, u, depth))
+                continue
+            b = min(near, key=lambda b: abs(b - u))
+            offsets.append(u - b)
+            print("  v %4d  u %7.1f  border %4d  offset %+5.1f px (%+4.1f cm at %4.1f m)"
+                  % (vi, u, b, u - b, 100 * (u - b) * depth / cam[0], depth))
+        if offsets:
+            mean = sum(offsets) / len(offsets)
+            print("  mean offset %+.1f px over %d points (median |offset| %.1f px)"
+                  % (mean, len(offsets), sorted(abs(o) for o in offsets)[len(offsets) // 2]))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
