@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
-"""How far a run's paint edge points lie from a near-vertical painted line in the image, at the
-reference extrinsic and at the run's pose (docs/real-data.md, "The reference may be off").
+"""How far a run's paint edge points lie from a painted line in the image, at the reference
+extrinsic and at the run's pose (docs/real-data.md, "The reference is off along camera x").
 
 The image side is measured here, not by the calibrator: for each LiDAR paint (intensity) edge point
-projecting into the region at the reference, the nearest maximum of the horizontal luminance
-gradient on its image row (5 rows averaged, within 25 px) is taken as the line's border, and the
-signed horizontal offset of the projected point from it is printed, at both poses.
+projecting into the region at the reference, the nearest maximum of the luminance gradient across
+the line (within 25 px) is taken as the line's border, and the signed offset of the projected point
+from it is printed, at both poses. For a near-vertical line (--across u, the default) the gradient
+runs along the point's image row (5 rows averaged) and the offset is horizontal; for a
+near-horizontal one (--across v) it runs down the point's column (5 columns averaged) and the
+offset is vertical.
 
-Usage: scripts/paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1]
+Usage: scripts/paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1] [--across u|v]
   RUN_DIR      an `mfcalib calibrate` output folder written with pictures (lidar_edges.pcd,
                result.json)
   CAPTURE_DIR  its capture folder (capture.yaml names the image, the OpenCalib intrinsics JSON and
@@ -123,26 +126,43 @@ def project(T, p, cam):
     return fx * xd + cx, fy * yd + cy, X[2]
 
 
-def borders(lum, w, h, v, u0, u1):
-    """Local maxima of |d luminance / du| on row v (5 rows averaged), as u positions."""
-    lo, hi = max(u0 - 30, 2), min(u1 + 30, w - 3)
-    rows = [r for r in range(v - 2, v + 3) if 0 <= r < h]
-    row = [sum(lum(u, r) for r in rows) / len(rows) for u in range(lo, hi)]
-    g = [0.0, 0.0] + [(row[i + 2] - row[i - 2]) / 4 for i in range(2, len(row) - 2)] + [0.0, 0.0]
+def borders(sample, at, lo, hi):
+    """Local maxima of |d luminance / ds| along s in [lo, hi), at `at` across (5 lines averaged)."""
+    line = [sum(sample(s, a) for a in range(at - 2, at + 3)) / 5 for s in range(lo, hi)]
+    g = [0.0, 0.0] + [(line[i + 2] - line[i - 2]) / 4 for i in range(2, len(line) - 2)] + [0.0, 0.0]
     return [lo + i for i in range(1, len(g) - 1) if abs(g[i]) > 3 and abs(g[i]) >= abs(g[i - 1]) and abs(g[i]) >= abs(g[i + 1])]
 
 
 def main(argv):
-    if len(argv) not in (2, 7) or (len(argv) == 7 and argv[2] != "--region"):
-        fail("usage: paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1]")
+    usage = "usage: paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1] [--across u|v]"
+    if len(argv) < 2:
+        fail(usage)
     run_dir, capture_dir = argv[0], argv[1]
-    u0, u1, v0, v1 = (830, 1130, 850, 1150) if len(argv) == 2 else map(int, argv[3:7])
+    u0, u1, v0, v1 = 830, 1130, 850, 1150
+    across = "u"
+    rest = argv[2:]
+    while rest:
+        if rest[0] == "--region" and len(rest) >= 5:
+            try:
+                u0, u1, v0, v1 = map(int, rest[1:5])
+            except ValueError:
+                fail("--region takes four integers (pixels)")
+            rest = rest[5:]
+        elif rest[0] == "--across" and len(rest) >= 2 and rest[1] in ("u", "v"):
+            across = rest[1]
+            rest = rest[2:]
+        else:
+            fail(usage)
     m = manifest(capture_dir)
     cam = read_camera(m["camera"])
     T_ref = read_reference(m["ground_truth"])
     T_run, verdict = read_result_pose(run_dir)
     pts = read_paint_points(run_dir)
     w, h, lum = read_luminance(m["image"])
+    if across == "u":  # along rows: s = u, a = v
+        sample, s_lo, s_hi, a_lo, a_hi = (lambda s, a: lum(s, a)), max(u0 - 30, 0), min(u1 + 30, w), 2, h - 2
+    else:  # down columns: s = v, a = u
+        sample, s_lo, s_hi, a_lo, a_hi = (lambda s, a: lum(a, s)), max(v0 - 30, 0), min(v1 + 30, h), 2, w - 2
     chosen = []
     for p in pts:
         q = project(T_ref, p, cam)
@@ -155,17 +175,20 @@ def main(argv):
         print(name + ":")
         for p in chosen:
             u, v, depth = project(T, p, cam)
-            vi = int(round(v))
-            if not 2 <= vi < h - 2:
+            s_pos, a_pos = (u, v) if across == "u" else (v, u)
+            ai = int(round(a_pos))
+            if not a_lo <= ai < a_hi:
                 continue
-            near = [b for b in borders(lum, w, h, vi, u0, u1) if abs(b - u) < 25]
+            near = [b for b in borders(sample, ai, s_lo, s_hi) if abs(b - s_pos) < 25]
             if not near:
-                print("  v %4d  u %7.1f  depth %5.1f m  no border within 25 px" % (vi, u, depth))
+                print("  u %7.1f  v %7.1f  depth %5.1f m  no border within 25 px" % (u, v, depth))
                 continue
-            b = min(near, key=lambda b: abs(b - u))
-            offsets.append(u - b)
-            print("  v %4d  u %7.1f  border %4d  offset %+5.1f px (%+4.1f cm at %4.1f m)"
-                  % (vi, u, b, u - b, 100 * (u - b) * depth / cam[0], depth))
+            b = min(near, key=lambda b: abs(b - s_pos))
+            off = s_pos - b
+            offsets.append(off)
+            focal = cam[0] if across == "u" else cam[1]
+            print("  u %7.1f  v %7.1f  border %s %4d  offset %+5.1f px (%+4.1f cm at %4.1f m)"
+                  % (u, v, across, b, off, 100 * off * depth / focal, depth))
         if offsets:
             mean = sum(offsets) / len(offsets)
             print("  mean offset %+.1f px over %d points (median |offset| %.1f px)"
