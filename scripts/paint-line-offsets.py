@@ -11,10 +11,12 @@ near-horizontal one (--across v) it runs down the point's column (5 columns aver
 offset is vertical.
 
 Usage: scripts/paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1] [--across u|v]
+                                     [--pose R00,R01,R02,T0,R10,R11,R12,T1,R20,R21,R22,T2]
   RUN_DIR      an `mfcalib calibrate` output folder written with pictures (lidar_edges.pcd,
                result.json)
   CAPTURE_DIR  its capture folder (capture.yaml names the image, the OpenCalib intrinsics JSON and
                the reference as ground_truth)
+  --pose       measure at this T_camera_lidar (3x4, row-major) instead of the run's pose
 Default region: road-b's yellow centre line (u 830-1130, v 850-1150 px). Needs oiiotool.
 Pure Python (no numpy): about 10 s.
 """
@@ -134,12 +136,14 @@ def borders(sample, at, lo, hi):
 
 
 def main(argv):
-    usage = "usage: paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1] [--across u|v]"
+    usage = ("usage: paint-line-offsets.py RUN_DIR CAPTURE_DIR [--region U0 U1 V0 V1] [--across u|v] "
+             "[--pose 12 comma-separated numbers]")
     if len(argv) < 2:
         fail(usage)
     run_dir, capture_dir = argv[0], argv[1]
     u0, u1, v0, v1 = 830, 1130, 850, 1150
     across = "u"
+    pose = None
     rest = argv[2:]
     while rest:
         if rest[0] == "--region" and len(rest) >= 5:
@@ -151,12 +155,21 @@ def main(argv):
         elif rest[0] == "--across" and len(rest) >= 2 and rest[1] in ("u", "v"):
             across = rest[1]
             rest = rest[2:]
+        elif rest[0] == "--pose" and len(rest) >= 2:
+            try:
+                v = [float(x) for x in rest[1].split(",")]
+            except ValueError:
+                fail("--pose takes 12 comma-separated numbers")
+            if len(v) != 12:
+                fail("--pose takes 12 comma-separated numbers (a 3x4 T_camera_lidar, row-major)")
+            pose = [v[0:4], v[4:8], v[8:12]]
+            rest = rest[2:]
         else:
             fail(usage)
     m = manifest(capture_dir)
     cam = read_camera(m["camera"])
     T_ref = read_reference(m["ground_truth"])
-    T_run, verdict = read_result_pose(run_dir)
+    T_run, verdict = read_result_pose(run_dir) if pose is None else (pose, "given")
     pts = read_paint_points(run_dir)
     w, h, lum = read_luminance(m["image"])
     if across == "u":  # along rows: s = u, a = v
@@ -170,7 +183,7 @@ def main(argv):
             chosen.append(p)
     if not chosen:
         fail("no paint edge point projects into the region at the reference")
-    for name, T in (("reference", T_ref), ("run (" + verdict + ")", T_run)):
+    for name, T in (("reference", T_ref), (("run (" + verdict + ")") if pose is None else "--pose", T_run)):
         offsets = []
         print(name + ":")
         for p in chosen:

@@ -55,6 +55,7 @@ struct Candidate {
   double strength = 0.0;    ///< paint: the step (non-maximum suppression)
   double fg_intensity = 0.0, bg_range = 0.0, bg_intensity = 0.0, intensity = 0.0;
   bool sky = false;         ///< depth: no return beyond (bg_range 0)
+  bool dropout = false;     ///< depth: the firing next to the foreground returned nothing
   int up = -1, down = -1;   ///< linked candidate index on the row above / below
 };
 
@@ -129,11 +130,14 @@ void depthCandidates(const Ring& g, std::vector<Candidate>& out) {
     // beyond the foreground. When the next firing returned nothing (a dropout: a footprint that
     // straddles the edge often gives no echo that passes), the background's point is two or three
     // columns away, and the midpoint between the two would put the edge a column or more into the
-    // background. On road-b 16 % of the depth jumps in view lie across a dropout, on both sides of
-    // objects alike; placed half a column out, its matched fraction rose from 0.377 to 0.384.
-    const double t = 0.5 / std::max(1, std::abs(g.cols[bg] - g.cols[fg]));  // of the arc from a to b
+    // background. On road-b 9 % of the depth candidates lie across a dropout
+    // (RealCaptures.RoadBHasDepthJumpsAcrossDropouts); placed half a column out, the matched
+    // fraction from the reference start rose from 0.377 to 0.384.
+    const int columns = std::abs(g.cols[bg] - g.cols[fg]);
+    const double t = 0.5 / std::max(1, columns);  // of the arc from a to b
     Eigen::Vector3d dir = ((1.0 - t) * ra_u + t * b.normalized()).normalized();
     Candidate c;
+    c.dropout = columns > 1;
     c.col = g.cols[fg];
     c.kind = kDepth;
     c.side = bg > fg ? +1 : -1;
@@ -252,7 +256,10 @@ std::vector<LidarEdgePoint> extractRingEdges(const SphericalImage& img, const Ri
   }
   RingEdgeStats st;
   for (const auto& row : rows)
-    for (const auto& c : row) ++(c.kind == kDepth ? st.depth_candidates : st.paint_candidates);
+    for (const auto& c : row) {
+      ++(c.kind == kDepth ? st.depth_candidates : st.paint_candidates);
+      st.depth_dropout_candidates += c.dropout;
+    }
 
   // Links to the nearest candidate of the same kind and side on the adjacent rings.
   auto link = [&](const Candidate& c, int r2) {

@@ -152,6 +152,7 @@ SphericalEdgeResult extractSphericalEdges(const PointCloud& cloud, const Spheric
     res.points = extractRingEdges(img, opt.ring, opt.depth.enabled,
                                   opt.intensity.enabled && cloud.hasIntensity(), &rs);
     st.depth_pixels = rs.depth_candidates;
+    st.depth_dropouts = rs.depth_dropout_candidates;
     st.canny_pixels = rs.paint_candidates;
     st.depth_points = rs.depth_points;
     st.intensity_points = rs.paint_points;

@@ -8,8 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iostream>
 
 #include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/lidar_edges.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/metrics.hpp"
@@ -72,6 +74,19 @@ TEST(RealCaptures, RoadBWithTheSingleSweepProfileConvergesWithinTheBound) {
   EXPECT_TRUE(converged);
   EXPECT_LT(e.rotation_deg, 0.5);
   EXPECT_LT(e.translation_cm, 10.0);
+}
+
+// The premise of the dropout placement (ring_edges.cpp, depthCandidates): a real sweep often has no
+// return from the firing next to the foreground. Measured: 360 of road-b's 3,950 depth candidates
+// (9 %).
+TEST(RealCaptures, RoadBHasDepthJumpsAcrossDropouts) {
+  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
+  calib::PipelineOptions o;
+  const Capture c = loadCapture(readCaptureManifest(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b"),
+                                calib::pipelineLoadOptions(o));
+  const calib::SphericalEdgeStats s = calib::extractLidarEdges(c.cloud, o.lidar_edges).spherical;
+  std::cout << "road-b: " << s.depth_dropouts << " of " << s.depth_pixels << " depth candidates across a dropout\n";
+  EXPECT_GT(s.depth_dropouts, s.depth_pixels / 20);
 }
 
 TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) {

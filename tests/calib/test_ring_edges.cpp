@@ -130,7 +130,12 @@ TEST(RingEdges, ADropoutPastTheForegroundDoesNotMoveTheEdgeOut) {
   const test::ScanSpec s = spinning();
   const double half_column = 0.1 * M_PI / 180.0;
   std::size_t checked = 0;
-  for (const auto& e : extractLidarEdges(cut, sphericalOnly()).edges.points) {
+  EXPECT_EQ(extractLidarEdges(full, sphericalOnly()).spherical.depth_dropouts, 0u);
+  const LidarEdgeResult res = extractLidarEdges(cut, sphericalOnly());
+  // Only the dropped firings leave depth jumps across a gap, and most of them do (28 of 29).
+  EXPECT_LE(res.spherical.depth_dropouts, dropped.size());
+  EXPECT_GE(res.spherical.depth_dropouts, 15u);
+  for (const auto& e : res.edges.points) {
     if (e.type != EdgeType::kDepthDiscontinuous || e.bg_absent || e.outward.dot(Y) < 0.9) continue;
     if (std::abs(e.point.x() - 8.0) > 0.2) continue;
     const double el = std::atan2(e.point.z(), std::hypot(e.point.x(), e.point.y())) * 180.0 / M_PI;

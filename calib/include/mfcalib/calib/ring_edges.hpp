@@ -78,6 +78,9 @@ struct RingEdgeOptions {
 
 struct RingEdgeStats {
   std::size_t depth_candidates = 0, paint_candidates = 0;  ///< before confirmation
+  /// Depth candidates whose ring neighbour past the foreground returned nothing (a dropout: the
+  /// background's return lies two or more columns on), before confirmation
+  std::size_t depth_dropout_candidates = 0;
   std::size_t depth_points = 0, paint_points = 0;  ///< both include the edges across rings
 };
 

@@ -83,6 +83,7 @@ struct SphericalEdgeStats {
   int width = 0, height = 0;
   std::size_t points_mapped = 0, filled_pixels = 0;
   std::size_t depth_pixels = 0;            ///< depth-edge pixels before the speck filter
+  std::size_t depth_dropouts = 0;          ///< ring grid: depth candidates across a dropout (RingEdgeStats)
   std::size_t canny_pixels = 0;
   bool ground_found = false;               ///< a ground plane for the incidence compensation
   double ground_inlier_fraction = 0.0;     ///< of the sampled filled pixels, those on it
