@@ -8,8 +8,8 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
-#include "search.hpp"
-#include "timing.hpp"
+#include "mfcalib/calib/search/search.hpp"
+#include "common/timing.hpp"
 
 namespace mfcalib::calib {
 

@@ -7,10 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mfcalib/calib/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/lidar_edge_config.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
-#include "timing.hpp"
+#include "common/timing.hpp"
 
 namespace mfcalib::calib {
 

@@ -7,10 +7,10 @@
 #include <random>
 #include <vector>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/calib/calibrator.hpp"
-#include "mfcalib/calib/edge_types.hpp"
-#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/se3.hpp"
 

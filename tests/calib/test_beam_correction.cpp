@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "mfcalib/calib/beam_correction.hpp"
-#include "mfcalib/calib/footprint_tail.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
+#include "mfcalib/calib/registration/footprint_tail.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scene.hpp"
 

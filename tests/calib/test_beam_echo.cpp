@@ -7,8 +7,8 @@
 #include <cmath>
 #include <functional>
 
-#include "mfcalib/calib/beam_correction.hpp"
-#include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scene.hpp"
 

@@ -1,7 +1,7 @@
 // Calibrator options from YAML and back to JSON; edge-type lists.
 #include <gtest/gtest.h>
 
-#include "mfcalib/calib/calibrator_config.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

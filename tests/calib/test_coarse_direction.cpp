@@ -2,8 +2,8 @@
 // edge runs its way (clutter otherwise lets a sparse sweep score better at a wrong rotation).
 #include <gtest/gtest.h>
 
-#include "mfcalib/calib/coarse_search.hpp"
-#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "synthetic_scene.hpp"
 
 namespace mfcalib::calib {

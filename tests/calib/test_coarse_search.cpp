@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "mfcalib/calib/coarse_search.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scene.hpp"
 

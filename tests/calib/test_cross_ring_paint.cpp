@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scan.hpp"
 

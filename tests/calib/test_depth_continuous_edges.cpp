@@ -6,8 +6,8 @@
 #include <set>
 
 #include "calib/synthetic_scan.hpp"
-#include "mfcalib/calib/depth_continuous_edges.hpp"
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/lidar_edges/depth_continuous_edges.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

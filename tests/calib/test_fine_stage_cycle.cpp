@@ -4,7 +4,7 @@
 
 #include <Eigen/Geometry>
 
-#include "../../calib/src/fine_stage.hpp"
+#include "mfcalib/calib/registration/fine_stage.hpp"
 
 namespace mfcalib::calib {
 namespace {

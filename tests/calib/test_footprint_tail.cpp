@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "mfcalib/calib/footprint_tail.hpp"
+#include "mfcalib/calib/registration/footprint_tail.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

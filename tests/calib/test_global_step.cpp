@@ -1,11 +1,11 @@
-// The global step's restarts (calib/src/probe.hpp, rotationHypotheses): the best pose turned by
+// The global step's restarts (search/probe.hpp, rotationHypotheses): the best pose turned by
 // global_rotation_deg and a third of it about each camera axis, both ways, and nothing when off.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "../../calib/src/probe.hpp"
+#include "mfcalib/calib/search/probe.hpp"
 #include "mfcalib/core/metrics.hpp"
 
 using namespace mfcalib;

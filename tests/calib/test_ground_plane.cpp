@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "calib/synthetic_scan.hpp"
-#include "mfcalib/calib/ground_plane.hpp"
-#include "mfcalib/calib/spherical_image.hpp"
+#include "mfcalib/calib/lidar_edges/ground_plane.hpp"
+#include "mfcalib/calib/lidar_edges/spherical_image.hpp"
 
 using namespace mfcalib;
 using namespace mfcalib::calib;

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <random>
 
-#include "mfcalib/calib/image_edges.hpp"
+#include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

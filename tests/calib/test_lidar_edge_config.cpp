@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "mfcalib/calib/calibrator_config.hpp"
-#include "mfcalib/calib/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/io/lidar_edge_config.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

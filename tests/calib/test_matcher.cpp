@@ -1,7 +1,7 @@
 // Matching (Sec. III-D-1): the kappa-NN line fit, the distance, line-likeness and direction gates.
 #include <gtest/gtest.h>
 
-#include "mfcalib/calib/matcher.hpp"
+#include "mfcalib/calib/registration/matcher.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

@@ -1,7 +1,7 @@
 // The noise model of Sec. III-C-2: point covariance, projection Jacobian, residual sigma.
 #include <gtest/gtest.h>
 
-#include "mfcalib/calib/noise_model.hpp"
+#include "mfcalib/calib/registration/noise_model.hpp"
 #include "synthetic_scene.hpp"
 
 using namespace mfcalib;

@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <iostream>
 
-#include "mfcalib/calib/calibrator_config.hpp"
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/metrics.hpp"

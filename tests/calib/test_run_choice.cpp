@@ -1,11 +1,11 @@
-// The choice among fine-stage runs (calib/src/run_choice.hpp): most matched points wins, an alias
+// The choice among fine-stage runs (search/run_choice.hpp): most matched points wins, an alias
 // with as many matches but a looser fit neither wins nor makes the result ambiguous, a rival as
 // good on both counts does.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
-#include "../../calib/src/run_choice.hpp"
+#include "mfcalib/calib/search/run_choice.hpp"
 
 using namespace mfcalib;
 using namespace mfcalib::calib;

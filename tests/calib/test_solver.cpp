@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include "../../calib/src/se3_manifold.hpp"
-#include "mfcalib/calib/solver.hpp"
+#include "mfcalib/calib/registration/se3_manifold.hpp"
+#include "mfcalib/calib/registration/solver.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "synthetic_scene.hpp"

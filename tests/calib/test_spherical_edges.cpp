@@ -9,7 +9,7 @@
 #include <tuple>
 
 #include "calib/synthetic_scan.hpp"
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/error.hpp"
 
 using namespace mfcalib;

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <map>
 
-#include "../../sim/src/scenegen_internal.hpp"  // SceneBuilder, for the analytic edge test
+#include "../../sim/src/scene_generator/internal.hpp"  // SceneBuilder, for the analytic edge test
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/sim/scene.hpp"
 #include "mfcalib/sim/scene_generator.hpp"

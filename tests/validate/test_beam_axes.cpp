@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/beam.hpp"
 

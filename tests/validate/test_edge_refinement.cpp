@@ -8,7 +8,7 @@
 #include <cstdio>
 
 #include "sim/analytic_caster.hpp"
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/lidar_sim.hpp"

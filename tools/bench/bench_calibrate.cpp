@@ -14,7 +14,7 @@
 #include <iostream>
 
 #include "mfcalib/calib/calibration_result.hpp"
-#include "mfcalib/calib/overlay.hpp"
+#include "mfcalib/calib/io/overlay.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"

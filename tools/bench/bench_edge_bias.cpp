@@ -15,7 +15,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"

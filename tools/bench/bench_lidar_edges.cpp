@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace {

@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"

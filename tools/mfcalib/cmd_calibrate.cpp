@@ -13,9 +13,9 @@
 #include "mfcalib/core/metrics.hpp"
 
 #ifdef MFCALIB_HAVE_CALIB
-#include "mfcalib/calib/calibrator_config.hpp"
-#include "mfcalib/calib/lidar_edge_config.hpp"
-#include "mfcalib/calib/overlay.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/io/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/overlay.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 
 namespace {

@@ -10,7 +10,7 @@
 #include "scenes_dir.hpp"
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
-#include "mfcalib/calib/overlay.hpp"
+#include "mfcalib/calib/io/overlay.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "validate/runner.hpp"
 

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "mfcalib/calib/calibrator_config.hpp"
-#include "mfcalib/calib/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/io/lidar_edge_config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "scenes_dir.hpp"

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/core/point_cloud.hpp"
 #include "mfcalib/core/se3.hpp"
 #include "mfcalib/sim/ray_caster.hpp"

@@ -20,7 +20,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/core/se3.hpp"
 #include "mfcalib/sim/ray_caster.hpp"

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/coarse_search.hpp"
-#include "mfcalib/calib/edge_types.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/common/edge_types.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "mfcalib/core/se3.hpp"
 

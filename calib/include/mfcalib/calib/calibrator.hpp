@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/beam_correction.hpp"
+#include "mfcalib/calib/registration/beam_correction.hpp"
 #include "mfcalib/calib/calibration_result.hpp"
-#include "mfcalib/calib/coarse_search.hpp"
-#include "mfcalib/calib/edge_types.hpp"
-#include "mfcalib/calib/image_edges.hpp"
-#include "mfcalib/calib/matcher.hpp"
-#include "mfcalib/calib/noise_model.hpp"
-#include "mfcalib/calib/solver.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/image_edges/image_edges.hpp"
+#include "mfcalib/calib/registration/matcher.hpp"
+#include "mfcalib/calib/registration/noise_model.hpp"
+#include "mfcalib/calib/registration/solver.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 

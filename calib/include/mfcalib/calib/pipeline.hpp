@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "mfcalib/calib/calibrator.hpp"
-#include "mfcalib/calib/lidar_edges.hpp"
+#include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/image_io.hpp"
 

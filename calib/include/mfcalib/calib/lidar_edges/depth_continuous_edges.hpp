@@ -1,0 +1,86 @@
+#pragma once
+// Depth-continuous edges: where two planes meet (after Yuan et al. 2021, the paper's ref.
+// [pixel-level], used by MFCalib Sec. III-C). The cloud is cut into voxels, planes are fitted in
+// each voxel (voxel_planes.hpp), and every pair of planes whose normals differ by an angle in
+// [min_angle_deg, max_angle_deg] gives an intersection line. The part of the line inside the voxel
+// is sampled every `sample_step`, and a sample is kept only where points of BOTH planes lie near
+// it, so that a line where two planes would meet but do not (a gap, an occlusion) gives nothing.
+//
+// Voxel boundaries: planes are fitted to the points of the voxel grown by `voxel_margin` on each
+// side, and the line is sampled inside the voxel grown by half that margin. So an edge lying on a
+// voxel face (a wall at x = 6 with a 1 m grid) is still seen whole by the voxels around it, each
+// fitting it slightly differently; where they overlap, the first voxel's samples (in voxel key
+// order) are kept and later samples within max(0.6 sample_step, thickness / 2) of a kept one are
+// dropped, so no edge is reported twice. (This replaces Yuan's merging of planes across voxels,
+// with the same purpose.)
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/lidar_edges/voxel_planes.hpp"
+#include "mfcalib/core/point_cloud.hpp"
+
+namespace mfcalib::calib {
+
+struct DepthContinuousOptions {
+  bool enabled = true;
+  double voxel_size = 1.0;      ///< m; about 0.5 indoors, 1.0 outdoors (Yuan's values)
+  double voxel_margin = 0.1;    ///< m: planes see the points this far outside their voxel
+  PlaneFitOptions plane;        ///< min points, thickness, planes per voxel, RANSAC iterations
+  double min_angle_deg = 30.0;  ///< degrees between the two (sensor-facing) plane normals
+  double max_angle_deg = 150.0;
+  double sample_step = 0.005;   ///< m between edge samples along the line
+  /// m: a sample needs points of each plane within this distance (beyond the band near the line
+  /// where the two planes' points cannot be told apart).
+  double support_radius = 0.05;
+  int min_support_points = 3;   ///< points of EACH plane near a sample
+  double min_segment_length = 0.1;  ///< m: shorter runs of kept samples are dropped as specks
+  /// m: each plane of a pair is refitted without the points this close to their intersection line,
+  /// or refit_margin_relative times the line's range if larger (about the Avia's wide footprint
+  /// radius): there the beam mixes both planes. 0: no refit.
+  double refit_margin = 0.03;
+  double refit_margin_relative = 0.005;
+  /// Each plane of a pair must be seen flat across the line, over at least flatness.min_width
+  /// beyond the refit margin (voxel_planes.hpp, flatAcrossLine): a pole's or a bollard's curved
+  /// side fits as a fan of narrow or bent planes whose intersections lie inside it, where the
+  /// image has no edge (on the street scene they pulled the pose 0.4 deg / 6 cm off the truth).
+  bool flat_test = true;
+  FlatnessOptions flatness;
+  /// degrees: each plane of a pair must span at least this angle across the line as the LiDAR
+  /// sees it; a face seen edge-on (a column's side) puts its crease within a few pixels of its
+  /// silhouette, and matching confuses the two. 0: no test.
+  double min_apparent_width_deg = 0.3;
+  /// The planes are fitted to a pseudo-random subset of at most this many points (0: all).
+  /// 2 M is ample: it still leaves > 2,000 points per m^2 at 30 m for a 30 s Avia cloud.
+  std::size_t max_points = 2'000'000;
+  std::uint64_t seed = 1;       ///< subsampling and RANSAC streams derive from (seed, voxel)
+  void check() const;           ///< throws mfcalib::Error
+};
+
+struct DepthContinuousStats {
+  std::size_t points_used = 0;      ///< after range filter and subsampling
+  std::size_t voxels = 0;           ///< voxels with any point
+  std::size_t voxels_fitted = 0;    ///< voxels with enough points for two planes
+  std::size_t planes = 0;           ///< planes found in those
+  std::size_t plane_pairs = 0;      ///< pairs inside the angle range
+  std::size_t pairs_curved = 0;     ///< of those, dropped as too narrow or curved (flat_test)
+  std::size_t pairs_edge_on = 0;    ///< of those, dropped with a face seen edge-on (min_apparent_width_deg)
+  std::size_t samples_tested = 0;
+  std::size_t samples_kept = 0;
+  double voxelize_s = 0.0, planes_s = 0.0, edges_s = 0.0;  ///< wall time per stage
+};
+
+struct DepthContinuousResult {
+  std::vector<LidarEdgePoint> points;  ///< type kDepthContinuous; order fixed (voxel key, pair, t)
+  DepthContinuousStats stats;
+};
+
+/// Points outside [min_range, max_range] (max_range <= 0: no limit) or not finite are ignored.
+/// direction = the line direction, normal = the normal of the plane that faces the ray more
+/// squarely (oriented toward the sensor), range = |point|, intensity = mean of the support points.
+DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
+                                                  const DepthContinuousOptions& options,
+                                                  double min_range, double max_range);
+
+}  // namespace mfcalib::calib

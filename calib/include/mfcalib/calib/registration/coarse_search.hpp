@@ -1,0 +1,82 @@
+#pragma once
+// The coarse stage: brings an initial guess several degrees off into the fine stage's basin. The
+// score of a pose is the mean, over (a deterministic subsample of) the projected LiDAR edge points, of
+// the image edges' distance transform truncated at tau pixels (points off the image count tau), so it
+// is robust to unmatched points and does not reward pushing points out of view. A rotation grid around
+// the guess picks the best poses; a 6-DoF pattern search (rotation and translation steps, halved when
+// no neighbour improves, with tau shrinking alongside) polishes them briefly, they are re-ranked at the
+// final truncation, and the best few are polished to the end; the best pose wins.
+#include <cstddef>
+#include <vector>
+
+#include "mfcalib/calib/image_edges/image_edges.hpp"
+#include "mfcalib/core/camera_model.hpp"
+#include "mfcalib/core/se3.hpp"
+
+namespace mfcalib::calib {
+
+struct CoarseOptions {
+  bool enabled = true;
+  double rotation_range_deg = 6.0;   ///< rotation grid half-width about each axis, degrees
+  double rotation_step_deg = 2.0;    ///< rotation grid step, degrees
+  int starts = 4;                    ///< best grid poses refined by the pattern search
+  /// Grid poses polished briefly (to screen_rotation_step_deg) and re-ranked at min_tau_px before
+  /// the best `starts` are polished to the end; at most `starts` switches the screening off.
+  int screen_starts = 12;
+  double screen_rotation_step_deg = 0.25;  ///< where the screening polish stops, degrees
+  /// The pattern search's lateral translation steps turn the camera so the points at the median
+  /// depth keep their image (steps along the rotation-translation valley, not across it).
+  bool parallax_steps = true;
+  /// Score only the points the search can bring into the image (within the camera's field of view
+  /// widened by the rotation range and 5 degrees, at the guess); the rest would only add tau.
+  bool view_cone_only = true;
+  double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
+  /// The search never moves the translation farther than this from the guess, metres: a CAD or
+  /// tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly flat in
+  /// translation and would otherwise wander half a metre (measured).
+  double max_translation_m = 0.2;
+  double min_rotation_step_deg = 0.05;  ///< pattern search stops below this rotation step
+  double tau_px = 40.0;              ///< initial truncation of the distance score, pixels
+  double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
+  bool direction_check = true;       ///< score a point only near image edges running its way (matcher.max_angle_deg)
+  std::size_t max_points = 4000;     ///< LiDAR edge points used for the score (evenly subsampled)
+  int max_evaluations = 20000;       ///< hard budget on score evaluations
+  /// Leave the initial guess only for a score at least this much (relative) better: on sparse or
+  /// cluttered scenes a flat score would otherwise move a good guess by noise.
+  double min_improvement = 0.05;
+  void check() const;
+};
+
+/// One view of the scene for the score: the points (bias-corrected, LiDAR frame) and what they project onto.
+struct CoarseView {
+  const std::vector<Eigen::Vector3d>* points = nullptr;
+  /// Unit 3D edge tangents aligned with `points` (zero: unknown), or nullptr. With them and the image
+  /// edges' normals, a point only scores near an image edge that runs its way (within
+  /// max_angle_deg): in clutter (trees, fences, textured ground) some edge is near any projection,
+  /// and without the test a sparse sweep scores better at a wrong rotation than at the right one.
+  const std::vector<Eigen::Vector3d>* directions = nullptr;
+  double max_angle_deg = 0.0;  ///< 0: no direction test
+  const CameraModel* camera = nullptr;
+  const ImageEdges* edges = nullptr;
+};
+
+struct CoarseResult {
+  Isometry3d T_camera_lidar = Isometry3d::Identity();
+  double initial_score = 0.0;  ///< mean truncated distance at the initial guess (min_tau_px truncation), px
+  double final_score = 0.0;    ///< same at the result, px
+  std::size_t points_used = 0;
+  std::size_t visible_initial = 0;  ///< of those, projecting into the image at the initial guess
+  /// Every refined start, best score first (T_camera_lidar is the first unless the guess won): the
+  /// fine stage tries more than one basin when the score cannot tell them apart.
+  std::vector<Isometry3d> candidates;
+  int evaluations = 0;
+  double time_ms = 0.0;
+};
+
+/// Mean truncated distance (px) of the views' points at T; also counts the points in the image.
+double alignmentScore(const std::vector<CoarseView>& views, const Isometry3d& T, double tau_px,
+                      std::size_t* visible = nullptr);
+
+CoarseResult coarseSearch(const std::vector<CoarseView>& views, const Isometry3d& T0, const CoarseOptions& options);
+
+}  // namespace mfcalib::calib

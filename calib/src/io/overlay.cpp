@@ -1,0 +1,207 @@
+// Calibration pictures (see overlay.hpp). OpenCV draws; core writes (atomically).
+#include "mfcalib/calib/io/overlay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <array>
+#include <functional>
+
+#include "mfcalib/core/error.hpp"
+#include "mfcalib/core/point_cloud_io.hpp"
+
+namespace mfcalib::calib {
+
+std::array<std::uint8_t, 3> edgeTypeColour(EdgeType t) {
+  switch (t) {
+    case EdgeType::kDepthContinuous: return {40, 120, 255};
+    case EdgeType::kDepthDiscontinuous: return {255, 40, 40};
+    case EdgeType::kIntensity: return {40, 230, 60};
+  }
+  return {255, 255, 255};
+}
+
+namespace {
+
+// RGB copy of the image at `brightness` so coloured marks stand out.
+cv::Mat darkenedRgb(const Image8& image, double brightness) {
+  if (image.data.empty()) throw Error("overlay: empty image");
+  cv::Mat out;
+  if (image.channels == 1) {
+    cv::Mat g(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data.data()));
+    cv::cvtColor(g, out, cv::COLOR_GRAY2RGB);
+  } else if (image.channels == 3) {
+    out = cv::Mat(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.data.data())).clone();
+  } else if (image.channels == 4) {
+    cv::Mat c(image.height, image.width, CV_8UC4, const_cast<std::uint8_t*>(image.data.data()));
+    cv::cvtColor(c, out, cv::COLOR_RGBA2RGB);
+  } else {
+    throw Error("overlay: images must have 1, 3 or 4 channels");
+  }
+  out.convertTo(out, CV_8UC3, brightness);
+  return out;
+}
+
+Image8 toImage(const cv::Mat& m) {
+  Image8 im;
+  im.width = m.cols;
+  im.height = m.rows;
+  im.channels = 3;
+  im.data.assign(m.data, m.data + static_cast<std::size_t>(m.cols) * m.rows * 3);
+  return im;
+}
+
+bool projectInto(const CameraModel& cam, const Isometry3d& T, const Eigen::Vector3d& P, cv::Point* px) {
+  const Eigen::Vector3d Pc = T * P;
+  if (!cam.inValidRegion(Pc)) return false;
+  const Eigen::Vector2d uv = cam.project(Pc);
+  *px = cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+  return true;
+}
+
+cv::Scalar rgb(const std::array<std::uint8_t, 3>& c) { return cv::Scalar(c[0], c[1], c[2]); }
+
+}  // namespace
+
+Image8 drawEdgeOverlay(const Image8& image, const std::vector<MatchPoint>& points, const CameraModel& cam,
+                       const Isometry3d& T) {
+  cv::Mat out = darkenedRgb(image, 0.6);
+  for (const auto& p : points) {
+    cv::Point px;
+    if (projectInto(cam, T, p.P, &px)) cv::circle(out, px, 1, rgb(edgeTypeColour(p.type)), cv::FILLED);
+  }
+  return toImage(out);
+}
+
+Image8 drawDepthOverlay(const Image8& image, const PointCloud& cloud, const CameraModel& cam, const Isometry3d& T,
+                        std::size_t max_points) {
+  cv::Mat out = darkenedRgb(image, 0.6);
+  // Hue by log depth from 1 m (red) to 50 m (blue): near structure is what a person checks first.
+  // One colour per hue step, converted once (a 1x1 conversion per point cost seconds on 7 M points).
+  std::array<cv::Vec3b, 121> lut;
+  for (int h = 0; h <= 120; ++h) {
+    cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(h, 255, 255)), c;
+    cv::cvtColor(hsv, c, cv::COLOR_HSV2RGB);
+    lut[static_cast<std::size_t>(h)] = c.at<cv::Vec3b>(0, 0);
+  }
+  const std::size_t stride = std::max<std::size_t>(1, cloud.size() / std::max<std::size_t>(1, max_points));
+  for (std::size_t i = 0; i < cloud.size(); i += stride) {
+    const Eigen::Vector3d P = cloud.points[i].cast<double>();
+    cv::Point px;
+    if (!P.allFinite() || !projectInto(cam, T, P, &px)) continue;
+    const double z = (T * P).z();
+    const double f = std::clamp(std::log(std::max(z, 1.0)) / std::log(50.0), 0.0, 1.0);
+    if (px.x < 0 || px.y < 0 || px.x >= out.cols || px.y >= out.rows) continue;
+    out.at<cv::Vec3b>(px.y, px.x) = lut[static_cast<std::size_t>(f * 120)];
+  }
+  return toImage(out);
+}
+
+Image8 drawMatches(const ImageEdges& edges, const std::vector<MatchPoint>& points, const MatchResult& matches,
+                   const CameraModel& cam, const Isometry3d& T) {
+  cv::Mat out(edges.height, edges.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (const auto& p : edges.pixels) {
+    const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, out.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, out.rows - 1);
+    out.at<cv::Vec3b>(y, x) = cv::Vec3b(200, 200, 200);
+  }
+  for (const auto& p : points) {
+    cv::Point px;
+    if (projectInto(cam, T, p.P, &px) && px.x >= 0 && px.y >= 0 && px.x < out.cols && px.y < out.rows)
+      out.at<cv::Vec3b>(px.y, px.x) = cv::Vec3b(255, 140, 0);
+  }
+  for (const auto& m : matches.matches) {
+    cv::Point px;
+    if (!projectInto(cam, T, points[static_cast<std::size_t>(m.point)].P, &px)) continue;
+    // The foot of the perpendicular on the fitted line: what the residual measures.
+    const Eigen::Vector2d uv(px.x, px.y);
+    const Eigen::Vector2d foot = uv - m.n * m.n.dot(uv - m.q);
+    cv::line(out, px, cv::Point(static_cast<int>(std::lround(foot.x())), static_cast<int>(std::lround(foot.y()))),
+             cv::Scalar(255, 230, 0), 1);
+  }
+  return toImage(out);
+}
+
+std::vector<std::array<std::uint8_t, 3>> colourFromImage(const PointCloud& cloud, const Image8& image, const CameraModel& cam,
+                                                         const Isometry3d& T, std::size_t* visible) {
+  std::vector<std::array<std::uint8_t, 3>> rgb(cloud.size(), {90, 90, 90});
+  // Per point, independent: parallel, and the same result for any thread count.
+  const std::size_t n = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 16), std::size_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t acc) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Eigen::Vector3d Pc = T * cloud.points[i].cast<double>();
+          if (!Pc.allFinite() || !cam.inValidRegion(Pc)) continue;
+          const Eigen::Vector2d uv = cam.project(Pc);
+          const long x = std::lround(uv.x()), y = std::lround(uv.y());
+          if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+          ++acc;
+          for (int c = 0; c < 3; ++c)
+            rgb[i][static_cast<std::size_t>(c)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? c : 0);
+        }
+        return acc;
+      },
+      std::plus<>());
+  if (visible) *visible = n;
+  return rgb;
+}
+
+std::vector<std::filesystem::path> writePictures(const std::filesystem::path& dir, const std::string& prefix,
+                                                 const Image8& image, const CalibrationView& view,
+                                                 const ViewDiagnostics& diag, const PointCloud* cloud,
+                                                 const Isometry3d& T_initial, const Isometry3d& T_final) {
+  std::vector<std::filesystem::path> written;
+  auto put = [&](const std::string& name, const Image8& im) {
+    written.push_back(dir / (prefix + name));
+    writeImage8(written.back(), im);
+  };
+  put("overlay_edges_initial.png", drawEdgeOverlay(image, diag.points, view.camera, T_initial));
+  put("overlay_edges_final.png", drawEdgeOverlay(image, diag.points, view.camera, T_final));
+  if (cloud) {
+    put("overlay_depth_initial.png", drawDepthOverlay(image, *cloud, view.camera, T_initial));
+    put("overlay_depth_final.png", drawDepthOverlay(image, *cloud, view.camera, T_final));
+  }
+  put("matches.png", drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final));
+  {
+    // The LiDAR edge points as matched (bias-corrected, LiDAR frame), for checks outside the
+    // calibrator: projected with any extrinsic, they can be compared with the image (docs/real-data.md).
+    PointCloud edges;
+    PointField type;
+    type.name = "edge_type";  // 0 depth-continuous, 1 depth-discontinuous, 2 intensity
+    type.type = FieldType::kU8;
+    for (const MatchPoint& p : diag.points) {
+      edges.points.push_back(p.P.cast<float>());
+      type.values.push_back(static_cast<double>(static_cast<int>(p.type)));
+    }
+    edges.fields.push_back(std::move(type));
+    written.push_back(dir / (prefix + "lidar_edges.pcd"));
+    writePcd(written.back(), edges, PcdEncoding::kAscii);
+  }
+  if (cloud) {
+    // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
+    const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
+    std::vector<std::uint8_t> in_view(cloud->size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
+        in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
+      }
+    });
+    std::vector<std::size_t> seen;
+    std::vector<std::array<std::uint8_t, 3>> seen_rgb;
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (in_view[i]) {
+        seen.push_back(i);
+        seen_rgb.push_back(colours[i]);
+      }
+    written.push_back(dir / (prefix + "colored_cloud.ply"));
+    writePly(written.back(), cloud->select(seen), seen_rgb);
+  }
+  return written;
+}
+
+}  // namespace mfcalib::calib

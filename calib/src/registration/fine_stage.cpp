@@ -1,0 +1,187 @@
+// The fine stage from one start: alternate matching and optimisation while the match distance
+// shrinks (Sec. III-D), until a round at the final distance no longer moves the pose.
+#include "mfcalib/calib/registration/fine_stage.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+
+#include "mfcalib/calib/registration/noise_model.hpp"
+#include "mfcalib/core/metrics.hpp"
+#include "mfcalib/core/se3.hpp"
+#include "common/timing.hpp"
+
+namespace mfcalib::calib {
+
+namespace {
+
+// Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
+void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
+                  const Isometry3d& T, const CalibratorOptions& o, std::vector<LineResidual>* out) {
+  const double range_sigma = o.noise.range_sigma_m >= 0.0 ? o.noise.range_sigma_m : v.range_sigma_m;
+  for (const auto& m : mr.matches) {
+    LineResidual r;
+    r.camera = camera;
+    r.P = pts[static_cast<std::size_t>(m.point)].P;
+    r.q = m.q;
+    r.n = m.n;
+    r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, o.noise);
+    out->push_back(r);
+  }
+}
+
+}  // namespace
+
+double matchFraction(const std::vector<MatchResult>& matches) {
+  std::size_t visible = 0, matched = 0;
+  for (const auto& mr : matches)
+    for (const auto& c : mr.counts) {
+      visible += c.points - c.outside;
+      matched += c.matched;
+    }
+  return visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
+}
+
+std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchResult>& matches) {
+  std::array<double, kNumEdgeTypes> out{};
+  for (int t = 0; t < kNumEdgeTypes; ++t) {
+    std::size_t visible = 0, matched = 0;
+    for (const auto& mr : matches) {
+      visible += mr.counts[static_cast<std::size_t>(t)].points - mr.counts[static_cast<std::size_t>(t)].outside;
+      matched += mr.counts[static_cast<std::size_t>(t)].matched;
+    }
+    out[static_cast<std::size_t>(t)] = visible ? static_cast<double>(matched) / static_cast<double>(visible) : 0.0;
+  }
+  return out;
+}
+
+std::string describeMatchFraction(const std::vector<MatchResult>& matches) {
+  static const char* const kShort[kNumEdgeTypes] = {"dc", "dd", "int"};
+  const auto per = matchFractionPerType(matches);
+  std::ostringstream s;
+  s.precision(3);
+  s << "matched fraction " << matchFraction(matches) << " (";
+  for (int t = 0; t < kNumEdgeTypes; ++t) s << (t ? ", " : "") << kShort[t] << " " << per[static_cast<std::size_t>(t)];
+  s << ")";
+  return s.str();
+}
+
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>& previous, const Isometry3d& T,
+                int longest, double rotation_deg, double translation_cm) {
+  const int n = static_cast<int>(previous.size());
+  for (int back = 2; back <= longest && back <= n; ++back) {
+    const Isometry3d& Tb = previous[static_cast<std::size_t>(n - back)];
+    if (rotationErrorDeg(T, Tb) < rotation_deg && translationErrorCm(T, Tb) < translation_cm) return back;
+  }
+  return 0;
+}
+
+FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
+                      const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
+                      const CalibratorOptions& o, const std::function<void(const std::string&)>& say) {
+  FineOutcome f;
+  f.start = start;
+  f.T = start;
+  f.matches.resize(views.size());
+  double max_dist = o.initial_max_distance_px;
+  const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
+  std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>> final_poses;  // after each round at the final distance
+  for (int it = 1; it <= o.max_iterations; ++it) {
+    auto t = std::chrono::steady_clock::now();
+    f.residuals.clear();
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, o.matcher);
+      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, o, &f.residuals);
+    }
+    f.match_s += secondsSince(t);
+    f.iterations = it;
+    if (f.residuals.size() < o.min_matches) {
+      f.failure = FailureReason::kTooFewMatches;
+      f.reason = "too few matches: " + std::to_string(f.residuals.size()) + " at " + std::to_string(max_dist) +
+                 " px (need " + std::to_string(o.min_matches) + ")";
+      return f;
+    }
+    t = std::chrono::steady_clock::now();
+    f.last = solvePose(f.residuals, cameras, f.T, o.solver, &prior);
+    f.solve_s += secondsSince(t);
+    if (!f.last.usable) {
+      f.failure = FailureReason::kSolverFailed;
+      f.reason = "the optimiser returned no usable solution: " + f.last.message;
+      return f;
+    }
+    IterationRecord rec;
+    rec.iteration = it;
+    rec.max_distance_px = max_dist;
+    rec.matches = f.residuals.size();
+    rec.initial_cost = f.last.initial_cost;
+    rec.final_cost = f.last.final_cost;
+    rec.solver_iterations = f.last.iterations;
+    rec.rotation_change_deg = rotationErrorDeg(f.last.T_camera_lidar, f.T);
+    rec.translation_change_cm = translationErrorCm(f.last.T_camera_lidar, f.T);
+    f.history.push_back(rec);
+    f.solver_iterations += f.last.iterations;
+    f.final_cost = f.last.final_cost;
+    const Isometry3d T_before = f.T;
+    f.T = f.last.T_camera_lidar;
+    if (say) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "round " << it << ": " << f.residuals.size() << " matches within " << max_dist << " px, cost "
+        << f.last.initial_cost << " -> " << f.last.final_cost << ", moved " << rec.rotation_change_deg << " deg / "
+        << rec.translation_change_cm << " cm";
+      say(s.str());
+    }
+    if (rotationErrorDeg(f.T, T_initial) > o.max_jump_rotation_deg ||
+        translationErrorCm(f.T, T_initial) > o.max_jump_translation_cm) {
+      std::ostringstream s;
+      s << "diverged: the pose moved " << rotationErrorDeg(f.T, T_initial) << " deg / " << translationErrorCm(f.T, T_initial)
+        << " cm from the initial guess (bounds " << o.max_jump_rotation_deg << " deg / " << o.max_jump_translation_cm << " cm)";
+      f.failure = FailureReason::kDiverged;
+      f.reason = s.str();
+      return f;
+    }
+    const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
+    if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
+      f.settle = "the last round moved the pose less than " + num(o.converge_rotation_deg) + " deg / " +
+                 num(o.converge_translation_cm) + " cm";
+      break;
+    }
+    if (at_final && o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6) {
+      // Step length in units of the round's own 1-sigma: d^T Sigma^-1 d with Sigma = s^2 H^-1.
+      const Vector6d d = boxminus(f.T, T_before);
+      const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
+      const double step = s2 > 0.0 ? std::sqrt(d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2) : INFINITY;
+      if (step < o.converge_sigma_fraction) {
+          f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
+        break;
+      }
+      // A small cycle: the matches flip between a few sets and the pose comes back to where it was,
+      // each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg / 0.04 cm
+      // back and forth for 20 rounds, 0.37 sigma; on road-b a period of 5 rounds, 0.16 cm steps).
+      // A large cycle (a real single spinning sweep jumping 0.06 deg / 2 cm back and forth, 1.2
+      // sigma) has not settled.
+      const bool cycle =
+          cyclePeriod(final_poses, f.T, o.converge_cycle_rounds, o.converge_rotation_deg, o.converge_translation_cm) > 0;
+      final_poses.push_back(f.T);
+      if (cycle && step < o.converge_cycle_sigma) {
+          f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +
+                   " of its 1-sigma (the matches cycle)";
+        break;
+      }
+    }
+    max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
+  }
+  f.match_fraction = matchFraction(f.matches);
+  return f;
+}
+
+}  // namespace mfcalib::calib

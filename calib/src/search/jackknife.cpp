@@ -1,0 +1,47 @@
+// Spatial jackknife of the final estimate (jackknife.hpp).
+#include "mfcalib/calib/search/jackknife.hpp"
+
+#include <cmath>
+
+namespace mfcalib::calib {
+
+JackknifeResult regionJackknife(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                                const Isometry3d& T_final, const SolverOptions& solver, const JackknifeOptions& o) {
+  JackknifeResult out;
+  const int G = o.groups;
+  if (G < 2 || residuals.size() < static_cast<std::size_t>(20 * G) || !(o.cell_px > 0.0)) return out;
+  // Cells are dealt to groups along a diagonal pattern ((cx + 2 cy) mod G), so every group samples
+  // the whole image rather than one quadrant, and neighbouring cells fall into different groups.
+  std::vector<int> group(residuals.size());
+  std::vector<std::size_t> count(static_cast<std::size_t>(G), 0);
+  for (std::size_t i = 0; i < residuals.size(); ++i) {
+    const long cx = static_cast<long>(std::floor(residuals[i].q.x() / o.cell_px));
+    const long cy = static_cast<long>(std::floor(residuals[i].q.y() / o.cell_px));
+    const long g = ((cx + 2 * cy + 7 * residuals[i].camera) % G + G) % G;
+    group[i] = static_cast<int>(g);
+    ++count[static_cast<std::size_t>(g)];
+  }
+  std::vector<Vector6d> x;
+  std::vector<LineResidual> subset;
+  for (int g = 0; g < G; ++g) {
+    if (count[static_cast<std::size_t>(g)] == 0) continue;
+    subset.clear();
+    for (std::size_t i = 0; i < residuals.size(); ++i)
+      if (group[i] != g) subset.push_back(residuals[i]);
+    const SolverResult s = solvePose(subset, cameras, T_final, solver);
+    ++out.solves;
+    if (!s.usable) continue;
+    x.push_back(boxminus(s.T_camera_lidar, T_final));
+  }
+  if (x.size() < 2) return out;
+  Vector6d mean = Vector6d::Zero();
+  for (const auto& v : x) mean += v;
+  mean /= static_cast<double>(x.size());
+  const double n = static_cast<double>(x.size());
+  for (const auto& v : x) out.covariance += (v - mean) * (v - mean).transpose();
+  out.covariance *= (n - 1.0) / n;
+  out.computed = true;
+  return out;
+}
+
+}  // namespace mfcalib::calib

@@ -1,0 +1,105 @@
+// The choice among fine-stage runs (see run_choice.hpp).
+#include "mfcalib/calib/search/run_choice.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <sstream>
+
+#include "mfcalib/core/metrics.hpp"
+
+namespace mfcalib::calib {
+
+double costPerResidual(const FineOutcome& f) {
+  return f.residuals.empty() ? std::numeric_limits<double>::infinity()
+                             : f.final_cost / static_cast<double>(f.residuals.size());
+}
+
+/// The ambiguity rule's "about as well": matched fraction within ambiguity_margin of `best`'s and
+/// robust cost per residual within ambiguity_cost_ratio of it.
+bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const CalibratorOptions& o) {
+  return run.match_fraction >= best.match_fraction - o.ambiguity_margin &&
+         costPerResidual(run) <= o.ambiguity_cost_ratio * costPerResidual(best);
+}
+
+std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
+  std::size_t best = runs.size();
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (runs[k].failure == FailureReason::kNone && !runs[k].rival_only &&
+        (best == runs.size() || runs[k].match_fraction > runs[best].match_fraction))
+      best = k;
+  return best;
+}
+
+double pairedMatchZ(const FineOutcome& a, const FineOutcome& b) {
+  std::size_t only_a = 0, only_b = 0;
+  const std::size_t views = std::min(a.matches.size(), b.matches.size());
+  for (std::size_t v = 0; v < views; ++v) {
+    std::vector<int> pa, pb;
+    for (const auto& m : a.matches[v].matches) pa.push_back(m.point);
+    for (const auto& m : b.matches[v].matches) pb.push_back(m.point);
+    std::sort(pa.begin(), pa.end());
+    std::sort(pb.begin(), pb.end());
+    pa.erase(std::unique(pa.begin(), pa.end()), pa.end());
+    pb.erase(std::unique(pb.begin(), pb.end()), pb.end());
+    std::vector<int> d;
+    std::set_difference(pa.begin(), pa.end(), pb.begin(), pb.end(), std::back_inserter(d));
+    only_a += d.size();
+    d.clear();
+    std::set_difference(pb.begin(), pb.end(), pa.begin(), pa.end(), std::back_inserter(d));
+    only_b += d.size();
+  }
+  if (only_a + only_b == 0) return 0.0;
+  return (static_cast<double>(only_b) - static_cast<double>(only_a)) / std::sqrt(static_cast<double>(only_a + only_b));
+}
+
+RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o) {
+  RunChoice c;
+  const std::size_t m = mostMatched(runs);
+  c.any_ok = m < runs.size();
+  if (!c.any_ok) return c;
+  c.best = m;
+  const double most = runs[c.best].match_fraction;
+  for (std::size_t k = 0; k < runs.size(); ++k)
+    if (runs[k].failure == FailureReason::kNone && !runs[k].rival_only && runs[k].settled() &&
+        runs[k].match_fraction >= most - o.ambiguity_margin &&
+        costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
+      c.best = k;
+  const FineOutcome& fo = runs[c.best];
+  // A rival need not have settled: a run stopped by max_fine_iterations, or still cycling, at a
+  // distinct pose that fits about as well is a pose the data cannot tell from the result, as
+  // equallyGoodSpread reports it. Counting settled runs only, road-b's seed 28 (single-sweep
+  // profile) said "converged" 0.62 deg / 22.8 cm off the reference while unsettled runs that fit
+  // as well lay 11.7 cm from it.
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k == c.best || runs[k].failure != FailureReason::kNone) continue;
+    const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], fo, o)) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
+        << "% of the visible edge points matched, " << dr << " deg / " << dt << " cm apart, robust cost per residual "
+        << costPerResidual(fo) << " and " << costPerResidual(runs[k]);
+      c.ambiguity = s.str();
+      break;
+    }
+  }
+  return c;
+}
+
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const CalibratorOptions& o) {
+  RivalSpread s;
+  if (best >= runs.size()) return s;
+  const FineOutcome& fo = runs[best];
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(runs[k], fo, o)) continue;
+    ++s.runs;
+    s.rotation_deg = std::max(s.rotation_deg, rotationErrorDeg(runs[k].T, fo.T));
+    // T_camera_lidar's translation is in the camera frame: its difference is per camera axis.
+    s.translation_cm = s.translation_cm.cwiseMax(100.0 * (runs[k].T.translation() - fo.T.translation()).cwiseAbs());
+  }
+  return s;
+}
+
+}  // namespace mfcalib::calib

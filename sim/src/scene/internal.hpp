@@ -1,0 +1,84 @@
+#pragma once
+// Internal representation of a loaded scene, shared by the glTF loader (gltf.cpp), the rig
+// reader (rig.cpp), the materials (material.cpp) and the Embree front end (scene.cpp).
+// Geometry is flattened into world-space triangles: for the small scenes of a calibration
+// simulation, one Embree geometry is both the simplest and the fastest layout (no instance level).
+#include <embree3/rtcore.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "mfcalib/sim/scene.hpp"
+
+namespace mfcalib::sim::detail {
+
+enum class Wrap { kRepeat, kClamp, kMirror };
+
+/// A decoded base-colour texture: 8-bit sRGB RGBA, top row first (glTF's UV origin is the top left).
+struct Texture {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgba;
+  Wrap wrap_s = Wrap::kRepeat;
+  Wrap wrap_t = Wrap::kRepeat;
+  std::string name;
+};
+
+struct Material {
+  std::string name;
+  Eigen::Vector4f base_color = Eigen::Vector4f(0.5f, 0.5f, 0.5f, 1.0f);  ///< linear RGBA factor
+  int texture = -1;                  ///< index into SceneData::textures, -1 = none
+  float lidar_reflectivity = -1.0f;  ///< from extras; < 0 = derive from the base colour
+  bool retroreflective = false;
+  bool reflectivity_from_texture = true;
+};
+
+struct SceneData {
+  std::vector<Eigen::Vector3f> positions;  ///< world frame, one per vertex
+  std::vector<Eigen::Vector2f> uvs;        ///< TEXCOORD_0, one per vertex (0 when absent)
+  std::vector<std::uint32_t> indices;      ///< 3 per triangle
+  std::vector<std::uint32_t> tri_material;  ///< per triangle, index into materials
+  std::vector<std::uint32_t> tri_object;    ///< per triangle, 1-based object id
+  std::vector<Material> materials;
+  std::vector<Texture> textures;
+  std::vector<std::string> object_names;  ///< [0] = "" (no hit)
+  Rig rig;
+  bool rig_has_lidar = false, rig_has_camera = false;  ///< found so far (nodes, then YAML)
+  SceneStats stats;
+  Eigen::AlignedBox3f bounds;
+};
+
+/// Parses a .gltf/.glb into flattened world-space triangles, materials, textures and the rig found
+/// in the node names. Throws mfcalib::Error(file, ...) on anything it cannot use.
+SceneData loadGltf(const std::filesystem::path& file);
+
+/// Reads a rig YAML (keys documented in scene.hpp) over `rig`: each sensor given in the file
+/// replaces the one from the glTF nodes. have_lidar / have_camera: in = found in the nodes, out =
+/// known after the YAML.
+void applyRigYaml(const std::filesystem::path& file, Rig* rig, bool* have_lidar, bool* have_camera);
+
+/// sRGB-encoded 8-bit value to linear [0,1] (IEC 61966-2-1).
+float srgbToLinear(std::uint8_t v);
+float srgbToLinear(float v);
+/// Bilinear texture lookup in linear RGB at glTF UV (texel centres at (i + 0.5) / size).
+Eigen::Vector3f sampleTexture(const Texture& texture, const Eigen::Vector2f& uv);
+
+}  // namespace mfcalib::sim::detail
+
+namespace mfcalib::sim {
+
+struct Scene::Impl {
+  detail::SceneData data;
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  ~Impl() {
+    if (scene != nullptr) rtcReleaseScene(scene);
+    if (device != nullptr) rtcReleaseDevice(device);
+  }
+};
+
+}  // namespace mfcalib::sim

@@ -1,0 +1,110 @@
+// Materials at a hit: base colour (factor x bilinear texture, in linear RGB) for the camera, and
+// the diffuse LiDAR reflectivity, from the material's extras or from the base colour's luminance.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "scene/internal.hpp"
+
+namespace mfcalib::sim {
+namespace detail {
+namespace {
+
+const std::array<float, 256>& srgbTable() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) t[static_cast<size_t>(i)] = srgbToLinear(static_cast<float>(i) / 255.0f);
+    return t;
+  }();
+  return table;
+}
+
+/// Texel index for a continuous texel coordinate under a wrap mode.
+int wrapIndex(int i, int n, Wrap wrap) {
+  switch (wrap) {
+    case Wrap::kClamp: return std::clamp(i, 0, n - 1);
+    case Wrap::kMirror: {
+      const int period = 2 * n;
+      int m = i % period;
+      if (m < 0) m += period;
+      return m < n ? m : period - 1 - m;
+    }
+    case Wrap::kRepeat:
+    default: {
+      int m = i % n;
+      return m < 0 ? m + n : m;
+    }
+  }
+}
+
+/// Rec. 709 luminance of linear RGB (the LiDAR sees brightness, not hue).
+float luminance(const Eigen::Vector3f& rgb) { return 0.2126f * rgb.x() + 0.7152f * rgb.y() + 0.0722f * rgb.z(); }
+
+}  // namespace
+
+float srgbToLinear(float v) {
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+float srgbToLinear(std::uint8_t v) { return srgbTable()[v]; }
+
+Eigen::Vector3f sampleTexture(const Texture& tex, const Eigen::Vector2f& uv) {
+  const auto& lut = srgbTable();
+  // Texel centres at (i + 0.5) / size; guard the float->int conversion against huge UVs.
+  const float x = std::clamp(uv.x(), -1e6f, 1e6f) * static_cast<float>(tex.width) - 0.5f;
+  const float y = std::clamp(uv.y(), -1e6f, 1e6f) * static_cast<float>(tex.height) - 0.5f;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float ax = x - fx0, ay = y - fy0;
+  const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
+  const int xs[2] = {wrapIndex(x0, tex.width, tex.wrap_s), wrapIndex(x0 + 1, tex.width, tex.wrap_s)};
+  const int ys[2] = {wrapIndex(y0, tex.height, tex.wrap_t), wrapIndex(y0 + 1, tex.height, tex.wrap_t)};
+  const float wx[2] = {1.0f - ax, ax}, wy[2] = {1.0f - ay, ay};
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  for (int j = 0; j < 2; ++j) {
+    const size_t row = static_cast<size_t>(ys[j]) * static_cast<size_t>(tex.width);
+    for (int i = 0; i < 2; ++i) {
+      const std::uint8_t* p = &tex.rgba[(row + static_cast<size_t>(xs[i])) * 4];
+      const float w = wx[i] * wy[j];
+      c += w * Eigen::Vector3f(lut[p[0]], lut[p[1]], lut[p[2]]);  // filter in linear space
+    }
+  }
+  return c;
+}
+
+}  // namespace detail
+
+Eigen::Vector3f Scene::albedo(const Hit& hit) const {
+  if (!hit.hit) return Eigen::Vector3f::Zero();
+  const detail::SceneData& d = impl_->data;
+  const detail::Material& m = d.materials[hit.material_id];
+  Eigen::Vector3f c = m.base_color.head<3>();
+  if (m.texture >= 0) c = c.cwiseProduct(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], hit.uv));
+  return c;
+}
+
+bool Scene::textured(const Hit& hit) const {
+  return hit.hit && impl_->data.materials[hit.material_id].texture >= 0;
+}
+
+float Scene::reflectivity(const Hit& hit, bool* retro) const {
+  if (retro != nullptr) *retro = false;
+  if (!hit.hit) return 0.0f;
+  const detail::SceneData& d = impl_->data;
+  const detail::Material& m = d.materials[hit.material_id];
+  if (retro != nullptr) *retro = m.retroreflective;
+  const bool use_texture = m.texture >= 0 && m.reflectivity_from_texture;
+  float r;
+  if (m.lidar_reflectivity >= 0.0f) {
+    // An explicit reflectivity, modulated by the paint's luminance (so lane lines stay visible).
+    r = m.lidar_reflectivity;
+    if (use_texture) {
+      r *= detail::luminance(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], hit.uv));
+    }
+  } else {
+    Eigen::Vector3f c = m.base_color.head<3>();
+    if (use_texture) c = c.cwiseProduct(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], hit.uv));
+    r = detail::luminance(c);
+  }
+  return std::clamp(r, 0.0f, 1.0f);
+}
+
+}  // namespace mfcalib::sim

@@ -1,0 +1,287 @@
+// Scene: load (glTF + rig) and the Embree front end. One device and one BVH per scene, built once;
+// queries are const and thread-safe. Batches are traced as 16-wide packets (rtcIntersect16): the
+// sub-rays of a LiDAR pulse and the samples of a camera pixel are coherent, and Embree's packet
+// kernels amortise the BVH traversal over them. Small remainders go through rtcIntersect1.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "mfcalib/core/error.hpp"
+#include "scene/internal.hpp"
+
+namespace mfcalib::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr size_t kPacket = 16;
+/// Below this many rays a packet is not worth it (rtcIntersect1 per ray).
+constexpr size_t kMinPacket = 4;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void embreeErrorToString(void* user, RTCError code, const char* message) {
+  auto* s = static_cast<std::string*>(user);
+  if (s->empty()) *s = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+}
+
+void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* device, RTCScene* scene) {
+  static thread_local std::string embree_error;  // filled by the callback during the build
+  embree_error.clear();
+  *device = rtcNewDevice(nullptr);
+  if (*device == nullptr) throw Error(file, "cannot create an Embree device");
+  rtcSetDeviceErrorFunction(*device, &embreeErrorToString, &embree_error);
+  RTCGeometry geom = rtcNewGeometry(*device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Embree allocates (and pads) the buffers itself, so its SIMD loads past the last vertex are safe.
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), d.positions.size()));
+  auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(unsigned), d.indices.size() / 3));
+  if (v == nullptr || idx == nullptr) {
+    rtcReleaseGeometry(geom);
+    throw Error(file, "Embree cannot allocate the geometry buffers (" + embree_error + ")");
+  }
+  for (size_t i = 0; i < d.positions.size(); ++i) {
+    v[3 * i + 0] = d.positions[i].x();
+    v[3 * i + 1] = d.positions[i].y();
+    v[3 * i + 2] = d.positions[i].z();
+  }
+  std::copy(d.indices.begin(), d.indices.end(), idx);
+  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+  rtcCommitGeometry(geom);
+  *scene = rtcNewScene(*device);
+  rtcSetSceneBuildQuality(*scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(*scene, RTC_SCENE_FLAG_ROBUST);  // no leaks through shared edges
+  rtcAttachGeometryByID(*scene, geom, 0);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(*scene);
+  if (!embree_error.empty()) throw Error(file, "cannot build the BVH: " + embree_error);
+  rtcSetDeviceErrorFunction(*device, nullptr, nullptr);
+}
+
+/// Normalised direction (metres along it = Embree's t); false for a ray Embree must not see: a zero
+/// or non-finite direction, a non-finite origin, or a NaN or empty [tnear, tfar] interval.
+inline bool traceableDirection(const Ray& r, Eigen::Vector3f* d) {
+  const float n2 = r.direction.squaredNorm();
+  if (!(n2 > 0.0f) || !std::isfinite(n2)) return false;
+  if (!r.origin.allFinite() || !(r.tnear >= 0.0f) || !(r.tnear <= r.tfar)) return false;
+  *d = r.direction / std::sqrt(n2);
+  return true;
+}
+
+/// Marks lane k of a packet inactive in the ray itself, not only in the valid mask. Where the CPU
+/// has no native 16-wide kernels (AVX2: measured on an AMD EPYC), Embree 3.13 traces rtcIntersect16
+/// and rtcOccluded16 through its ray-stream filter, which ignores the mask and takes a lane as
+/// active when tnear <= tfar; a stale or uninitialised lane then reaches the kernels (and Debian's
+/// build asserts on it). A finite ray with tnear > tfar is skipped on every path.
+inline void deactivateLane(RTCRay16& r, size_t k) {
+  r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
+  r.dir_x[k] = r.dir_y[k] = 0.0f;
+  r.dir_z[k] = 1.0f;
+  r.tnear[k] = 1.0f;
+  r.tfar[k] = 0.0f;
+  r.time[k] = 0.0f;
+  r.mask[k] = 0u;
+  r.id[k] = static_cast<unsigned>(k);
+  r.flags[k] = 0;
+}
+
+inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
+                      float ngy, float ngz, float u, float v, unsigned prim, Hit* h) {
+  h->hit = true;
+  h->distance = tfar;
+  Eigen::Vector3f n(ngx, ngy, ngz);
+  const float len = n.norm();
+  n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(-dir);
+  if (n.dot(dir) > 0.0f) n = -n;
+  h->normal = n;
+  const unsigned* t = &d.indices[3 * static_cast<size_t>(prim)];
+  h->uv = (1.0f - u - v) * d.uvs[t[0]] + u * d.uvs[t[1]] + v * d.uvs[t[2]];
+  h->object_id = d.tri_object[prim];
+  h->material_id = d.tri_material[prim];
+  h->primitive_id = prim;
+}
+
+}  // namespace
+
+void SceneLoadOptions::check() const {
+  if (!rig_yaml.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(rig_yaml, ec)) throw Error(rig_yaml, "rig file does not exist");
+  }
+}
+
+Scene::Scene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+Scene::~Scene() = default;
+
+Scene Scene::load(const fs::path& file, const SceneLoadOptions& options) {
+  options.check();
+  const auto t0 = std::chrono::steady_clock::now();
+  auto impl = std::make_unique<Impl>();
+  impl->data = detail::loadGltf(file);
+  detail::SceneData& d = impl->data;
+  fs::path rig_file = options.rig_yaml;
+  if (rig_file.empty()) {
+    fs::path beside = file;
+    beside.replace_extension(".rig.yaml");
+    std::error_code ec;
+    if (fs::is_regular_file(beside, ec)) rig_file = beside;
+  }
+  if (!rig_file.empty()) detail::applyRigYaml(rig_file, &d.rig, &d.rig_has_lidar, &d.rig_has_camera);
+  d.rig.valid = d.rig_has_lidar && d.rig_has_camera;
+  if (options.require_rig && !d.rig.valid) {
+    const std::string missing = !d.rig_has_lidar && !d.rig_has_camera ? "no sensor rig"
+                                : !d.rig_has_lidar ? "no LiDAR pose" : "no camera pose";
+    fs::path beside = file;
+    beside.replace_extension(".rig.yaml");
+    throw Error(file, missing + ": add nodes named 'lidar' and 'camera', or a rig YAML (" +
+                          beside.filename().string() + ")");
+  }
+  d.stats.load_seconds = secondsSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  buildBvh(file, impl->data, &impl->device, &impl->scene);
+  d.stats.bvh_seconds = secondsSince(t1);
+  return Scene(std::move(impl));
+}
+
+void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
+  const detail::SceneData& d = impl_->data;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  size_t i = 0;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kPacket];
+  Eigen::Vector3f dirs[kPacket];
+  while (i + kMinPacket <= count) {
+    const size_t n = std::min(kPacket, count - i);
+    for (size_t k = 0; k < kPacket; ++k) {
+      valid[k] = 0;
+      if (k < n) hits[i + k] = Hit{};
+      if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
+        deactivateLane(rh.ray, k);
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        continue;
+      }
+      const Ray& r = rays[i + k];
+      valid[k] = -1;
+      rh.ray.org_x[k] = r.origin.x();
+      rh.ray.org_y[k] = r.origin.y();
+      rh.ray.org_z[k] = r.origin.z();
+      rh.ray.dir_x[k] = dirs[k].x();
+      rh.ray.dir_y[k] = dirs[k].y();
+      rh.ray.dir_z[k] = dirs[k].z();
+      rh.ray.tnear[k] = r.tnear;
+      rh.ray.tfar[k] = r.tfar;
+      rh.ray.time[k] = 0.0f;
+      rh.ray.mask[k] = 0xFFFFFFFFu;
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+    for (size_t k = 0; k < n; ++k) {
+      if (valid[k] == 0 || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+      finishHit(d, dirs[k], rh.ray.tfar[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], rh.hit.u[k],
+                rh.hit.v[k], rh.hit.primID[k], &hits[i + k]);
+    }
+    i += n;
+  }
+  for (; i < count; ++i) {
+    hits[i] = Hit{};
+    Eigen::Vector3f dir;
+    if (!traceableDirection(rays[i], &dir)) continue;
+    RTCRayHit r1;
+    r1.ray.org_x = rays[i].origin.x();
+    r1.ray.org_y = rays[i].origin.y();
+    r1.ray.org_z = rays[i].origin.z();
+    r1.ray.dir_x = dir.x();
+    r1.ray.dir_y = dir.y();
+    r1.ray.dir_z = dir.z();
+    r1.ray.tnear = rays[i].tnear;
+    r1.ray.tfar = rays[i].tfar;
+    r1.ray.time = 0.0f;
+    r1.ray.mask = 0xFFFFFFFFu;
+    r1.ray.id = 0;
+    r1.ray.flags = 0;
+    r1.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    r1.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(impl_->scene, &ctx, &r1);
+    if (r1.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    finishHit(d, dir, r1.ray.tfar, r1.hit.Ng_x, r1.hit.Ng_y, r1.hit.Ng_z, r1.hit.u, r1.hit.v, r1.hit.primID,
+              &hits[i]);
+  }
+}
+
+void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;  // shadow rays from scattered hit points
+  size_t i = 0;
+  alignas(64) RTCRay16 r;
+  alignas(64) int valid[kPacket];
+  while (i + kMinPacket <= count) {
+    const size_t n = std::min(kPacket, count - i);
+    for (size_t k = 0; k < kPacket; ++k) {
+      valid[k] = 0;
+      Eigen::Vector3f dir;
+      if (k < n) blocked[i + k] = false;
+      if (k >= n || !traceableDirection(rays[i + k], &dir)) {
+        deactivateLane(r, k);
+        continue;
+      }
+      const Ray& ray = rays[i + k];
+      valid[k] = -1;
+      r.org_x[k] = ray.origin.x();
+      r.org_y[k] = ray.origin.y();
+      r.org_z[k] = ray.origin.z();
+      r.dir_x[k] = dir.x();
+      r.dir_y[k] = dir.y();
+      r.dir_z[k] = dir.z();
+      r.tnear[k] = ray.tnear;
+      r.tfar[k] = ray.tfar;
+      r.time[k] = 0.0f;
+      r.mask[k] = 0xFFFFFFFFu;
+      r.id[k] = static_cast<unsigned>(k);
+      r.flags[k] = 0;
+    }
+    rtcOccluded16(valid, impl_->scene, &ctx, &r);
+    for (size_t k = 0; k < n; ++k) {
+      if (valid[k] != 0) blocked[i + k] = r.tfar[k] < 0.0f;  // Embree sets tfar = -inf when blocked
+    }
+    i += n;
+  }
+  for (; i < count; ++i) {
+    blocked[i] = false;
+    Eigen::Vector3f dir;
+    if (!traceableDirection(rays[i], &dir)) continue;
+    RTCRay r1;
+    r1.org_x = rays[i].origin.x();
+    r1.org_y = rays[i].origin.y();
+    r1.org_z = rays[i].origin.z();
+    r1.dir_x = dir.x();
+    r1.dir_y = dir.y();
+    r1.dir_z = dir.z();
+    r1.tnear = rays[i].tnear;
+    r1.tfar = rays[i].tfar;
+    r1.time = 0.0f;
+    r1.mask = 0xFFFFFFFFu;
+    r1.id = 0;
+    r1.flags = 0;
+    rtcOccluded1(impl_->scene, &ctx, &r1);
+    blocked[i] = r1.tfar < 0.0f;
+  }
+}
+
+const Rig& Scene::rig() const { return impl_->data.rig; }
+const SceneStats& Scene::stats() const { return impl_->data.stats; }
+Eigen::AlignedBox3f Scene::bounds() const { return impl_->data.bounds; }
+const std::vector<std::string>& Scene::objectNames() const { return impl_->data.object_names; }
+
+}  // namespace mfcalib::sim
