@@ -1,89 +1,200 @@
-// The registration loop: bias correction, coarse stage, alternating matching and Ceres (see calibrator.hpp).
+// The registration: point selection and bias correction, coarse stage, search, and the result
+// assembled once from what the stages returned (see calibrator.hpp).
 #include "mfcalib/calib/calibrator.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <sstream>
 
+#include "common/option_json.hpp"
+#include "common/timing.hpp"
+#include "mfcalib/calib/search/search.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
-#include "mfcalib/calib/search/search.hpp"
-#include "common/timing.hpp"
 
 namespace mfcalib::calib {
 
 void CalibratorOptions::check() const {
-  image_edges.check();
   beam.check();
   noise.check();
   matcher.check();
   solver.check();
   coarse.check();
-  if (max_iterations < 1 || max_iterations > 1000) throw Error("calibrator: max_iterations must be in [1, 1000]");
-  if (!(final_max_distance_px > 0.0) || initial_max_distance_px < final_max_distance_px)
-    throw Error("calibrator: need 0 < final_max_distance_px <= initial_max_distance_px");
-  if (!(distance_shrink > 0.0 && distance_shrink < 1.0)) throw Error("calibrator: distance_shrink must be in (0, 1)");
-  if (!(converge_rotation_deg > 0.0) || !(converge_translation_cm > 0.0))
-    throw Error("calibrator: convergence thresholds must be > 0");
-  if (!(converge_sigma_fraction >= 0.0 && converge_sigma_fraction < 1.0))
-    throw Error("calibrator: converge_sigma_fraction must be in [0, 1)");
-  if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0))
-    throw Error("calibrator: converge_cycle_sigma must be in [0, 3]");
-  if (converge_cycle_rounds < 2 || converge_cycle_rounds > 20)
-    throw Error("calibrator: converge_cycle_rounds must be in [2, 20]");
+  fine.check();
+  probe.check();
+  global_step.check();
+  choice.check();
+  verdict.check();
+  jackknife.check();
   if (max_points_per_type < 10) throw Error("calibrator: max_points_per_type must be >= 10");
-  if (!(probe_translation_cm >= 0.0 && probe_translation_cm <= 100.0) || !(probe_rotation_deg >= 0.0 && probe_rotation_deg <= 15.0))
-    throw Error("calibrator: probe_translation_cm must be in [0, 100] and probe_rotation_deg in [0, 15]");
-  if (!(global_rotation_deg >= 0.0 && global_rotation_deg <= 15.0)) throw Error("calibrator: global_rotation_deg must be in [0, 15]");
-  if (!(global_min_z >= 0.0 && global_min_z <= 10.0)) throw Error("calibrator: global_min_z must be in [0, 10]");
-  if (global_rounds < 0 || global_rounds > 10) throw Error("calibrator: global_rounds must be in [0, 10]");
-  if (!(global_below_fraction >= 0.0 && global_below_fraction <= 1.0)) throw Error("calibrator: global_below_fraction must be in [0, 1]");
-  if (!(weak_sigma_translation_cm == 0.0 || weak_sigma_translation_cm > max_sigma_translation_cm))
-    throw Error("calibrator: weak_sigma_translation_cm must be 0 (off) or above max_sigma_translation_cm");
-  if (!(max_sigma_rotation_deg > 0.0) || !(max_sigma_translation_cm > 0.0))
-    throw Error("calibrator: covariance bounds must be > 0");
-  if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("calibrator: jump bounds must be > 0");
-  if (!(search_margin_fraction > 0.0 && search_margin_fraction <= 1.0))
-    throw Error("calibrator: search_margin_fraction must be in (0, 1]");
-  if (!(max_rms_residual_px > 0.0)) throw Error("calibrator: max_rms_residual_px must be > 0");
-  if (!(min_match_fraction >= 0.0 && min_match_fraction <= 1.0)) throw Error("calibrator: min_match_fraction must be in [0, 1]");
-  if (!(independence_cell_px >= 0.0)) throw Error("calibrator: independence_cell_px must be >= 0");
   if (fine_starts < 1 || fine_starts > 8) throw Error("calibrator: fine_starts must be in [1, 8]");
-  if (!(ambiguity_rotation_deg > 0.0) || !(ambiguity_translation_cm > 0.0) || !(ambiguity_margin >= 0.0))
-    throw Error("calibrator: ambiguity thresholds must be > 0 (margin >= 0)");
-  if (!(ambiguity_cost_ratio >= 1.0)) throw Error("calibrator: ambiguity_cost_ratio must be >= 1");
-  if (jackknife_groups < 0 || jackknife_groups > 32 || !(jackknife_cell_px > 0.0))
-    throw Error("calibrator: jackknife_groups must be in [0, 32] and jackknife_cell_px > 0");
   if (!use_types[0] && !use_types[1] && !use_types[2]) throw Error("calibrator: no edge type selected");
 }
 
 namespace {
 
-// The used points of one view: type selection, even subsampling per type, bias correction P_i - E_i.
-std::vector<MatchPoint> preparePoints(const CalibrationView& v, const CalibratorOptions& o, CalibrationResult& r) {
-  const BeamModel& beam = o.beam.beam ? *o.beam.beam : v.beam;
-  std::vector<MatchPoint> out;
+using Points = std::vector<std::vector<MatchPoint>>;
+
+// The used points of every view: type selection, even subsampling per type, bias correction
+// P_i - E_i (Sec. III-C, E_i of Eq. 9). `primary` holds the points the pose is found with, `all`
+// every point: the intensity edges that only the ground's incidence compensation reveals (a
+// corridor's floor tiles, a plaza's paint seen at grazing incidence) are many and periodic, and
+// from 20 px wide matches they pull the pose into aliases (corridor: a start accepted 0.42 deg /
+// 6.7 cm off with 66 % of the points matched, 80 % at the truth). The pose is found without them,
+// then refined with them.
+struct Selection {
+  Points all, primary;
+  std::array<std::size_t, kNumEdgeTypes> edge_points{}, used_points{};
+  std::size_t used = 0, held_back = 0;
+};
+
+Selection selectPoints(const std::vector<CalibrationView>& views, const CalibratorOptions& o) {
+  Selection s;
+  for (const auto& v : views) {
+    const BeamModel& beam = o.beam.beam ? *o.beam.beam : v.beam;
+    std::vector<MatchPoint> out;
+    for (int t = 0; t < kNumEdgeTypes; ++t) {
+      std::vector<std::size_t> idx;
+      for (std::size_t i = 0; i < v.lidar_edges.points.size(); ++i)
+        if (static_cast<int>(v.lidar_edges.points[i].type) == t) idx.push_back(i);
+      s.edge_points[static_cast<std::size_t>(t)] += idx.size();
+      if (!o.use_types[static_cast<std::size_t>(t)] || idx.empty()) continue;
+      const double step = std::max(1.0, static_cast<double>(idx.size()) / static_cast<double>(o.max_points_per_type));
+      for (double f = 0.0; f < static_cast<double>(idx.size()); f += step) {
+        const LidarEdgePoint& p = v.lidar_edges.points[idx[static_cast<std::size_t>(f)]];
+        if (!p.point.allFinite()) continue;
+        MatchPoint m;
+        m.P = p.point - inflationBias(p, beam, o.beam);
+        m.direction = p.direction.allFinite() ? p.direction : Eigen::Vector3d::Zero();
+        m.type = p.type;
+        m.source = static_cast<int>(idx[static_cast<std::size_t>(f)]);
+        out.push_back(m);
+      }
+    }
+    for (const auto& m : out) ++s.used_points[static_cast<std::size_t>(m.type)];
+    s.primary.emplace_back();
+    for (const auto& m : out) {
+      if (!v.lidar_edges.points[static_cast<std::size_t>(m.source)].primary) ++s.held_back;
+      else s.primary.back().push_back(m);
+    }
+    s.used += out.size();
+    s.all.push_back(std::move(out));
+  }
+  return s;
+}
+
+// Enough edges to start? (kNone: yes.)
+Failure inputCheck(const std::vector<CalibrationView>& views, const Selection& sel, const CalibratorOptions& o) {
+  if (sel.used < o.min_edge_points)
+    return {FailureReason::kTooFewEdges, "too few LiDAR edge points: " + std::to_string(sel.used) + " of the selected types (need " +
+                                             std::to_string(o.min_edge_points) + ")"};
+  for (const auto& v : views)
+    if (v.image_edges.pixels.size() < o.min_image_edge_pixels)
+      return {FailureReason::kTooFewEdges, v.name + ": too few image edges: " + std::to_string(v.image_edges.pixels.size()) +
+                                               " edge pixels (need " + std::to_string(o.min_image_edge_pixels) +
+                                               "); is the image blank or out of focus?"};
+  return {};
+}
+
+CoarseResult coarseStage(const std::vector<CalibrationView>& views, const Points& pts, const Isometry3d& T_initial,
+                         const CalibratorOptions& o) {
+  std::vector<std::vector<Eigen::Vector3d>> P(views.size()), D(views.size());
+  std::vector<CoarseView> cviews;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    for (const auto& m : pts[i]) {
+      P[i].push_back(m.P);
+      D[i].push_back(m.direction);
+    }
+    CoarseView cv;
+    cv.points = &P[i];
+    cv.camera = &views[i].camera;
+    cv.edges = &views[i].image_edges;
+    cv.directions = &D[i];
+    cv.max_angle_deg = o.coarse.direction_check ? o.matcher.max_angle_deg : 0.0;
+    cviews.push_back(cv);
+  }
+  return coarseSearch(cviews, T_initial, o.coarse);
+}
+
+// One search, with its coarse stage (the first search reuses the one already run).
+struct Attempt {
+  CoarseResult coarse;
+  SearchOutcome search;
+  double coarse_s = 0.0;
+};
+
+// The result, assembled once from the stages' values. `attempt` is null when the run ended before
+// the search (too few edges, nothing visible); `coarse` is then the coarse stage if it ran.
+CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isometry3d& T_initial, const CalibratorOptions& o,
+                           const Selection& sel, const CoarseResult* coarse, const Attempt* attempt, const Failure& failure,
+                           std::vector<StageTiming> timings, std::vector<std::string> warnings) {
+  CalibrationResult r;
+  r.converged = failure.ok();
+  r.failure = failure.reason;
+  r.reason = failure.why;
+  r.T_initial = r.T_camera_lidar = r.T_coarse = T_initial;
+  r.options_json = optionsToJsonText(o);
+  for (const auto& v : views) r.captures.push_back(v.name);
   for (int t = 0; t < kNumEdgeTypes; ++t) {
-    std::vector<std::size_t> idx;
-    for (std::size_t i = 0; i < v.lidar_edges.points.size(); ++i)
-      if (static_cast<int>(v.lidar_edges.points[i].type) == t) idx.push_back(i);
-    r.per_type[static_cast<std::size_t>(t)].edge_points += idx.size();
-    if (!o.use_types[static_cast<std::size_t>(t)] || idx.empty()) continue;
-    const double step = std::max(1.0, static_cast<double>(idx.size()) / static_cast<double>(o.max_points_per_type));
-    for (double f = 0.0; f < static_cast<double>(idx.size()); f += step) {
-      const LidarEdgePoint& p = v.lidar_edges.points[idx[static_cast<std::size_t>(f)]];
-      if (!p.point.allFinite()) continue;
-      MatchPoint m;
-      m.P = p.point - inflationBias(p, beam, o.beam);
-      m.direction = p.direction.allFinite() ? p.direction : Eigen::Vector3d::Zero();
-      m.type = p.type;
-      m.source = static_cast<int>(idx[static_cast<std::size_t>(f)]);
-      out.push_back(m);
+    r.per_type[static_cast<std::size_t>(t)].edge_points = sel.edge_points[static_cast<std::size_t>(t)];
+    r.per_type[static_cast<std::size_t>(t)].used_points = sel.used_points[static_cast<std::size_t>(t)];
+  }
+  if (coarse) r.coarse = *coarse;
+  if (attempt) {
+    const SearchOutcome& s = attempt->search;
+    r.coarse = attempt->coarse;
+    r.T_coarse = attempt->coarse.T_camera_lidar;
+    r.T_camera_lidar = s.run.T;
+    r.history = s.run.history;
+    r.iterations = s.run.iterations;
+    r.solver_iterations = s.run.solver_iterations;
+    r.final_cost = s.run.final_cost;
+    r.fine_starts = s.runs;
+    r.chosen_start = s.chosen;
+    r.equally_good_runs = s.spread.runs;
+    r.equally_good_rotation_deg = s.spread.rotation_deg;
+    r.equally_good_translation_cm = s.spread.translation_cm;
+    if (s.jackknife) {
+      r.covariance_jackknife = s.jackknife->covariance;
+      for (int a = 0; a < 3; ++a) {
+        r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, s.jackknife->covariance(a, a))) * 180.0 / M_PI;
+        r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, s.jackknife->covariance(3 + a, 3 + a))) * 100.0;
+      }
+    }
+    if (s.verdict) {
+      const VerdictResult& v = *s.verdict;
+      for (int t = 0; t < kNumEdgeTypes; ++t) {
+        EdgeTypeStats& e = r.per_type[static_cast<std::size_t>(t)];
+        const EdgeTypeStats& j = v.per_type[static_cast<std::size_t>(t)];
+        e.matches = j.matches;
+        e.visible_points = j.visible_points;
+        e.match_fraction = j.match_fraction;
+        e.residual_mean_px = j.residual_mean_px;
+        e.residual_rms_px = j.residual_rms_px;
+        e.residual_median_abs_px = j.residual_median_abs_px;
+        e.residual_p90_abs_px = j.residual_p90_abs_px;
+      }
+      r.matches = v.matches;
+      r.match_fraction = v.match_fraction;
+      r.residual_variance = v.residual_variance;
+      r.covariance_inflation = v.covariance_inflation;
+      r.covariance = v.covariance;
+      r.sigma_rotation_deg = v.sigma_rotation_deg;
+      r.sigma_translation_cm = v.sigma_translation_cm;
+      r.worst_direction_ratio = v.worst_direction_ratio;
+      r.worst_direction = v.worst_direction;
+      r.weakly_determined = v.weakly_determined;
     }
   }
-  for (const auto& m : out) ++r.per_type[static_cast<std::size_t>(m.type)].used_points;
-  return out;
+  r.timings = std::move(timings);
+  r.warnings = std::move(warnings);
+  return r;
+}
+
+void addSearchTimings(const Attempt& a, std::vector<StageTiming>* timings) {
+  timings->push_back({"matching", a.search.match_s});
+  timings->push_back({"optimisation", a.search.solve_s});
+  if (a.search.verdict) timings->push_back({"covariance", a.search.covariance_s});
 }
 
 }  // namespace
@@ -94,146 +205,74 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   o.check();
   if (views.empty()) throw Error("calibrator: no capture given");
   const auto t_start = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& s) { if (progress) progress(s); };
-  CalibrationResult r;
-  r.T_initial = T_initial;
-  r.T_camera_lidar = T_initial;
-  r.T_coarse = T_initial;
-  r.options_json = optionsToJson(o);
   std::vector<CameraModel> cameras;
   for (const auto& v : views) {
-    r.captures.push_back(v.name);
     cameras.push_back(v.camera);
     if (v.image_edges.width != v.camera.width || v.image_edges.height != v.camera.height)
       throw Error(v.name + ": image is " + std::to_string(v.image_edges.width) + "x" + std::to_string(v.image_edges.height) +
                   " but the camera model says " + std::to_string(v.camera.width) + "x" + std::to_string(v.camera.height));
   }
+  std::vector<StageTiming> timings;
+  std::vector<std::string> warnings;
 
-  // Bias correction and selection (Sec. III-C, E_i of Eq. 9).
   auto t = std::chrono::steady_clock::now();
-  std::vector<std::vector<MatchPoint>> points;
-  std::vector<std::vector<Eigen::Vector3d>> coarse_points(views.size()), coarse_dirs(views.size());
-  // `points` holds the primary points, `points_all` every point: the intensity edges that only the
-  // ground's incidence compensation reveals (a corridor's floor tiles, a plaza's paint seen at
-  // grazing incidence) are many and periodic, and from 20 px wide matches they pull the pose into
-  // aliases (corridor: a start accepted 0.42 deg / 6.7 cm off with 66 % of the points matched,
-  // 80 % at the truth). The pose is found without them, then refined with them.
-  std::vector<std::vector<MatchPoint>> points_all;
-  std::size_t used = 0, held_back = 0;
-  for (const auto& v : views) {
-    points_all.push_back(preparePoints(v, o, r));
-    points.emplace_back();
-    for (const auto& m : points_all.back()) {
-      if (!v.lidar_edges.points[static_cast<std::size_t>(m.source)].primary) {
-        ++held_back;
-        continue;
-      }
-      points.back().push_back(m);
-    }
-    used += points_all.back().size();
-  }
-  // The coarse stage's input: the points and directions of `pts`, per view.
-  const auto fillCoarse = [&](const std::vector<std::vector<MatchPoint>>& pts) {
-    for (std::size_t i = 0; i < views.size(); ++i) {
-      coarse_points[i].clear();
-      coarse_dirs[i].clear();
-      for (const auto& m : pts[i]) {
-        coarse_points[i].push_back(m.P);
-        coarse_dirs[i].push_back(m.direction);
-      }
-    }
-  };
-  fillCoarse(points);
-  r.addTiming("beam_correction", secondsSince(t));
-  say("edge points used: " + std::to_string(used) + " (depth-continuous " + std::to_string(r.per_type[0].used_points) +
-      ", depth-discontinuous " + std::to_string(r.per_type[1].used_points) + ", intensity " +
-      std::to_string(r.per_type[2].used_points) + ")" + (o.beam.enabled ? ", beam correction on" : ", beam correction off"));
-  auto finish = [&](FailureReason f, const std::string& why) {
-    r.converged = f == FailureReason::kNone;
-    r.failure = f;
-    r.reason = why;
+  const Selection sel = selectPoints(views, o);
+  timings.push_back({"beam_correction", secondsSince(t)});
+  report(progress, progress::PointsSelected{sel.used, sel.used_points, o.beam.enabled});
+
+  // The end of a run: the result from the values at hand, and the pictures' diagnostics at its pose.
+  const auto finish = [&](const CoarseResult* coarse, const Attempt* attempt, const Failure& f) {
+    CalibrationResult r = assemble(views, T_initial, o, sel, coarse, attempt, f, timings, warnings);
     r.total_seconds = secondsSince(t_start);
     if (diagnostics) {
       diagnostics->clear();
       for (std::size_t i = 0; i < views.size(); ++i)
-        diagnostics->push_back({points_all[i], matchEdges(points_all[i], views[i].camera, views[i].image_edges, r.T_camera_lidar,
-                                                      o.final_max_distance_px, o.matcher)});
+        diagnostics->push_back({sel.all[i], matchEdges(sel.all[i], views[i].camera, views[i].image_edges, r.T_camera_lidar,
+                                                      o.fine.final_max_distance_px, o.matcher)});
     }
     return r;
   };
-  if (used < o.min_edge_points)
-    return finish(FailureReason::kTooFewEdges, "too few LiDAR edge points: " + std::to_string(used) + " of the selected types (need " +
-                                                   std::to_string(o.min_edge_points) + ")");
-  for (const auto& v : views)
-    if (v.image_edges.pixels.size() < o.min_image_edge_pixels)
-      return finish(FailureReason::kTooFewEdges, v.name + ": too few image edges: " + std::to_string(v.image_edges.pixels.size()) +
-                                                     " edge pixels (need " + std::to_string(o.min_image_edge_pixels) +
-                                                     "); is the image blank or out of focus?");
+  if (const Failure f = inputCheck(views, sel, o); !f.ok()) return finish(nullptr, nullptr, f);
 
-  // Coarse stage.
+  // The coarse stage, on the primary points.
   t = std::chrono::steady_clock::now();
-  const auto coarseViews = [&](std::vector<std::vector<Eigen::Vector3d>>& P, std::vector<std::vector<Eigen::Vector3d>>& D) {
-    std::vector<CoarseView> cviews;
-    for (std::size_t i = 0; i < views.size(); ++i) {
-      CoarseView cv;
-      cv.points = &P[i];
-      cv.camera = &views[i].camera;
-      cv.edges = &views[i].image_edges;
-      cv.directions = &D[i];
-      cv.max_angle_deg = o.coarse.direction_check ? o.matcher.max_angle_deg : 0.0;
-      cviews.push_back(cv);
-    }
-    return cviews;
-  };
-  r.coarse = coarseSearch(coarseViews(coarse_points, coarse_dirs), T_initial, o.coarse);
-  r.addTiming("coarse", secondsSince(t));
-  if (r.coarse.visible_initial < 10)
-    return finish(FailureReason::kNotVisible, "with the initial guess only " + std::to_string(r.coarse.visible_initial) + " of " +
-                                                  std::to_string(r.coarse.points_used) +
-                                                  " sampled LiDAR edge points project into the image: check the initial extrinsic");
-  r.T_coarse = r.coarse.T_camera_lidar;
-  r.T_camera_lidar = r.T_coarse;
-  {
-    std::ostringstream s;
-    s.precision(3);
-    s << "coarse stage: score " << r.coarse.initial_score << " -> " << r.coarse.final_score << " px ("
-      << r.coarse.evaluations << " evaluations, " << r.coarse.points_used << " points), moved "
-      << rotationErrorDeg(r.T_coarse, T_initial) << " deg / " << translationErrorCm(r.T_coarse, T_initial) << " cm";
-    say(s.str());
-  }
+  Attempt first;
+  first.coarse = coarseStage(views, sel.primary, T_initial, o);
+  first.coarse_s = secondsSince(t);
+  timings.push_back({"coarse", first.coarse_s});
+  if (first.coarse.visible_initial < 10)
+    return finish(&first.coarse, nullptr,
+                  {FailureReason::kNotVisible, "with the initial guess only " + std::to_string(first.coarse.visible_initial) + " of " +
+                                                   std::to_string(first.coarse.points_used) +
+                                                   " sampled LiDAR edge points project into the image: check the initial extrinsic"});
+  report(progress, progress::CoarseFinished{first.coarse.initial_score, first.coarse.final_score, first.coarse.evaluations,
+                                            first.coarse.points_used, rotationErrorDeg(first.coarse.T_camera_lidar, T_initial),
+                                            translationErrorCm(first.coarse.T_camera_lidar, T_initial)});
 
-  const SearchContext search{views, cameras, T_initial, o, progress, held_back};
+  const SearchContext ctx{views, cameras, T_initial, o, progress, sel.held_back};
+  first.search = searchPose(ctx, first.coarse, sel.primary, sel.held_back > 0 ? &sel.all : nullptr);
+  addSearchTimings(first, &timings);
+  if (first.search.failure.ok() || sel.held_back == 0) return finish(nullptr, &first, first.search.failure);
 
-  if (held_back == 0) {
-    const auto [f, why] = searchPose(search, points, nullptr, r);
-    return finish(f, why);
-  }
-  // With held-back points: the pose without them, refined with them; when that fails the verdict
-  // (a plaza whose only intensity edges are the paint the compensation reveals), the search again
-  // with every point, which is taken only if it passes.
-  const auto [f1, why1] = searchPose(search, points, &points_all, r);
-  if (f1 == FailureReason::kNone) return finish(f1, why1);
-  say("not converged without the " + std::to_string(held_back) + " ground-compensation intensity edges (" +
-      failureReasonName(f1) + "): searching again with them");
-  const CalibrationResult first = r;
-  // The coarse stage again too, on every point: with the paint, a plaza's coarse stage lands in
-  // the right basin where its primary edges alone (a few poles) do not.
-  fillCoarse(points_all);
+  // Held-back points and a failed verdict (a plaza whose only intensity edges are the paint the
+  // compensation reveals): the search again with every point, coarse stage included (with the
+  // paint a plaza's coarse stage lands in the right basin where its primary edges alone, a few
+  // poles, do not). It is taken only if it passes.
+  report(progress, progress::SearchRepeated{sel.held_back, failureReasonName(first.search.failure.reason)});
   t = std::chrono::steady_clock::now();
-  r.coarse = coarseSearch(coarseViews(coarse_points, coarse_dirs), T_initial, o.coarse);
-  r.addTiming("coarse", secondsSince(t));
-  r.T_coarse = r.coarse.T_camera_lidar;
-  const auto [f2, why2] = searchPose(search, points_all, nullptr, r);
-  if (f2 == FailureReason::kNone) {
-    r.warnings.push_back("the pose was found only with the " + std::to_string(held_back) +
-                         " intensity edges the ground compensation revealed (without them: " + why1 + ")");
-    return finish(f2, why2);
+  Attempt second;
+  second.coarse = coarseStage(views, sel.all, T_initial, o);
+  second.coarse_s = secondsSince(t);
+  timings.push_back({"coarse", second.coarse_s});
+  second.search = searchPose(ctx, second.coarse, sel.all, nullptr);
+  addSearchTimings(second, &timings);
+  if (second.search.failure.ok()) {
+    warnings.push_back("the pose was found only with the " + std::to_string(sel.held_back) +
+                       " intensity edges the ground compensation revealed (without them: " + first.search.failure.why + ")");
+    return finish(nullptr, &second, second.search.failure);
   }
-  say("with them: " + why2);
-  const std::vector<StageTiming> timings = r.timings;  // both searches took their time
-  r = first;
-  r.timings = timings;
-  return finish(f1, why1);
+  report(progress, progress::SecondSearchFailed{second.search.failure.why});
+  return finish(nullptr, &first, first.search.failure);
 }
 
 }  // namespace mfcalib::calib

@@ -5,17 +5,16 @@
 #include <cmath>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
-#include "mfcalib/calib/io/lidar_edge_config.hpp"
+#include "common/option_json.hpp"
+#include "common/timing.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
-#include "common/timing.hpp"
 
 namespace mfcalib::calib {
 
 void PipelineOptions::check() const {
   lidar_edges.check();
+  image_edges.check();
   calibrator.check();
 }
 
@@ -28,7 +27,6 @@ CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options) {
 
 CalibrationView prepareView(const Capture& c, const Image8& image, const PipelineOptions& options,
                             std::vector<std::string>* warnings, std::vector<StageTiming>* timings, const ProgressFn& progress) {
-  auto say = [&](const std::string& s) { if (progress) progress(s); };
   const std::string name = c.manifest.dir.string();
   CalibrationView v;
   v.name = name;
@@ -98,42 +96,26 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
   for (const auto& w : le.warnings) warnings->push_back(name + ": " + w);
   v.lidar_edges = std::move(le.edges);
   {
-    std::ostringstream s;
-    s << "LiDAR edges: " << v.lidar_edges.points.size() << " (depth-continuous " << le.count(EdgeType::kDepthContinuous)
-      << ", depth-discontinuous " << le.count(EdgeType::kDepthDiscontinuous) << ", intensity "
-      << le.count(EdgeType::kIntensity) << ") from " << c.cloud.size() << " points in " << timings->back().seconds << " s";
-    say(s.str());
     const SphericalEdgeStats& sp = le.spherical;
-    std::ostringstream g;
-    g << "LiDAR image: " << imageGridName(sp.grid) << " grid " << sp.width << "x" << sp.height
-      << (sp.rings_estimated ? " (rings estimated from elevation bands: the cloud has no ring field)" : "");
-    if (options.lidar_edges.spherical.intensity.incidence_compensation)
-      g << (sp.ground_found ? "; ground plane under " + std::to_string(static_cast<int>(std::lround(100.0 * sp.ground_inlier_fraction))) +
-                                  "% of the pixels, its intensities divided by cos(incidence)"
-                            : std::string("; no ground plane found: intensities used as measured"));
-    say(g.str());
     const DepthContinuousStats& dc = le.depth_continuous;
-    if (dc.plane_pairs > 0) {
-      std::ostringstream d;
-      d << "plane pairs: " << dc.plane_pairs << " in the angle range, " << dc.pairs_curved
-        << " dropped by the flatness test (a plane curved, or narrower than "
-        << 100.0 * options.lidar_edges.depth_continuous.flatness.min_width << " cm beyond the beam's mixing band), "
-        << dc.pairs_edge_on << " with a face seen edge-on (spanning under "
-        << options.lidar_edges.depth_continuous.min_apparent_width_deg << " deg)";
-      say(d.str());
-    }
+    report(progress, progress::LidarEdgesFound{v.lidar_edges.points.size(),
+                                               {le.count(EdgeType::kDepthContinuous), le.count(EdgeType::kDepthDiscontinuous),
+                                                le.count(EdgeType::kIntensity)},
+                                               c.cloud.size(), timings->back().seconds});
+    report(progress, progress::LidarImageBuilt{imageGridName(sp.grid), sp.width, sp.height, sp.rings_estimated,
+                                               options.lidar_edges.spherical.intensity.incidence_compensation, sp.ground_found,
+                                               sp.ground_inlier_fraction});
+    if (dc.plane_pairs > 0)
+      report(progress, progress::PlanePairsJudged{dc.plane_pairs, dc.pairs_curved, dc.pairs_edge_on,
+                                                  options.lidar_edges.depth_continuous.flatness.min_width,
+                                                  options.lidar_edges.depth_continuous.min_apparent_width_deg});
   }
 
   t = std::chrono::steady_clock::now();
-  ImageEdgeResult ie = extractImageEdges(image, options.calibrator.image_edges);
+  ImageEdgeResult ie = extractImageEdges(image, options.image_edges);
   timings->push_back({"image_edges", secondsSince(t)});
-  {
-    std::ostringstream s;
-    s << "image edges: " << ie.edges.pixels.size() << " pixels (" << ie.components - ie.dropped_components << " of "
-      << ie.components << " components kept; noise " << ie.noise_sigma << " grey levels, Canny " << ie.canny_low << "/"
-      << ie.canny_high << ") in " << timings->back().seconds << " s";
-    say(s.str());
-  }
+  report(progress, progress::ImageEdgesFound{ie.edges.pixels.size(), ie.components, ie.components - ie.dropped_components,
+                                             ie.noise_sigma, ie.canny_low, ie.canny_high, timings->back().seconds});
   if (ie.edges.pixels.empty()) warnings->push_back(name + ": the image has no edges (is it blank, one colour, or black?)");
   v.image_edges = std::move(ie.edges);
   return v;
@@ -148,7 +130,7 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   std::vector<std::string> warnings;
   std::vector<StageTiming> timings;
   for (const auto& c : captures) {
-    if (progress) progress("capture " + c.manifest.dir.string());
+    report(progress, progress::CaptureStarted{c.manifest.dir.string()});
     if (c.manifest.image.empty())
       throw Error(c.manifest.dir / "capture.yaml", "names no image: calibration needs the camera image (key 'image')");
     auto t = std::chrono::steady_clock::now();
@@ -156,14 +138,12 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
     timings.push_back({"read_image", secondsSince(t)});
     run.views.push_back(prepareView(c, run.images.back(), options, &warnings, &timings, progress));
   }
+  // The registration's result, completed with what the pipeline did before it: the effective
+  // configuration (every stage's), the capture stages' timings and warnings, the error against
+  // ground truth where the capture has one.
   run.result = calibrate(run.views, T_initial, options.calibrator, progress, &run.diagnostics);
   CalibrationResult& r = run.result;
-  // The effective configuration next to the result: the calibrator's and the edge extractor's.
-  {
-    nlohmann::json j = r.options_json.empty() ? nlohmann::json::object() : nlohmann::json::parse(r.options_json);
-    j["lidar_edges"] = nlohmann::json::parse(lidarEdgeOptionsToJson(options.lidar_edges));
-    r.options_json = j.dump();
-  }
+  r.options_json = optionsToJsonText(options);
   r.timings.insert(r.timings.begin(), timings.begin(), timings.end());
   r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
   if (captures.front().ground_truth) {

@@ -5,8 +5,11 @@
 # 0.5 deg / 10 cm, not better: runs that fit about as well within that are reported as the spread
 # (equally_good_runs), not as a rival alignment. Used by scripts/real-data.sh and
 # scripts/spin-sweeps.sh. An experiment measured on one clean real sweep: not a default.
-min_matches: 40
-min_match_fraction: 0.2
-weak_sigma_translation_cm: 2
-ambiguity_rotation_deg: 0.5
-ambiguity_translation_cm: 10
+fine:
+  min_matches: 40
+verdict:
+  min_match_fraction: 0.2
+  weak_sigma_translation_cm: 2
+choice:
+  ambiguity_rotation_deg: 0.5
+  ambiguity_translation_cm: 10

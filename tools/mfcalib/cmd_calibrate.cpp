@@ -13,9 +13,10 @@
 #include "mfcalib/core/metrics.hpp"
 
 #ifdef MFCALIB_HAVE_CALIB
-#include "mfcalib/calib/io/calibrator_config.hpp"
-#include "mfcalib/calib/io/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/calib/io/overlay.hpp"
+#include "mfcalib/calib/io/progress_text.hpp"
+#include "mfcalib/calib/io/result_json.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 
 namespace {
@@ -43,10 +44,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   auto say = [&](const std::string& s) { if (!quiet) std::cout << "  " << s << "\n" << std::flush; };
 
   calib::PipelineOptions options;
-  if (!f.config.empty()) {
-    const std::string lidar_json = calib::applyCalibratorConfigFile(f.config, &options.calibrator);
-    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, f.config, &options.lidar_edges);
-  }
+  if (!f.config.empty()) calib::applyConfigFile(f.config, &options);
   if (f.no_beam) options.calibrator.beam.enabled = false;
   if (f.no_coarse) options.calibrator.coarse.enabled = false;
   if (!f.edges.empty()) options.calibrator.use_types = calib::parseEdgeTypeList(f.edges);
@@ -93,7 +91,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   }
 
   if (!quiet) std::cout << "calibrating\n" << std::flush;
-  const calib::PipelineRun run = calib::runPipeline(captures, T0, options, say);
+  const calib::PipelineRun run = calib::runPipeline(captures, T0, options, calib::progressLines(say));
   const calib::CalibrationResult& r = run.result;
   for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
 

@@ -11,6 +11,8 @@
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
 #include "mfcalib/calib/io/overlay.hpp"
+#include "mfcalib/calib/io/progress_text.hpp"
+#include "mfcalib/calib/io/result_json.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "validate/runner.hpp"
 
@@ -44,7 +46,7 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
   say("calibrating " + capture_dir.string() + " from a guess " + std::to_string(f.perturb_deg) + " deg / " +
       std::to_string(f.perturb_cm) + " cm off the ground truth");
 
-  calib::PipelineRun run = calib::runPipeline({capture}, T0, ro.pipeline, [&](const std::string& s) { say("  " + s); });
+  calib::PipelineRun run = calib::runPipeline({capture}, T0, ro.pipeline, calib::progressLines([&](const std::string& s) { say("  " + s); }));
   const fs::path out = fs::path(f.output) / "calibration";
   const auto written = calib::writeCalibrationOutputs(out, run.result);
   if (!run.views.empty() && !run.images.empty() && !run.diagnostics.empty())

@@ -7,8 +7,7 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "mfcalib/calib/io/calibrator_config.hpp"
-#include "mfcalib/calib/io/lidar_edge_config.hpp"
+#include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "scenes_dir.hpp"
@@ -73,8 +72,7 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   if (!f.config.empty()) plan.calibrator_config = readText(f.config);
   if (!plan.calibrator_config.empty()) {
     const std::string source = f.config.empty() ? "calibrator_config" : f.config;
-    const std::string lidar_json = calib::applyCalibratorConfigText(plan.calibrator_config, source, &ro.pipeline.calibrator);
-    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, source, &ro.pipeline.lidar_edges);
+    calib::applyConfigText(plan.calibrator_config, source, &ro.pipeline);
   }
   plan.check();
   ro.check();

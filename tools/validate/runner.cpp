@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "mfcalib/calib/io/progress_text.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
@@ -191,7 +192,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         const calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
         std::string log;
         const calib::ProgressFn narrate =
-            o.trial_log_dir.empty() ? calib::ProgressFn() : calib::ProgressFn([&log](const std::string& m) { log += m + "\n"; });
+            o.trial_log_dir.empty() ? calib::ProgressFn() : calib::progressLines([&log](const std::string& m) { log += m + "\n"; });
         const calib::CalibrationResult res = calib::calibrate(p.views, T0, po.calibrator, narrate);
         if (!o.trial_log_dir.empty()) {
           log += "result: " + std::string(res.converged ? "converged" : "not converged") + ": " + res.reason + "\n";

@@ -1,5 +1,5 @@
-// result.json and the extrinsic files of a calibration run (see calibration_result.hpp).
-#include "mfcalib/calib/calibration_result.hpp"
+// result.json and the extrinsic files of a calibration run (see result_json.hpp).
+#include "mfcalib/calib/io/result_json.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -10,22 +10,6 @@
 #include "mfcalib/core/extrinsic_io.hpp"
 
 namespace mfcalib::calib {
-
-std::string failureReasonName(FailureReason r) {
-  switch (r) {
-    case FailureReason::kNone: return "";
-    case FailureReason::kTooFewEdges: return "too_few_edges";
-    case FailureReason::kNotVisible: return "not_visible";
-    case FailureReason::kTooFewMatches: return "too_few_matches";
-    case FailureReason::kUnconstrained: return "unconstrained";
-    case FailureReason::kDiverged: return "diverged";
-    case FailureReason::kPoorFit: return "poor_fit";
-    case FailureReason::kAmbiguous: return "ambiguous";
-    case FailureReason::kMaxIterations: return "max_iterations";
-    case FailureReason::kSolverFailed: return "solver_failed";
-  }
-  return "unknown";
-}
 
 namespace {
 

@@ -4,30 +4,80 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
-#include "mfcalib/calib/registration/noise_model.hpp"
+#include "common/timing.hpp"
+#include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "mfcalib/core/se3.hpp"
-#include "common/timing.hpp"
 
 namespace mfcalib::calib {
+
+void FineStageOptions::check() const {
+  if (max_iterations < 1 || max_iterations > 1000) throw Error("fine: max_iterations must be in [1, 1000]");
+  if (!(final_max_distance_px > 0.0) || !(initial_max_distance_px >= final_max_distance_px))
+    throw Error("fine: need 0 < final_max_distance_px <= initial_max_distance_px");
+  if (!(distance_shrink > 0.0 && distance_shrink < 1.0)) throw Error("fine: distance_shrink must be in (0, 1)");
+  if (!(converge_rotation_deg > 0.0) || !(converge_translation_cm > 0.0))
+    throw Error("fine: convergence thresholds must be > 0");
+  if (!(converge_sigma_fraction >= 0.0 && converge_sigma_fraction < 1.0))
+    throw Error("fine: converge_sigma_fraction must be in [0, 1)");
+  if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0)) throw Error("fine: converge_cycle_sigma must be in [0, 3]");
+  if (converge_cycle_rounds < 2 || converge_cycle_rounds > 20) throw Error("fine: converge_cycle_rounds must be in [2, 20]");
+  if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("fine: jump bounds must be > 0");
+}
 
 namespace {
 
 // Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
 void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
-                  const Isometry3d& T, const CalibratorOptions& o, std::vector<LineResidual>* out) {
-  const double range_sigma = o.noise.range_sigma_m >= 0.0 ? o.noise.range_sigma_m : v.range_sigma_m;
+                  const Isometry3d& T, const NoiseModelOptions& noise, std::vector<LineResidual>* out) {
+  const double range_sigma = noise.range_sigma_m >= 0.0 ? noise.range_sigma_m : v.range_sigma_m;
   for (const auto& m : mr.matches) {
     LineResidual r;
     r.camera = camera;
     r.P = pts[static_cast<std::size_t>(m.point)].P;
     r.q = m.q;
     r.n = m.n;
-    r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, o.noise);
+    r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, noise);
     out->push_back(r);
   }
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << v;
+  return s.str();
+}
+
+// Has the run settled after a round at the final match distance? Returns how, or "" when not.
+// `final_poses` collects the poses after each such round (for the cycle test).
+std::string settledAfter(const FineOutcome& f, const IterationRecord& rec, const Isometry3d& T_before,
+                         const std::vector<CameraModel>& cameras, const FineStageOptions& o, const SolverOptions& solver,
+                         std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>* final_poses) {
+  if (rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm)
+    return "the last round moved the pose less than " + num(o.converge_rotation_deg) + " deg / " +
+           num(o.converge_translation_cm) + " cm";
+  if (!(o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6)) return "";
+  // Step length in units of the round's own 1-sigma: d^T Sigma^-1 d with Sigma = s^2 H^-1.
+  const Vector6d d = boxminus(f.T, T_before);
+  const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
+  const double step = s2 > 0.0 ? std::sqrt(d.dot(tangentHessian(f.residuals, cameras, f.T, solver) * d) / s2) : INFINITY;
+  if (step < o.converge_sigma_fraction) return "the last round moved the pose " + num(step) + " of its own 1-sigma";
+  // A small cycle: the matches flip between a few sets and the pose comes back to where it was,
+  // each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg / 0.04 cm
+  // back and forth for 20 rounds, 0.37 sigma; on road-b a period of 5 rounds, 0.16 cm steps).
+  // A large cycle (a real single spinning sweep jumping 0.06 deg / 2 cm back and forth, 1.2
+  // sigma) has not settled.
+  const bool cycle =
+      cyclePeriod(*final_poses, f.T, o.converge_cycle_rounds, o.converge_rotation_deg, o.converge_translation_cm) > 0;
+  final_poses->push_back(f.T);
+  if (cycle && step < o.converge_cycle_sigma)
+    return "the pose came back to where it was a few rounds before, each step " + num(step) +
+           " of its 1-sigma (the matches cycle)";
+  return "";
 }
 
 }  // namespace
@@ -55,25 +105,9 @@ std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchRe
   return out;
 }
 
-std::string describeMatchFraction(const std::vector<MatchResult>& matches) {
-  static const char* const kShort[kNumEdgeTypes] = {"dc", "dd", "int"};
-  const auto per = matchFractionPerType(matches);
-  std::ostringstream s;
-  s.precision(3);
-  s << "matched fraction " << matchFraction(matches) << " (";
-  for (int t = 0; t < kNumEdgeTypes; ++t) s << (t ? ", " : "") << kShort[t] << " " << per[static_cast<std::size_t>(t)];
-  s << ")";
-  return s.str();
+progress::MatchFractions matchFractions(const std::vector<MatchResult>& matches) {
+  return {matchFraction(matches), matchFractionPerType(matches)};
 }
-
-namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(3);
-  s << v;
-  return s.str();
-}
-}  // namespace
 
 int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>& previous, const Isometry3d& T,
                 int longest, double rotation_deg, double translation_cm) {
@@ -87,7 +121,8 @@ int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3
 
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
-                      const CalibratorOptions& o, const std::function<void(const std::string&)>& say) {
+                      const FineStageOptions& o, const FineStageParts& parts, const std::string& run,
+                      const ProgressFn& progress) {
   FineOutcome f;
   f.start = start;
   f.T = start;
@@ -96,11 +131,12 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
   const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
   std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>> final_poses;  // after each round at the final distance
   for (int it = 1; it <= o.max_iterations; ++it) {
+    // Match at the current pose (Sec. III-D-1), then solve (Sec. III-D-3).
     auto t = std::chrono::steady_clock::now();
     f.residuals.clear();
     for (std::size_t i = 0; i < views.size(); ++i) {
-      f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, o.matcher);
-      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, o, &f.residuals);
+      f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, parts.matcher);
+      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, parts.noise, &f.residuals);
     }
     f.match_s += secondsSince(t);
     f.iterations = it;
@@ -111,7 +147,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       return f;
     }
     t = std::chrono::steady_clock::now();
-    f.last = solvePose(f.residuals, cameras, f.T, o.solver, &prior);
+    f.last = solvePose(f.residuals, cameras, f.T, parts.solver, &prior);
     f.solve_s += secondsSince(t);
     if (!f.last.usable) {
       f.failure = FailureReason::kSolverFailed;
@@ -132,14 +168,8 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     f.final_cost = f.last.final_cost;
     const Isometry3d T_before = f.T;
     f.T = f.last.T_camera_lidar;
-    if (say) {
-      std::ostringstream s;
-      s.precision(3);
-      s << "round " << it << ": " << f.residuals.size() << " matches within " << max_dist << " px, cost "
-        << f.last.initial_cost << " -> " << f.last.final_cost << ", moved " << rec.rotation_change_deg << " deg / "
-        << rec.translation_change_cm << " cm";
-      say(s.str());
-    }
+    report(progress, progress::RoundFinished{run, it, f.residuals.size(), max_dist, f.last.initial_cost, f.last.final_cost,
+                                             rec.rotation_change_deg, rec.translation_change_cm});
     if (rotationErrorDeg(f.T, T_initial) > o.max_jump_rotation_deg ||
         translationErrorCm(f.T, T_initial) > o.max_jump_translation_cm) {
       std::ostringstream s;
@@ -149,34 +179,9 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       f.reason = s.str();
       return f;
     }
-    const bool at_final = max_dist <= o.final_max_distance_px + 1e-9;
-    if (at_final && rec.rotation_change_deg < o.converge_rotation_deg && rec.translation_change_cm < o.converge_translation_cm) {
-      f.settle = "the last round moved the pose less than " + num(o.converge_rotation_deg) + " deg / " +
-                 num(o.converge_translation_cm) + " cm";
-      break;
-    }
-    if (at_final && o.converge_sigma_fraction > 0.0 && f.residuals.size() > 6) {
-      // Step length in units of the round's own 1-sigma: d^T Sigma^-1 d with Sigma = s^2 H^-1.
-      const Vector6d d = boxminus(f.T, T_before);
-      const double s2 = f.last.sum_sq_whitened / static_cast<double>(f.residuals.size() - 6);
-      const double step = s2 > 0.0 ? std::sqrt(d.dot(tangentHessian(f.residuals, cameras, f.T, o.solver) * d) / s2) : INFINITY;
-      if (step < o.converge_sigma_fraction) {
-          f.settle = "the last round moved the pose " + num(step) + " of its own 1-sigma";
-        break;
-      }
-      // A small cycle: the matches flip between a few sets and the pose comes back to where it was,
-      // each step a small part of its 1-sigma (measured on the street scene: 0.0011 deg / 0.04 cm
-      // back and forth for 20 rounds, 0.37 sigma; on road-b a period of 5 rounds, 0.16 cm steps).
-      // A large cycle (a real single spinning sweep jumping 0.06 deg / 2 cm back and forth, 1.2
-      // sigma) has not settled.
-      const bool cycle =
-          cyclePeriod(final_poses, f.T, o.converge_cycle_rounds, o.converge_rotation_deg, o.converge_translation_cm) > 0;
-      final_poses.push_back(f.T);
-      if (cycle && step < o.converge_cycle_sigma) {
-          f.settle = "the pose came back to where it was a few rounds before, each step " + num(step) +
-                   " of its 1-sigma (the matches cycle)";
-        break;
-      }
+    if (max_dist <= o.final_max_distance_px + 1e-9) {
+      f.settle = settledAfter(f, rec, T_before, cameras, o, parts.solver, &final_poses);
+      if (f.settled()) break;
     }
     max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
   }

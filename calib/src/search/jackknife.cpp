@@ -3,7 +3,13 @@
 
 #include <cmath>
 
+#include "mfcalib/core/error.hpp"
+
 namespace mfcalib::calib {
+
+void JackknifeOptions::check() const {
+  if (groups < 0 || groups > 32 || !(cell_px > 0.0)) throw Error("jackknife: groups must be in [0, 32] and cell_px > 0");
+}
 
 JackknifeResult regionJackknife(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
                                 const Isometry3d& T_final, const SolverOptions& solver, const JackknifeOptions& o) {

@@ -7,9 +7,16 @@
 #include <limits>
 #include <sstream>
 
+#include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 
 namespace mfcalib::calib {
+
+void RunChoiceOptions::check() const {
+  if (!(ambiguity_rotation_deg > 0.0) || !(ambiguity_translation_cm > 0.0) || !(ambiguity_margin >= 0.0))
+    throw Error("choice: ambiguity thresholds must be > 0 (margin >= 0)");
+  if (!(ambiguity_cost_ratio >= 1.0)) throw Error("choice: ambiguity_cost_ratio must be >= 1");
+}
 
 double costPerResidual(const FineOutcome& f) {
   return f.residuals.empty() ? std::numeric_limits<double>::infinity()
@@ -18,7 +25,7 @@ double costPerResidual(const FineOutcome& f) {
 
 /// The ambiguity rule's "about as well": matched fraction within ambiguity_margin of `best`'s and
 /// robust cost per residual within ambiguity_cost_ratio of it.
-bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const CalibratorOptions& o) {
+bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const RunChoiceOptions& o) {
   return run.match_fraction >= best.match_fraction - o.ambiguity_margin &&
          costPerResidual(run) <= o.ambiguity_cost_ratio * costPerResidual(best);
 }
@@ -54,7 +61,7 @@ double pairedMatchZ(const FineOutcome& a, const FineOutcome& b) {
   return (static_cast<double>(only_b) - static_cast<double>(only_a)) / std::sqrt(static_cast<double>(only_a + only_b));
 }
 
-RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o) {
+RunChoice chooseRun(const std::vector<FineOutcome>& runs, const RunChoiceOptions& o) {
   RunChoice c;
   const std::size_t m = mostMatched(runs);
   c.any_ok = m < runs.size();
@@ -67,11 +74,11 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
         costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
       c.best = k;
   const FineOutcome& fo = runs[c.best];
-  // A rival need not have settled: a run stopped by max_fine_iterations, or still cycling, at a
+  // A rival need not have settled: a run stopped by fine.max_iterations, or still cycling, at a
   // distinct pose that fits about as well is a pose the data cannot tell from the result, as
-  // equallyGoodSpread reports it. Counting settled runs only, road-b's seed 28 (single-sweep
-  // profile) said "converged" 0.62 deg / 22.8 cm off the reference while unsettled runs that fit
-  // as well lay 11.7 cm from it.
+  // equallyGoodSpread reports it (with settled rivals only, one road-b start, single-sweep
+  // profile, said "converged" 0.62 deg / 22.8 cm off the reference while unsettled runs that fit
+  // as well lay 11.7 cm from it).
   for (std::size_t k = 0; k < runs.size(); ++k) {
     if (k == c.best || runs[k].failure != FailureReason::kNone) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
@@ -88,7 +95,7 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOption
   return c;
 }
 
-RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const CalibratorOptions& o) {
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o) {
   RivalSpread s;
   if (best >= runs.size()) return s;
   const FineOutcome& fo = runs[best];

@@ -1,184 +1,205 @@
-// One search for the pose: fine starts, probes, run choice, refinement, verdict (see search.hpp).
+// One search for the pose: fine starts, probes, global step, run choice, refinement, verdict
+// (see search.hpp).
 #include "mfcalib/calib/search/search.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <sstream>
 
-#include "mfcalib/calib/registration/fine_stage.hpp"
-#include "mfcalib/calib/search/jackknife.hpp"
-#include "mfcalib/core/metrics.hpp"
-#include "mfcalib/calib/search/probe.hpp"
-#include "mfcalib/calib/search/run_choice.hpp"
 #include "common/timing.hpp"
-#include "mfcalib/calib/search/verdict.hpp"
+#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/search/global_step.hpp"
+#include "mfcalib/calib/search/probe.hpp"
+#include "mfcalib/core/metrics.hpp"
 
 namespace mfcalib::calib {
 
-std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts,
-                                                 const std::vector<std::vector<MatchPoint>>* refine_with,
-                                                 CalibrationResult& r) {
-  const std::vector<CalibrationView>& views = ctx.views;
-  const std::vector<CameraModel>& cameras = ctx.cameras;
-  const Isometry3d& T_initial = ctx.T_initial;
+namespace {
+
+using progress::RunFinished;
+
+// The runs of one search, with the time they took.
+struct Runs {
+  std::vector<FineOutcome> list;
+  double match_s = 0.0, solve_s = 0.0;
+  void add(FineOutcome f) {
+    match_s += f.match_s;
+    solve_s += f.solve_s;
+    list.push_back(std::move(f));
+  }
+};
+
+FineStageParts partsOf(const CalibratorOptions& o) { return {o.matcher, o.solver, o.noise}; }
+
+RunFinished finished(RunFinished::Kind kind, int index, const FineOutcome& f) {
+  RunFinished e;
+  e.kind = kind;
+  e.index = index;
+  e.failed = f.failure != FailureReason::kNone;
+  e.failure = f.reason;
+  e.rounds = f.iterations;
+  e.matched = matchFractions(f.matches);
+  return e;
+}
+
+// Step 1: the fine stage from several starts: the coarse stage's best poses and the guess. The
+// edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
+// windows); the fine stage's matched fraction tells them apart much better (measured: 0.70-0.95 at
+// the right pose, 0.45-0.73 at wrong ones), and two different poses that explain about as many
+// edges mean the scene itself is ambiguous.
+void runStarts(const SearchContext& ctx, const CoarseResult& coarse, const std::vector<std::vector<MatchPoint>>& pts, Runs& runs) {
   const CalibratorOptions& o = ctx.options;
-  const std::size_t held_back = ctx.held_back;
-  auto say = [&](const std::string& m) { if (ctx.say) ctx.say(m); };
-  // One line for a run that is not narrated round by round: why it stopped, or how it ended.
-  const auto summary = [](const FineOutcome& f) {
-    return f.failure != FailureReason::kNone ? f.reason
-                                             : std::to_string(f.iterations) + " rounds, " + describeMatchFraction(f.matches);
-  };
-  std::chrono::steady_clock::time_point t;
-  // Fine stage (Sec. III-D) from several starts: the coarse stage's best poses and the guess. The
-  // edge score can rank a wrong basin first (a corridor's repeated parallel edges, a facade's
-  // windows); the fine stage's matched fraction tells them apart much better (measured: 0.70-0.95 at
-  // the right pose, 0.45-0.73 at wrong ones), and two different poses that explain about as many
-  // edges mean the scene itself is ambiguous.
-  std::vector<Isometry3d> starts{r.T_coarse};
+  std::vector<Isometry3d> starts{coarse.T_camera_lidar};
   auto distinct = [&](const Isometry3d& T) {
     for (const auto& S : starts)
-      if (rotationErrorDeg(T, S) < o.ambiguity_rotation_deg && translationErrorCm(T, S) < o.ambiguity_translation_cm) return false;
+      if (rotationErrorDeg(T, S) < o.choice.ambiguity_rotation_deg && translationErrorCm(T, S) < o.choice.ambiguity_translation_cm)
+        return false;
     return true;
   };
-  for (const auto& c : r.coarse.candidates)
+  for (const auto& c : coarse.candidates)
     if (static_cast<int>(starts.size()) < o.fine_starts && distinct(c)) starts.push_back(c);
-  if (static_cast<int>(starts.size()) < o.fine_starts && distinct(T_initial)) starts.push_back(T_initial);
-  std::vector<FineOutcome> runs;
-  double match_s = 0.0, solve_s = 0.0;
+  if (static_cast<int>(starts.size()) < o.fine_starts && distinct(ctx.T_initial)) starts.push_back(ctx.T_initial);
   for (std::size_t k = 0; k < starts.size(); ++k) {
-    const std::string prefix = starts.size() > 1 ? "start " + std::to_string(k + 1) + ": " : "";
-    // Rounds are narrated for the coarse stage's start only; the other starts get one summary line.
-    runs.push_back(fineStage(views, pts, cameras, starts[k], T_initial, o,
-                             k == 0 ? ProgressFn([&](const std::string& m) { say(prefix + m); }) : ProgressFn()));
-    match_s += runs.back().match_s;
-    solve_s += runs.back().solve_s;
-    if (starts.size() > 1) {
-      std::ostringstream s;
-      s.precision(3);
-      s << prefix << summary(runs.back());
-      say(s.str());
-    }
+    // Rounds are narrated for the coarse stage's start only; the other starts end in one event.
+    const std::string label = starts.size() > 1 ? "start " + std::to_string(k + 1) : "";
+    runs.add(fineStage(ctx.views, pts, ctx.cameras, starts[k], ctx.T_initial, o.fine, partsOf(o), label,
+                       k == 0 ? ctx.progress : ProgressFn()));
+    if (starts.size() > 1) report(ctx.progress, finished(RunFinished::Kind::kStart, static_cast<int>(k + 1), runs.list.back()));
   }
-  // The probe step: restarts from the best pose moved both ways along its weakest direction.
-  {
-    const std::size_t first_best = mostMatched(runs);
-    if (first_best < runs.size()) {
-      const std::vector<Isometry3d> probes = probeStarts(runs[first_best], cameras, o);
-      for (std::size_t k = 0; k < probes.size(); ++k) {
-        runs.push_back(fineStage(views, pts, cameras, probes[k], T_initial, o, ProgressFn()));
-        match_s += runs.back().match_s;
-        solve_s += runs.back().solve_s;
-        std::ostringstream s;
-        s.precision(3);
-        s << "probe " << (k + 1) << " (" << rotationErrorDeg(probes[k], runs[first_best].T) << " deg / "
-          << translationErrorCm(probes[k], runs[first_best].T) << " cm off the best): "
-          << summary(runs.back());
-        say(s.str());
-      }
-    }
+}
+
+// Step 2: the probe step: restarts from the best pose moved both ways along its weakest direction.
+void runProbes(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts, Runs& runs) {
+  const CalibratorOptions& o = ctx.options;
+  const std::size_t first_best = mostMatched(runs.list);
+  if (first_best >= runs.list.size()) return;
+  const Isometry3d T_best = runs.list[first_best].T;
+  const std::vector<Isometry3d> probes =
+      probeStarts(runs.list[first_best], ctx.cameras, o.probe, o.verdict.sigmaBounds(), o.solver);
+  for (std::size_t k = 0; k < probes.size(); ++k) {
+    runs.add(fineStage(ctx.views, pts, ctx.cameras, probes[k], ctx.T_initial, o.fine, partsOf(o)));
+    RunFinished e = finished(RunFinished::Kind::kProbe, static_cast<int>(k + 1), runs.list.back());
+    e.start_offset_deg = rotationErrorDeg(probes[k], T_best);
+    e.start_offset_cm = translationErrorCm(probes[k], T_best);
+    report(ctx.progress, e);
   }
-  // The global step (probe.hpp): restarts from the best pose turned about each camera axis, again
-  // from a better pose when one turns up. A restart becomes a candidate for the result only when it
-  // matches significantly more than that pose (pairedMatchZ); the others stay as rivals.
-  for (int round = 0; round < o.global_rounds; ++round) {
-    const std::size_t centre = mostMatched(runs);
-    if (centre >= runs.size() || runs[centre].match_fraction >= o.global_below_fraction) break;
-    const Isometry3d T_centre = runs[centre].T;
-    const std::vector<Isometry3d> hyps = rotationHypotheses(T_centre, o);
+}
+
+// Step 3: the global step: restarts from the best pose turned about each camera axis, again from a
+// better pose when one turns up. A restart becomes a candidate for the result only when it matches
+// significantly more than that pose (pairedMatchZ); the others stay as rivals.
+void runGlobalStep(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts, Runs& runs) {
+  const CalibratorOptions& o = ctx.options;
+  for (int round = 0; round < o.global_step.rounds; ++round) {
+    const std::size_t centre = mostMatched(runs.list);
+    if (centre >= runs.list.size() || runs.list[centre].match_fraction >= o.global_step.below_fraction) break;
+    const Isometry3d T_centre = runs.list[centre].T;
+    const std::vector<Isometry3d> hyps = rotationHypotheses(T_centre, o.global_step);
     bool better = false;
     for (std::size_t k = 0; k < hyps.size(); ++k) {
-      runs.push_back(fineStage(views, pts, cameras, hyps[k], T_initial, o, ProgressFn()));
-      FineOutcome& h = runs.back();
-      match_s += h.match_s;
-      solve_s += h.solve_s;
-      const double z = h.failure == FailureReason::kNone ? pairedMatchZ(runs[centre], h) : 0.0;
-      h.rival_only = !(z >= o.global_min_z);
+      runs.add(fineStage(ctx.views, pts, ctx.cameras, hyps[k], ctx.T_initial, o.fine, partsOf(o)));
+      FineOutcome& h = runs.list.back();
+      const double z = h.failure == FailureReason::kNone ? pairedMatchZ(runs.list[centre], h) : 0.0;
+      h.rival_only = !(z >= o.global_step.min_z);
       better = better || !h.rival_only;
-      std::ostringstream s;
-      s.precision(3);
-      s << "hypothesis " << round + 1 << "." << (k + 1) << " (" << rotationErrorDeg(hyps[k], T_centre)
-        << " deg about camera " << "xyz"[(k / 2) % 3] << "): " << summary(h) << ", ends "
-        << rotationErrorDeg(h.T, T_centre) << " deg / " << translationErrorCm(h.T, T_centre) << " cm off the best";
-      if (h.failure == FailureReason::kNone) s << ", paired z " << z << (h.rival_only ? "" : " (better)");
-      say(s.str());
+      RunFinished e = finished(RunFinished::Kind::kHypothesis, static_cast<int>(k + 1), h);
+      e.round = round + 1;
+      e.axis = "xyz"[(k / 2) % 3];
+      e.start_offset_deg = rotationErrorDeg(hyps[k], T_centre);
+      e.end_offset_deg = rotationErrorDeg(h.T, T_centre);
+      e.end_offset_cm = translationErrorCm(h.T, T_centre);
+      e.paired_z = z;
+      e.better = !h.rival_only;
+      report(ctx.progress, e);
     }
     if (!better) break;  // nothing significantly better: the neighbourhood is searched
   }
-  // The run that explains the most visible edges, or about as many with a clearly tighter fit
-  // (run_choice.hpp); the first one when all stopped early.
-  const RunChoice choice = chooseRun(runs, o);
-  const std::size_t best = choice.best;
-  const std::vector<std::vector<MatchPoint>>* judged = &pts;
-  if (refine_with && runs[best].failure == FailureReason::kNone && runs[best].settled()) {
-    // The refinement with the held-back points, from the chosen pose at the final match distance.
-    CalibratorOptions o_refine = o;
-    o_refine.initial_max_distance_px = o.final_max_distance_px;
-    say("refining with the " + std::to_string(held_back) + " intensity edges the ground compensation revealed");
-    FineOutcome refined = fineStage(views, *refine_with, cameras, runs[best].T, T_initial, o_refine,
-                                    [&](const std::string& m) { say("refine: " + m); });
-    match_s += refined.match_s;
-    solve_s += refined.solve_s;
-    if (refined.failure == FailureReason::kNone) {
-      refined.start = runs[best].start;
-      refined.iterations += runs[best].iterations;
-      refined.solver_iterations += runs[best].solver_iterations;
-      refined.history.insert(refined.history.begin(), runs[best].history.begin(), runs[best].history.end());
-      runs[best] = std::move(refined);
-      judged = refine_with;
-    } else {
-      say("refine: " + refined.reason + "; the pose without those edges stands");
-    }
-  }
-  r.addTiming("matching", match_s);
-  r.addTiming("optimisation", solve_s);
-  const FineOutcome& fo = runs[best];
-  const RivalSpread spread = equallyGoodSpread(runs, best, o);
-  r.equally_good_runs = spread.runs;
-  r.equally_good_rotation_deg = spread.rotation_deg;
-  r.equally_good_translation_cm = spread.translation_cm;
-  r.T_camera_lidar = fo.T;
-  r.history = fo.history;
-  r.iterations = fo.iterations;
-  r.solver_iterations = fo.solver_iterations;
-  r.final_cost = fo.final_cost;
-  r.fine_starts = static_cast<int>(runs.size());
-  r.chosen_start = static_cast<int>(best);
-  if (fo.failure != FailureReason::kNone) return std::make_pair(fo.failure, fo.reason);
-  const std::string& ambiguity = choice.ambiguity;
-  const bool settled = fo.settled();
-  const SolverResult& last = fo.last;
-  const std::vector<LineResidual>& residuals = fo.residuals;
-  const std::vector<MatchResult>& matches = fo.matches;
+}
 
-  // Statistics, covariance and the verdict at the final pose.
-  t = std::chrono::steady_clock::now();
-  if (settled && o.jackknife_groups >= 2) {
-    const JackknifeResult jk = regionJackknife(residuals, cameras, r.T_camera_lidar, o.solver,
-                                               JackknifeOptions{o.jackknife_groups, o.jackknife_cell_px});
+// Step 4: the refinement with the held-back points, from the chosen pose at the final match
+// distance. Returns whether the refined run replaced the chosen one.
+bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& all, Runs& runs, std::size_t best) {
+  const CalibratorOptions& o = ctx.options;
+  FineStageOptions fine = o.fine;
+  fine.initial_max_distance_px = o.fine.final_max_distance_px;
+  report(ctx.progress, progress::RefineStarted{ctx.held_back});
+  FineOutcome refined = fineStage(ctx.views, all, ctx.cameras, runs.list[best].T, ctx.T_initial, fine, partsOf(o), "refine",
+                                  ctx.progress);
+  runs.match_s += refined.match_s;
+  runs.solve_s += refined.solve_s;
+  if (refined.failure != FailureReason::kNone) {
+    report(ctx.progress, progress::RefineKept{refined.reason});
+    return false;
+  }
+  FineOutcome& chosen = runs.list[best];
+  refined.start = chosen.start;
+  refined.iterations += chosen.iterations;
+  refined.solver_iterations += chosen.solver_iterations;
+  refined.history.insert(refined.history.begin(), chosen.history.begin(), chosen.history.end());
+  chosen = std::move(refined);
+  return true;
+}
+
+// Step 5: the region jackknife and the verdict at the final pose, then the search's own refusals:
+// a pose near the search bounds, and a rival that fits about as well.
+void judgeChosen(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& judged, const std::string& ambiguity,
+                 SearchOutcome& out) {
+  const CalibratorOptions& o = ctx.options;
+  const FineOutcome& fo = out.run;
+  const auto t = std::chrono::steady_clock::now();
+  Matrix6d covariance_jackknife = Matrix6d::Zero();
+  if (fo.settled() && o.jackknife.groups >= 2) {
+    const JackknifeResult jk = regionJackknife(fo.residuals, ctx.cameras, fo.T, o.solver, o.jackknife);
     if (jk.computed) {
-      r.covariance_jackknife = jk.covariance;
-      for (int a = 0; a < 3; ++a) {
-        r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, jk.covariance(a, a))) * 180.0 / M_PI;
-        r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, jk.covariance(3 + a, 3 + a))) * 100.0;
-      }
+      out.jackknife = jk;
+      covariance_jackknife = jk.covariance;
     }
   }
-  const Verdict verdict = judge(views, *judged, matches, residuals, last, fo.settle, o, r);
-  r.addTiming("covariance", secondsSince(t));
-  const double moved_deg = rotationErrorDeg(r.T_camera_lidar, T_initial), moved_cm = translationErrorCm(r.T_camera_lidar, T_initial);
-  if (verdict.failure == FailureReason::kNone && (moved_deg > o.search_margin_fraction * o.max_jump_rotation_deg ||
-                                                  moved_cm > o.search_margin_fraction * o.max_jump_translation_cm)) {
+  out.verdict = judge(VerdictInput{ctx.views, judged, fo, covariance_jackknife}, o.verdict, o.solver);
+  out.covariance_s = secondsSince(t);
+  out.failure = out.verdict->failure;
+  if (!out.failure.ok()) return;
+  const double moved_deg = rotationErrorDeg(fo.T, ctx.T_initial), moved_cm = translationErrorCm(fo.T, ctx.T_initial);
+  const double margin = o.verdict.search_margin_fraction;
+  if (moved_deg > margin * o.fine.max_jump_rotation_deg || moved_cm > margin * o.fine.max_jump_translation_cm) {
     std::ostringstream s;
     s.precision(3);
-    s << "the pose lies " << moved_deg << " deg / " << moved_cm << " cm from the initial guess, beyond "
-      << o.search_margin_fraction << " of the search bounds (" << o.max_jump_rotation_deg << " deg / "
-      << o.max_jump_translation_cm << " cm): the search around it was cut off there, so it is not verified; "
-         "start from a better guess (or raise max_jump_rotation_deg / max_jump_translation_cm)";
-    return std::make_pair(FailureReason::kDiverged, s.str());
+    s << "the pose lies " << moved_deg << " deg / " << moved_cm << " cm from the initial guess, beyond " << margin
+      << " of the search bounds (" << o.fine.max_jump_rotation_deg << " deg / " << o.fine.max_jump_translation_cm
+      << " cm): the search around it was cut off there, so it is not verified; "
+         "start from a better guess (or raise fine.max_jump_rotation_deg / fine.max_jump_translation_cm)";
+    out.failure = {FailureReason::kDiverged, s.str()};
+    return;
   }
-  if (verdict.failure == FailureReason::kNone && !ambiguity.empty()) return std::make_pair(FailureReason::kAmbiguous, ambiguity);
-  return std::make_pair(verdict.failure, verdict.reason);
+  if (!ambiguity.empty()) out.failure = {FailureReason::kAmbiguous, ambiguity};
+}
+
+}  // namespace
+
+SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, const std::vector<std::vector<MatchPoint>>& pts,
+                         const std::vector<std::vector<MatchPoint>>* refine_with) {
+  Runs runs;
+  runStarts(ctx, coarse, pts, runs);
+  runProbes(ctx, pts, runs);
+  runGlobalStep(ctx, pts, runs);
+  // The run that explains the most visible edges, or about as many with a clearly tighter fit
+  // (run_choice.hpp); the first one when all stopped early.
+  const RunChoice choice = chooseRun(runs.list, ctx.options.choice);
+  SearchOutcome out;
+  if (refine_with && runs.list[choice.best].failure == FailureReason::kNone && runs.list[choice.best].settled())
+    out.judged_with_all = refine(ctx, *refine_with, runs, choice.best);
+  out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice);
+  out.runs = static_cast<int>(runs.list.size());
+  out.chosen = static_cast<int>(choice.best);
+  out.match_s = runs.match_s;
+  out.solve_s = runs.solve_s;
+  out.run = std::move(runs.list[choice.best]);
+  if (out.run.failure != FailureReason::kNone) {
+    out.failure = {out.run.failure, out.run.reason};
+    return out;
+  }
+  judgeChosen(ctx, out.judged_with_all ? *refine_with : pts, choice.ambiguity, out);
+  return out;
 }
 
 }  // namespace mfcalib::calib

@@ -1,70 +1,25 @@
 #pragma once
-// What a calibration run returns and writes: the extrinsic with its verdict (converged, and why or why
-// not), counts and residuals per edge type, the covariance and its 1-sigma, timings and the effective
-// configuration. `writeCalibrationOutputs` writes result.json always and the extrinsic files only when
-// the run converged, so a failed run can never be mistaken for a result.
+// What a calibration run returns: the extrinsic with its verdict (converged, and why or why not),
+// counts and residuals per edge type, the covariance and its 1-sigma, timings and the effective
+// configuration. It is assembled once, at the end of calibrate() (calibrator.cpp), from the values
+// the stages returned; io/result_json.hpp writes it.
 #include <array>
 #include <cstddef>
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/common/edge_type_stats.hpp"
 #include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/common/failure_reason.hpp"
+#include "mfcalib/calib/common/stage_timing.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/verdict.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "mfcalib/core/se3.hpp"
 
 namespace mfcalib::calib {
-
-/// Why a run did not converge ("" when it did). Stable strings, for scripts.
-enum class FailureReason {
-  kNone,
-  kTooFewEdges,      ///< too few LiDAR or image edges to start
-  kNotVisible,       ///< no LiDAR edge projects into the image with the initial guess
-  kTooFewMatches,    ///< matching found too few pairs
-  kUnconstrained,    ///< a direction of the pose is not determined (covariance above the bound)
-  kDiverged,         ///< the pose ran away from the initial guess
-  kPoorFit,          ///< residuals too large at the end
-  kMaxIterations,    ///< the pose still moved when the iteration budget ran out
-  kSolverFailed,     ///< Ceres returned no usable solution
-  kAmbiguous,        ///< fine stages from different starts end at different poses that fit about equally well
-};
-std::string failureReasonName(FailureReason r);  ///< "", "too_few_edges", "not_visible", ...
-
-struct EdgeTypeStats {
-  std::size_t edge_points = 0;   ///< extracted (all captures)
-  std::size_t used_points = 0;   ///< after type selection and subsampling
-  std::size_t matches = 0;       ///< matched at the final pose
-  std::size_t visible_points = 0;  ///< used points that project into the image at the final pose
-  double match_fraction = 0.0;     ///< matches / visible_points
-  double residual_mean_px = 0.0;    ///< of z_i at the final pose (signed)
-  double residual_rms_px = 0.0;
-  double residual_median_abs_px = 0.0;
-  double residual_p90_abs_px = 0.0;
-};
-
-struct IterationRecord {
-  int iteration = 0;
-  double max_distance_px = 0.0;
-  std::size_t matches = 0;
-  double initial_cost = 0.0, final_cost = 0.0;  ///< Ceres cost of this round
-  int solver_iterations = 0;
-  double rotation_change_deg = 0.0, translation_change_cm = 0.0;  ///< pose change this round
-};
-
-struct StageTiming {
-  std::string stage;
-  double seconds = 0.0;
-};
-
-/// A pose direction the data determine less well than the bounds ask, accepted as weak
-/// (CalibratorOptions::weak_sigma_translation_cm).
-struct WeakDirection {
-  Eigen::Vector3d translation_direction = Eigen::Vector3d::UnitZ();  ///< unit, camera frame
-  double sigma_translation_cm = 0.0;  ///< 1-sigma along it (Hessian + jackknife)
-  double sigma_rotation_deg = 0.0;    ///< the rotation that moves with it (within the bound)
-};
 
 struct CalibrationResult {
   bool converged = false;
@@ -115,21 +70,6 @@ struct CalibrationResult {
 
   std::optional<PoseError> error_initial;  ///< vs ground truth, when the capture has it
   std::optional<PoseError> error_final;
-
-  void addTiming(const std::string& stage, double seconds) { timings.push_back({stage, seconds}); }
 };
-
-/// The result as JSON text (pretty-printed).
-std::string resultToJson(const CalibrationResult& result);
-
-struct WrittenOutputs {
-  std::filesystem::path result_json;
-  std::optional<std::filesystem::path> extrinsic;  ///< only when converged
-  std::optional<std::filesystem::path> exports;    ///< ROS 2 / URDF / KITTI lines, only when converged
-};
-
-/// Writes OUT/result.json always; OUT/extrinsic.yaml and OUT/extrinsic_exports.txt only when converged
-/// (and removes stale ones from an earlier run otherwise). Atomic writes.
-WrittenOutputs writeCalibrationOutputs(const std::filesystem::path& out_dir, const CalibrationResult& result);
 
 }  // namespace mfcalib::calib

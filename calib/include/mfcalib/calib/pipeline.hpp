@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/common/options.hpp"
+#include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/image_io.hpp"
@@ -16,8 +18,16 @@ namespace mfcalib::calib {
 
 struct PipelineOptions {
   LidarEdgeOptions lidar_edges;
+  ImageEdgeOptions image_edges;
   CalibratorOptions calibrator;
   void check() const;
+  /// The registration's keys sit at the top level of a configuration file, beside these two.
+  template <class V>
+  void visit(V& v) {
+    v.group("lidar_edges", lidar_edges, "the three kinds of LiDAR edges (Sec. III-B)");
+    v.group("image_edges", image_edges, "image edges: Canny with thresholds from the image's noise, sub-pixel positions");
+    calibrator.visit(v);
+  }
 };
 
 /// Everything a run produced, for the result files and the pictures.

@@ -14,33 +14,51 @@
 #include <cstdint>
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/core/image_io.hpp"
 
 namespace mfcalib::calib {
 
 struct ImageEdgeOptions {
-  /// true: canny_high = max(min_canny_high, noise_factor * gradient noise sigma), canny_low = low_ratio * canny_high.
   bool auto_thresholds = true;
-  double noise_factor = 8.0;      ///< auto: high threshold in gradient-noise sigmas
-  double low_ratio = 0.4;         ///< auto: low threshold as a fraction of the high one
-  double min_canny_high = 12.0;   ///< auto: never below this (a noise-free image still has quantisation)
-  /// auto: and never below texture_factor times this quantile of the gradient magnitude: for real
-  /// photographs, whose texture (asphalt, foliage) lies far above their sensor noise. Off (0) by
-  /// default: on the simulated facade it removes brick edges the pose needs (measured: translation
-  /// 1-sigma 1.1x the bound at 1.5, converged at 0.8); scenes/real/config.yaml sets 1.5.
+  double noise_factor = 8.0;
+  double low_ratio = 0.4;
+  double min_canny_high = 12.0;  // a noise-free image still has quantisation
+  /// For real photographs, whose texture (asphalt, foliage) lies far above their sensor noise. Off
+  /// (0) by default: on the simulated facade it removes brick edges the pose needs (measured:
+  /// translation 1-sigma 1.1x the bound at 1.5); scenes/real/config.yaml sets 1.5.
   double texture_quantile = 0.85;
   double texture_factor = 0.0;
-  double canny_low = 40.0;        ///< fixed: hysteresis low threshold, gradient magnitude of an 8-bit image (Sobel 3x3)
-  double canny_high = 100.0;      ///< fixed: hysteresis high threshold, same units
-  bool subpixel = true;           ///< move edge pixels to the gradient maximum across the edge (parabola fit)
-  bool srgb_input = true;         ///< the image is sRGB-encoded: sub-pixel positions are found in linear light
-  double blur_sigma_px = 1.0;     ///< Gaussian blur before Canny, pixels; 0 = no blur
-  /// Blur for the sub-pixel gradient peak, pixels; < 0: blur_sigma_px. Less than the detection's:
-  /// a shading ramp inside a limb drags a wider blur's peak outward (0.65 -> 0.38 px, test_image_edges).
+  double canny_low = 40.0;
+  double canny_high = 100.0;
+  bool subpixel = true;
+  bool srgb_input = true;
+  double blur_sigma_px = 1.0;
+  /// Less than the detection's blur: a shading ramp inside a limb drags a wider blur's peak outward
+  /// (0.65 against 0.38 px, test_image_edges).
   double subpixel_blur_sigma_px = 0.5;
-  bool l2_gradient = true;        ///< exact gradient magnitude instead of |gx| + |gy|
-  int min_component_px = 30;      ///< drop 8-connected edge components with fewer pixels than this
+  bool l2_gradient = true;
+  int min_component_px = 30;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("auto_thresholds", auto_thresholds, "",
+             "Canny thresholds from the image's noise: high = max(min_canny_high, noise_factor x gradient noise), low = low_ratio x high");
+    v.option("noise_factor", noise_factor, "sigma", "automatic high threshold, in gradient-noise sigmas");
+    v.option("low_ratio", low_ratio, "", "automatic low threshold as a fraction of the high one");
+    v.option("min_canny_high", min_canny_high, "grey levels", "the automatic high threshold is never below this");
+    v.option("texture_quantile", texture_quantile, "", "quantile of the gradient magnitude that measures the image's texture");
+    v.option("texture_factor", texture_factor, "",
+             "the automatic high threshold is never below this times the texture quantile (0: off)");
+    v.option("canny_low", canny_low, "grey levels", "fixed thresholds: hysteresis low threshold (Sobel 3x3 gradient of an 8-bit image)");
+    v.option("canny_high", canny_high, "grey levels", "fixed thresholds: hysteresis high threshold");
+    v.option("subpixel", subpixel, "", "move edge pixels to the gradient maximum across the edge (parabola fit)");
+    v.option("srgb_input", srgb_input, "", "the image is sRGB-encoded: sub-pixel positions are found in linear light");
+    v.option("blur_sigma_px", blur_sigma_px, "px", "Gaussian blur before Canny (0: none)");
+    v.option("subpixel_blur_sigma_px", subpixel_blur_sigma_px, "px", "blur for the sub-pixel gradient peak (< 0: blur_sigma_px)");
+    v.option("l2_gradient", l2_gradient, "", "exact gradient magnitude instead of |gx| + |gy|");
+    v.option("min_component_px", min_component_px, "pixels", "drop 8-connected edge components with fewer pixels");
+  }
 };
 
 /// A fixed-grid nearest-neighbour index over 2D points: exact k-NN, O(k) cells per query for

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/registration/calibration_view.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/image_io.hpp"
 #include "mfcalib/core/point_cloud.hpp"

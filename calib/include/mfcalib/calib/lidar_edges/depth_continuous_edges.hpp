@@ -25,37 +25,55 @@ namespace mfcalib::calib {
 
 struct DepthContinuousOptions {
   bool enabled = true;
-  double voxel_size = 1.0;      ///< m; about 0.5 indoors, 1.0 outdoors (Yuan's values)
-  double voxel_margin = 0.1;    ///< m: planes see the points this far outside their voxel
-  PlaneFitOptions plane;        ///< min points, thickness, planes per voxel, RANSAC iterations
-  double min_angle_deg = 30.0;  ///< degrees between the two (sensor-facing) plane normals
+  double voxel_size = 1.0;  // about 0.5 indoors, 1.0 outdoors (Yuan's values)
+  double voxel_margin = 0.1;
+  PlaneFitOptions plane;
+  double min_angle_deg = 30.0;
   double max_angle_deg = 150.0;
-  double sample_step = 0.005;   ///< m between edge samples along the line
-  /// m: a sample needs points of each plane within this distance (beyond the band near the line
-  /// where the two planes' points cannot be told apart).
+  double sample_step = 0.005;
+  /// Beyond the band near the line where the two planes' points cannot be told apart.
   double support_radius = 0.05;
-  int min_support_points = 3;   ///< points of EACH plane near a sample
-  double min_segment_length = 0.1;  ///< m: shorter runs of kept samples are dropped as specks
-  /// m: each plane of a pair is refitted without the points this close to their intersection line,
-  /// or refit_margin_relative times the line's range if larger (about the Avia's wide footprint
-  /// radius): there the beam mixes both planes. 0: no refit.
+  int min_support_points = 3;
+  double min_segment_length = 0.1;
+  /// Near their intersection the beam mixes both planes; the relative margin is about the Avia's
+  /// wide footprint radius.
   double refit_margin = 0.03;
   double refit_margin_relative = 0.005;
-  /// Each plane of a pair must be seen flat across the line, over at least flatness.min_width
-  /// beyond the refit margin (voxel_planes.hpp, flatAcrossLine): a pole's or a bollard's curved
-  /// side fits as a fan of narrow or bent planes whose intersections lie inside it, where the
-  /// image has no edge (on the street scene they pulled the pose 0.4 deg / 6 cm off the truth).
+  /// A pole's or a bollard's curved side fits as a fan of narrow or bent planes whose
+  /// intersections lie inside it, where the image has no edge (on the street scene they pulled the
+  /// pose 0.4 deg / 6 cm off the truth); voxel_planes.hpp, flatAcrossLine.
   bool flat_test = true;
   FlatnessOptions flatness;
-  /// degrees: each plane of a pair must span at least this angle across the line as the LiDAR
-  /// sees it; a face seen edge-on (a column's side) puts its crease within a few pixels of its
-  /// silhouette, and matching confuses the two. 0: no test.
+  /// A face seen edge-on (a column's side) puts its crease within a few pixels of its silhouette,
+  /// and matching confuses the two.
   double min_apparent_width_deg = 0.3;
-  /// The planes are fitted to a pseudo-random subset of at most this many points (0: all).
   /// 2 M is ample: it still leaves > 2,000 points per m^2 at 30 m for a 30 s Avia cloud.
   std::size_t max_points = 2'000'000;
-  std::uint64_t seed = 1;       ///< subsampling and RANSAC streams derive from (seed, voxel)
-  void check() const;           ///< throws mfcalib::Error
+  std::uint64_t seed = 1;
+  void check() const;  ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "extract depth-continuous edges (plane-plane intersections)");
+    v.option("voxel_size", voxel_size, "m", "edge length of the voxels planes are fitted in");
+    v.option("voxel_margin", voxel_margin, "m", "planes also see the points this far outside their voxel");
+    v.group("plane", plane, "plane fitting in each voxel (greedy RANSAC, PCA refit)");
+    v.option("min_angle_deg", min_angle_deg, "deg", "smallest angle between the two sensor-facing plane normals of a pair");
+    v.option("max_angle_deg", max_angle_deg, "deg", "largest angle between the two plane normals of a pair");
+    v.option("sample_step", sample_step, "m", "distance between edge samples along an intersection line");
+    v.option("support_radius", support_radius, "m", "a sample needs points of each plane within this distance");
+    v.option("min_support_points", min_support_points, "points", "points of each plane needed near a sample");
+    v.option("min_segment_length", min_segment_length, "m", "shorter runs of kept samples are dropped as specks");
+    v.option("refit_margin", refit_margin, "m",
+             "each plane of a pair is refitted without the points this close to the line (0: no refit)");
+    v.option("refit_margin_relative", refit_margin_relative, "",
+             "or this fraction of the line's range, if larger");
+    v.option("flat_test", flat_test, "", "each plane of a pair must be flat across the line over flatness.min_width beyond the margin");
+    v.group("flatness", flatness, "the flatness test across an intersection line");
+    v.option("min_apparent_width_deg", min_apparent_width_deg, "deg",
+             "each plane of a pair must span at least this angle across the line as the LiDAR sees it (0: no test)");
+    v.option("max_points", max_points, "points", "planes are fitted to a pseudo-random subset of at most this many points (0: all)");
+    v.option("seed", seed, "", "subsampling and RANSAC streams derive from (seed, voxel)");
+  }
 };
 
 struct DepthContinuousStats {

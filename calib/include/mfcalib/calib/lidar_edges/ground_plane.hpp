@@ -11,15 +11,26 @@
 namespace mfcalib::calib {
 
 struct GroundPlaneOptions {
-  double max_tilt_deg = 30.0;    ///< the ground's normal within this of the LiDAR's +z axis
-  double min_depth_m = 0.3;      ///< the ground lies at least this far below the LiDAR
-  double tolerance_m = 0.05;     ///< inlier distance (m) at 10 m, growing with range (range noise)
-  int iterations = 300;          ///< RANSAC hypotheses (deterministic: drawn from `seed`)
-  std::size_t sample_pixels = 20000;  ///< pixels scored per hypothesis (a fixed stride over the image)
-  double min_inlier_fraction = 0.05;  ///< of the scored pixels, else no ground
-  double neighbour_deg = 1.0;    ///< a pixel counts only with the pixel this far above or below it on the plane too
+  double max_tilt_deg = 30.0;
+  double min_depth_m = 0.3;
+  double tolerance_m = 0.05;  // grows with range (range noise)
+  int iterations = 300;       // deterministic: drawn from `seed`
+  std::size_t sample_pixels = 20000;
+  double min_inlier_fraction = 0.05;
+  double neighbour_deg = 1.0;
   std::uint64_t seed = 1;
   void check() const;  ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.option("max_tilt_deg", max_tilt_deg, "deg", "the ground's normal lies within this of the LiDAR's +z axis");
+    v.option("min_depth_m", min_depth_m, "m", "the ground lies at least this far below the LiDAR");
+    v.option("tolerance_m", tolerance_m, "m", "inlier distance at 10 m range, growing with range");
+    v.option("iterations", iterations, "hypotheses", "RANSAC hypotheses");
+    v.option("sample_pixels", sample_pixels, "pixels", "pixels scored per hypothesis (a fixed stride over the image)");
+    v.option("min_inlier_fraction", min_inlier_fraction, "", "fewer inliers among the scored pixels: no ground");
+    v.option("neighbour_deg", neighbour_deg, "deg", "a pixel counts only when the pixel this far above or below it is on the plane too");
+    v.option("seed", seed, "", "seed of the RANSAC hypotheses");
+  }
 };
 
 struct GroundPlane {

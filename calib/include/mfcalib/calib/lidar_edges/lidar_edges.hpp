@@ -16,12 +16,20 @@
 namespace mfcalib::calib {
 
 struct LidarEdgeOptions {
-  double min_range = 0.1;   ///< m: nearer points are ignored (Livox writes no-returns as 0,0,0)
-  double max_range = 0.0;   ///< m: farther points are ignored (0: no limit)
-  std::size_t min_points = 1000;  ///< fewer valid points than this: mfcalib::Error
-  DepthContinuousOptions depth_continuous;  ///< .enabled switches the kind
-  SphericalEdgeOptions spherical;  ///< .depth.enabled, .intensity.enabled switch the two kinds
-  void check() const;        ///< throws mfcalib::Error
+  double min_range = 0.1;  // Livox writes no-returns as 0,0,0
+  double max_range = 0.0;
+  std::size_t min_points = 1000;
+  DepthContinuousOptions depth_continuous;
+  SphericalEdgeOptions spherical;
+  void check() const;  ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.option("min_range", min_range, "m", "nearer points are ignored");
+    v.option("max_range", max_range, "m", "farther points are ignored (0: no limit)");
+    v.option("min_points", min_points, "points", "fewer valid points in a cloud: an input error");
+    v.group("depth_continuous", depth_continuous, "depth-continuous edges: plane-plane intersections in voxels (Sec. III-B)");
+    v.group("spherical", spherical, "depth- and intensity-discontinuous edges from the LiDAR image (Sec. III-B)");
+  }
 };
 
 /// Wall time per stage, seconds. The two paths run concurrently, so their sum exceeds total_s.

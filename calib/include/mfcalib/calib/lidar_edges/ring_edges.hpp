@@ -27,53 +27,80 @@
 namespace mfcalib::calib {
 
 struct RingEdgeOptions {
-  bool enabled = true;            ///< on ring grids this detector replaces the 2D one
-  int max_gap_px = 2;             ///< ring neighbours may be this many empty pixels apart (dropouts)
-  double jump_min = 0.3;          ///< m: smallest range jump along a ring ...
-  double jump_relative = 0.05;    ///< ... growing with range: max(jump_min, this * range)
-  int continuity_points = 2;      ///< foreground points continuing past a depth edge
-  double smooth_min = 0.05;       ///< m: neighbours on one surface differ in range by less than ...
-  double smooth_relative = 0.02;  ///< ... max(smooth_min, this * range)
-  double paint_min_step = 8.0;    ///< intensity units (0-255): smallest paint step
-  double paint_min_ratio = 1.8;   ///< bright side / dark side
-  int paint_window = 2;           ///< points averaged on each side of a paint step
-  double line_tolerance = 0.03;   ///< m: paint points' distance from their line, plus ...
-  double line_tolerance_relative = 0.002;  ///< ... this times the range
-  int confirm_px = 4;             ///< columns searched on the adjacent rings
-  double link_max_m = 1.5;        ///< a confirming candidate farther away (3D) is another edge
-  int min_chain = 3;              ///< candidates linked across rings
-  /// Depth edges against the sky: a ring's last return before a run of at least sky_gap_px empty
-  /// columns, above sky_min_elevation_deg (LiDAR frame), is a foreground edge with nothing behind
-  /// it. Poles, posts and signs above the sensor are seen against the sky, where no range jump
-  /// exists (road-b: its traffic-light posts and lamp posts had no depth edge at all).
+  bool enabled = true;
+  int max_gap_px = 2;  // dropouts
+  double jump_min = 0.3;
+  double jump_relative = 0.05;
+  int continuity_points = 2;
+  double smooth_min = 0.05;
+  double smooth_relative = 0.02;
+  double paint_min_step = 8.0;
+  double paint_min_ratio = 1.8;
+  int paint_window = 2;
+  double line_tolerance = 0.03;
+  double line_tolerance_relative = 0.002;
+  int confirm_px = 4;
+  double link_max_m = 1.5;
+  int min_chain = 3;
+  /// Poles, posts and signs above the sensor are seen against the sky, where no range jump exists
+  /// (road-b: its traffic-light posts and lamp posts had no depth edge at all). Below
+  /// sky_min_elevation_deg a run without returns may be a dark or far surface.
   bool sky_edges = true;
-  int sky_gap_px = 4;             ///< columns without a return beyond the edge
-  double sky_min_elevation_deg = 0.0;  ///< below this, a run without returns may be a dark or far surface
-  /// Depth edges of thin posts: a foreground narrower than continuity_points + 1 columns, with a
-  /// jump back to a farther surface on both sides, above thin_min_elevation_deg. A 0.2 deg column
-  /// is 7 cm at 20 m, so lamp and traffic-light posts are one or two columns wide and the
-  /// continuity test dropped them (road-b: 180 more depth edge points, and from the reference
-  /// 0.30 deg / 7.8 cm instead of 0.33 deg / 11.1 cm). Below the sensor such runs are mostly
-  /// fence wires and foliage (without the elevation limit road-b had 8,015 depth edge points, not
-  /// 2,355, and matched fewer of them).
+  int sky_gap_px = 4;
+  double sky_min_elevation_deg = 0.0;
+  /// A 0.2 deg column is 7 cm at 20 m, so lamp and traffic-light posts are one or two columns wide
+  /// and the continuity test drops them (road-b: 180 more depth edge points with them). Below the
+  /// sensor such runs are mostly fence wires and foliage (road-b: 8,015 depth edge points without
+  /// the elevation limit instead of 2,355, fewer of them matched).
   bool thin_posts = true;
   double thin_min_elevation_deg = 0.0;
-  /// Depth edges across rings (cross_ring_edges.hpp): the tops and bottoms of objects, which run
-  /// along the rings and fix the vertical translation against the pitch.
+  /// The tops and bottoms of objects run along the rings and fix the vertical translation against
+  /// the pitch (cross_ring_edges.hpp). Rings farther apart than cross_max_spacing_deg leave the
+  /// edge's elevation too open.
   bool cross_edges = true;
-  int cross_min_run = 3;               ///< ring neighbours in a run (a straight, smooth foreground)
-  double cross_max_spacing_deg = 0.5;  ///< rings farther apart leave the edge's elevation too open
-  int cross_stride = 2;                ///< one edge point every this many columns of a run
-  /// m: the other ring's return within this of the foreground's surface (this + relative *
-  /// range), across the surface) continues it (the ground's next ring) and is no edge
+  int cross_min_run = 3;
+  double cross_max_spacing_deg = 0.5;
+  int cross_stride = 2;
   double cross_surface_m = 0.2;
   double cross_surface_relative = 0.005;
-  /// Paint edges across rings (cross_ring_paint.hpp): the boundaries that run along the rings (a
-  /// zebra stripe's ends, stop lines), with the paint thresholds above, on ring pairs at most
-  /// cross_paint_max_spacing_deg apart (the boundary's elevation is only known to half of that).
+  /// The boundaries that run along the rings (a zebra stripe's ends, stop lines), with the paint
+  /// thresholds above (cross_ring_paint.hpp); the boundary's elevation is only known to half the
+  /// ring spacing.
   bool cross_paint = true;
   double cross_paint_max_spacing_deg = 0.25;
-  void check() const;             ///< throws mfcalib::Error
+  void check() const;  ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "on ring grids, find edges along each ring (replaces the 2D detector there)");
+    v.option("max_gap_px", max_gap_px, "px", "ring neighbours may be this many empty pixels apart");
+    v.option("jump_min", jump_min, "m", "smallest range jump along a ring");
+    v.option("jump_relative", jump_relative, "", "the jump threshold grows with range: max(jump_min, this x range)");
+    v.option("continuity_points", continuity_points, "points", "foreground points that must continue past a depth edge");
+    v.option("smooth_min", smooth_min, "m", "ring neighbours on one surface differ in range by less than max(smooth_min, ...)");
+    v.option("smooth_relative", smooth_relative, "", "... smooth_relative x range)");
+    v.option("paint_min_step", paint_min_step, "intensity", "smallest intensity step of a paint edge (0-255 units)");
+    v.option("paint_min_ratio", paint_min_ratio, "", "smallest ratio of the bright side's intensity to the dark side's");
+    v.option("paint_window", paint_window, "points", "points averaged on each side of a paint step");
+    v.option("line_tolerance", line_tolerance, "m", "paint points' largest distance from their fitted line, plus ...");
+    v.option("line_tolerance_relative", line_tolerance_relative, "", "... this times the range");
+    v.option("confirm_px", confirm_px, "px", "columns searched on the adjacent rings for a confirming candidate");
+    v.option("link_max_m", link_max_m, "m", "a confirming candidate farther away (3D) is another edge");
+    v.option("min_chain", min_chain, "rings", "candidates linked across rings that make an edge");
+    v.option("sky_edges", sky_edges, "", "a ring's last return before sky_gap_px empty columns, above sky_min_elevation_deg, is an edge");
+    v.option("sky_gap_px", sky_gap_px, "px", "columns without a return beyond a sky edge");
+    v.option("sky_min_elevation_deg", sky_min_elevation_deg, "deg", "sky edges only above this elevation (LiDAR frame)");
+    v.option("thin_posts", thin_posts, "", "depth edges of foregrounds narrower than continuity_points + 1 columns, above thin_min_elevation_deg");
+    v.option("thin_min_elevation_deg", thin_min_elevation_deg, "deg", "thin-post edges only above this elevation");
+    v.option("cross_edges", cross_edges, "", "depth edges across rings: the tops and bottoms of objects");
+    v.option("cross_min_run", cross_min_run, "points", "ring neighbours in a straight, smooth foreground run");
+    v.option("cross_max_spacing_deg", cross_max_spacing_deg, "deg", "largest elevation spacing of the two rings of an edge across rings");
+    v.option("cross_stride", cross_stride, "columns", "one edge point every this many columns of a run");
+    v.option("cross_surface_m", cross_surface_m, "m",
+             "the other ring's return within this (+ relative x range) of the foreground's surface continues it: no edge");
+    v.option("cross_surface_relative", cross_surface_relative, "", "the relative part of cross_surface_m");
+    v.option("cross_paint", cross_paint, "", "paint edges across rings (stripe ends, stop lines)");
+    v.option("cross_paint_max_spacing_deg", cross_paint_max_spacing_deg, "deg", "largest elevation spacing of a ring pair for paint edges across rings");
+  }
 };
 
 struct RingEdgeStats {

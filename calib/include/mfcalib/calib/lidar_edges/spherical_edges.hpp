@@ -36,45 +36,83 @@ namespace mfcalib::calib {
 
 struct DepthDiscontinuousOptions {
   bool enabled = true;
-  double jump_min = 0.15;        ///< m: smallest range jump between neighbouring pixels
-  double jump_relative = 0.01;   ///< jump threshold grows with range: max(jump_min, this * range)
-  int outermost_points = 3;      ///< the edge point is the mean of this many outermost fg points ...
-  bool midpoint = true;          ///< ... moved out to halfway between the outermost fg and the nearest bg point
-  bool overlap_boundary = true;  ///< where fg and bg points interleave along outward (a detection near its
-                                 ///< threshold), the edge is the boundary with the fewest points on the wrong side
-  int normal_window_px = 3;      ///< radius of the window for the foreground plane (PCA)
-  double planar_rms = 0.02;      ///< m: foreground window planar when PCA RMS below this ...
-  double planar_rms_relative = 0.002;  ///< ... or this times the range
+  double jump_min = 0.15;
+  double jump_relative = 0.01;
+  int outermost_points = 3;
+  bool midpoint = true;
+  /// Where fg and bg points interleave along outward (a detection near its threshold).
+  bool overlap_boundary = true;
+  int normal_window_px = 3;
+  double planar_rms = 0.02;
+  double planar_rms_relative = 0.002;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "extract depth-discontinuous edges (range jumps in the LiDAR image)");
+    v.option("jump_min", jump_min, "m", "smallest range jump between neighbouring pixels");
+    v.option("jump_relative", jump_relative, "", "the jump threshold grows with range: max(jump_min, this x range)");
+    v.option("outermost_points", outermost_points, "points", "the edge point is the mean of this many outermost foreground points");
+    v.option("midpoint", midpoint, "", "move it out to halfway between the outermost foreground and the nearest background point");
+    v.option("overlap_boundary", overlap_boundary, "",
+             "where foreground and background interleave, the edge is the boundary with the fewest points on the wrong side");
+    v.option("normal_window_px", normal_window_px, "px", "radius of the window the foreground plane is fitted in (PCA)");
+    v.option("planar_rms", planar_rms, "m", "the foreground window is planar when its PCA RMS is below this");
+    v.option("planar_rms_relative", planar_rms_relative, "", "or below this times the range");
+  }
 };
 
 struct IntensityEdgeOptions {
-  bool enabled = true;           ///< switched off (with a warning) when the cloud has no intensity
-  bool incidence_compensation = true;  ///< on the ground plane, intensity / cos(incidence) before Canny (docs/validation.md)
-  double min_cos_incidence = 0.1;      ///< floor of that cosine (84 degrees)
-  GroundPlaneOptions ground;           ///< how the ground plane is found (ground_plane.hpp)
-  double canny_low = 30.0;       ///< on the 8-bit mean-intensity image (Sobel 3x3, L2 gradient)
+  bool enabled = true;  // switched off (with a warning) when the cloud has no intensity
+  bool incidence_compensation = true;
+  double min_cos_incidence = 0.1;  // 84 degrees
+  GroundPlaneOptions ground;
+  double canny_low = 30.0;
   double canny_high = 80.0;
-  double blur_sigma_px = 1.0;    ///< Gaussian blur before Canny (0: none)
-  int planar_window_px = 2;      ///< radius of the planarity window
-  double planar_rms = 0.01;      ///< m: window planar when the PCA RMS is below this ...
-  double planar_rms_relative = 0.002;  ///< ... or this times the range
-  int depth_edge_clearance_px = 2;  ///< dropped within this many pixels of a depth-edge pixel
-  /// Edges the compensation adds are dropped within this many pixels of the ground's border, where
-  /// the division itself makes a step (groundBorder in ground_plane.hpp); -1: not dropped.
+  double blur_sigma_px = 1.0;
+  int planar_window_px = 2;
+  double planar_rms = 0.01;
+  double planar_rms_relative = 0.002;
+  int depth_edge_clearance_px = 2;
+  /// There the division itself makes a step (groundBorder in ground_plane.hpp).
   int ground_border_clearance_px = 2;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "extract intensity-discontinuous edges (Canny on the LiDAR intensity image)");
+    v.option("incidence_compensation", incidence_compensation, "", "on the ground plane, divide intensity by cos(incidence) before Canny");
+    v.option("min_cos_incidence", min_cos_incidence, "", "floor of that cosine");
+    v.group("ground", ground, "the ground plane of the incidence compensation (RANSAC on the LiDAR image)");
+    v.option("canny_low", canny_low, "grey levels", "Canny low threshold on the 8-bit mean-intensity image (Sobel 3x3, L2)");
+    v.option("canny_high", canny_high, "grey levels", "Canny high threshold");
+    v.option("blur_sigma_px", blur_sigma_px, "px", "Gaussian blur before Canny (0: none)");
+    v.option("planar_window_px", planar_window_px, "px", "radius of the planarity window");
+    v.option("planar_rms", planar_rms, "m", "the window is planar when its PCA RMS is below this");
+    v.option("planar_rms_relative", planar_rms_relative, "", "or below this times the range");
+    v.option("depth_edge_clearance_px", depth_edge_clearance_px, "px", "intensity edges within this of a depth-edge pixel are dropped");
+    v.option("ground_border_clearance_px", ground_border_clearance_px, "px",
+             "edges the compensation adds are dropped within this of the ground's border (-1: kept)");
+  }
 };
 
 struct SphericalEdgeOptions {
   SphericalImageOptions image;
   DepthDiscontinuousOptions depth;
   IntensityEdgeOptions intensity;
-  RingEdgeOptions ring;          ///< ring grids (spinning LiDARs): edges along rings (ring_edges.hpp)
-  int min_component_px = 10;     ///< edge chains (8-connected, per type) shorter than this are specks
-  int tangent_window_px = 3;     ///< radius of the window for the edge tangent (PCA of edge points)
-  int border_margin_px = 2;      ///< no edges this close to empty pixels (1 row on ring grids)
+  RingEdgeOptions ring;
+  int min_component_px = 10;
+  int tangent_window_px = 3;
+  int border_margin_px = 2;  // 1 row on ring grids
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.group("image", image, "the LiDAR image (spherical or ring grid) both depth and intensity edges are found in");
+    v.group("depth", depth, "depth-discontinuous edges");
+    v.group("intensity", intensity, "intensity-discontinuous edges");
+    v.group("ring", ring, "edges along and across the rings of a spinning LiDAR (ring grids)");
+    v.option("min_component_px", min_component_px, "px", "edge chains (8-connected, per type) shorter than this are specks");
+    v.option("tangent_window_px", tangent_window_px, "px", "radius of the window for the edge tangent (PCA of edge points)");
+    v.option("border_margin_px", border_margin_px, "px", "no edges this close to empty pixels");
+  }
 };
 
 struct SphericalEdgeStats {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/core/point_cloud.hpp"
 
 namespace mfcalib::calib {
@@ -20,14 +21,25 @@ namespace mfcalib::calib {
 enum class ImageGrid : int { kAuto = 0, kSpherical = 1, kRing = 2 };
 std::string imageGridName(ImageGrid g);  ///< "auto", "spherical", "ring"
 
+inline constexpr ChoiceNames<3> kImageGridNames{"auto", "spherical", "ring"};
+
 struct SphericalImageOptions {
-  ImageGrid grid = ImageGrid::kAuto;       ///< kAuto: ring grid when the ring field exists
-  double resolution_deg = 0.1;             ///< spherical grid: pixel size in azimuth and elevation
-  double ring_azimuth_resolution_deg = 0.2;  ///< ring grid: pixel width (VLP-16/Pandar at 10 Hz)
+  ImageGrid grid = ImageGrid::kAuto;
+  double resolution_deg = 0.1;
+  double ring_azimuth_resolution_deg = 0.2;  // VLP-16 / Pandar at 10 Hz
   std::string ring_field = "ring";
-  bool estimate_rings = true;              ///< no ring field: rings from elevation bands (spinning sensors)
-  int max_pixels = 40'000'000;             ///< guard against absurd resolutions (memory)
-  void check() const;                      ///< throws mfcalib::Error
+  bool estimate_rings = true;
+  int max_pixels = 40'000'000;  // memory
+  void check() const;           ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.choice("grid", grid, kImageGridNames, "the LiDAR image's grid: auto is the ring grid when the cloud has a ring field");
+    v.option("resolution_deg", resolution_deg, "deg", "spherical grid: pixel size in azimuth and elevation");
+    v.option("ring_azimuth_resolution_deg", ring_azimuth_resolution_deg, "deg", "ring grid: pixel width in azimuth");
+    v.option("ring_field", ring_field, "", "name of the cloud's ring (laser index) field");
+    v.option("estimate_rings", estimate_rings, "", "without a ring field, estimate the rings of a spinning LiDAR from elevation bands");
+    v.option("max_pixels", max_pixels, "pixels", "refuse a LiDAR image larger than this (memory)");
+  }
 };
 
 struct SphericalImage {

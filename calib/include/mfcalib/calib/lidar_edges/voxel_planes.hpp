@@ -10,12 +10,20 @@
 namespace mfcalib::calib {
 
 struct PlaneFitOptions {
-  int min_points = 50;            ///< inliers a plane needs (after the PCA refit)
-  double thickness = 0.02;        ///< m: largest point-to-plane distance of an inlier
-  int max_planes = 4;             ///< planes sought per voxel
-  int iterations = 64;            ///< RANSAC hypotheses per plane
-  int score_points = 256;         ///< hypotheses are scored on at most this many points (speed)
-  void check() const;             ///< throws mfcalib::Error
+  int min_points = 50;
+  double thickness = 0.02;
+  int max_planes = 4;
+  int iterations = 64;
+  int score_points = 256;  // speed
+  void check() const;      ///< throws mfcalib::Error
+  template <class V>
+  void visit(V& v) {
+    v.option("min_points", min_points, "points", "inliers a plane needs (after its PCA refit)");
+    v.option("thickness", thickness, "m", "largest point-to-plane distance of an inlier");
+    v.option("max_planes", max_planes, "planes", "planes sought per voxel");
+    v.option("iterations", iterations, "hypotheses", "RANSAC hypotheses per plane");
+    v.option("score_points", score_points, "points", "hypotheses are scored on at most this many points");
+  }
 };
 
 struct VoxelPlane {
@@ -47,12 +55,21 @@ bool fitPlanePca(const Eigen::Vector3f* points, const std::uint32_t* idx, std::s
 
 /// Settings of flatAcrossLine.
 struct FlatnessOptions {
-  double max_width = 0.3;    ///< m: how far beyond the margin to look
-  double min_width = 0.09;   ///< m: a plane reaching less far beyond the margin is unjudged
-  double max_bow = 0.002;    ///< m: a smaller bow is flat whatever it implies
-  double min_radius = 0.5;   ///< m: curved when the bow implies a smaller radius (significantly)
-  double stretch = 0.25;     ///< m: judged separately along the line in stretches this long
-  int min_bin_points = 4;    ///< points in each of the three bins
+  double max_width = 0.3;
+  double min_width = 0.09;
+  double max_bow = 0.002;
+  double min_radius = 0.5;
+  double stretch = 0.25;
+  int min_bin_points = 4;
+  template <class V>
+  void visit(V& v) {
+    v.option("max_width", max_width, "m", "how far beyond the refit margin a plane is looked at");
+    v.option("min_width", min_width, "m", "a plane reaching less far beyond the margin is not judged (and fails the test)");
+    v.option("max_bow", max_bow, "m", "a smaller bow is flat whatever radius it implies");
+    v.option("min_radius", min_radius, "m", "curved when the bow implies a significantly smaller radius");
+    v.option("stretch", stretch, "m", "the line is judged in stretches this long");
+    v.option("min_bin_points", min_bin_points, "points", "points needed in each of the three bins across the line");
+  }
 };
 
 enum class Flatness { kFlat, kCurved, kUnjudged };

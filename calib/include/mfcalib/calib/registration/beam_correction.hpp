@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 
 namespace mfcalib::calib {
@@ -42,28 +43,54 @@ using mfcalib::ReturnMode;  // core/lidar_model.hpp, shared with the simulator
 using mfcalib::returnModeName;
 using mfcalib::parseReturnMode;
 
+inline constexpr ChoiceNames<3> kBeamBiasModelNames{"footprint_radius", "threshold", "echo"};
+inline constexpr ChoiceNames<3> kReturnModeNames{"strongest", "first", "dual"};
+
 struct BeamCorrectionOptions {
-  bool enabled = true;                       ///< false: E_i = 0 for every point (ablation)
+  bool enabled = true;
   BeamBiasModel model = BeamBiasModel::kEcho;
-  /// Fraction of the beam energy that must still fall on the foreground for it to be reported
-  /// (kThreshold, and kEcho's fallback when the background is unknown). Smaller = wider inflation.
+  /// Smaller = wider inflation. Used by kThreshold, and by kEcho when the background is unknown.
   double detection_fraction = 0.1;
-  /// kEcho: the return mode the capture was recorded with. First and dual report the foreground as
-  /// long as it is detected at all, so only the detection threshold ends it.
+  /// First and dual report the foreground as long as it is detected at all, so only the detection
+  /// threshold ends it.
   ReturnMode return_mode = ReturnMode::kStrongest;
-  /// kEcho: detection limit as the datasheet states it (m at which a 10% Lambertian target is still
-  /// detected; Avia 190 m): the threshold amplitude is 0.1 / range^2, as in the simulator.
+  /// The threshold amplitude is 0.1 / range^2, as in the simulator (Avia: 190 m).
   double detection_range_10pct_m = 190.0;
-  /// kEcho: range resolution of the pulse, c tau / 2 (m; 0.6 for the Avia's assumed 4 ns). A
-  /// background nearer behind the edge than this merges with the foreground into one echo
-  /// (bleeding): no correction there (see beam_correction.cpp). 0: treat every jump as two echoes.
+  /// c tau / 2 (the Avia's assumed 4 ns pulse: 0.6 m). A background nearer behind the edge than this
+  /// merges with the foreground into one echo (bleeding): no correction there
+  /// (src/registration/beam_correction.cpp). 0: every jump is two echoes.
   double pulse_resolution_m = 0.6;
-  /// kEcho: reflectivity of the brightest retroreflector, for reflectivity bytes 151..255 (Livox
-  /// convention: log-linear above 100% diffuse); the simulator's retro_gain.
+  /// Livox convention: reflectivity bytes 151..255 are log-linear above 100% diffuse up to this; the
+  /// simulator's retro_gain.
   double retro_max_reflectivity = 20.0;
-  /// User-given beam (real sensors); when unset the capture's lidar_model supplies it.
+  /// A user-given beam (real sensors); when unset the capture's lidar_model supplies it.
   std::optional<BeamModel> beam;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "correct the beam-divergence inflation of depth-discontinuous edges (E_i of Eq. 9)");
+    v.choice("model", model, kBeamBiasModelNames,
+             "inflation model: the paper's footprint radius, a fixed detection threshold, or the echo that wins");
+    v.option("detection_fraction", detection_fraction, "",
+             "fraction of the beam energy still on the foreground when it stops being reported (threshold model)");
+    v.choice("return_mode", return_mode, kReturnModeNames, "the return the LiDAR reports (echo model)");
+    v.option("detection_range_10pct_m", detection_range_10pct_m, "m",
+             "datasheet range at which a 10% Lambertian target is still detected (echo model)");
+    v.option("pulse_resolution_m", pulse_resolution_m, "m",
+             "range resolution of the pulse: a nearer background merges into one echo, not corrected (echo model)");
+    v.option("retro_max_reflectivity", retro_max_reflectivity, "",
+             "reflectivity of the brightest retroreflector, for reflectivity bytes 151-255 (echo model)");
+    v.optionalField("divergence_vertical_deg", beam, &BeamModel::divergence_vertical_deg, "deg",
+                    "the beam's full vertical divergence; giving any divergence_* overrides the LiDAR model's beam");
+    v.optionalField("divergence_horizontal_deg", beam, &BeamModel::divergence_horizontal_deg, "deg",
+                    "the beam's full horizontal divergence (user-given beam)");
+    v.optionalField("orientation_deg", beam, &BeamModel::orientation_deg, "deg",
+                    "rotation of the footprint's vertical axis about the ray (user-given beam)");
+    v.optionalField("divergence_is_fwhm", beam, &BeamModel::divergence_is_fwhm, "",
+                    "the divergences are full widths at half maximum (false: 1/e^2 widths) (user-given beam)");
+    v.optionalField("tail_sigmas", beam, &BeamModel::tail_sigmas, "sigma",
+                    "the footprint ends at this Mahalanobis radius (user-given beam)");
+  }
 };
 
 /// What the echo model needs to know about an edge's two surfaces. Reflectivities are the

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/se3.hpp"
@@ -17,34 +18,53 @@ namespace mfcalib::calib {
 
 struct CoarseOptions {
   bool enabled = true;
-  double rotation_range_deg = 6.0;   ///< rotation grid half-width about each axis, degrees
-  double rotation_step_deg = 2.0;    ///< rotation grid step, degrees
-  int starts = 4;                    ///< best grid poses refined by the pattern search
-  /// Grid poses polished briefly (to screen_rotation_step_deg) and re-ranked at min_tau_px before
-  /// the best `starts` are polished to the end; at most `starts` switches the screening off.
+  double rotation_range_deg = 6.0;
+  double rotation_step_deg = 2.0;
+  int starts = 4;
+  /// At most `starts` switches the screening off.
   int screen_starts = 12;
-  double screen_rotation_step_deg = 0.25;  ///< where the screening polish stops, degrees
-  /// The pattern search's lateral translation steps turn the camera so the points at the median
-  /// depth keep their image (steps along the rotation-translation valley, not across it).
+  double screen_rotation_step_deg = 0.25;
+  /// Steps along the rotation-translation valley, not across it: a lateral translation step turns
+  /// the camera so the points at the median depth keep their image.
   bool parallax_steps = true;
-  /// Score only the points the search can bring into the image (within the camera's field of view
-  /// widened by the rotation range and 5 degrees, at the guess); the rest would only add tau.
+  /// Points the search cannot bring into the image (outside the field of view widened by the
+  /// rotation range and 5 degrees, at the guess) would only add tau to every score.
   bool view_cone_only = true;
-  double translation_step_m = 0.04;  ///< first translation step of the pattern search, metres
-  /// The search never moves the translation farther than this from the guess, metres: a CAD or
-  /// tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly flat in
-  /// translation and would otherwise wander half a metre (measured).
+  double translation_step_m = 0.04;
+  /// A CAD or tape-measure guess is good to ~10 cm, while along a corridor the edge score is nearly
+  /// flat in translation and would otherwise wander half a metre (measured).
   double max_translation_m = 0.2;
-  double min_rotation_step_deg = 0.05;  ///< pattern search stops below this rotation step
-  double tau_px = 40.0;              ///< initial truncation of the distance score, pixels
-  double min_tau_px = 8.0;           ///< truncation reached when the steps are smallest
-  bool direction_check = true;       ///< score a point only near image edges running its way (matcher.max_angle_deg)
-  std::size_t max_points = 4000;     ///< LiDAR edge points used for the score (evenly subsampled)
-  int max_evaluations = 20000;       ///< hard budget on score evaluations
-  /// Leave the initial guess only for a score at least this much (relative) better: on sparse or
-  /// cluttered scenes a flat score would otherwise move a good guess by noise.
+  double min_rotation_step_deg = 0.05;
+  double tau_px = 40.0;
+  double min_tau_px = 8.0;
+  bool direction_check = true;
+  std::size_t max_points = 4000;
+  int max_evaluations = 20000;
+  /// On sparse or cluttered scenes a flat score would otherwise move a good guess by noise.
   double min_improvement = 0.05;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "run the coarse stage (false: the fine stage starts at the initial guess)");
+    v.option("rotation_range_deg", rotation_range_deg, "deg", "half-width of the rotation grid about each axis");
+    v.option("rotation_step_deg", rotation_step_deg, "deg", "step of the rotation grid");
+    v.option("starts", starts, "poses", "best grid poses refined to the end by the pattern search");
+    v.option("screen_starts", screen_starts, "poses",
+             "grid poses polished briefly and re-ranked at min_tau_px before the best `starts` are refined");
+    v.option("screen_rotation_step_deg", screen_rotation_step_deg, "deg", "rotation step at which the screening polish stops");
+    v.option("parallax_steps", parallax_steps, "", "lateral translation steps turn the camera to keep the median-depth points in place");
+    v.option("view_cone_only", view_cone_only, "", "score only the points the search can bring into the image");
+    v.option("translation_step_m", translation_step_m, "m", "first translation step of the pattern search");
+    v.option("max_translation_m", max_translation_m, "m", "the search never moves the translation farther than this from the guess");
+    v.option("min_rotation_step_deg", min_rotation_step_deg, "deg", "the pattern search stops below this rotation step");
+    v.option("tau_px", tau_px, "px", "initial truncation of the distance-transform score");
+    v.option("min_tau_px", min_tau_px, "px", "truncation reached when the steps are smallest");
+    v.option("direction_check", direction_check, "",
+             "a point scores only near image edges running its way (within matcher.max_angle_deg)");
+    v.option("max_points", max_points, "points", "LiDAR edge points used for the score (evenly subsampled)");
+    v.option("max_evaluations", max_evaluations, "evaluations", "hard budget on score evaluations");
+    v.option("min_improvement", min_improvement, "", "leave the initial guess only for a score at least this much (relative) better");
+  }
 };
 
 /// One view of the scene for the score: the points (bias-corrected, LiDAR frame) and what they project onto.

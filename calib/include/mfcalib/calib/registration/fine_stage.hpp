@@ -4,13 +4,78 @@
 // several starts (the coarse stage's best poses and the guess) and keeps the one that explains the
 // most LiDAR edges; two different poses explaining about as many mean the scene is ambiguous.
 #include <array>
-#include <functional>
+#include <cstddef>
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/common/failure_reason.hpp"
+#include "mfcalib/calib/common/options.hpp"
+#include "mfcalib/calib/common/progress.hpp"
+#include "mfcalib/calib/registration/calibration_view.hpp"
+#include "mfcalib/calib/registration/matcher.hpp"
+#include "mfcalib/calib/registration/noise_model.hpp"
+#include "mfcalib/calib/registration/solver.hpp"
 
 namespace mfcalib::calib {
+
+struct FineStageOptions {
+  int max_iterations = 30;
+  double initial_max_distance_px = 20.0;
+  double final_max_distance_px = 4.0;
+  double distance_shrink = 0.7;
+  double converge_rotation_deg = 1e-3;
+  double converge_translation_cm = 1e-2;
+  /// Along a weakly held direction the matches change a little every round and the pose creeps by
+  /// hundredths of its uncertainty without ever meeting the absolute bounds: the Mahalanobis length
+  /// of the step under the round's Hessian covariance (Sec. III-D) tells that it has settled.
+  double converge_sigma_fraction = 0.05;
+  /// The matches cycle between a few sets: measured periods are 2-3 rounds on the simulated street
+  /// and 5 on road-b (docs/real-data.md).
+  double converge_cycle_sigma = 0.5;
+  int converge_cycle_rounds = 6;
+  std::size_t min_matches = 100;
+  double max_jump_rotation_deg = 15.0;
+  /// A CAD guess is rarely more than 10-20 cm off; a result farther than this from the guess means
+  /// the scene did not pin the translation (measured: corridor runs drifting 40-55 cm along the
+  /// corridor while reporting small 1-sigma).
+  double max_jump_translation_cm = 30.0;
+  void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("max_iterations", max_iterations, "rounds", "match/solve rounds of one run at most");
+    v.option("initial_max_distance_px", initial_max_distance_px, "px", "match distance of the first round");
+    v.option("final_max_distance_px", final_max_distance_px, "px", "the match distance shrinks to this");
+    v.option("distance_shrink", distance_shrink, "", "factor on the match distance per round");
+    v.option("converge_rotation_deg", converge_rotation_deg, "deg",
+             "settled when a round at the final distance moves the pose less than this and converge_translation_cm");
+    v.option("converge_translation_cm", converge_translation_cm, "cm", "(with converge_rotation_deg)");
+    v.option("converge_sigma_fraction", converge_sigma_fraction, "",
+             "or when the step is under this fraction of its own 1-sigma in every direction (0: off)");
+    v.option("converge_cycle_sigma", converge_cycle_sigma, "sigma",
+             "or when the pose comes back to where it was 2 to converge_cycle_rounds rounds before, by steps under this (0: off)");
+    v.option("converge_cycle_rounds", converge_cycle_rounds, "rounds", "longest cycle looked for");
+    v.option("min_matches", min_matches, "matches", "fewer matches in a round end the run (too_few_matches)");
+    v.option("max_jump_rotation_deg", max_jump_rotation_deg, "deg", "a run whose pose moves farther from the initial guess diverged");
+    v.option("max_jump_translation_cm", max_jump_translation_cm, "cm", "(with max_jump_rotation_deg)");
+  }
+};
+
+/// One match/solve round of a run.
+struct IterationRecord {
+  int iteration = 0;
+  double max_distance_px = 0.0;
+  std::size_t matches = 0;
+  double initial_cost = 0.0, final_cost = 0.0;  ///< Ceres cost of this round
+  int solver_iterations = 0;
+  double rotation_change_deg = 0.0, translation_change_cm = 0.0;  ///< pose change this round
+};
+
+/// The sub-stages a fine-stage run drives, with their own options.
+struct FineStageParts {
+  const MatcherOptions& matcher;
+  const SolverOptions& solver;
+  const NoiseModelOptions& noise;
+};
 
 struct FineOutcome {
   Isometry3d start = Isometry3d::Identity();
@@ -37,8 +102,8 @@ struct FineOutcome {
 double matchFraction(const std::vector<MatchResult>& matches);
 /// The same per edge type (0 for a type with no visible points).
 std::array<double, kNumEdgeTypes> matchFractionPerType(const std::vector<MatchResult>& matches);
-/// "matched fraction 0.735 (dc 0.80, dd 0.70, int 0.72)" for progress lines.
-std::string describeMatchFraction(const std::vector<MatchResult>& matches);
+/// Both, for progress events.
+progress::MatchFractions matchFractions(const std::vector<MatchResult>& matches);
 
 /// The matches cycle when the pose T comes back to within rotation_deg / translation_cm of where it
 /// was 2 to `longest` rounds before (`previous`: the poses of the earlier rounds, oldest first).
@@ -46,8 +111,11 @@ std::string describeMatchFraction(const std::vector<MatchResult>& matches);
 int cyclePeriod(const std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>>& previous, const Isometry3d& T,
                 int longest, double rotation_deg, double translation_cm);
 
+/// One run from `start`. `run` names it in the progress events of its rounds (empty `progress`: not
+/// narrated).
 FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
                       const std::vector<CameraModel>& cameras, const Isometry3d& start, const Isometry3d& T_initial,
-                      const CalibratorOptions& options, const std::function<void(const std::string&)>& say);
+                      const FineStageOptions& options, const FineStageParts& parts, const std::string& run = "",
+                      const ProgressFn& progress = {});
 
 }  // namespace mfcalib::calib

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mfcalib/calib/common/edge_types.hpp"
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/se3.hpp"
@@ -16,12 +17,21 @@
 namespace mfcalib::calib {
 
 struct MatcherOptions {
-  int kappa = 6;                  ///< nearest image edge pixels per LiDAR point (the paper's kappa)
-  double max_line_ratio = 0.15;   ///< reject neighbourhoods with lambda_min / lambda_max above this (not line-like)
-  double min_line_extent_px = 1.0;  ///< reject neighbourhoods whose spread along the line (1-sigma) is below this
-  double max_angle_deg = 25.0;    ///< reject pairs whose image line and projected LiDAR direction differ more
-  double border_margin_px = 2.0;  ///< points must project this far inside the image (and the valid region)
+  int kappa = 6;
+  double max_line_ratio = 0.15;
+  double min_line_extent_px = 1.0;
+  double max_angle_deg = 25.0;
+  double border_margin_px = 2.0;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("kappa", kappa, "pixels", "nearest image-edge pixels fitted to a line per LiDAR point (the paper's kappa)");
+    v.option("max_line_ratio", max_line_ratio, "",
+             "reject neighbourhoods whose eigenvalue ratio lambda_min / lambda_max is above this (not line-like)");
+    v.option("min_line_extent_px", min_line_extent_px, "px", "reject neighbourhoods whose 1-sigma spread along the line is below this");
+    v.option("max_angle_deg", max_angle_deg, "deg", "reject pairs whose image line and projected LiDAR edge direction differ more");
+    v.option("border_margin_px", border_margin_px, "px", "points must project this far inside the image and its valid region");
+  }
 };
 
 /// A LiDAR edge point prepared for matching: the bias-corrected position P_i - E_i (LiDAR frame, m).

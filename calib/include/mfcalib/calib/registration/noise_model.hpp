@@ -7,16 +7,24 @@
 #include <Eigen/Core>
 
 #include "mfcalib/core/camera_model.hpp"
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/core/se3.hpp"
 
 namespace mfcalib::calib {
 
 struct NoiseModelOptions {
-  bool enabled = true;            ///< false: every residual has sigma = pixel_sigma_px (unit weights)
-  double range_sigma_m = -1.0;    ///< 1-sigma range noise, metres; < 0: the LiDAR model's range_sigma_m
-  double bearing_sigma_deg = 0.05;  ///< 1-sigma bearing noise of an edge point, degrees
-  double pixel_sigma_px = 0.5;    ///< 1-sigma of an image edge location along its normal, pixels
+  bool enabled = true;
+  double range_sigma_m = -1.0;
+  double bearing_sigma_deg = 0.05;
+  double pixel_sigma_px = 0.5;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("enabled", enabled, "", "weight each residual by its propagated sigma_i (false: every sigma is pixel_sigma_px)");
+    v.option("range_sigma_m", range_sigma_m, "m", "1-sigma range noise of a LiDAR point; < 0: the LiDAR model's");
+    v.option("bearing_sigma_deg", bearing_sigma_deg, "deg", "1-sigma bearing noise of a LiDAR edge point");
+    v.option("pixel_sigma_px", pixel_sigma_px, "px", "1-sigma of an image edge's position along its normal");
+  }
 };
 
 /// The 3x3 covariance (m^2, LiDAR frame) of a point at P_lidar.

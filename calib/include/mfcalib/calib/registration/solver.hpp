@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/se3.hpp"
 
@@ -16,17 +17,27 @@ enum class RobustLoss { kNone, kHuber, kCauchy };
 std::string robustLossName(RobustLoss l);                ///< "none", "huber", "cauchy"
 RobustLoss parseRobustLoss(const std::string& name);     ///< throws mfcalib::Error on unknown names
 
+inline constexpr ChoiceNames<3> kRobustLossNames{"none", "huber", "cauchy"};
+
 struct SolverOptions {
   RobustLoss loss = RobustLoss::kHuber;
-  double loss_scale = 2.0;       ///< robust loss scale, in units of the residual's sigma_i (whitened)
-  int max_iterations = 20;       ///< Levenberg-Marquardt iterations per call
-  int num_threads = 2;           ///< Ceres evaluation threads (the pose does not depend on it; the cost may in its last bits)
-  /// 1-sigma of a Gaussian prior on the translation at the initial guess (m; 0: none). A single sweep
-  /// of a spinning LiDAR leaves the forward translation almost unobserved; without a prior it drifts
-  /// by decimetres and drags yaw with it. Against a 30 s Livox capture (1-sigma ~0.3 cm) a 10 cm
-  /// prior weighs ~1e-3 of the data. The reported covariance never includes it (verdict.cpp).
+  double loss_scale = 2.0;
+  int max_iterations = 20;
+  int num_threads = 2;  // the pose does not depend on it; the cost may, in its last bits
+  /// A single sweep of a spinning LiDAR leaves the forward translation almost unobserved; without a
+  /// prior it drifts by decimetres and drags yaw with it. Against a 30 s Livox capture (1-sigma
+  /// ~0.3 cm) a 10 cm prior weighs ~1e-3 of the data. The reported covariance never includes it.
   double translation_prior_m = 0.10;
   void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.choice("loss", loss, kRobustLossNames, "robust loss on the whitened point-to-line residuals");
+    v.option("loss_scale", loss_scale, "sigma", "robust loss scale, in units of each residual's own sigma_i");
+    v.option("max_iterations", max_iterations, "iterations", "Levenberg-Marquardt iterations per solve");
+    v.option("num_threads", num_threads, "threads", "Ceres evaluation threads");
+    v.option("translation_prior_m", translation_prior_m, "m",
+             "1-sigma of a Gaussian prior on the translation at the initial guess (0: none); not in the reported covariance");
+  }
 };
 
 /// One point-to-line residual.

@@ -7,6 +7,7 @@
 // structures are in view; that spread bounds the systematic part the Hessian cannot see.
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/registration/solver.hpp"
 #include "mfcalib/core/camera_model.hpp"
 #include "mfcalib/core/se3.hpp"
@@ -14,8 +15,14 @@
 namespace mfcalib::calib {
 
 struct JackknifeOptions {
-  int groups = 4;          ///< region groups (each re-solve drops one); 0 or 1: off
-  double cell_px = 160.0;  ///< image regions are square cells of this size, assigned to groups in turn
+  int groups = 4;
+  double cell_px = 160.0;
+  void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("groups", groups, "groups", "leave-one-region-group-out re-solves for the verdict (0 or 1: off)");
+    v.option("cell_px", cell_px, "px", "image regions are square cells of this size, dealt to the groups in turn");
+  }
 };
 
 struct JackknifeResult {

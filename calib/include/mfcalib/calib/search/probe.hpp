@@ -1,29 +1,37 @@
 #pragma once
-// Private: the probe step after the fine stage. A scene with long parallel edges (a corridor) has a
-// valley of poses along its weakest direction, and a start on the wrong side of it settles in a
-// wrong basin that explains most edges (measured on the corridor: 72% of them matched 0.93 deg /
-// 15 cm off, against 80% at the truth) with a tight Hessian. The probe restarts the fine stage
-// from the best pose moved both ways along the direction its data hold least firmly; a probe that
-// explains more edges wins, one that explains about as many elsewhere makes the run ambiguous.
+// The probe step after the fine stage. A scene with long parallel edges (a corridor) has a valley of
+// poses along its weakest direction, and a start on the wrong side of it settles in a wrong basin
+// that explains most edges (measured on the corridor: 72% of them matched 0.93 deg / 15 cm off,
+// against 80% at the truth) with a tight Hessian. The probe restarts the fine stage from the best
+// pose moved both ways along the direction its data hold least firmly; a probe that explains more
+// edges wins, one that explains about as many elsewhere makes the run ambiguous.
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/sigma_bounds.hpp"
 
 namespace mfcalib::calib {
 
-/// The two probe starts around `best` (empty when probing is off or the Hessian is unusable): the
-/// weakest direction of the Hessian in bound-scaled units (max_sigma_rotation_deg,
-/// max_sigma_translation_cm), scaled so that its translation reaches probe_translation_cm or its
-/// rotation probe_rotation_deg, whichever comes first.
-std::vector<Isometry3d> probeStarts(const FineOutcome& best, const std::vector<CameraModel>& cameras,
-                                    const CalibratorOptions& options);
+struct ProbeOptions {
+  /// A beam-scene start whose coarse stage left it 0.41 deg / 16.8 cm off (the forward
+  /// translation, weak) came back to that basin from probes 15 and 17 cm away and reached the
+  /// truth from 25 cm.
+  double translation_cm = 25.0;
+  double rotation_deg = 2.0;
+  void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("translation_cm", translation_cm, "cm",
+             "the probe moves the best pose along its weakest direction until its translation reaches this (0: off) ...");
+    v.option("rotation_deg", rotation_deg, "deg", "... or its rotation reaches this, whichever comes first (0: off)");
+  }
+};
 
-/// The global step's starts around `best` (empty when off): best turned about each camera axis,
-/// both ways, by global_rotation_deg and by a third of it (left perturbations, so the image moves
-/// alike at every depth): 12 starts. The coarse stage and the fine stage are local: on a zebra
-/// crossing a rotation 2.5-3 deg off scores as well as the right one, and on one sweep of road-b
-/// three of ten starts settled 0.5-1.2 deg away from where the other seven agree. Each start is
-/// refined by the fine stage and the run choice keeps the best (run_choice.hpp).
-std::vector<Isometry3d> rotationHypotheses(const Isometry3d& best, const CalibratorOptions& options);
+/// The two probe starts around `best` (empty when probing is off or the Hessian is unusable): the
+/// weakest direction of the Hessian in `units` (the verdict's bounds), scaled so that its
+/// translation reaches translation_cm or its rotation rotation_deg, whichever comes first.
+std::vector<Isometry3d> probeStarts(const FineOutcome& best, const std::vector<CameraModel>& cameras,
+                                    const ProbeOptions& options, const SigmaBounds& units, const SolverOptions& solver);
 
 }  // namespace mfcalib::calib

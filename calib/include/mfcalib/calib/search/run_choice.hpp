@@ -1,6 +1,6 @@
 #pragma once
 // Which fine-stage run becomes the result, and whether another one makes the scene ambiguous
-// (calibrator.cpp runs the fine stage from several starts and probes).
+// (search.hpp runs the fine stage from several starts and probes).
 //
 // The run that explains the most visible edges wins, unless another settled run explains about as
 // many (within ambiguity_margin) with a clearly tighter fit: an alias (paint stripes one period
@@ -13,9 +13,29 @@
 #include <string>
 #include <vector>
 
+#include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/registration/fine_stage.hpp"
 
 namespace mfcalib::calib {
+
+struct RunChoiceOptions {
+  double ambiguity_rotation_deg = 0.3;
+  double ambiguity_translation_cm = 3.0;
+  double ambiguity_margin = 0.03;
+  /// An alias fits as many points, worse. A huge value restores the matched-fraction-only rule.
+  double ambiguity_cost_ratio = 1.5;
+  void check() const;
+  template <class V>
+  void visit(V& v) {
+    v.option("ambiguity_rotation_deg", ambiguity_rotation_deg, "deg",
+             "starts and results closer than this and ambiguity_translation_cm count as one pose");
+    v.option("ambiguity_translation_cm", ambiguity_translation_cm, "cm", "(with ambiguity_rotation_deg)");
+    v.option("ambiguity_margin", ambiguity_margin, "",
+             "another pose within this matched fraction of the best's, fitting about as well, makes the run ambiguous");
+    v.option("ambiguity_cost_ratio", ambiguity_cost_ratio, "",
+             "... unless its robust cost per residual is this many times the best's; a pose this much tighter is chosen instead");
+  }
+};
 
 struct RunChoice {
   std::size_t best = 0;   ///< index of the chosen run (the first when none finished without a failure)
@@ -37,7 +57,7 @@ double pairedMatchZ(const FineOutcome& a, const FineOutcome& b);
 /// Robust cost per residual of a run's last round (infinity without residuals).
 double costPerResidual(const FineOutcome& f);
 
-RunChoice chooseRun(const std::vector<FineOutcome>& runs, const CalibratorOptions& o);
+RunChoice chooseRun(const std::vector<FineOutcome>& runs, const RunChoiceOptions& o);
 
 /// How far the other runs that fit about as well as `best` lie from it: no hard failure, settled or
 /// not, matched fraction within ambiguity_margin of the best's and robust cost per residual within
@@ -50,6 +70,6 @@ struct RivalSpread {
   double rotation_deg = 0.0;                                      ///< the largest rotation from the best
   Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();       ///< largest |difference| per camera axis
 };
-RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const CalibratorOptions& o);
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o);
 
 }  // namespace mfcalib::calib

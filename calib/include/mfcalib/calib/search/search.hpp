@@ -1,17 +1,27 @@
 #pragma once
-// One search for the pose (Sec. III-D), from the coarse stage's result in r: the fine stage from
-// several starts (the coarse stage's best poses and the guess), the probe step along the best run's
-// weakest direction, the run choice (run_choice.hpp), the optional refinement with held-back points
-// at the final match distance, and the verdict (verdict.hpp). The calibrator runs it once, or twice
-// when the ground compensation's edges were held back (calibrator.cpp).
+// One search for the pose (Sec. III-D), from the coarse stage's result: the fine stage from several
+// starts (the coarse stage's best poses and the guess), the probe step along the best run's weakest
+// direction, the global step, the run choice (run_choice.hpp), the optional refinement with
+// held-back points at the final match distance, the region jackknife and the verdict
+// (verdict.hpp). The calibrator runs it once, or twice when the ground compensation's edges were
+// held back (calibrator.cpp). It hands every stage its own options.
 #include <cstddef>
+#include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
-#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/common/failure_reason.hpp"
+#include "mfcalib/calib/common/progress.hpp"
+#include "mfcalib/calib/registration/calibration_view.hpp"
+#include "mfcalib/calib/registration/coarse_search.hpp"
+#include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/jackknife.hpp"
+#include "mfcalib/calib/search/run_choice.hpp"
+#include "mfcalib/calib/search/verdict.hpp"
 
 namespace mfcalib::calib {
+
+struct CalibratorOptions;  // calibrator.hpp: the search reads every stage's options from it
 
 /// What a search reads and does not change.
 struct SearchContext {
@@ -19,15 +29,25 @@ struct SearchContext {
   const std::vector<CameraModel>& cameras;
   const Isometry3d& T_initial;
   const CalibratorOptions& options;
-  const ProgressFn& say;  ///< progress lines (may be empty)
-  std::size_t held_back = 0;  ///< intensity edges held back from `pts` (for the refinement's message)
+  const ProgressFn& progress;  ///< may be empty
+  std::size_t held_back = 0;   ///< intensity edges held back from the points (for the refinement's event)
 };
 
-/// Searches on the points `pts`, refined with `refine_with` when given (null: no refinement). Writes
-/// the pose, history, iterations, cost, timings, covariance and the verdict's statistics into r, and
-/// returns the failure and its reason (kNone: converged).
-std::pair<FailureReason, std::string> searchPose(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts,
-                                                 const std::vector<std::vector<MatchPoint>>* refine_with,
-                                                 CalibrationResult& r);
+struct SearchOutcome {
+  FineOutcome run;            ///< the chosen run (refined with the held-back points when that worked)
+  bool judged_with_all = false;  ///< the refinement replaced it: it was judged on every point
+  int runs = 0;               ///< fine-stage runs made (starts, probes, hypotheses)
+  int chosen = 0;             ///< index of the chosen one (0: the coarse stage's best)
+  RivalSpread spread;         ///< the other runs that fit about as well
+  std::optional<JackknifeResult> jackknife;  ///< when it ran and computed
+  std::optional<VerdictResult> verdict;      ///< when the chosen run ended without a hard failure
+  Failure failure;            ///< kNone: converged
+  double match_s = 0.0, solve_s = 0.0, covariance_s = 0.0;  ///< wall time
+};
+
+/// Searches on the points `pts`, refined with `refine_with` when given (null: no refinement),
+/// from the coarse stage's result `coarse`.
+SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, const std::vector<std::vector<MatchPoint>>& pts,
+                         const std::vector<std::vector<MatchPoint>>* refine_with);
 
 }  // namespace mfcalib::calib

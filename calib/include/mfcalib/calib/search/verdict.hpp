@@ -1,23 +1,84 @@
 #pragma once
-// Private: the end of a run — residual statistics per edge type, the covariance from the final
-// Hessian, and the decision whether the estimate can be trusted.
+// The end of a search: residual statistics per edge type, the covariance from the final Hessian
+// (Sec. III-D's maximum-likelihood problem), and the decision whether the estimate can be trusted.
+// A false "converged" is the worst outcome a calibrator can have, so every bound here refuses.
+#include <array>
 #include <string>
 #include <vector>
 
-#include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/common/edge_type_stats.hpp"
+#include "mfcalib/calib/common/failure_reason.hpp"
+#include "mfcalib/calib/common/options.hpp"
+#include "mfcalib/calib/registration/calibration_view.hpp"
+#include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/sigma_bounds.hpp"
 
 namespace mfcalib::calib {
 
-struct Verdict {
-  FailureReason failure = FailureReason::kNone;
-  std::string reason;
+struct VerdictOptions {
+  double max_sigma_rotation_deg = 0.1;
+  double max_sigma_translation_cm = 1.0;
+  /// For single sweeps of a spinning LiDAR, whose forward translation one sweep barely observes
+  /// (scenes/real/single-sweep.yaml sets 2).
+  double weak_sigma_translation_cm = 0.0;
+  double max_rms_residual_px = 3.0;
+  double min_match_fraction = 0.6;
+  double independence_cell_px = 4.0;
+  /// The search around a pose near the bounds was cut off by them (its probes and other starts
+  /// cross them and stop), so nothing checked that a better pose lies beyond (basin sweep: a
+  /// corridor start 15 deg / 30 cm off was accepted 0.41 deg / 6.9 cm from the truth, 14.6 deg
+  /// from the guess, with all four probes and two starts stopped at the bounds).
+  double search_margin_fraction = 0.8;
+  void check() const;
+  SigmaBounds sigmaBounds() const { return {max_sigma_rotation_deg, max_sigma_translation_cm}; }
+  template <class V>
+  void visit(V& v) {
+    v.option("max_sigma_rotation_deg", max_sigma_rotation_deg, "deg",
+             "a pose direction whose 1-sigma exceeds this or max_sigma_translation_cm (scaled by both) is unconstrained");
+    v.option("max_sigma_translation_cm", max_sigma_translation_cm, "cm", "(with max_sigma_rotation_deg)");
+    v.option("weak_sigma_translation_cm", weak_sigma_translation_cm, "cm",
+             "a direction over the bounds that is mostly translation under this 1-sigma is accepted as weakly determined (0: off)");
+    v.option("max_rms_residual_px", max_rms_residual_px, "px", "a larger final RMS residual is a poor fit");
+    v.option("min_match_fraction", min_match_fraction, "", "fewer of the visible used points matched at the end is a poor fit");
+    v.option("independence_cell_px", independence_cell_px, "px",
+             "matches in one image cell share their kappa neighbours: counted once for the covariance (0: every match)");
+    v.option("search_margin_fraction", search_margin_fraction, "",
+             "a result farther from the guess than this fraction of fine.max_jump_* is refused as diverged (1: off)");
+  }
 };
 
-/// Fills r.per_type residual statistics, r.matches, r.covariance and its 1-sigma, and decides.
-Verdict judge(const std::vector<CalibrationView>& views, const std::vector<std::vector<MatchPoint>>& points,
-              const std::vector<MatchResult>& matches, const std::vector<LineResidual>& residuals,
-              const SolverResult& last, const std::string& settle, const CalibratorOptions& o,
-              CalibrationResult& r);
+/// A pose direction the data determine less well than the bounds ask, accepted as weak
+/// (VerdictOptions::weak_sigma_translation_cm).
+struct WeakDirection {
+  Eigen::Vector3d translation_direction = Eigen::Vector3d::UnitZ();  ///< unit, camera frame
+  double sigma_translation_cm = 0.0;  ///< 1-sigma along it (Hessian + jackknife)
+  double sigma_rotation_deg = 0.0;    ///< the rotation that moves with it (within the bound)
+};
+
+/// What the verdict judges: the chosen run at its final pose, on the points it was judged with.
+struct VerdictInput {
+  const std::vector<CalibrationView>& views;
+  const std::vector<std::vector<MatchPoint>>& points;
+  const FineOutcome& run;
+  const Matrix6d& covariance_jackknife;  ///< zero when the jackknife did not run
+};
+
+struct VerdictResult {
+  std::array<EdgeTypeStats, kNumEdgeTypes> per_type{};  ///< matches, visible points, residuals (not the counts)
+  std::size_t matches = 0;
+  double match_fraction = 0.0;
+  double residual_variance = 0.0;     ///< sum (z/sigma)^2 / (m - 6), the covariance's scale
+  double covariance_inflation = 1.0;  ///< matches / independent image cells
+  Matrix6d covariance = Matrix6d::Zero();
+  Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_translation_cm = Eigen::Vector3d::Zero();
+  double worst_direction_ratio = 0.0;
+  Vector6d worst_direction = Vector6d::Zero();
+  std::vector<WeakDirection> weakly_determined;  ///< only when it converged with weak directions
+  Failure failure;  ///< kNone: converged (why: the sentence that says how)
+};
+
+VerdictResult judge(const VerdictInput& input, const VerdictOptions& options, const SolverOptions& solver);
 
 /// Covariance = s^2 (J^T W J)^-1 * inflation, via an eigen-decomposition (a null direction gives an
 /// effectively infinite variance instead of a failed inverse).
