@@ -25,16 +25,13 @@ CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options) {
   return load;
 }
 
-CalibrationView prepareView(const Capture& c, const Image8& image, const PipelineOptions& options,
-                            std::vector<std::string>* warnings, std::vector<StageTiming>* timings, const ProgressFn& progress) {
-  const std::string name = c.manifest.dir.string();
-  CalibrationView v;
-  v.name = name;
-  if (c.cloud.empty()) throw Error(c.manifest.resolve(c.manifest.cloud), "the point cloud is empty");
-  // A camera model made for another image size does not describe this image: calibrating with it
-  // would give a confident wrong answer.
-  // The exception: a size that is evidently a typo (the principal point fits the real image better and
-  // the image is not a uniformly scaled copy), which loadCapture already explains in its warning.
+namespace {
+
+// A camera model made for another image size does not describe this image: calibrating with it
+// would give a confident wrong answer. The exception: a size that is evidently a typo (the
+// principal point fits the real image better and the image is not a uniformly scaled copy), which
+// loadCapture already explains in its warning.
+void checkCameraSize(const Capture& c, const std::string& name, std::vector<std::string>* warnings) {
   const bool mismatch = c.camera_stated_width > 0 &&
                         (c.camera_stated_width != c.image_width || c.camera_stated_height != c.image_height);
   bool typo = false;
@@ -56,32 +53,35 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
                 "the camera model is " + std::to_string(c.camera_stated_width) + "x" + std::to_string(c.camera_stated_height) +
                     " but the image is " + std::to_string(c.image_width) + "x" + std::to_string(c.image_height) +
                     ": fix the intrinsics (or the size in the file) before calibrating");
-  if (image.width != c.image_width || image.height != c.image_height)
-    throw Error(c.manifest.resolve(c.manifest.image), "the image changed size between reading its header and its pixels");
-  v.camera = c.camera.camera;
+}
 
-  // The beam: a user-given divergence wins, then the capture's custom beam, then its LiDAR model.
-  if (options.calibrator.beam.beam) {
-    v.beam = *options.calibrator.beam.beam;
+// The beam: a user-given divergence wins, then the capture's custom beam, then its LiDAR model.
+void chooseBeam(const Capture& c, const std::string& name, const BeamCorrectionOptions& beam_options, CalibrationView* view,
+                std::vector<std::string>* warnings) {
+  if (beam_options.beam) {
+    view->beam = *beam_options.beam;
   } else if (c.manifest.custom_beam) {
-    v.beam = *c.manifest.custom_beam;
+    view->beam = *c.manifest.custom_beam;
   } else if (!c.manifest.lidar_model.empty()) {
     const LidarModel& m = lidarModel(c.manifest.lidar_model);
-    v.beam = m.beam;
-    v.range_sigma_m = m.range_sigma_m;
-  } else if (options.calibrator.beam.enabled) {
+    view->beam = m.beam;
+    view->range_sigma_m = m.range_sigma_m;
+  } else if (beam_options.enabled) {
     warnings->push_back(name + ": no LiDAR model and no beam divergence given: depth-discontinuous edges are not "
                                "bias-corrected (give beam.divergence_vertical_deg/_horizontal_deg in --config)");
   }
+}
+
+LidarEdgeResult lidarEdgesOf(const Capture& c, const std::string& name, const LidarEdgeOptions& options,
+                             std::vector<std::string>* warnings) {
   // Every enabled type is extracted whatever calibrator.use_types selects: the types share the
   // spherical image (a depth jump is not also an intensity edge), so extracting fewer would change
   // the selected ones, and `calibrate --edges int` would not replay `validate --configs int`.
-  LidarEdgeOptions lo = options.lidar_edges;
+  LidarEdgeOptions lo = options;
   if (!c.cloud.hasIntensity() && lo.spherical.intensity.enabled) {
     warnings->push_back(name + ": the cloud has no intensity field: intensity edges switched off, depth edges still used");
     lo.spherical.intensity.enabled = false;
   }
-  auto t = std::chrono::steady_clock::now();
   LidarEdgeResult le;
   try {
     le = extractLidarEdges(c.cloud, lo);
@@ -92,6 +92,26 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     if (m.rfind(prefix, 0) == 0) m = m.substr(prefix.size());
     throw Error(c.manifest.resolve(c.manifest.cloud), m, e.code());
   }
+  return le;
+}
+
+}  // namespace
+
+CalibrationView prepareView(const Capture& c, const Image8& image, const PipelineOptions& options,
+                            std::vector<std::string>* warnings, std::vector<StageTiming>* timings, const ProgressFn& progress) {
+  const std::string name = c.manifest.dir.string();
+  CalibrationView v;
+  v.name = name;
+  if (c.cloud.empty()) throw Error(c.manifest.resolve(c.manifest.cloud), "the point cloud is empty");
+  checkCameraSize(c, name, warnings);
+  if (image.width != c.image_width || image.height != c.image_height)
+    throw Error(c.manifest.resolve(c.manifest.image), "the image changed size between reading its header and its pixels");
+  v.camera = c.camera.camera;
+
+  chooseBeam(c, name, options.calibrator.beam, &v, warnings);
+
+  auto t = std::chrono::steady_clock::now();
+  LidarEdgeResult le = lidarEdgesOf(c, name, options.lidar_edges, warnings);
   timings->push_back({"lidar_edges", secondsSince(t)});
   for (const auto& w : le.warnings) warnings->push_back(name + ": " + w);
   v.lidar_edges = std::move(le.edges);
@@ -110,6 +130,7 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
                                                   options.lidar_edges.depth_continuous.flatness.min_width,
                                                   options.lidar_edges.depth_continuous.min_apparent_width_deg});
   }
+
 
   t = std::chrono::steady_clock::now();
   ImageEdgeResult ie = extractImageEdges(image, options.image_edges);

@@ -8,7 +8,7 @@
 #include <functional>
 
 #include "mfcalib/calib/registration/beam_correction.hpp"
-#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/error.hpp"
 #include "synthetic_scene.hpp"
 
@@ -215,7 +215,7 @@ TEST(BeamEcho, OptionsAndNamesAreChecked) {
   EXPECT_THROW(o.check(), Error);
   // The configuration file knows the new keys, and writes them back.
   CalibratorOptions c;
-  applyCalibratorConfig("beam: {model: echo, return_mode: first, tail_sigmas: 2.5, pulse_resolution_m: 0.9}", "t.yaml", &c);
+  applyConfigText("beam: {model: echo, return_mode: first, tail_sigmas: 2.5, pulse_resolution_m: 0.9}", "t.yaml", &c);
   EXPECT_EQ(c.beam.model, BeamBiasModel::kEcho);
   EXPECT_EQ(c.beam.return_mode, ReturnMode::kFirst);
   ASSERT_TRUE(c.beam.beam.has_value());
@@ -223,7 +223,7 @@ TEST(BeamEcho, OptionsAndNamesAreChecked) {
   EXPECT_EQ(c.beam.pulse_resolution_m, 0.9);
   const std::string j = optionsToJson(c);
   EXPECT_NE(j.find("\"return_mode\":\"first\""), std::string::npos) << j;
-  EXPECT_THROW(applyCalibratorConfig("beam: {return_mode: last}", "t.yaml", &c), Error);
-  EXPECT_THROW(applyCalibratorConfig("beam: {tail_sigmas: 0.7}", "t.yaml", &c), Error);
-  EXPECT_THROW(applyCalibratorConfig("beam: {min_fraction: 0.01}", "t.yaml", &c), Error);  // gone: the clip
+  EXPECT_THROW(applyConfigText("beam: {return_mode: last}", "t.yaml", &c), Error);
+  EXPECT_THROW(applyConfigText("beam: {tail_sigmas: 0.7}", "t.yaml", &c), Error);
+  EXPECT_THROW(applyConfigText("beam: {min_fraction: 0.01}", "t.yaml", &c), Error);
 }

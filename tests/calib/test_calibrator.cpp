@@ -46,7 +46,7 @@ TEST(Calibrator, CoarseStageBringsAFiveDegreeStartIntoTheBasin) {
   const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 12)};
   const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(5.0, 0.10, 4));
   CalibratorOptions o = fastOptions();
-  o.max_iterations = 1;  // stop right after the first fine round: look at the coarse result
+  o.fine.max_iterations = 1;  // stop right after the first fine round: look at the coarse result
   const CalibrationResult r = calibrate(views, T0, o);
   EXPECT_LT(r.coarse.final_score, r.coarse.initial_score);
   const PoseError e = poseError(r.T_coarse, T_true);
@@ -146,23 +146,23 @@ TEST(Calibrator, APoseAtTheEdgeOfTheSearchRegionIsNotReturned) {
   const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
   const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(5.0, 0.10, 1));
   CalibratorOptions o = fastOptions();
-  o.max_jump_rotation_deg = 6.0;
+  o.fine.max_jump_rotation_deg = 6.0;
   const CalibrationResult refused = calibrate(views, T0, o);
   EXPECT_FALSE(refused.converged);
   EXPECT_EQ(refused.failure, FailureReason::kDiverged) << refused.reason;
   EXPECT_NE(refused.reason.find("not verified"), std::string::npos) << refused.reason;
-  o.search_margin_fraction = 1.0;
+  o.verdict.search_margin_fraction = 1.0;
   const CalibrationResult accepted = calibrate(views, T0, o);
   EXPECT_TRUE(accepted.converged) << accepted.reason;
   EXPECT_LT(poseError(accepted.T_camera_lidar, T_true).rotation_deg, 0.05);
-  o.search_margin_fraction = 0.0;
+  o.verdict.search_margin_fraction = 0.0;
   EXPECT_THROW(calibrate(views, T0, o), Error);
 }
 
 TEST(Calibrator, DivergenceIsReported) {
   const Isometry3d T_true = synth::testExtrinsic();
   CalibratorOptions o = fastOptions();
-  o.max_jump_rotation_deg = 0.5;  // the 5-degree correction counts as a runaway under this bound
+  o.fine.max_jump_rotation_deg = 0.5;  // the 5-degree correction counts as a runaway under this bound
   const CalibrationResult r =
       calibrate({synth::makeView(synth::boxScene(), 18)}, applyPerturbation(T_true, makePerturbation(5.0, 0.05, 9)), o);
   EXPECT_FALSE(r.converged);

@@ -1,11 +1,12 @@
-// The global step's restarts (search/probe.hpp, rotationHypotheses): the best pose turned by
-// global_rotation_deg and a third of it about each camera axis, both ways, and nothing when off.
+// The global step's restarts (search/global_step.hpp, rotationHypotheses): the best pose turned by
+// global_step.rotation_deg and a third of it about each camera axis, both ways, and nothing when off.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "mfcalib/calib/search/probe.hpp"
+#include "mfcalib/calib/search/global_step.hpp"
+#include "mfcalib/calib/calibrator.hpp"
 #include "mfcalib/core/metrics.hpp"
 
 using namespace mfcalib;
@@ -15,8 +16,8 @@ TEST(GlobalStep, TurnsTheBestPoseAboutEachCameraAxisBothWaysAtTwoAngles) {
   Isometry3d best = Isometry3d::Identity();
   best.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   best.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
-  CalibratorOptions o;
-  o.global_rotation_deg = 1.5;
+  GlobalStepOptions o;
+  o.rotation_deg = 1.5;
   const std::vector<Isometry3d> h = rotationHypotheses(best, o);
   ASSERT_EQ(h.size(), 12u);
   for (std::size_t k = 0; k < h.size(); ++k) {
@@ -32,22 +33,25 @@ TEST(GlobalStep, TurnsTheBestPoseAboutEachCameraAxisBothWaysAtTwoAngles) {
       EXPECT_LT((prev.angle() * prev.axis()).dot(d.angle() * d.axis()), 0.0) << k;
     }
   }
-  o.global_rotation_deg = 0.0;
+  o.rotation_deg = 0.0;
   EXPECT_TRUE(rotationHypotheses(best, o).empty());
 }
 
 TEST(GlobalStep, OptionsAreChecked) {
-  CalibratorOptions o;
-  o.global_rotation_deg = -1.0;
+  GlobalStepOptions o;
+  o.rotation_deg = -1.0;
   EXPECT_THROW(o.check(), std::exception);
-  o = CalibratorOptions{};
-  o.global_rounds = 11;
+  o = GlobalStepOptions{};
+  o.rounds = 11;
   EXPECT_THROW(o.check(), std::exception);
-  o = CalibratorOptions{};
-  o.global_min_z = -0.5;
+  o = GlobalStepOptions{};
+  o.min_z = -0.5;
   EXPECT_THROW(o.check(), std::exception);
-  o = CalibratorOptions{};
-  o.global_below_fraction = 1.5;
+  o = GlobalStepOptions{};
+  o.below_fraction = 1.5;
   EXPECT_THROW(o.check(), std::exception);
-  EXPECT_NO_THROW(CalibratorOptions{}.check());
+  EXPECT_NO_THROW(GlobalStepOptions{}.check());
+  CalibratorOptions c;  // the calibrator checks its stages' options
+  c.global_step.rounds = 11;
+  EXPECT_THROW(c.check(), std::exception);
 }

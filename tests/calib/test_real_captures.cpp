@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "mfcalib/calib/io/calibrator_config.hpp"
+#include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/capture.hpp"
@@ -27,9 +27,9 @@ PoseError expectHonest(const std::string& name, std::uint64_t seed, bool single_
                        bool* converged = nullptr) {
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real" / name;
   calib::PipelineOptions o;
-  calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
+  calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o);
   if (single_sweep)
-    calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/single-sweep.yaml", &o.calibrator);
+    calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/single-sweep.yaml", &o);
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
   EXPECT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
   if (!c.ground_truth) return {};
@@ -103,7 +103,7 @@ TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
   const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
   if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
   calib::PipelineOptions o;
-  calib::applyCalibratorConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o.calibrator);
+  calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o);
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
   ASSERT_TRUE(c.ground_truth.has_value());
   const calib::CalibrationResult r = calib::runPipeline({c}, c.ground_truth->T_camera_lidar, o).result;

@@ -29,7 +29,7 @@ FineOutcome run(double deg, double cm, double fraction, double cost) {
 }  // namespace
 
 TEST(RunChoice, MostMatchedWinsAndAnEqualRivalIsAmbiguous) {
-  const CalibratorOptions o;
+  const RunChoiceOptions o;
   const RunChoice c = chooseRun({run(0.0, 0.0, 0.70, 0.3), run(0.6, 5.0, 0.80, 0.3)}, o);
   EXPECT_EQ(c.best, 1u);
   EXPECT_TRUE(c.ambiguity.empty());  // 10 points of fraction apart: not a rival
@@ -39,7 +39,7 @@ TEST(RunChoice, MostMatchedWinsAndAnEqualRivalIsAmbiguous) {
 }
 
 TEST(RunChoice, AnAliasWithALooserFitIsNotARival) {
-  const CalibratorOptions o;
+  const RunChoiceOptions o;
   // The open scene's case: the truth matches 73.8 % at 0.235 per residual, the alias 73.5 % at 0.47.
   const RunChoice c = chooseRun({run(0.55, 4.6, 0.735, 0.47), run(0.0, 0.0, 0.738, 0.235)}, o);
   EXPECT_EQ(c.best, 1u);
@@ -52,13 +52,13 @@ TEST(RunChoice, AnAliasWithALooserFitIsNotARival) {
   const RunChoice e = chooseRun({run(0.55, 4.6, 0.80, 0.47), run(0.0, 0.0, 0.738, 0.235)}, o);
   EXPECT_EQ(e.best, 0u);
   // A huge ratio restores the matched-fraction-only rule: the alias is a rival again.
-  CalibratorOptions loose;
+  RunChoiceOptions loose;
   loose.ambiguity_cost_ratio = 1e9;
   EXPECT_FALSE(chooseRun({run(0.55, 4.6, 0.735, 0.47), run(0.0, 0.0, 0.738, 0.235)}, loose).ambiguity.empty());
 }
 
 TEST(RunChoice, FailedRunsNeitherWinNorRivalAndUnsettledOnesDoNotWin) {
-  const CalibratorOptions o;
+  const RunChoiceOptions o;
   FineOutcome failed = run(2.0, 10.0, 0.95, 0.1);
   failed.failure = FailureReason::kDiverged;
   const RunChoice f = chooseRun({failed, run(0.0, 0.0, 0.738, 0.235)}, o);
@@ -86,7 +86,7 @@ TEST(RunChoice, FailedRunsNeitherWinNorRivalAndUnsettledOnesDoNotWin) {
 }
 
 TEST(RunChoice, ReportsHowFarTheRunsThatFitAboutAsWellLie) {
-  const CalibratorOptions o;
+  const RunChoiceOptions o;
   // The best run; one as good 0.6 deg / 20 cm away along x; one matching far fewer points; one with a
   // much looser fit; one that failed.
   std::vector<FineOutcome> runs = {run(0.0, 0.0, 0.32, 0.40), run(0.6, 20.0, 0.31, 0.42), run(2.0, 50.0, 0.20, 0.40),
@@ -136,7 +136,7 @@ TEST(RunChoice, PairedMatchZCountsOnlyThePointsMatchedAtOneRunAlone) {
 }
 
 TEST(RunChoice, ARivalOnlyRunNeverWinsButStillMakesTheResultAmbiguous) {
-  const CalibratorOptions o;
+  const RunChoiceOptions o;
   std::vector<FineOutcome> runs{run(0.0, 0.0, 0.643, 0.3), run(1.18, 6.6, 0.672, 0.3)};
   EXPECT_EQ(chooseRun(runs, o).best, 1u) << "premise: the most matched run wins";
   runs[1].rival_only = true;  // a global-step restart not significantly better (a roll alias)

@@ -82,7 +82,7 @@ TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsReportedUnconstrained) {
   // With the weak tier on, a single sweep may converge, but only by naming its weak translation
   // directions with their 1-sigma (between the 1 cm bound and the 10 cm weak bound).
   calib::PipelineOptions weak = po;
-  weak.calibrator.weak_sigma_translation_cm = 10.0;
+  weak.calibrator.verdict.weak_sigma_translation_cm = 10.0;
   int with_weak = 0;
   for (const auto& c : s.captures) {
     const calib::PipelineRun r = calib::runPipeline({c}, T0, weak);
@@ -96,7 +96,7 @@ TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsReportedUnconstrained) {
     for (const auto& w : r.result.weakly_determined) {
       EXPECT_GT(w.sigma_translation_cm, 0.5);
       EXPECT_LE(w.sigma_translation_cm, 10.0);
-      EXPECT_LE(w.sigma_rotation_deg, weak.calibrator.max_sigma_rotation_deg + 1e-9);
+      EXPECT_LE(w.sigma_rotation_deg, weak.calibrator.verdict.max_sigma_rotation_deg + 1e-9);
       EXPECT_NEAR(w.translation_direction.norm(), 1.0, 1e-9);
     }
   }

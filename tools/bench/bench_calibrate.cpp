@@ -13,7 +13,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "mfcalib/calib/calibration_result.hpp"
+#include "mfcalib/calib/io/result_json.hpp"
 #include "mfcalib/calib/io/overlay.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/capture.hpp"

@@ -151,13 +151,21 @@ struct PatternSearch {
 
 }  // namespace
 
-CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometry3d& T0, const CoarseOptions& o) {
-  o.check();
-  const auto t0 = std::chrono::steady_clock::now();
-  // Only points that any pose of the search can bring into the image take part: a 360-degree sweep
-  // has 5-6 times more edge points behind and beside the camera than in its view, and as each of
-  // them scores tau wherever the search goes, they dilute every score difference (road-b: 7.81 px at
-  // the guess, and the 5 % improvement test was never met).
+namespace {
+
+// The points the score is computed on, per view, and the views pointing at them.
+struct ScoredViews {
+  std::vector<std::vector<Eigen::Vector3d>> points, directions;
+  std::vector<CoarseView> views;
+  std::size_t used = 0;
+};
+
+// Step 1: only points that any pose of the search can bring into the image take part: a 360-degree
+// sweep has 5-6 times more edge points behind and beside the camera than in its view, and as each
+// of them scores tau wherever the search goes, they dilute every score difference (road-b: 7.81 px
+// at the guess, and the 5 % improvement test was never met). Then an even subsample, proportional
+// over views, so the score costs the same for any cloud size.
+ScoredViews reachablePoints(const std::vector<CoarseView>& views_in, const Isometry3d& T0, const CoarseOptions& o) {
   std::vector<std::vector<char>> keep(views_in.size());
   std::size_t total = 0, total_all = 0;
   for (std::size_t i = 0; i < views_in.size(); ++i) {
@@ -178,31 +186,30 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     for (auto& k : keep) std::fill(k.begin(), k.end(), 1);
     total = total_all;
   }
-  // Even subsample, proportional over views, so the score costs the same for any cloud size.
   const std::size_t stride = std::max<std::size_t>(1, (total + o.max_points - 1) / o.max_points);
-  std::vector<std::vector<Eigen::Vector3d>> sub(views_in.size()), sub_dir(views_in.size());
-  std::vector<CoarseView> views = views_in;
-  CoarseResult result;
-  for (std::size_t i = 0; i < views.size(); ++i) {
+  ScoredViews s;
+  s.points.resize(views_in.size());
+  s.directions.resize(views_in.size());
+  s.views = views_in;
+  for (std::size_t i = 0; i < s.views.size(); ++i) {
     const auto* dirs = views_in[i].directions;
     std::size_t k = 0;
     for (std::size_t j = 0; j < views_in[i].points->size(); ++j) {
       if (!keep[i][j]) continue;
       if (k++ % stride != 0) continue;
-      sub[i].push_back((*views_in[i].points)[j]);
-      if (dirs) sub_dir[i].push_back((*dirs)[j]);
+      s.points[i].push_back((*views_in[i].points)[j]);
+      if (dirs) s.directions[i].push_back((*dirs)[j]);
     }
-    views[i].points = &sub[i];
-    if (dirs) views[i].directions = &sub_dir[i];
-    result.points_used += sub[i].size();
+    s.views[i].points = &s.points[i];
+    if (dirs) s.views[i].directions = &s.directions[i];
+    s.used += s.points[i].size();
   }
-  result.initial_score = alignmentScore(views, T0, o.min_tau_px, &result.visible_initial);
-  if (!o.enabled) {
-    result.T_camera_lidar = T0;
-    result.final_score = result.initial_score;
-    return result;
-  }
-  // Rotation grid about the camera centre (left perturbations): image motion is then depth-independent.
+  return s;
+}
+
+// Step 2: the rotation grid about the camera centre (left perturbations: image motion is then
+// depth-independent), scored at tau_px and sorted best first.
+std::vector<Candidate> rotationGrid(const std::vector<CoarseView>& views, const Isometry3d& T0, const CoarseOptions& o) {
   const int half = static_cast<int>(std::floor(o.rotation_range_deg / o.rotation_step_deg + 1e-9));
   std::vector<Candidate> grid;
   for (int a = -half; a <= half; ++a)
@@ -213,29 +220,34 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
         grid.push_back({boxplus(T0, d), 0.0, 1});
       }
   tbb::parallel_for(std::size_t(0), grid.size(), [&](std::size_t i) { grid[i].score = alignmentScore(views, grid[i].T, o.tau_px); });
-  result.evaluations = static_cast<int>(grid.size()) + 1;
   std::stable_sort(grid.begin(), grid.end(), [](const Candidate& x, const Candidate& y) { return x.score < y.score; });
-  // Screening: the grid ranks at tau_px, which cannot tell a basin from an alias a pixel or two
-  // worse (measured: beam and open starts whose truth cell ranked below the 4th). So more grid poses
-  // are polished a little, to screen_rotation_step_deg, and re-ranked at min_tau_px, where they do
-  // separate; the best `starts` of them are then polished to the end.
+  return grid;
+}
+
+// The reference depth of the lateral steps: the median camera-frame depth of the points in front.
+double medianInverseDepth(const std::vector<CoarseView>& views, const Isometry3d& T0) {
+  std::vector<double> z;
+  for (const auto& v : views)
+    for (const auto& P : *v.points) {
+      const double zc = (T0 * P).z();
+      if (zc > 0.1) z.push_back(zc);
+    }
+  if (z.empty()) return 0.0;
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  return 1.0 / z[z.size() / 2];
+}
+
+// Step 3: screening and refinement. The grid ranks at tau_px, which cannot tell a basin from an
+// alias a pixel or two worse (measured: beam and open starts whose truth cell ranked below the 4th).
+// So more grid poses are polished a little, to screen_rotation_step_deg, and re-ranked at
+// min_tau_px, where they do separate; the best `starts` of them are then polished to the end.
+// Returns the refined starts (unsorted) and adds their evaluations to `evaluations`.
+std::vector<Candidate> screenAndRefine(const std::vector<CoarseView>& views, const std::vector<Candidate>& grid,
+                                       const Isometry3d& T0, const CoarseOptions& o, int* evaluations) {
   const std::size_t nscreen = std::min<std::size_t>(static_cast<std::size_t>(std::max(o.screen_starts, o.starts)), grid.size());
   const std::size_t nstarts = std::min<std::size_t>(static_cast<std::size_t>(o.starts), nscreen);
-  const int budget = std::max(1, (o.max_evaluations - result.evaluations) / static_cast<int>(nscreen + nstarts));
-  // The reference depth of the lateral steps: the median camera-frame depth of the points in front.
-  double inverse_depth = 0.0;
-  if (o.parallax_steps) {
-    std::vector<double> z;
-    for (const auto& v : views)
-      for (const auto& P : *v.points) {
-        const double zc = (T0 * P).z();
-        if (zc > 0.1) z.push_back(zc);
-      }
-    if (!z.empty()) {
-      std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
-      inverse_depth = 1.0 / z[z.size() / 2];
-    }
-  }
+  const int budget = std::max(1, (o.max_evaluations - *evaluations) / static_cast<int>(nscreen + nstarts));
+  const double inverse_depth = o.parallax_steps ? medianInverseDepth(views, T0) : 0.0;
   std::vector<PatternSearch> searches;
   for (std::size_t i = 0; i < nscreen; ++i) searches.emplace_back(views, grid[i].T, T0, o, inverse_depth);
   std::vector<double> screen(nscreen, 0.0);
@@ -249,7 +261,7 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     });
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return screen[a] < screen[b]; });
   }
-  for (const auto& ps : searches) result.evaluations += ps.evals + (nscreen > nstarts ? 1 : 0);  // + the screen score
+  for (const auto& ps : searches) *evaluations += ps.evals + (nscreen > nstarts ? 1 : 0);  // + the screen score
   std::vector<Candidate> refined(nstarts);
   const double min_rot = o.min_rotation_step_deg * M_PI / 180.0;
   tbb::parallel_for(std::size_t(0), nstarts, [&](std::size_t i) {
@@ -258,6 +270,28 @@ CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometr
     ps.run(views, o, min_rot, before + budget);
     refined[i] = {ps.T, alignmentScore(views, ps.T, o.min_tau_px), ps.evals - before + 1};
   });
+  return refined;
+}
+
+}  // namespace
+
+CoarseResult coarseSearch(const std::vector<CoarseView>& views_in, const Isometry3d& T0, const CoarseOptions& o) {
+  o.check();
+  const auto t0 = std::chrono::steady_clock::now();
+  const ScoredViews scored = reachablePoints(views_in, T0, o);
+  const std::vector<CoarseView>& views = scored.views;
+  CoarseResult result;
+  result.points_used = scored.used;
+  result.initial_score = alignmentScore(views, T0, o.min_tau_px, &result.visible_initial);
+  if (!o.enabled) {
+    result.T_camera_lidar = T0;
+    result.final_score = result.initial_score;
+    return result;
+  }
+  const std::vector<Candidate> grid = rotationGrid(views, T0, o);
+  result.evaluations = static_cast<int>(grid.size()) + 1;
+  std::vector<Candidate> refined = screenAndRefine(views, grid, T0, o, &result.evaluations);
+  // The best refined start wins, unless it is not clearly better than the guess.
   Candidate best{T0, result.initial_score, 0};
   for (const auto& c : refined) {
     result.evaluations += c.evaluations;

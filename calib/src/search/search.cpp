@@ -7,7 +7,6 @@
 #include <sstream>
 
 #include "common/timing.hpp"
-#include "mfcalib/calib/calibrator.hpp"
 #include "mfcalib/calib/search/global_step.hpp"
 #include "mfcalib/calib/search/probe.hpp"
 #include "mfcalib/core/metrics.hpp"

@@ -15,13 +15,12 @@
 #include "mfcalib/calib/registration/calibration_view.hpp"
 #include "mfcalib/calib/registration/coarse_search.hpp"
 #include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/calibrator_options.hpp"
 #include "mfcalib/calib/search/jackknife.hpp"
 #include "mfcalib/calib/search/run_choice.hpp"
 #include "mfcalib/calib/search/verdict.hpp"
 
 namespace mfcalib::calib {
-
-struct CalibratorOptions;  // calibrator.hpp: the search reads every stage's options from it
 
 /// What a search reads and does not change.
 struct SearchContext {
