@@ -1,5 +1,7 @@
 // `mfcalib calibrate` on bad input: each case gets its clear message and exit code, and a run that
-// fails never leaves an extrinsic file. Built from the shared real capture (skipped when absent).
+// fails never leaves an extrinsic file. The cases are edits of one small simulated capture (one
+// sweep of a spinning LiDAR over the bundled street, made once by `mfcalib simulate`), so they need
+// no shared data.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -25,7 +27,19 @@ using namespace mfcalib;
 
 namespace {
 
-const fs::path kReal = fs::path(MFCALIB_SHARED_DIR) / "data/real/pjlab-p64-road-a";
+const fs::path kWork = fs::temp_directory_path() / ("mfcalib_test_calibrate_cli_" + std::to_string(::getpid()));
+const fs::path kBase = kWork / "base";
+
+// The base capture: one 0.1 s sweep of spin64 over the street scene, a 960x600 camera.
+void simulateBase() {
+  if (fs::exists(kBase / "capture.yaml")) return;
+  const std::string cmd = std::string(MFCALIB_BINARY) + " simulate " + MFCALIB_SOURCE_DIR + "/scenes/street.glb -q -o " +
+                          kBase.string() + " --lidar spin64 --time 0.1 --sub-rays 8 --edge-sub-rays 8 --width 960 " +
+                          "--height 600 --spp 2 > " + (kWork / "simulate.log").string() + " 2>&1";
+  fs::create_directories(kWork);
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << readText(kWork / "simulate.log");
+}
 
 struct Edits {
   std::function<void(PointCloud&)> cloud;
@@ -36,24 +50,22 @@ struct Edits {
 };
 
 fs::path makeCapture(const std::string& name, const Edits& e) {
-  const fs::path dir = fs::temp_directory_path() / ("mfcalib_test_calibrate_cli_" + std::to_string(::getpid())) / name;
+  const fs::path dir = kWork / name;
   fs::create_directories(dir);
-  PointCloud cloud = readPointCloud(kReal / "cloud.pcd");
+  PointCloud cloud = readPointCloud(kBase / "cloud.pcd");
   if (e.cloud) e.cloud(cloud);
   writePcd(dir / "cloud.pcd", cloud);
-  Image8 image = readImage8(kReal / "image.jpg");
+  Image8 image = readImage8(kBase / "image.png");
   if (e.image) e.image(image);
   writeImage8(dir / "image.png", image);
-  CameraFile cf = readCameraFile(kReal / "calib.txt");
-  cf.camera.width = image.width;
-  cf.camera.height = image.height;
+  CameraFile cf = readCameraFile(kBase / "camera.yaml");
   if (e.camera) e.camera(cf.camera);
   cf.camera.check();
   writeCameraYaml(dir / "camera.yaml", cf.camera);
   std::string manifest = "format: mfcalib-capture/1\nlidar_model: spin64\ncloud: cloud.pcd\nimage: image.png\ncamera: camera.yaml\n";
   if (e.write_initial) {
     Extrinsic x;
-    x.T_camera_lidar = *cf.T_camera_lidar;
+    x.T_camera_lidar = readExtrinsicFile(kBase / "ground_truth.yaml").T_camera_lidar;
     if (e.initial) e.initial(x.T_camera_lidar);
     writeExtrinsicFile(dir / "initial.yaml", x);
     manifest += "initial_extrinsic: initial.yaml\n";
@@ -84,9 +96,7 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 
 class CalibrateCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (!fs::exists(kReal / "cloud.pcd")) GTEST_SKIP() << "shared real capture not found at " << kReal;
-  }
+  void SetUp() override { simulateBase(); }
 };
 
 }  // namespace
@@ -159,18 +169,18 @@ TEST_F(CalibrateCli, NanPointsAreDroppedWithAWarning) {
 }
 
 TEST_F(CalibrateCli, CameraModelOfAnotherSizeIsAnInputError) {
-  // Intrinsics of a 1280x800 camera (the real ones scaled by 2/3) for the 1920x1200 image.
+  // Intrinsics of a 640x400 camera (the true ones scaled by 2/3) for the 960x600 image.
   const CliRun r = calibrate(makeCapture("wrongsize", {{}, {}, [](CameraModel& k) {
-    k.width = 1280;
-    k.height = 800;
+    k.width = 640;
+    k.height = 400;
     k.fx *= 2.0 / 3.0;
     k.fy *= 2.0 / 3.0;
     k.cx *= 2.0 / 3.0;
     k.cy *= 2.0 / 3.0;
   }, {}}));
   EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_TRUE(contains(r.output, "1280x800")) << r.output;
-  EXPECT_TRUE(contains(r.output, "1920x1200")) << r.output;
+  EXPECT_TRUE(contains(r.output, "640x400")) << r.output;
+  EXPECT_TRUE(contains(r.output, "960x600")) << r.output;
 }
 
 TEST_F(CalibrateCli, MissingInitialGuessIsAUsageError) {
