@@ -1,0 +1,26 @@
+#pragma once
+// Private: the first steps of buildSphericalImage (spherical_image.hpp): the bearing and range of
+// every point, its ring (the ring field, or estimated from elevation bands), the grid those span,
+// and the pixel of every point.
+#include <cstdint>
+#include <vector>
+
+#include "mfcalib/calib/lidar_edges/spherical_image.hpp"
+#include "mfcalib/core/point_cloud.hpp"
+
+namespace mfcalib::calib {
+
+struct PointPixels {
+  /// The image without its pixels' contents: grid, width, height, angles, ring rows,
+  /// rings_estimated and points_mapped set.
+  SphericalImage grid;
+  std::vector<std::int32_t> pixel;  ///< per cloud point, -1: not mapped
+  std::vector<float> range;         ///< per cloud point (m), NaN: not mapped
+};
+
+/// Throws mfcalib::Error as buildSphericalImage documents (ring grid without rings, no point in
+/// range, too many pixels).
+PointPixels mapPointsToGrid(const PointCloud& cloud, const SphericalImageOptions& options, double min_range,
+                            double max_range);
+
+}  // namespace mfcalib::calib
