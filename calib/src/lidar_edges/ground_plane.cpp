@@ -27,19 +27,21 @@ bool GroundPlane::contains(const Eigen::Vector3d& x, const GroundPlaneOptions& o
   return found && std::abs(normal.dot(x) - offset) < tol;
 }
 
-GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& o) {
-  GroundPlane best;
+namespace {
+
+// A sampled pixel's foreground centroid, with those neighbour_deg above and below it.
+struct Sample {
+  Eigen::Vector3d x, up, down;
+  bool has_up = false, has_down = false;
+};
+
+// Every stride-th filled pixel, for about o.sample_pixels samples. A pixel supports a plane only
+// with the pixel neighbour_deg above or below it on the plane too: on a ground, the rows next to a
+// point continue along the ground; a horizontal band across vertical walls and boards (three points
+// at about one height on two of them define such a plane) leaves the plane within a few rows.
+std::vector<Sample> samplePixels(const SphericalImage& img, const GroundPlaneOptions& o) {
   const int npix = img.width * img.height;
-  if (npix <= 0) return best;
-  // A pixel supports a plane only with the pixel neighbour_deg above or below it on the plane too:
-  // on a ground, the rows next to a point continue along the ground; a horizontal band across
-  // vertical walls and boards (three points at about one height on two of them define such a
-  // plane) leaves the plane within a few rows.
   const int dk = std::max(1, static_cast<int>(std::lround(o.neighbour_deg * M_PI / 180.0 / std::max(img.res_el, 1e-9))));
-  struct Sample {
-    Eigen::Vector3d x, up, down;
-    bool has_up = false, has_down = false;
-  };
   std::vector<Sample> pts;
   const std::size_t filled = img.filled_pixels;
   const std::size_t stride = std::max<std::size_t>(1, filled / std::max<std::size_t>(1, o.sample_pixels));
@@ -59,14 +61,24 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     }
     pts.push_back(s);
   }
-  if (pts.size() < 100) return best;
-  const auto supports = [&](const GroundPlane& g, const Sample& s) {
-    return g.contains(s.x, o) && ((s.has_up && g.contains(s.up, o)) || (s.has_down && g.contains(s.down, o)));
-  };
+  return pts;
+}
+
+bool supports(const GroundPlane& g, const Sample& s, const GroundPlaneOptions& o) {
+  return g.contains(s.x, o) && ((s.has_up && g.contains(s.up, o)) || (s.has_down && g.contains(s.down, o)));
+}
+
+struct Hypothesis {
+  std::size_t count = 0;  // samples supporting it
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset = 0.0;
+};
+
+// RANSAC over planes through three samples (streams from (seed, iteration)) that can be a floor
+// below the sensor: the one most samples support.
+Hypothesis bestHypothesis(const std::vector<Sample>& pts, const GroundPlaneOptions& o) {
   const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
-  std::size_t best_count = 0;
-  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
-  double best_off = 0.0;
+  Hypothesis best;
   for (int it = 0; it < o.iterations; ++it) {
     const std::uint64_t h = splitMix64(o.seed * 0x100000001B3ULL + static_cast<std::uint64_t>(it));
     const Eigen::Vector3d& a = pts[h % pts.size()].x;
@@ -83,22 +95,22 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
     cand.normal = n;
     cand.offset = off;
     std::size_t count = 0;
-    for (const auto& x : pts) count += supports(cand, x) ? 1 : 0;
-    if (count > best_count) {
-      best_count = count;
-      best_n = n;
-      best_off = off;
-    }
+    for (const auto& x : pts) count += supports(cand, x, o) ? 1 : 0;
+    if (count > best.count) best = {count, n, off};
   }
-  if (best_count < o.min_inlier_fraction * static_cast<double>(pts.size())) return best;
-  // Least-squares refit on the inliers (fitPlanePca), keeping the upward orientation.
+  return best;
+}
+
+// Least-squares refit on the inliers (fitPlanePca), keeping the upward orientation.
+GroundPlane refitOnInliers(const std::vector<Sample>& pts, const Hypothesis& h, const GroundPlaneOptions& o) {
+  GroundPlane best;
   best.found = true;
-  best.normal = best_n;
-  best.offset = best_off;
+  best.normal = h.normal;
+  best.offset = h.offset;
   VoxelPlane fit;
   std::vector<Eigen::Vector3f> inliers;
   for (const auto& x : pts)
-    if (supports(best, x)) inliers.push_back(x.x.cast<float>());
+    if (supports(best, x, o)) inliers.push_back(x.x.cast<float>());
   std::vector<std::uint32_t> idx(inliers.size());
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = static_cast<std::uint32_t>(i);
   const std::size_t n_in = inliers.size();
@@ -109,6 +121,17 @@ GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions&
   }
   best.inlier_fraction = static_cast<double>(n_in) / static_cast<double>(pts.size());
   return best;
+}
+
+}  // namespace
+
+GroundPlane findGroundPlane(const SphericalImage& img, const GroundPlaneOptions& o) {
+  if (img.width * img.height <= 0) return GroundPlane{};
+  const std::vector<Sample> pts = samplePixels(img, o);
+  if (pts.size() < 100) return GroundPlane{};
+  const Hypothesis best = bestHypothesis(pts, o);
+  if (best.count < o.min_inlier_fraction * static_cast<double>(pts.size())) return GroundPlane{};
+  return refitOnInliers(pts, best, o);
 }
 
 std::vector<std::uint8_t> groundPixels(const SphericalImage& img, const GroundPlane& ground, const GroundPlaneOptions& o) {
