@@ -138,7 +138,7 @@ bool bothWideEnough(const VoxelPoints& vp, const VoxelPlane& pa, const VoxelPlan
 
 // Clip to the voxel's box (corner lo, side v) grown by `tau` (slabs): an edge on a voxel face is
 // fitted slightly differently by each voxel around it, and each might place it just outside its own
-// box; the overlap is removed afterwards (the dedupe step of depth_continuous_edges.cpp).
+// box; the overlap is removed afterwards (dropDuplicates, depth_continuous_edges.cpp).
 std::optional<Span> clipToGrownVoxel(const Line& line, const Eigen::Vector3d& lo, double v, double tau) {
   const Eigen::Vector3d& dir = line.dir;
   const Eigen::Vector3d& x0 = line.x0;
