@@ -296,9 +296,11 @@ TEST(Scene, TextureSamplingAndReflectivity) {
   // Half way between texel (0, 0) red and (1, 0) green: the linear average.
   const Hit mid = castOne(s, {1.0f, 0.5f, 0}, {0, 0, -1});
   EXPECT_LT((s.albedo(mid) - Eigen::Vector3f(0.5f, 0.5f, 0)).norm(), 1e-5f);
-  // Reflectivity: explicit x texture luminance (Rec. 709), explicit, from colour, texture ignored.
+  // Reflectivity: explicit x texel luminance / the texture's mean (Rec. 709), explicit, from colour,
+  // texture ignored.
+  const double mean = (0.2126 + 0.7152 + 0.0722 + srgb(128 / 255.0)) / 4.0;
   bool retro = true;
-  EXPECT_NEAR(s.reflectivity(red, &retro), 0.8 * 0.2126, 1e-5);
+  EXPECT_NEAR(s.reflectivity(red, &retro), 0.8 * 0.2126 / mean, 1e-5);
   EXPECT_FALSE(retro);
   const Hit plain = castOne(s, {3.5f, 0.5f, 0}, {0, 0, -1});
   EXPECT_NEAR(s.reflectivity(plain, &retro), 0.3, 1e-6);

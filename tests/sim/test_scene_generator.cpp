@@ -40,18 +40,22 @@ const SceneEdgeStats& statsFor(const std::string& kind, std::uint64_t seed) {
 
 TEST(SceneGenerator, BundledScenesRegenerateByteIdenticallyAndAreSmall) {
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes";
+  int bundled = 0;
   for (const SceneKindInfo& k : sceneKinds()) {
+    if (!k.bundled) continue;
+    ++bundled;
     SCOPED_TRACE(k.name);
     SceneGeneratorOptions o;
     o.kind = k.name;
     const std::vector<std::uint8_t> bytes = encodeGlb(generateScene(o));
-    EXPECT_LT(bytes.size(), 2u * 1000u * 1000u);
+    EXPECT_LT(bytes.size(), 250u * 1000u);
     EXPECT_EQ(bytes, encodeGlb(generateScene(o)));  // same options, same bytes
     const fs::path file = dir / (k.name + ".glb");
-    ASSERT_TRUE(fs::exists(file)) << file << " missing: run `mfcalib scene --all -o scenes`";
+    ASSERT_TRUE(fs::exists(file)) << file << " missing: run `mfcalib scene --bundled -o scenes`";
     EXPECT_EQ(fs::file_size(file), bytes.size());
     EXPECT_TRUE(readBytes(file) == bytes) << file << " differs from its kind + seed 1";
   }
+  EXPECT_EQ(bundled, 8);  // Table 1's scenes (docs/validation.md)
 }
 
 TEST(SceneGenerator, AnotherSeedGivesAnotherArrangement) {

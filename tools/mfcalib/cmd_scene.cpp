@@ -1,5 +1,6 @@
-// mfcalib scene: write a procedural calibration scene (.glb) and report its edge mix.
-// Thin: flags -> SceneGeneratorOptions -> generateScene() -> writeSceneGlb() [+ analyzeEdges()].
+// mfcalib scene: write a procedural calibration scene (.glb) and report its edge mix, or show one
+// population member (its parameters as JSON, and its scene with -o).
+// Thin: flags -> SceneGeneratorOptions | drawMember() -> generateScene() -> writeSceneGlb() [+ analyzeEdges()].
 #if defined(MFCALIB_HAVE_SIM)
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/sim/scene_generator.hpp"
+#include "population_flags.hpp"
 
 namespace {
 
@@ -21,24 +23,50 @@ struct SceneFlags {
   std::string kind;
   std::string output;
   mfcalib::sim::SceneGeneratorOptions options;
-  bool list = false, all = false, edges = false;
+  bool list = false, all = false, bundled = false, edges = false;
   std::string edges_json;
+  mfcalib::cli::PopulationFlags population;
 };
 
-void writeOne(const SceneFlags& f, const mfcalib::sim::SceneGeneratorOptions& o, const fs::path& file, bool quiet) {
-  const mfcalib::sim::GeneratedScene scene = mfcalib::sim::generateScene(o);
-  const mfcalib::sim::SceneWriteResult r = mfcalib::sim::writeSceneGlb(scene, file);
-  std::printf("%s: %s seed %llu, %.2f MB, %zu triangles, %zu meshes, %zu materials, %zu textures\n",
-              r.file.string().c_str(), o.kind.c_str(), static_cast<unsigned long long>(o.seed),
-              static_cast<double>(r.bytes) / 1e6, r.triangles, r.meshes, r.materials, r.textures);
+void report(const SceneFlags& f, const mfcalib::sim::GeneratedScene& scene, bool quiet) {
   if (!f.edges && f.edges_json.empty()) return;
   const mfcalib::sim::SceneEdgeStats st = mfcalib::sim::analyzeEdges(scene);
   if (!quiet || f.edges_json.empty()) std::cout << mfcalib::sim::formatEdgeStats(st);
   if (!f.edges_json.empty()) {
     fs::path out = f.edges_json;
-    if (f.all) out = fs::path(f.edges_json) / (o.kind + ".edges.json");
+    if (f.all || f.bundled) out = fs::path(f.edges_json) / (scene.options.kind + ".edges.json");
     mfcalib::writeTextAtomic(out, mfcalib::sim::edgeStatsJson(st));
   }
+}
+
+/// The written file's summary line; on stderr when stdout carries a member's JSON.
+void printWritten(const mfcalib::sim::SceneWriteResult& r, const mfcalib::sim::SceneGeneratorOptions& o, std::FILE* to) {
+  std::fprintf(to, "%s: %s seed %llu, %.2f MB, %zu triangles, %zu meshes, %zu materials, %zu textures\n",
+               r.file.string().c_str(), o.kind.c_str(), static_cast<unsigned long long>(o.seed),
+               static_cast<double>(r.bytes) / 1e6, r.triangles, r.meshes, r.materials, r.textures);
+}
+
+void writeOne(const SceneFlags& f, const mfcalib::sim::SceneGeneratorOptions& o, const fs::path& file, bool quiet) {
+  const mfcalib::sim::GeneratedScene scene = mfcalib::sim::generateScene(o);
+  printWritten(mfcalib::sim::writeSceneGlb(scene, file), o, stdout);
+  report(f, scene, quiet);
+}
+
+/// A population member: its JSON on stdout, its scene in -o when given.
+int showMember(const SceneFlags& f, bool quiet) {
+  if (!f.kind.empty() || f.all || f.bundled)
+    throw Error("a population member names its own kind: give no KIND, --all or --bundled", ExitCode::kUsage);
+  const mfcalib::sim::PopulationMember m = f.population.member();
+  std::cout << m.toJson() << std::flush;
+  if (f.output.empty() && !f.edges && f.edges_json.empty()) return 0;
+  const mfcalib::sim::GeneratedScene scene = mfcalib::sim::generateMember(m);
+  if (!f.output.empty()) {
+    if (fs::path(f.output).extension() != ".glb")
+      throw Error(fs::path(f.output), "the scene is written as glTF binary: use a .glb name", ExitCode::kUsage);
+    printWritten(mfcalib::sim::writeSceneGlb(scene, f.output), m.scene, stderr);
+  }
+  report(f, scene, quiet);
+  return 0;
 }
 
 mfcalib::cli::RunFn setupScene(CLI::App& sub, const mfcalib::cli::CommonFlags& common) {
@@ -52,19 +80,24 @@ mfcalib::cli::RunFn setupScene(CLI::App& sub, const mfcalib::cli::CommonFlags& c
       ->capture_default_str();
   sub.add_flag("--list", f->list, "List the kinds with a one-line description");
   sub.add_flag("--all", f->all, "Write every kind into the folder given by -o");
+  sub.add_flag("--bundled", f->bundled, "Write the bundled kinds (scenes/, seed 1 by default) into the folder -o");
   sub.add_flag("--edges", f->edges, "Print the edge mix (creases, silhouettes, texture) seen by the rig");
-  sub.add_option("--edges-json", f->edges_json, "Write the edge mix as JSON (with --all: a folder)");
+  sub.add_option("--edges-json", f->edges_json, "Write the edge mix as JSON (with --all or --bundled: a folder)");
+  f->population.add(sub);
   const mfcalib::cli::CommonFlags* flags = &common;
   return [f, flags]() {
     if (f->list) {
       for (const auto& k : mfcalib::sim::sceneKinds())
-        std::printf("%-11s %s\n%-11s   edge mix: %s\n", k.name.c_str(), k.description.c_str(), "", k.edge_mix.c_str());
+        std::printf("%-13s %s\n%-13s   edge mix: %s%s\n", k.name.c_str(), k.description.c_str(), "", k.edge_mix.c_str(),
+                    k.bundled ? " (bundled)" : "");
       return 0;
     }
+    if (f->population.active()) return showMember(*f, flags->quiet);
     if (f->output.empty()) throw Error("give -o FILE.glb (or --list)", ExitCode::kUsage);
-    if (f->all) {
-      if (!f->kind.empty()) throw Error("give either KIND or --all, not both", ExitCode::kUsage);
+    if (f->all || f->bundled) {
+      if (!f->kind.empty()) throw Error("give either KIND or --all / --bundled, not both", ExitCode::kUsage);
       for (const auto& k : mfcalib::sim::sceneKinds()) {
+        if (f->bundled && !k.bundled) continue;
         mfcalib::sim::SceneGeneratorOptions o = f->options;
         o.kind = k.name;
         writeOne(*f, o, fs::path(f->output) / (k.name + ".glb"), flags->quiet);

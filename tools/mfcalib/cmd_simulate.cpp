@@ -1,5 +1,7 @@
 // mfcalib simulate: scan a glTF scene with a simulated LiDAR, render the camera, write a capture
 // folder with exact ground truth. Thin: flags -> SimulateOptions -> simulateCapture() -> summary.
+// With a population member (--population-seed ...), the member's options (simulateOptionsFor), and
+// its scene generated into the capture folder when no SCENE is given.
 #if defined(MFCALIB_HAVE_SIM)
 #include <unistd.h>
 
@@ -9,9 +11,12 @@
 #include <string>
 
 #include "command.hpp"
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/sim/scene_population.hpp"
 #include "mfcalib/sim/simulate.hpp"
+#include "population_flags.hpp"
 
 namespace {
 
@@ -22,7 +27,34 @@ struct SimulateFlags {
   mfcalib::sim::SimulateOptions options;
   std::string scene, output, rig, return_mode = "strongest";
   bool no_image = false, list_models = false;
+  mfcalib::cli::PopulationFlags population;
+  std::vector<CLI::Option*> member_owned;  ///< flags a population member sets itself
+  CLI::Option *time = nullptr, *seed = nullptr;
 };
+
+/// The member's capture options under the flags: --time and --seed may override the member's,
+/// the camera and LiDAR flags may not (the capture would no longer be the member's).
+void applyMember(SimulateFlags* f) {
+  for (const CLI::Option* opt : f->member_owned)
+    if (opt->count() > 0)
+      throw Error(opt->get_name() + " is set by the population member; leave it out", ExitCode::kUsage);
+  const mfcalib::sim::PopulationMember m = f->population.member();
+  auto& o = f->options;
+  const double time = o.lidar.integration_time_s;
+  const std::uint64_t seed = o.lidar.seed;
+  o = mfcalib::sim::simulateOptionsFor(m, o);
+  if (f->time->count() > 0) o.lidar.integration_time_s = time;
+  if (f->seed->count() > 0) o.lidar.seed = seed;
+  namespace fs = std::filesystem;
+  if (f->scene.empty()) {  // the member's own scene, beside its capture
+    f->scene = (fs::path(f->output) / "scene.glb").string();
+    std::error_code ec;
+    fs::create_directories(f->output, ec);
+    if (ec) throw Error(fs::path(f->output), "cannot create the output folder: " + ec.message());
+    mfcalib::sim::writeSceneGlb(mfcalib::sim::generateMember(m), f->scene);
+  }
+  mfcalib::writeTextAtomic(fs::path(f->output) / "member.json", m.toJson());
+}
 
 /// A one-line progress bar on stderr, redrawn when the percentage changes.
 class ProgressBar {
@@ -70,9 +102,10 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("scene", f->scene, "Scene (.glb or .gltf) with a lidar and a camera node (or a rig YAML)");
   sub.add_option("-o,--output", f->output, "Capture folder to write (created if missing)");
   sub.add_option("--rig", f->rig, "Rig YAML (default: SCENE.rig.yaml if present, else the glTF nodes)");
-  sub.add_option("--lidar", o.lidar_model, "LiDAR model (see --list-models)")->capture_default_str();
-  sub.add_option("--time", o.lidar.integration_time_s, "Integration time, seconds (the paper accumulates 30 s)")
-      ->capture_default_str();
+  f->member_owned.push_back(
+      sub.add_option("--lidar", o.lidar_model, "LiDAR model (see --list-models)")->capture_default_str());
+  f->time = sub.add_option("--time", o.lidar.integration_time_s, "Integration time, seconds (the paper accumulates 30 s)")
+                ->capture_default_str();
   sub.add_option("--sub-rays", o.lidar.sub_rays, "Sub-rays per pulse (256 for reference runs; 1 = thin beam)")
       ->capture_default_str();
   sub.add_option("--edge-sub-rays", o.lidar.edge_sub_rays,
@@ -81,17 +114,21 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
   sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")
       ->capture_default_str();
-  sub.add_option("--seed", o.lidar.seed, "Random seed (LiDAR and camera noise)")->capture_default_str();
-  sub.add_option("--camera-model", o.camera.distortion, "none | plumb_bob | rational_polynomial | equidistant")
-      ->capture_default_str();
-  sub.add_option("--distortion", o.camera.coefficients, "Distortion coefficients, OpenCV order (default: documented)");
-  sub.add_option("--width", o.camera.width, "Image width, pixels")->capture_default_str();
-  sub.add_option("--height", o.camera.height, "Image height, pixels")->capture_default_str();
-  sub.add_option("--focal", o.camera.focal_px, "Focal length, pixels (0: from the scene's camera, else 900)")
-      ->capture_default_str();
+  f->seed = sub.add_option("--seed", o.lidar.seed, "Random seed (LiDAR and camera noise)")->capture_default_str();
+  f->member_owned.push_back(
+      sub.add_option("--camera-model", o.camera.distortion, "none | plumb_bob | rational_polynomial | equidistant")
+          ->capture_default_str());
+  f->member_owned.push_back(
+      sub.add_option("--distortion", o.camera.coefficients, "Distortion coefficients, OpenCV order (default: documented)"));
+  f->member_owned.push_back(sub.add_option("--width", o.camera.width, "Image width, pixels")->capture_default_str());
+  f->member_owned.push_back(sub.add_option("--height", o.camera.height, "Image height, pixels")->capture_default_str());
+  f->member_owned.push_back(
+      sub.add_option("--focal", o.camera.focal_px, "Focal length, pixels (0: from the scene's camera, else 900)")
+          ->capture_default_str());
   sub.add_option("--spp", o.render.samples_per_pixel, "Camera samples per pixel")->capture_default_str();
   sub.add_flag("--no-image", f->no_image, "LiDAR only: no camera image");
   sub.add_flag("--list-models", f->list_models, "List the LiDAR models and exit");
+  f->population.add(sub);
   const mfcalib::cli::CommonFlags* flags = &common;
   return [f, flags]() {
     if (f->list_models) {
@@ -99,14 +136,15 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
         std::printf("%-8s %s\n", name.c_str(), mfcalib::lidarModel(name).description.c_str());
       return 0;
     }
-    if (f->scene.empty()) throw Error("give a SCENE file (.glb or .gltf)", ExitCode::kUsage);
     if (f->output.empty()) throw Error("give the capture folder with -o DIR", ExitCode::kUsage);
+    if (f->population.active()) applyMember(f.get());
+    if (f->scene.empty()) throw Error("give a SCENE file (.glb or .gltf)", ExitCode::kUsage);
     auto& o = f->options;
     o.scene = f->scene;
     o.output_dir = f->output;
     o.rig_yaml = f->rig;
     o.lidar.return_mode = mfcalib::sim::parseReturnMode(f->return_mode);
-    o.render.seed = o.lidar.seed;
+    o.render.seed = o.lidar.seed;  // (a member's capture seed, or --seed)
     o.camera.enabled = !f->no_image;
     ProgressBar bar;
     if (!flags->quiet && ::isatty(STDERR_FILENO))

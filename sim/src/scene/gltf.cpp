@@ -288,6 +288,7 @@ class Loader {
       } else {
         convertImage(*img, &tex);
       }
+      tex.mean_luminance = meanLuminance(tex);
       out_.textures.push_back(std::move(tex));
     }
     for (const tinygltf::Material& gm : model_.materials) {

@@ -26,6 +26,7 @@ struct Texture {
   Wrap wrap_s = Wrap::kRepeat;
   Wrap wrap_t = Wrap::kRepeat;
   std::string name;
+  float mean_luminance = 0.0f;  ///< mean linear luminance of the texels (meanLuminance), set on load
 };
 
 struct Material {
@@ -66,6 +67,9 @@ float srgbToLinear(std::uint8_t v);
 float srgbToLinear(float v);
 /// Bilinear texture lookup in linear RGB at glTF UV (texel centres at (i + 0.5) / size).
 Eigen::Vector3f sampleTexture(const Texture& texture, const Eigen::Vector2f& uv);
+/// Mean Rec. 709 luminance of the texture's texels in linear RGB: the level lidar_reflectivity
+/// refers to (a texel's reflectivity is lidar_reflectivity x its luminance / this mean).
+float meanLuminance(const Texture& texture);
 
 }  // namespace mfcalib::sim::detail
 

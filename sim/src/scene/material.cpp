@@ -1,5 +1,8 @@
 // Materials at a hit: base colour (factor x bilinear texture, in linear RGB) for the camera, and
 // the diffuse LiDAR reflectivity, from the material's extras or from the base colour's luminance.
+// extras.lidar_reflectivity is what a scene author means by it: the material's mean reflectivity.
+// A texture modulates around that mean (texel luminance over the texture's mean luminance), so a
+// dark asphalt texture authored at 0.12 returns 12 % on average and its lighter grains a little more.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,6 +44,17 @@ int wrapIndex(int i, int n, Wrap wrap) {
 float luminance(const Eigen::Vector3f& rgb) { return 0.2126f * rgb.x() + 0.7152f * rgb.y() + 0.0722f * rgb.z(); }
 
 }  // namespace
+
+float meanLuminance(const Texture& tex) {
+  const auto& lut = srgbTable();
+  double sum = 0.0;  // double: a 1024 x 1024 texture sums a million terms
+  const size_t n = static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
+  for (size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = &tex.rgba[i * 4];
+    sum += 0.2126 * lut[p[0]] + 0.7152 * lut[p[1]] + 0.0722 * lut[p[2]];
+  }
+  return n > 0 ? static_cast<float>(sum / static_cast<double>(n)) : 0.0f;
+}
 
 float srgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
@@ -94,10 +108,12 @@ float Scene::reflectivity(const Hit& hit, bool* retro) const {
   const bool use_texture = m.texture >= 0 && m.reflectivity_from_texture;
   float r;
   if (m.lidar_reflectivity >= 0.0f) {
-    // An explicit reflectivity, modulated by the paint's luminance (so lane lines stay visible).
+    // The material's mean reflectivity, modulated by the texel's luminance relative to the
+    // texture's mean (a black texture has nothing to modulate by: the mean is used as it is).
     r = m.lidar_reflectivity;
     if (use_texture) {
-      r *= detail::luminance(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], hit.uv));
+      const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
+      if (t.mean_luminance > 1e-6f) r *= detail::luminance(detail::sampleTexture(t, hit.uv)) / t.mean_luminance;
     }
   } else {
     Eigen::Vector3f c = m.base_color.head<3>();

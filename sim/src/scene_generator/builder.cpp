@@ -47,12 +47,13 @@ int SceneBuilder::addMaterial(const std::string& name, const Rgb& color, int tex
                               bool retro) {
   GenMaterial m;
   m.name = name;
-  m.base_color = Eigen::Vector3d(srgbToLinear(color.x()), srgbToLinear(color.y()), srgbToLinear(color.z()));
+  const Rgb c = vary_.on() ? vary_.tint(color, 0.10) : color;
+  m.base_color = Eigen::Vector3d(srgbToLinear(c.x()), srgbToLinear(c.y()), srgbToLinear(c.z()));
   m.texture = texture;
   const double tex_lum = texture >= 0 ? s_->textures[static_cast<size_t>(texture)].mean_luminance : 1.0;
-  // The loader returns lidar_reflectivity x texel luminance (scene/material.cpp): divide the
-  // target by the texture's mean so the surface averages to `reflectivity`.
-  m.lidar_reflectivity = std::clamp(reflectivity / std::max(tex_lum, 1e-3), 0.0, 1.0);
+  // The loader scales the texel's luminance by the texture's mean (scene/material.cpp), so the
+  // value written is the surface's mean reflectivity as it is.
+  m.lidar_reflectivity = reflectivity < 0.0 ? kFromTexture : std::clamp(reflectivity, 0.0, 1.0);
   m.retroreflective = retro;
   const double lin = 0.2126 * m.base_color.x() + 0.7152 * m.base_color.y() + 0.0722 * m.base_color.z();
   m.luminance = linearToSrgb(lin * tex_lum);
@@ -280,24 +281,37 @@ int SceneBuilder::decal(const std::string& name, const Eigen::Vector3d& o, const
   return id;
 }
 
+int SceneBuilder::groundLine(const std::string& name, double x0, double f0, double x1, double f1, double width,
+                             int material, double ground_luma, double y) {
+  const Eigen::Vector3d a = at(x0, y, f0), b = at(x1, y, f1);
+  const Eigen::Vector3d d = (b - a).normalized();
+  // Across the strip: chosen so that V x U (the decal's front normal) points up.
+  const Eigen::Vector3d e(d.z(), 0.0, -d.x());
+  return decal(name, a - 0.5 * width * e, width * e, b - a, material, ground_luma, false, 0.005);
+}
+
 void placeRig(GeneratedScene* s, const Eigen::Vector3d& position, double pitch_deg, double yaw_deg) {
+  const GeneratorRig& rig = s->options.rig;
   Eigen::Matrix3d R0;  // LiDAR axes in the world: x forward = -z, y left = -x, z up = +y
   R0.col(0) = Eigen::Vector3d(0, 0, -1);
   R0.col(1) = Eigen::Vector3d(-1, 0, 0);
   R0.col(2) = Eigen::Vector3d(0, 1, 0);
+  const double pitch = pitch_deg + rig.tilt_offset_deg;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                            Eigen::AngleAxisd(pitch_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() * R0;
-  s->T_world_lidar = makeIsometry(R, position);
-  // Camera (computer-vision axes) in the LiDAR frame: z_cv = x_L, x_cv = -y_L, y_cv = -z_L, then a
-  // small mounting rotation (about 1.5 degrees) and the offset of a camera bolted beside an Avia.
+                            Eigen::AngleAxisd(pitch * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix() * R0;
+  s->T_world_lidar = makeIsometry(R, position + Eigen::Vector3d(0.0, rig.height_offset_m, 0.0));
+  // Camera (computer-vision axes) in the LiDAR frame: z_cv = x_L, x_cv = -y_L, y_cv = -z_L, then the
+  // mounting rotation and the offset.
   Eigen::Matrix3d R_lidar_cv0;
   R_lidar_cv0.col(0) = Eigen::Vector3d(0, -1, 0);
   R_lidar_cv0.col(1) = Eigen::Vector3d(0, 0, -1);
   R_lidar_cv0.col(2) = Eigen::Vector3d(1, 0, 0);
-  const double deg = M_PI / 180.0;
-  const Eigen::Matrix3d R_mount = so3Exp(Eigen::Vector3d(0.8 * deg, -1.2 * deg, 0.5 * deg));
-  const Isometry3d T_lidar_camera = makeIsometry(R_lidar_cv0 * R_mount, Eigen::Vector3d(-0.02, -0.075, -0.03));
+  const Eigen::Matrix3d R_mount = so3Exp(rig.mount_rotation_deg * (M_PI / 180.0));
+  const Isometry3d T_lidar_camera = makeIsometry(R_lidar_cv0 * R_mount, rig.camera_in_lidar_m);
   s->T_world_camera = s->T_world_lidar * T_lidar_camera;
+  s->image_width = rig.image_width;
+  s->image_height = rig.image_height;
+  s->camera_fx = rig.camera_fx;
 }
 
 }  // namespace mfcalib::sim::gen

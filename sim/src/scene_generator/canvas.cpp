@@ -28,6 +28,18 @@ int Rng::integer(int lo, int hi) {
   return lo + static_cast<int>(next() % span);
 }
 
+double Vary::logPick(double base, double lo, double hi) {
+  if (!on_) return base;
+  return lo * std::exp(rng_.uniform() * std::log(hi / lo));
+}
+
+Rgb Vary::tint(const Rgb& base, double amount) {
+  if (!on_) return base;
+  Rgb c = base;
+  for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k] * rng_.uniform(1.0 - amount, 1.0 + amount), 0.0, 1.0);
+  return c;
+}
+
 std::uint64_t hashString(const std::string& s) {
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;

@@ -49,6 +49,7 @@ class GlbWriter {
     info["seed"] = tinygltf::Value(static_cast<int>(s_.options.seed));
     info["size"] = tinygltf::Value(s_.options.size);
     info["texture_size"] = tinygltf::Value(s_.options.texture_size);
+    if (s_.options.vary) info["vary"] = tinygltf::Value(true);
     model_.asset.extras = tinygltf::Value(info);
     samplers();
     textures();
@@ -121,8 +122,9 @@ class GlbWriter {
       g.pbrMetallicRoughness.roughnessFactor = 0.9;
       g.doubleSided = true;
       tinygltf::Value::Object extras;
-      // Rounded so the JSON stays short and stable.
-      extras["lidar_reflectivity"] = tinygltf::Value(std::round(m.lidar_reflectivity * 1e4) / 1e4);
+      // Rounded so the JSON stays short and stable; absent: the texture's own luminance (scene.hpp).
+      if (m.lidar_reflectivity >= 0.0)
+        extras["lidar_reflectivity"] = tinygltf::Value(std::round(m.lidar_reflectivity * 1e4) / 1e4);
       extras["retroreflective"] = tinygltf::Value(m.retroreflective);
       extras["reflectivity_from_texture"] = tinygltf::Value(m.reflectivity_from_texture);
       g.extras = tinygltf::Value(extras);

@@ -26,6 +26,7 @@ IndoorMaterials indoorBase(SceneBuilder& b, Rng& rng, int n, const Rgb& wall_tin
   m.floor = b.addMaterial("floor", {1, 1, 1}, tile, floor_refl);
   m.walls = b.addMaterial("wall", wall_tint, m.plaster_tex, wall_refl);
   m.ceiling = b.addMaterial("ceiling", wall_tint, m.plaster_tex, std::min(0.9, wall_refl + 0.1));
+  // (floor_refl may be kFromTexture: the tile's own luminance.)
   m.light = b.addMaterial("ceiling_light", {1.0, 1.0, 0.97}, -1, 0.85);
   return m;
 }
@@ -55,8 +56,10 @@ void buildOffice(SceneBuilder& b, Rng& rng, double size, int n) {
   // The rig is turned towards one back corner of the room, so two walls, the corner and their
   // floor and ceiling creases are in view; furniture is blocky and turned so that two vertical faces
   // of each block are seen at a good angle (faces seen edge-on give no plane to fit).
-  const double W = 7.5 * size, D = std::min(9.6, 8.4 * size), H = 2.9;
-  const IndoorMaterials m = indoorBase(b, rng, n, {0.93, 0.91, 0.86}, 0.70, {0.62, 0.63, 0.64}, {0.50, 0.50, 0.50}, 0.35);
+  Vary& v = b.vary();
+  const double W = 7.5 * size, D = std::min(9.6, 8.4 * size), H = v.pick(2.9, 2.6, 3.4);
+  const IndoorMaterials m = indoorBase(b, rng, n, {0.93, 0.91, 0.86}, v.pick(0.70, 0.45, 0.85), {0.62, 0.63, 0.64},
+                                       {0.50, 0.50, 0.50}, v.pick(0.35, 0.10, 0.50));
   b.room("office", at(-W / 2, 0, D), at(W / 2, H, -1.0), m.floor, m.walls, m.ceiling, 0.6);
   const double side = rng.chance(0.5) ? 1.0 : -1.0;  // +1: looking towards the right-hand corner
   const double yaw = -side * rng.uniform(14.0, 20.0) * M_PI / 180.0;
@@ -71,11 +74,11 @@ void buildOffice(SceneBuilder& b, Rng& rng, double size, int n) {
     return p;
   };
   ceilingLights(b, m, -1.2, 1.2, 3.0, D - 1.0, H);
-  const int wood = b.addMaterial("wood", {0.72, 0.58, 0.42}, m.plaster_tex, 0.50);
-  const int metal = b.addMaterial("cabinet_metal", {0.78, 0.79, 0.80}, m.plaster_tex, 0.60);
-  const int white = b.addMaterial("shelf_white", {0.95, 0.95, 0.94}, m.plaster_tex, 0.80);
-  const int card = b.addMaterial("cardboard", {0.66, 0.50, 0.33}, m.plaster_tex, 0.45);
-  const int black = b.addMaterial("black_plastic", {0.10, 0.10, 0.11}, -1, 0.06);
+  const int wood = b.addMaterial("wood", {0.72, 0.58, 0.42}, m.plaster_tex, v.pick(0.50, 0.25, 0.70));
+  const int metal = b.addMaterial("cabinet_metal", {0.78, 0.79, 0.80}, m.plaster_tex, v.pick(0.60, 0.30, 0.80));
+  const int white = b.addMaterial("shelf_white", {0.95, 0.95, 0.94}, m.plaster_tex, v.pick(0.80, 0.60, 0.90));
+  const int card = b.addMaterial("cardboard", {0.66, 0.50, 0.33}, m.plaster_tex, v.pick(0.45, 0.25, 0.60));
+  const int black = b.addMaterial("black_plastic", {0.10, 0.10, 0.11}, -1, v.logPick(0.06, 0.03, 0.12));
   // Building structure: ceiling beams across the room and pilasters on the back wall give long
   // plane-plane creases (beam front/bottom, beam/ceiling, pilaster/wall).
   const int beams = rng.integer(1, 2);
@@ -97,7 +100,7 @@ void buildOffice(SceneBuilder& b, Rng& rng, double size, int n) {
   const double bf = rng.uniform(D - 4.0, D - 3.0);
   b.boxMinMax("bookcase", at(side * W / 2, 0, bf + 2.0), at(side * (W / 2 - 0.45), rng.uniform(1.8, 2.2), bf), white);
   const int wb = b.addTexture(whiteboardTexture(rng, n));
-  const int wbm = b.addMaterial("whiteboard", {1, 1, 1}, wb, 0.80);
+  const int wbm = b.addMaterial("whiteboard", {1, 1, 1}, wb, v.pick(0.80, 0.60, 0.90));
   b.decalAt("whiteboard", at(-side * W / 4, 1.5, D), kRight, kDown, 1.8, 0.9, wbm, b.luma(m.walls));
   // Free-standing blocks: filing cabinets, a counter and stacked boxes, turned 25-45 degrees.
   const int blocks = rng.integer(3, 4);
@@ -127,14 +130,16 @@ void buildOffice(SceneBuilder& b, Rng& rng, double size, int n) {
   b.box("pillar", inView(rng.uniform(-0.35, 0.35) * pf, pf) + Eigen::Vector3d(0, H / 2, 0), {0.4, H / 2, 0.4}, m.walls,
         M_PI / 4 + rng.uniform(-0.15, 0.15));
   const int poster = b.addTexture(posterTexture(rng, n));
-  const int pm = b.addMaterial("poster", {1, 1, 1}, poster, 0.75);
+  const int pm = b.addMaterial("poster", {1, 1, 1}, poster, kFromTexture);  // paper: its print's luminance
   b.decalAt("poster", at(side * (W / 2 - 1.0), 1.6, D), kRight, kDown, 0.6, 0.85, pm, b.luma(m.walls));
   placeRig(&b.scene(), rig, 0.0, yaw * 180.0 / M_PI);
 }
 
 void buildCorridor(SceneBuilder& b, Rng& rng, double size, int n) {
-  const double W = 2.6, L = std::min(10.0, 8.0 * size + 1.0), H = 2.7;
-  const IndoorMaterials m = indoorBase(b, rng, n, {0.90, 0.89, 0.84}, 0.65, {0.70, 0.68, 0.64}, {0.64, 0.62, 0.58}, 0.40);
+  Vary& v = b.vary();
+  const double W = v.pick(2.6, 2.2, 3.2), L = std::min(10.0, 8.0 * size + 1.0), H = v.pick(2.7, 2.5, 3.1);
+  const IndoorMaterials m = indoorBase(b, rng, n, {0.90, 0.89, 0.84}, v.pick(0.65, 0.40, 0.85), {0.70, 0.68, 0.64},
+                                       {0.64, 0.62, 0.58}, v.pick(0.40, 0.15, 0.55));
   b.room("corridor", at(-W / 2, 0, L), at(W / 2, H, -1.0), m.floor, m.walls, m.ceiling, 0.5);
   ceilingLights(b, m, 0.0, 0.0, 2.0, L - 1.0, H);
   const double wl = b.luma(m.walls);
@@ -144,8 +149,9 @@ void buildCorridor(SceneBuilder& b, Rng& rng, double size, int n) {
   for (int i = 0; i < 3; ++i) posters.push_back(b.addTexture(posterTexture(rng, n)));
   const int door_tex = b.addTexture(doorTexture(rng, n, {0.80, 0.80, 0.80}));
   std::vector<int> door_mats, poster_mats;
-  for (size_t i = 0; i < leaves.size(); ++i) door_mats.push_back(b.addMaterial("door", leaves[i], door_tex, 0.45));
-  for (int p : posters) poster_mats.push_back(b.addMaterial("poster", {1, 1, 1}, p, 0.75));
+  for (size_t i = 0; i < leaves.size(); ++i)
+    door_mats.push_back(b.addMaterial("door", leaves[i], door_tex, v.pick(0.45, 0.25, 0.65)));
+  for (int p : posters) poster_mats.push_back(b.addMaterial("poster", {1, 1, 1}, p, kFromTexture));
   for (double side : {-1.0, 1.0}) {
     // Along a side wall: right axis towards the far end (left wall) or the near end (right wall).
     const Eigen::Vector3d right = side < 0 ? kFar : kNear;
@@ -165,14 +171,15 @@ void buildCorridor(SceneBuilder& b, Rng& rng, double size, int n) {
   }
   // End wall: a door, a checkerboard target and a poster.
   const int checker = b.addTexture(checkerTexture(n, 7, 5, {0.05, 0.05, 0.05}, {0.97, 0.97, 0.97}));
-  const int cm = b.addMaterial("checkerboard", {1, 1, 1}, checker, 0.80);
+  const int cm = b.addMaterial("checkerboard", {1, 1, 1}, checker, kFromTexture);
+  const double target_scale = v.logPick(1.0, 0.8, 1.4);
   const double dx = rng.chance(0.5) ? -0.6 : 0.6;
   b.decalAt("door", at(dx, 1.1, L), kRight, kDown, 1.1, 2.2, door_mats[0], wl);
-  b.decalAt("checkerboard", at(-dx * 0.9, 1.45, L), kRight, kDown, 0.9, 0.7, cm, wl);
+  b.decalAt("checkerboard", at(-dx * 0.9, 1.45, L), kRight, kDown, 0.9 * target_scale, 0.7 * target_scale, cm, wl);
   // Floor tape: a hazard strip and a plain line along the walls.
   const int tape_tex = b.addTexture(hazardTapeTexture(n));
-  const int tape = b.addMaterial("hazard_tape", {1, 1, 1}, tape_tex, 0.55);
-  const int line = b.addMaterial("floor_tape_white", {0.95, 0.95, 0.92}, -1, 0.75);
+  const int tape = b.addMaterial("hazard_tape", {1, 1, 1}, tape_tex, kFromTexture);
+  const int line = b.addMaterial("floor_tape_white", {0.95, 0.95, 0.92}, -1, v.pick(0.75, 0.50, 0.90));
   const double fl = b.luma(m.floor);
   b.decal("floor_tape", at(-W / 2 + 0.25, 0, L - 0.5), Eigen::Vector3d(0.10, 0, 0), Eigen::Vector3d(0, 0, L - 2.5), tape,
           fl, false);
@@ -182,12 +189,15 @@ void buildCorridor(SceneBuilder& b, Rng& rng, double size, int n) {
 }
 
 void buildLab(SceneBuilder& b, Rng& rng, double size, int n) {
-  const double W = 8.5 * size, D = std::min(9.6, 8.4 * size), H = 3.2;
-  const IndoorMaterials m = indoorBase(b, rng, n, {0.30, 0.30, 0.32}, 0.08, {0.22, 0.22, 0.23}, {0.18, 0.18, 0.18}, 0.07);
+  Vary& v = b.vary();
+  const double W = 8.5 * size, D = std::min(9.6, 8.4 * size), H = v.pick(3.2, 2.8, 3.6);
+  // Dark walls and floor are what the kind is about: they stay at 3-15 %.
+  const IndoorMaterials m = indoorBase(b, rng, n, {0.30, 0.30, 0.32}, v.logPick(0.08, 0.03, 0.15), {0.22, 0.22, 0.23},
+                                       {0.18, 0.18, 0.18}, v.logPick(kFromTexture, 0.03, 0.12));
   b.room("lab", at(-W / 2, 0, D), at(W / 2, H, -1.0), m.floor, m.walls, m.ceiling, 0.6);
-  const int white = b.addMaterial("white_paint", {0.95, 0.95, 0.95}, -1, 0.85);
-  const int alu = b.addMaterial("aluminium", {0.80, 0.81, 0.83}, -1, 0.70);
-  const int yellow = b.addMaterial("yellow_tube", {0.95, 0.80, 0.10}, -1, 0.75);
+  const int white = b.addMaterial("white_paint", {0.95, 0.95, 0.95}, -1, v.pick(0.85, 0.60, 0.95));
+  const int alu = b.addMaterial("aluminium", {0.80, 0.81, 0.83}, -1, v.pick(0.70, 0.45, 0.85));
+  const int yellow = b.addMaterial("yellow_tube", {0.95, 0.80, 0.10}, -1, v.pick(0.75, 0.50, 0.85));
   // Chairs: four legs, a seat and a backrest on two posts.
   const int chairs = rng.integer(3, 5);
   for (int i = 0; i < chairs; ++i) {

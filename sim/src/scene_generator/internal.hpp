@@ -31,9 +31,29 @@ class Rng {
 /// Stable 64-bit hash of a string (FNV-1a), to derive per-kind streams.
 std::uint64_t hashString(const std::string& s);
 
+using Rgb = Eigen::Vector3d;  ///< sRGB-encoded colour, 0-1 per channel
+
+/// Population variation (SceneGeneratorOptions::vary). It draws from its own stream, so a kind's
+/// base draws are the same with and without it; off, every call returns its base value.
+class Vary {
+ public:
+  Vary(bool on, std::uint64_t seed, std::uint64_t stream) : on_(on), rng_(seed, stream ^ 0x5DEECE66Dull) {}
+  bool on() const { return on_; }
+  double pick(double base, double lo, double hi) { return on_ ? rng_.uniform(lo, hi) : base; }  ///< uniform
+  /// Log-uniform in [lo, hi]: reflectivities and sizes spread over ratios, not differences.
+  double logPick(double base, double lo, double hi);
+  int count(int base, int lo, int hi) { return on_ ? rng_.integer(lo, hi) : base; }
+  /// Colour: each channel x a factor in [1 - amount, 1 + amount], clamped to [0, 1].
+  Rgb tint(const Rgb& base, double amount);
+  Rng& rng() { return rng_; }
+
+ private:
+  bool on_;
+  Rng rng_;
+};
+
 inline Eigen::Vector3d at(double x, double y, double f) { return {x, y, -f}; }
 
-using Rgb = Eigen::Vector3d;  ///< sRGB-encoded colour, 0-1 per channel
 /// sRGB-encoded luma of an sRGB colour, from the linear Rec. 709 luminance (what a camera shows).
 double srgbLuma(const Rgb& c);
 double srgbToLinear(double v);
@@ -90,16 +110,25 @@ TextureArt doorTexture(Rng& rng, int n, const Rgb& leaf);  ///< frame, leaf, han
 TextureArt windowTexture(Rng& rng, int n);               ///< frame, mullions, dark glass
 TextureArt signTexture(int n, int design);              ///< 0 speed limit, 1 warning, 2 info, 3 stop-like
 TextureArt whiteboardTexture(Rng& rng, int n);
+TextureArt toneTexture(Rng& rng, int n, double grey, double delta);  ///< grey shapes `delta` off a grey ground
+
+/// addMaterial's reflectivity for a material whose LiDAR reflectivity is its texture's luminance
+/// (times the base colour's): no extras.lidar_reflectivity is written (the loader's rule, scene.hpp).
+constexpr double kFromTexture = -1.0;
 
 /// Builds meshes, materials and candidate edges into a GeneratedScene.
 class SceneBuilder {
  public:
-  explicit SceneBuilder(GeneratedScene* out) : s_(out) {}
+  explicit SceneBuilder(GeneratedScene* out)
+      : s_(out), vary_(out->options.vary, out->options.seed, hashString(out->options.kind)) {}
+
+  /// The population variation of this scene (off unless SceneGeneratorOptions::vary).
+  Vary& vary() { return vary_; }
 
   int addTexture(TextureArt art);  ///< returns the texture index; art.edges kept for decals/tiles
   const std::vector<UvSegment>& textureEdges(int texture) const { return tex_edges_[static_cast<size_t>(texture)]; }
-  /// Material with a target mean LiDAR reflectivity: extras.lidar_reflectivity is set so that
-  /// reflectivity x texture luminance (the loader's rule, scene/material.cpp) averages to `reflectivity`.
+  /// Material with a mean LiDAR reflectivity (extras.lidar_reflectivity; a texture modulates around
+  /// it, scene/material.cpp), or kFromTexture. With variation on, the colour gets a tint of up to 10 %.
   int addMaterial(const std::string& name, const Rgb& color, int texture, double reflectivity,
                   bool retro = false);
 
@@ -134,6 +163,15 @@ class SceneBuilder {
               const Eigen::Vector3d& down, double w, double h, int material, double surface_luma, bool inner = true) {
     return decal(name, centre - 0.5 * w * right - 0.5 * h * down, w * right, h * down, material, surface_luma, inner);
   }
+  /// A painted strip on the ground (y = `y`) from (x0, f0) to (x1, f1), `width` across.
+  int groundLine(const std::string& name, double x0, double f0, double x1, double f1, double width, int material,
+                 double ground_luma, double y = 0.0);
+  /// Foliage: `cards` leaf cards (quads of about `card_m`, random orientation) scattered through the
+  /// ellipsoid at `centre` with semi-axes `radii`. The gaps between cards let a beam through, so a
+  /// LiDAR sees leaves and what lies behind in one footprint (mixed returns). No candidate edges:
+  /// a crown has no edge a calibration can use.
+  int foliage(const std::string& name, const Eigen::Vector3d& centre, const Eigen::Vector3d& radii, int cards,
+              double card_m, int material, Rng& rng);
   /// Luma the camera sees on a material (for decal contrast).
   double luma(int material) const { return s_->materials[static_cast<size_t>(material)].luminance; }
 
@@ -150,12 +188,15 @@ class SceneBuilder {
                        double contrast_scale);
 
   GeneratedScene* s_;
+  Vary vary_;
   std::vector<std::vector<UvSegment>> tex_edges_;
 };
 
-/// Sensor rig of the paper's kind (Livox Avia beside a 1280x1024 camera): the LiDAR at `position`
-/// looking along world -z, pitched by `pitch_deg` (negative = down); the camera 7.5 cm to its right,
-/// 3 cm below, 2 cm back, rotated by about one degree (fixed, documented values).
+/// The sensor rig (SceneGeneratorOptions::rig): the LiDAR at `position` raised by the rig's height
+/// offset, looking along world -z turned by `yaw_deg`, pitched by `pitch_deg` plus the rig's tilt
+/// offset (negative = down); the camera at the rig's offset and mounting rotation. Defaults: the
+/// paper's kind of rig, the camera 7.5 cm to the LiDAR's right, 3 cm below, 2 cm back, turned about
+/// one degree.
 void placeRig(GeneratedScene* s, const Eigen::Vector3d& position, double pitch_deg, double yaw_deg = 0.0);
 
 // Scene kinds (indoor.cpp, outdoor.cpp, special.cpp).
@@ -167,5 +208,9 @@ void buildStreet(SceneBuilder& b, Rng& rng, double size, int n);
 void buildOpen(SceneBuilder& b, Rng& rng, double size, int n);
 void buildDegenerate(SceneBuilder& b, Rng& rng, double size, int n);
 void buildBeam(SceneBuilder& b, Rng& rng, double size, int n);
+void buildLot(SceneBuilder& b, Rng& rng, double size, int n);          // lot.cpp
+void buildVegetation(SceneBuilder& b, Rng& rng, double size, int n);   // vegetation.cpp
+void buildLowTexture(SceneBuilder& b, Rng& rng, double size, int n);   // plain.cpp
+void buildLowContrast(SceneBuilder& b, Rng& rng, double size, int n);  // plain.cpp
 
 }  // namespace mfcalib::sim::gen

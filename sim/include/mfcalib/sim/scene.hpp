@@ -8,9 +8,10 @@
 //     node's frame is the LiDAR frame (x forward, y left, z up); the camera node follows glTF's camera
 //     convention (looks down -z, y up) and is converted to the computer-vision camera frame
 //     (z forward, y down) on load;
-//   - material extras: "lidar_reflectivity" in [0,1] (else derived from the base colour's luminance),
-//     "retroreflective": bool, "reflectivity_from_texture": bool (default true: the base colour
-//     texture modulates reflectivity, so paint makes intensity edges).
+//   - material extras: "lidar_reflectivity" in [0,1], the material's mean reflectivity (else the base
+//     colour x texel luminance), "retroreflective": bool, "reflectivity_from_texture": bool (default
+//     true: the base colour texture modulates reflectivity around that mean, texel luminance over the
+//     texture's mean luminance, so paint makes intensity edges).
 //   - primitives without a material get a neutral grey (linear 0.5), not glTF's white;
 //   - object ids: one per node that carries a mesh (1-based, in traversal order of the default scene).
 //

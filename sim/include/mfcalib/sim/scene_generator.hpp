@@ -29,15 +29,48 @@ struct SceneKindInfo {
   std::string name;         ///< "office", "corridor", ...
   std::string description;  ///< one line, for `mfcalib scene --list`
   std::string edge_mix;     ///< the edge mix the scene stresses (docs, --list)
+  bool bundled = false;     ///< one of the scenes in scenes/ (seed 1): Table 1's set
+  bool hopeless = false;    ///< no calibration can succeed (a calibrator must say "not converged")
+  /// Camera exposure the kind is meant for, relative to the renderer's default (a dim scene < 1).
+  double exposure_scale = 1.0;
+  /// Free space around the kind's rig position (metres along the LiDAR's axes, before the rig's
+  /// height offset): how far the camera may sit from the LiDAR and stay 0.3 m clear of the floor
+  /// and 0.15 m clear of walls and ceiling (scene_population.hpp clips the baseline to it).
+  double max_camera_lateral_m = 1.5;  ///< |y|
+  double max_camera_up_m = 1.5, max_camera_down_m = 1.2;  ///< +z / -z
+  double max_camera_back_m = 0.5, max_camera_forward_m = 0.5;  ///< -x / +x
 };
 /// All kinds, in a fixed order.
 const std::vector<SceneKindInfo>& sceneKinds();
+/// The kind of that name; throws mfcalib::Error listing the known kinds.
+const SceneKindInfo& sceneKind(const std::string& name);
+
+/// The sensor rig the kinds mount. The defaults are the paper's kind of rig (docs/scenes.md, "The
+/// rig"): a Livox Avia with a 1280 x 1024 industrial camera bolted beside it.
+struct GeneratorRig {
+  double height_offset_m = 0.0;   ///< added to the kind's rig height
+  double tilt_offset_deg = 0.0;   ///< added to the kind's pitch (positive = up)
+  Eigen::Vector3d camera_in_lidar_m = Eigen::Vector3d(-0.02, -0.075, -0.03);  ///< camera centre, LiDAR frame
+  /// Camera mounting rotation (rotation vector in camera axes, degrees) after the camera looks
+  /// along the LiDAR's x axis with its image x along the LiDAR's -y.
+  Eigen::Vector3d mount_rotation_deg = Eigen::Vector3d(0.8, -1.2, 0.5);
+  int image_width = 1280, image_height = 1024;  ///< pixels
+  /// Pinhole focal length, pixels: the glTF camera's yfov and the edge analysis's camera. A lens
+  /// with distortion gets its own focal from the simulate options (scene_population.hpp).
+  double camera_fx = 1100.0;
+  void check() const;
+};
 
 struct SceneGeneratorOptions {
   std::string kind = "office";
   std::uint64_t seed = 1;
   double size = 1.0;         ///< layout scale (room/street extent), 0.8-1.25; content stays within the sensor ranges
   int texture_size = 256;    ///< texels along a poster/sign/tile texture (64-1024); PNG-compressed in the glb
+  /// Population variation: also draw the materials (reflectivity, colour) and the layout values the
+  /// kind keeps fixed otherwise (room height, road width, ...), from a second random stream, so the
+  /// kind's own draws stay those of `seed`. Off for the bundled scenes.
+  bool vary = false;
+  GeneratorRig rig;
   void check() const;        ///< throws mfcalib::Error naming the bad option
 };
 
@@ -53,7 +86,9 @@ struct GenMaterial {
   std::string name;
   Eigen::Vector3d base_color = Eigen::Vector3d::Ones();  ///< linear RGB factor
   int texture = -1;                                      ///< index into GeneratedScene::textures
-  double lidar_reflectivity = 0.5;  ///< extras.lidar_reflectivity: reflectivity of a white texel (scene.hpp)
+  /// extras.lidar_reflectivity: the material's mean LiDAR reflectivity, the texture modulating
+  /// around it (scene.hpp). < 0: not written, so the loader takes the base colour x texel luminance.
+  double lidar_reflectivity = 0.5;
   bool retroreflective = false;
   bool reflectivity_from_texture = true;
   double luminance = 0.0;  ///< sRGB-encoded mean luminance the camera sees (for texture-edge contrast)
