@@ -2,6 +2,7 @@
 // the edge analysis on a hand-built scene with known answers, and the edge mix each kind claims.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -23,6 +24,9 @@ std::vector<std::uint8_t> readBytes(const fs::path& p) {
   return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+/// Seeds of the edge-mix claims: 1 and 2 as the kinds are, 3 with population variation.
+constexpr std::uint64_t kVariedSeed = 3;
+
 const SceneEdgeStats& statsFor(const std::string& kind, std::uint64_t seed) {
   static std::map<std::pair<std::string, std::uint64_t>, SceneEdgeStats> cache;
   auto key = std::make_pair(kind, seed);
@@ -31,6 +35,7 @@ const SceneEdgeStats& statsFor(const std::string& kind, std::uint64_t seed) {
     SceneGeneratorOptions o;
     o.kind = kind;
     o.seed = seed;
+    o.vary = seed == kVariedSeed;
     it = cache.emplace(key, analyzeEdges(generateScene(o))).first;
   }
   return it->second;
@@ -82,14 +87,16 @@ TEST(SceneGenerator, RigIsAnAviaBesideACamera) {
   EXPECT_LT(angle, 3.0);
 }
 
-TEST(SceneGenerator, LoadsThroughTheSimulatorWithTheSameRig) {
+TEST(SceneGenerator, EveryKindLoadsThroughTheSimulatorWithTheSameRig) {
   const fs::path dir = fs::path(testing::TempDir()) / "scenegen_load";
-  for (const char* kind : {"office", "street", "degenerate"}) {
+  for (const SceneKindInfo& k : sceneKinds()) {
+    const std::string kind = k.name;
     SCOPED_TRACE(kind);
     SceneGeneratorOptions o;
     o.kind = kind;
+    o.vary = !k.bundled;  // the new kinds as a population draws them
     const GeneratedScene g = generateScene(o);
-    const fs::path file = dir / (std::string(kind) + ".glb");
+    const fs::path file = dir / (kind + ".glb");
     const SceneWriteResult w = writeSceneGlb(g, file);
     Scene scene = Scene::load(file);
     ASSERT_TRUE(scene.rig().valid);
@@ -172,7 +179,7 @@ TEST(SceneGenerator, EdgeAnalysisOfAPole) {
 }
 
 TEST(SceneGenerator, EachKindHasTheEdgeMixItClaims) {
-  for (std::uint64_t seed : {1u, 2u}) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const SceneEdgeStats& office = statsFor("office", seed);
     EXPECT_GT(office.creaseLength(), 30.0);
@@ -213,7 +220,96 @@ TEST(SceneGenerator, EachKindHasTheEdgeMixItClaims) {
     const SceneEdgeStats& beam = statsFor("beam", seed);
     EXPECT_GT(beam.silhouette.length_m, 10.0);
     EXPECT_EQ(beam.constrained_dof, 6);
+
+    // lot: ground paint first, far poles second, hardly a crease.
+    const SceneEdgeStats& lot = statsFor("lot", seed);
+    EXPECT_GT(lot.texture.length_m, 0.5 * lot.totalLength());
+    EXPECT_GT(lot.silhouette.length_m, 50.0);
+    EXPECT_LT(lot.creaseLength(), 0.03 * lot.totalLength());
+    EXPECT_EQ(lot.constrained_dof, 6);
+
+    // vegetation: silhouettes in front of foliage.
+    const SceneEdgeStats& vegetation = statsFor("vegetation", seed);
+    EXPECT_GT(vegetation.silhouette.length_m, 0.7 * vegetation.totalLength());
+    EXPECT_LT(vegetation.creaseLength(), 0.1 * vegetation.totalLength());
+    EXPECT_EQ(vegetation.constrained_dof, 6);
+
+    // low_texture: no texture edge at all and few edges overall, yet 6 constrained directions.
+    const SceneEdgeStats& low_texture = statsFor("low_texture", seed);
+    EXPECT_EQ(low_texture.texture.edges, 0u);
+    EXPECT_LT(low_texture.totalLength(), 0.75 * office.totalLength());
+    EXPECT_GT(low_texture.creaseLength(), 15.0);
+    EXPECT_EQ(low_texture.constrained_dof, 6);
+
+    // low_contrast: texture edges are a minority, and weak (checked on the candidates below).
+    const SceneEdgeStats& low_contrast = statsFor("low_contrast", seed);
+    EXPECT_LT(low_contrast.texture.length_m, 0.35 * low_contrast.totalLength());
+    EXPECT_GT(low_contrast.creaseLength(), 15.0);
+    EXPECT_EQ(low_contrast.constrained_dof, 6);
   }
+}
+
+TEST(SceneGenerator, LowContrastStepsAreSmallInBothSensors) {
+  for (bool vary : {false, true}) {
+    SceneGeneratorOptions o;
+    o.kind = "low_contrast";
+    o.vary = vary;
+    const GeneratedScene s = generateScene(o);
+    double max_contrast = 0.0, lo = 1.0, hi = 0.0;
+    for (const FeatureEdge& e : s.edges)
+      if (e.kind == FeatureEdge::Kind::kTexture) max_contrast = std::max(max_contrast, e.contrast);
+    for (const GenMaterial& m : s.materials) {
+      lo = std::min(lo, m.lidar_reflectivity);
+      hi = std::max(hi, m.lidar_reflectivity);
+    }
+    EXPECT_GT(max_contrast, 0.05);
+    EXPECT_LT(max_contrast, 0.2);  // other kinds' paint: 0.5-0.9
+    EXPECT_GT(lo, 0.0);
+    EXPECT_LT(hi / lo, 1.4);       // every surface within -15 % / +25 % of one reflectivity
+  }
+  EXPECT_LT(sceneKind("low_contrast").exposure_scale, 0.5);
+}
+
+TEST(SceneGenerator, VegetationIsMostlyFoliage) {
+  // Leaf cards hold most triangles, and they carry no candidate edge.
+  SceneGeneratorOptions o;
+  o.kind = "vegetation";
+  const GeneratedScene s = generateScene(o);
+  std::size_t leaf_tris = 0;
+  std::vector<bool> leafy(s.meshes.size(), false);
+  for (size_t i = 0; i < s.meshes.size(); ++i)
+    if (s.meshes[i].name == "tree_crown" || s.meshes[i].name == "bush") {
+      leafy[i] = true;
+      leaf_tris += s.meshes[i].indices.size() / 3;
+    }
+  EXPECT_GT(leaf_tris, s.triangleCount() / 2);
+  for (const FeatureEdge& e : s.edges) EXPECT_FALSE(leafy[static_cast<size_t>(e.mesh)]);
+}
+
+TEST(SceneGenerator, VariationChangesMaterialsAndKeepsTheBaseDraws) {
+  // Variation draws from its own stream: the street's sign posts (base draws) stay where they
+  // were, while the asphalt gets an authored reflectivity and the road another width.
+  SceneGeneratorOptions a;
+  a.kind = "street";
+  SceneGeneratorOptions b = a;
+  b.vary = true;
+  const GeneratedScene sa = generateScene(a), sb = generateScene(b);
+  auto material = [](const GeneratedScene& s, const std::string& name) {
+    for (const GenMaterial& m : s.materials)
+      if (m.name == name) return m;
+    throw Error("no material " + name);
+  };
+  EXPECT_LT(material(sa, "asphalt").lidar_reflectivity, 0.0);  // its texture's luminance
+  EXPECT_GE(material(sb, "asphalt").lidar_reflectivity, 0.03);
+  EXPECT_LE(material(sb, "asphalt").lidar_reflectivity, 0.15);
+  auto heights = [](const GeneratedScene& s) {
+    std::vector<float> h;
+    for (const GenMesh& m : s.meshes)
+      if (m.name == "sign_pole") h.push_back(m.positions.front().y());
+    return h;
+  };
+  EXPECT_FALSE(heights(sa).empty());
+  EXPECT_EQ(heights(sa), heights(sb));
 }
 
 TEST(SceneGenerator, BeamSilhouettesAreHorizontal) {

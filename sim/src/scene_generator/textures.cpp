@@ -202,10 +202,11 @@ TextureArt toneTexture(Rng& rng, int n, double grey, double delta) {
   auto tone = [&](double sign) { const double g = std::clamp(grey + sign * delta, 0.0, 1.0); return Rgb(g, g, g); };
   Canvas c(n, n, {grey, grey, grey});
   c.rect(0.0, 0.0, 1.0, rng.uniform(0.12, 0.2), tone(rng.chance(0.5) ? 1.0 : -1.0));
+  // One tone for all shapes, so where two overlap there is no step of twice delta.
+  const Rgb col = tone(rng.chance(0.5) ? 1.0 : -1.0);
   const int shapes = rng.integer(2, 4);
   for (int i = 0; i < shapes; ++i) {
     const double cu = rng.uniform(0.25, 0.75), cv = rng.uniform(0.4, 0.75), r = rng.uniform(0.1, 0.2);
-    const Rgb col = tone(rng.chance(0.5) ? 1.0 : -1.0);
     if (rng.chance(0.5)) c.rect(cu - r, cv - 0.7 * r, cu + r, cv + 0.7 * r, col);
     else c.circle(cu, cv, r, col);
   }
