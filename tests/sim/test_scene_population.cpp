@@ -12,6 +12,7 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
+#include "mfcalib/sim/scene.hpp"
 #include "mfcalib/sim/scene_population.hpp"
 
 using namespace mfcalib;
@@ -177,11 +178,47 @@ TEST(Population, EveryLensIsValidAndHasTheDrawnField) {
         }
 }
 
+TEST(Population, CameraSitsInFreeSpace) {
+  // The baseline's clip to the kind's free space: no camera inside or against a wall, floor,
+  // ceiling or object (12 cm clear in 26 directions), and nothing between it and the LiDAR.
+  const auto dir = std::filesystem::temp_directory_path() / ("mfcalib_population_free_" + std::to_string(::getpid()));
+  for (size_t i = 0; i < 80; ++i) {
+    PopulationMember m = members()[i];
+    SCOPED_TRACE(m.toJson());
+    m.scene.texture_size = 64;  // geometry is what counts here
+    writeSceneGlb(generateMember(m), dir / "s.glb");
+    const Scene s = Scene::load(dir / "s.glb");
+    const Eigen::Vector3f c = s.rig().T_world_camera.translation().cast<float>();
+    const Eigen::Vector3f l = s.rig().T_world_lidar.translation().cast<float>();
+    for (int k = 0; k < 27; ++k) {
+      const Eigen::Vector3f d(static_cast<float>(k % 3 - 1), static_cast<float>((k / 3) % 3 - 1),
+                              static_cast<float>(k / 9 - 1));
+      if (k == 13) continue;  // (0, 0, 0)
+      Ray r;
+      r.origin = c;
+      r.direction = d.normalized();
+      Hit h;
+      s.intersect(&r, &h, 1);
+      EXPECT_TRUE(!h.hit || h.distance > 0.12f) << "direction " << k;
+    }
+    Ray r;
+    r.origin = l;
+    r.direction = (c - l).normalized();
+    r.tfar = (c - l).norm();
+    bool blocked = true;
+    s.occluded(&r, &blocked, 1);
+    EXPECT_FALSE(blocked);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Population, MemberSurvivesJson) {
   for (size_t i = 0; i < 20; ++i) {
     const PopulationMember& m = members()[i];
     EXPECT_EQ(PopulationMember::fromJson(m.toJson()).toJson(), m.toJson());
   }
+  const PopulationMember big = drawMember(PopulationOptions{}, seedFromString("a string"));  // a 64-bit seed
+  EXPECT_EQ(PopulationMember::fromJson(big.toJson()).seed, big.seed);
   const std::string good = members()[0].toJson();
   auto error = [](const std::string& text) {
     try {
