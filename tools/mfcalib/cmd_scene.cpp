@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include "command.hpp"
 #include "mfcalib/core/atomic_file.hpp"
@@ -26,6 +27,7 @@ struct SceneFlags {
   bool list = false, all = false, bundled = false, edges = false;
   std::string edges_json;
   mfcalib::cli::PopulationFlags population;
+  std::vector<CLI::Option*> member_owned;  ///< flags a population member sets itself
 };
 
 void report(const SceneFlags& f, const mfcalib::sim::GeneratedScene& scene, bool quiet) {
@@ -56,6 +58,9 @@ void writeOne(const SceneFlags& f, const mfcalib::sim::SceneGeneratorOptions& o,
 int showMember(const SceneFlags& f, bool quiet) {
   if (!f.kind.empty() || f.all || f.bundled)
     throw Error("a population member names its own kind: give no KIND, --all or --bundled", ExitCode::kUsage);
+  for (const CLI::Option* opt : f.member_owned)
+    if (opt->count() > 0)
+      throw Error(opt->get_name() + " is set by the population member; leave it out", ExitCode::kUsage);
   const mfcalib::sim::PopulationMember m = f.population.member();
   std::cout << m.toJson() << std::flush;
   if (f.output.empty() && !f.edges && f.edges_json.empty()) return 0;
@@ -73,11 +78,12 @@ mfcalib::cli::RunFn setupScene(CLI::App& sub, const mfcalib::cli::CommonFlags& c
   auto f = std::make_shared<SceneFlags>();
   sub.add_option("kind", f->kind, "Scene kind (see --list)");
   sub.add_option("-o,--output", f->output, "Output .glb file (with --all: a folder, one KIND.glb each)");
-  sub.add_option("--seed", f->options.seed, "Random seed: another seed, another arrangement of the same kind")
-      ->capture_default_str();
-  sub.add_option("--size", f->options.size, "Layout scale, 0.8-1.25 (room/street extent)")->capture_default_str();
-  sub.add_option("--texture-size", f->options.texture_size, "Texels along posters, signs and tiles (64-1024)")
-      ->capture_default_str();
+  f->member_owned = {
+      sub.add_option("--seed", f->options.seed, "Random seed: another seed, another arrangement of the same kind")
+          ->capture_default_str(),
+      sub.add_option("--size", f->options.size, "Layout scale, 0.8-1.25 (room/street extent)")->capture_default_str(),
+      sub.add_option("--texture-size", f->options.texture_size, "Texels along posters, signs and tiles (64-1024)")
+          ->capture_default_str()};
   sub.add_flag("--list", f->list, "List the kinds with a one-line description");
   sub.add_flag("--all", f->all, "Write every kind into the folder given by -o");
   sub.add_flag("--bundled", f->bundled, "Write the bundled kinds (scenes/, seed 1 by default) into the folder -o");
