@@ -168,3 +168,30 @@ TEST(Calibrator, DivergenceIsReported) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.failure, FailureReason::kDiverged) << r.reason;
 }
+
+// The reported 1-sigma is the Hessian's and the jackknife's together, and the translation's
+// includes the lever arm of the rotation (t - t_true = rho - [t]x w for the left perturbation).
+TEST(Calibrator, ReportedSigmaAddsTheJackknifeAndTheLeverArm) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
+  const CalibrationResult r = calibrate(views, applyPerturbation(T_true, makePerturbation(5.0, 0.10, 2)), fastOptions());
+  ASSERT_TRUE(r.converged) << r.reason;
+  const Matrix6d C = r.covariance + r.covariance_jackknife;
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(r.reported_sigma_rotation_deg[a], std::sqrt(C(a, a)) * 180.0 / M_PI, 1e-12);
+    EXPECT_GE(r.reported_sigma_rotation_deg[a], r.sigma_rotation_deg[a]);
+  }
+  // Translation: the same propagation written out for x: t - t_true = rho - t x w, row x.
+  const Eigen::Vector3d t = r.T_camera_lidar.translation();
+  Eigen::Matrix<double, 1, 6> Jx = Eigen::Matrix<double, 1, 6>::Zero();
+  Jx(0, 1) = -t.z();  // -(t x w)_x = -(t_y w_z - t_z w_y)
+  Jx(0, 2) = t.y();
+  Jx(0, 3) = 1.0;
+  EXPECT_NEAR(r.reported_sigma_translation_cm[0], std::sqrt((Jx * C * Jx.transpose())(0, 0)) * 100.0, 1e-9);
+  // A run that stops before its verdict reports none.
+  CalibratorOptions o = fastOptions();
+  o.fine.max_jump_rotation_deg = 0.5;
+  const CalibrationResult d = calibrate(views, applyPerturbation(T_true, makePerturbation(5.0, 0.05, 9)), o);
+  ASSERT_FALSE(d.converged);
+  EXPECT_EQ(d.reported_sigma_translation_cm.norm(), 0.0);
+}

@@ -207,6 +207,10 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
           r.matches[k] = static_cast<int>(res.per_type[k].matches);
         }
         fillErrors(T0, res.T_camera_lidar, p.T_gt, &r);
+        for (int a = 0; a < 3; ++a) {
+          r.sigma[static_cast<std::size_t>(a)] = res.reported_sigma_rotation_deg[a];
+          r.sigma[static_cast<std::size_t>(3 + a)] = res.reported_sigma_translation_cm[a];
+        }
         r.converged = res.converged && r.rotation_deg <= plan.max_rotation_deg &&
                       r.translation_cm <= plan.max_translation_cm;
       } catch (const Error& e) {

@@ -37,7 +37,7 @@ std::string csvHeader() {
   return "study,scene,lidar_model,integration_s,config,trial,seed,perturb_deg,perturb_cm,ran,calibrator_converged,"
          "converged,initial_rotation_deg,initial_translation_cm,rotation_deg,translation_cm,d_rx_deg,d_ry_deg,"
          "d_rz_deg,d_tx_cm,d_ty_cm,d_tz_cm,edges_dc,edges_dd,edges_int,matches_dc,matches_dd,matches_int,"
-         "iterations,time_s,reason\n";
+         "iterations,time_s,s_rx_deg,s_ry_deg,s_rz_deg,s_tx_cm,s_ty_cm,s_tz_cm,reason\n";
 }
 
 namespace {
@@ -59,7 +59,9 @@ std::string toCsvRow(const TrialRecord& r) {
   for (double d : r.delta) os << ',' << d;
   for (int e : r.edge_points) os << ',' << e;
   for (int m : r.matches) os << ',' << m;
-  os << ',' << r.iterations << ',' << r.time_s << ',' << csvQuote(r.reason) << '\n';
+  os << ',' << r.iterations << ',' << r.time_s;
+  for (double v : r.sigma) os << ',' << v;
+  os << ',' << csvQuote(r.reason) << '\n';
   return os.str();
 }
 
@@ -83,6 +85,7 @@ std::string toJsonLine(const TrialRecord& r) {
             {"rotation_deg", r.rotation_deg},
             {"translation_cm", r.translation_cm},
             {"delta", r.delta},
+            {"sigma", r.sigma},
             {"edge_points", r.edge_points},
             {"matches", r.matches},
             {"iterations", r.iterations},
@@ -113,6 +116,7 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.rotation_deg = j.at("rotation_deg").get<double>();
     r.translation_cm = j.at("translation_cm").get<double>();
     r.delta = j.at("delta").get<std::array<double, 6>>();
+    if (j.contains("sigma")) r.sigma = j.at("sigma").get<std::array<double, 6>>();
     r.edge_points = j.at("edge_points").get<std::array<int, 3>>();
     r.matches = j.at("matches").get<std::array<int, 3>>();
     r.iterations = j.at("iterations").get<int>();

@@ -39,6 +39,9 @@ struct TrialRecord {
   double rotation_deg = 0, translation_cm = 0;  ///< final error against ground truth
   /// Final minus ground truth in the camera frame: rx ry rz (deg, small-angle tangent), tx ty tz (cm).
   std::array<double, 6> delta{};
+  /// The calibrator's reported 1-sigma on the same axes (CalibrationResult::reported_sigma_*); zero
+  /// when it reported none (a run that stopped before its verdict).
+  std::array<double, 6> sigma{};
   std::array<int, 3> edge_points{};  ///< per edge type: depth-continuous, depth-discontinuous, intensity
   std::array<int, 3> matches{};
   int iterations = 0;

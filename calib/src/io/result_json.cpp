@@ -81,6 +81,8 @@ std::string resultToJson(const CalibrationResult& r) {
                      {"sigma_translation_cm", vec3(r.sigma_translation_cm)},
                      {"jackknife_sigma_rotation_deg", vec3(r.jackknife_sigma_rotation_deg)},
                      {"jackknife_sigma_translation_cm", vec3(r.jackknife_sigma_translation_cm)},
+                     {"reported_sigma_rotation_deg", vec3(r.reported_sigma_rotation_deg)},
+                     {"reported_sigma_translation_cm", vec3(r.reported_sigma_translation_cm)},
                      {"worst_direction_ratio", r.worst_direction_ratio}};
   json weak = json::array();
   for (const auto& w : r.weakly_determined)

@@ -51,6 +51,12 @@ struct CalibrationResult {
   Matrix6d covariance_jackknife = Matrix6d::Zero();
   Eigen::Vector3d jackknife_sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d jackknife_sigma_translation_cm = Eigen::Vector3d::Zero();
+  /// The uncertainty the result reports, per camera axis: Hessian plus jackknife covariance (what
+  /// the verdict bounds), of the rotation and of the translation's difference from the truth
+  /// (t - t_true, which a rotation error also moves by w x t). A 1-sigma: about 95 % of results lie
+  /// within twice it of the truth on each axis when the model holds (docs/validation.md measures it).
+  Eigen::Vector3d reported_sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reported_sigma_translation_cm = Eigen::Vector3d::Zero();
   double worst_direction_ratio = 0.0;  ///< largest 1-sigma / bound over all pose directions (> 1: unconstrained)
   Vector6d worst_direction = Vector6d::Zero();  ///< that direction (unit, in bound-scaled tangent units)
   std::vector<WeakDirection> weakly_determined;  ///< accepted weak directions (converged runs only)
