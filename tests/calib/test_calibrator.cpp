@@ -184,8 +184,8 @@ TEST(Calibrator, ReportedSigmaAddsTheJackknifeAndTheLeverArm) {
   // Translation: the same propagation written out for x: t - t_true = rho - t x w, row x.
   const Eigen::Vector3d t = r.T_camera_lidar.translation();
   Eigen::Matrix<double, 1, 6> Jx = Eigen::Matrix<double, 1, 6>::Zero();
-  Jx(0, 1) = -t.z();  // -(t x w)_x = -(t_y w_z - t_z w_y)
-  Jx(0, 2) = t.y();
+  Jx(0, 1) = t.z();  // -(t x w)_x = -(t_y w_z - t_z w_y)
+  Jx(0, 2) = -t.y();
   Jx(0, 3) = 1.0;
   EXPECT_NEAR(r.reported_sigma_translation_cm[0], std::sqrt((Jx * C * Jx.transpose())(0, 0)) * 100.0, 1e-9);
   // A run that stops before its verdict reports none.
