@@ -1,11 +1,16 @@
 // mfcalib info: what a capture holds (points, fields, image, camera model, extrinsics) and what
-// looks wrong with it. Thin: flags -> CaptureManifest -> loadCapture() -> formatCaptureSummary().
+// looks wrong with it, or what a bag holds (topics, types, counts, durations). Thin: flags ->
+// CaptureManifest -> loadCapture() -> formatCaptureSummary(), or openBag() -> formatBagInfo().
 #include <iostream>
 #include <memory>
 
 #include "command.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
+#ifdef MFCALIB_HAVE_IMPORT
+#include "import/bag.hpp"
+#include "import/bag_import.hpp"
+#endif
 
 namespace {
 
@@ -37,7 +42,7 @@ mfcalib::CaptureManifest manifestFromFlags(const InfoFlags& f) {
 
 mfcalib::cli::RunFn setupInfo(CLI::App& sub, const mfcalib::cli::CommonFlags&) {
   auto f = std::make_shared<InfoFlags>();
-  sub.add_option("capture", f->capture_dir, "Capture folder holding capture.yaml (or the capture.yaml itself)");
+  sub.add_option("capture", f->capture_dir, "Capture folder holding capture.yaml (or the capture.yaml itself), or a bag");
   sub.add_option("--cloud", f->cloud, "Point cloud (PCD, PLY, KITTI .bin), for a folder without capture.yaml");
   sub.add_option("--image", f->image, "Camera image");
   sub.add_option("--camera", f->camera, "Camera intrinsics (ROS, OpenCV, Kalibr, KITTI, OpenCalib, mfcalib)");
@@ -45,6 +50,13 @@ mfcalib::cli::RunFn setupInfo(CLI::App& sub, const mfcalib::cli::CommonFlags&) {
   sub.add_option("--lidar-model", f->lidar_model, "LiDAR model name from the built-in table, e.g. avia");
   sub.add_flag("--json", f->json, "Print the summary as JSON");
   return [f]() {
+#ifdef MFCALIB_HAVE_IMPORT
+    if (!f->capture_dir.empty() && mfcalib::bag::looksLikeBag(f->capture_dir)) {
+      const auto bag = mfcalib::bag::openBag(f->capture_dir);
+      std::cout << (f->json ? mfcalib::bag::bagInfoJson(*bag) : mfcalib::bag::formatBagInfo(*bag));
+      return 0;
+    }
+#endif
     const mfcalib::Capture capture = mfcalib::loadCapture(manifestFromFlags(*f));
     std::cout << (f->json ? mfcalib::captureSummaryJson(capture) : mfcalib::formatCaptureSummary(capture));
     return 0;
