@@ -15,7 +15,7 @@ foreach(lib ${_mfcalib_rosbag_libs})
   list(APPEND _mfcalib_rosbag_paths ${MFCALIB_ROSBAG_LIB_${lib}})
 endforeach()
 if(_mfcalib_rosbag_ok AND MFCALIB_ROSLZ4_INCLUDE_DIR AND BZIP2_FOUND)
-  add_library(mfcalib::rosbag_storage INTERFACE IMPORTED)
+  add_library(mfcalib::rosbag_storage INTERFACE IMPORTED GLOBAL)
   # Debian nests the ROS 2 helper headers rosbag/bag.h includes one folder deep (pluginlib/pluginlib/...).
   set(_mfcalib_rosbag_includes ${MFCALIB_ROSBAG_INCLUDE_DIR})
   foreach(sub pluginlib class_loader rcpputils rcutils ament_index_cpp)

@@ -32,3 +32,19 @@ if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
   # Bad-input corpus, determinism, hopeless cases, atomic outputs (docs/reliability.md).
   mfcalib_add_tests(hardening mfcalib::sim mfcalib::calib TBB::tbb ${OpenCV_LIBS})
 endif()
+
+# Bags written by the tests themselves (docs/ros-bags.md). ROS 1 bags are written with
+# rosbag_storage and Debian's generated sensor_msgs types (libsensor-msgs-dev).
+if(TARGET mfcalib_import AND TARGET mfcalib_sim AND TARGET mfcalib_calib)
+  set(MFCALIB_IMPORT_TEST_LIBS mfcalib::import mfcalib::sim mfcalib::calib ${OpenCV_LIBS})
+  find_path(MFCALIB_SENSOR_MSGS_INCLUDE_DIR sensor_msgs/PointCloud2.h)
+  if(TARGET mfcalib::rosbag_storage AND MFCALIB_SENSOR_MSGS_INCLUDE_DIR)
+    add_library(mfcalib_test_rosbag INTERFACE)
+    target_link_libraries(mfcalib_test_rosbag INTERFACE mfcalib::rosbag_storage)
+    target_compile_definitions(mfcalib_test_rosbag INTERFACE MFCALIB_HAVE_ROSBAG=1)
+    list(APPEND MFCALIB_IMPORT_TEST_LIBS mfcalib_test_rosbag)
+  else()
+    message(STATUS "ROS 1 bag tests off (librosbag-storage-dev and libsensor-msgs-dev are needed)")
+  endif()
+  mfcalib_add_tests(import ${MFCALIB_IMPORT_TEST_LIBS})
+endif()

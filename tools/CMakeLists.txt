@@ -24,8 +24,8 @@ if(SQLite3_FOUND)
   add_library(mfcalib::import ALIAS mfcalib_import)
   target_include_directories(mfcalib_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mfcalib_import
-    PUBLIC mfcalib::core
-    PRIVATE ${OpenCV_LIBS} SQLite::SQLite3 nlohmann_json::nlohmann_json yaml-cpp)
+    PUBLIC mfcalib::core SQLite::SQLite3
+    PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp)
   target_include_directories(mfcalib_import SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   if(TARGET mfcalib::rosbag_storage)
     target_link_libraries(mfcalib_import PRIVATE mfcalib::rosbag_storage)

@@ -37,10 +37,12 @@ cv::Mat toFloat(const ImageMessage& m, const fs::path& bag, const std::string& t
   return f;
 }
 
+// Single-channel float32, what phaseCorrelate and cvtColor take.
 cv::Mat grey(const cv::Mat& f) {
-  cv::Mat g;
-  if (f.channels() == 1) g = f;
-  else cv::cvtColor(f, g, cv::COLOR_RGB2GRAY);
+  cv::Mat f32, g;
+  f.convertTo(f32, CV_MAKETYPE(CV_32F, f.channels()));
+  if (f32.channels() == 1) return f32;
+  cv::cvtColor(f32, g, cv::COLOR_RGB2GRAY);
   return g;
 }
 
