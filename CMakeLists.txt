@@ -32,6 +32,14 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree)
 # OpenCV: Canny and KD-trees in calib/, and the reference for the camera-model tests.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 
+# Python: the mfcalib module (tools/python), the report's figures (matplotlib) and their tests.
+# Debian's python3-* packages install for /usr/bin/python3, which a pyenv or venv python on PATH
+# would not see: that one is taken unless Python3_EXECUTABLE is given.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.9 COMPONENTS Interpreter OPTIONAL_COMPONENTS Development.Module)
+
 add_subdirectory(core)
 if(MFCALIB_BUILD_SIM)
   find_package(embree 3 REQUIRED)

@@ -9,6 +9,14 @@ if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
     PUBLIC mfcalib::core mfcalib::sim mfcalib::calib
     PRIVATE ${OpenCV_LIBS} TBB::tbb nlohmann_json::nlohmann_json yaml-cpp)
   target_include_directories(mfcalib_validate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  # The report's figures: matplotlib through the Python package's plotter (validate/figures.hpp).
+  set(MFCALIB_PLOTTER_PYTHON "${Python3_EXECUTABLE}")
+  if(NOT MFCALIB_PLOTTER_PYTHON)
+    set(MFCALIB_PLOTTER_PYTHON python3)
+  endif()
+  target_compile_definitions(mfcalib_validate PRIVATE
+    MFCALIB_PYTHON_EXECUTABLE="${MFCALIB_PLOTTER_PYTHON}"
+    MFCALIB_PLOTTER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/python/mfcalib/plots.py")
   mfcalib_set_warnings(mfcalib_validate)
 endif()
 

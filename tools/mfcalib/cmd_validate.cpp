@@ -44,13 +44,16 @@ std::vector<std::string> bundledScenes(const fs::path& dir) {
 }
 
 void finish(const fs::path& out, const std::vector<mfcalib::validate::TrialRecord>& records,
-            const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra) {
+            const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra,
+            const std::vector<mfcalib::validate::FigureSpec>& extra_figures) {
   using namespace mfcalib::validate;
   ReportContext ctx;
   ctx.command = command;
   ctx.configuration = planToJson(plan);
   ctx.extra_markdown = extra;
+  ctx.extra_figures = extra_figures;
   const ReportSummary s = writeReport(out, orderLikePlan(records, plan), plan, ctx);
+  if (!s.figures_drawn) std::cerr << "mfcalib: warning: figures not drawn: " << s.figures_note << " (the report is complete without them)\n";
   std::cout << s.trials << " trials, " << s.ran << " ran, " << s.converged << " converged; report: "
             << (out / "report.md").string() << "\n";
 }
@@ -92,8 +95,9 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
               << (out / "trials.jsonl").string() << "; combine the shards with `mfcalib merge`\n";
     return 0;
   }
-  const std::string extra = plan.beam_study ? beamSection(plan, ro, out) : "";
-  finish(out, records, plan, f.command_line, extra);
+  std::vector<FigureSpec> figures;
+  const std::string extra = plan.beam_study ? beamSection(plan, ro, out, &figures) : "";
+  finish(out, records, plan, f.command_line, extra, figures);
   return 0;
 }
 
@@ -173,7 +177,7 @@ mfcalib::cli::RunFn setupMerge(CLI::App& sub, const mfcalib::cli::CommonFlags&) 
       throw Error("merge: the shards hold " + std::to_string(records.size()) + " trials, the plan has " +
                   std::to_string(expected) + " (a shard is missing or incomplete)");
     writeTextAtomic(fs::path(f->output) / "plan.json", plan_text);
-    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "");
+    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {});
     return 0;
   };
 }

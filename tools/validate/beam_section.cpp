@@ -14,7 +14,8 @@
 
 namespace mfcalib::validate {
 
-std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options, const std::filesystem::path& out) {
+std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options, const std::filesystem::path& out,
+                        std::vector<FigureSpec>* figures) {
   std::ostringstream md;
   md << "## Beam-bias study: inflation offset, measured vs predicted\n\n"
      << "Measured: for each inflation point (simulator label 1), the perpendicular angular distance between its "
@@ -67,9 +68,14 @@ std::string beamSection(const ValidationPlan& plan, const RunnerOptions& options
            << 100.0 * study.target_ratio_error << "%.\n\n"
            << beamBinsMarkdown(r) << "\n";
         if (!r.bins.empty()) {
-          const std::string png = "beam_" + scene + "_" + model + ".png";
-          writeBeamPlot(out / png, r, "Inflation offset: " + scene + " (" + model + ")");
-          md << "![inflation offset](" << png << ")\n\n";
+          FigureSpec f;
+          f.kind = "beam";
+          f.title = "Inflation offset: " + scene + " (" + model + ")";
+          f.data = "beam_bins_" + scene + "_" + model + ".csv";
+          f.output = "beam_" + scene + "_" + model + ".png";
+          writeTextAtomic(out / f.data, beamBinsCsv(r));
+          figures->push_back(f);
+          md << "![inflation offset](" << f.output << ")\n\n";
           const std::string csv = "beam_samples_" + scene + "_" + model + ".csv";
           writeTextAtomic(out / csv, beamSamplesCsv(r, s.objectNames()));
           md << "Per-sample offsets: [" << csv << "](" << csv << ").\n\n";

@@ -12,7 +12,6 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/sim/echo.hpp"
 #include "validate/beam_surfaces.hpp"
-#include "validate/plot.hpp"
 
 namespace mfcalib::validate {
 
@@ -321,39 +320,18 @@ std::string beamSamplesCsv(const BeamStudyResult& r, const std::vector<std::stri
   return os.str();
 }
 
-void writeBeamPlot(const std::filesystem::path& file, const BeamStudyResult& r, const std::string& title) {
-  std::map<double, std::pair<PlotSeries, PlotSeries>> by_angle;
-  int k = 0;
+std::string beamBinsCsv(const BeamStudyResult& r) {
+  std::ostringstream os;
+  os << "angle_lo_deg,angle_hi_deg,range_lo_m,range_hi_m,points,weighted,measured_m,measured_se_m,predicted_m,ratio,ratio_se,"
+        "measured_quantile_m,predicted_quantile_m\n";
+  char buf[320];
   for (const auto& b : r.bins) {
-    auto it = by_angle.find(b.angle_lo_deg);
-    if (it == by_angle.end()) {
-      char name[64];
-      std::snprintf(name, sizeof(name), "%.0f-%.0f deg", b.angle_lo_deg, b.angle_hi_deg);
-      PlotSeries m, p;
-      m.name = std::string("measured ") + name;
-      p.name = std::string("predicted ") + name;
-      m.color = p.color = paletteColor(k++);
-      m.line = false;
-      p.markers = false;
-      it = by_angle.emplace(b.angle_lo_deg, std::make_pair(m, p)).first;
-    }
-    const double mid = 0.5 * (b.range_lo_m + b.range_hi_m);
-    it->second.first.x.push_back(mid);
-    it->second.first.y.push_back(1000 * b.measured_m);
-    it->second.second.x.push_back(mid);
-    it->second.second.y.push_back(1000 * b.predicted_m);
+    std::snprintf(buf, sizeof(buf), "%.6g,%.6g,%.6g,%.6g,%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", b.angle_lo_deg, b.angle_hi_deg,
+                  b.range_lo_m, b.range_hi_m, b.points, b.weighted ? 1 : 0, b.measured_m, b.measured_se_m, b.predicted_m, b.ratio(),
+                  b.ratioSe(), b.measured_quantile_m, b.predicted_quantile_m);
+    os << buf;
   }
-  std::vector<PlotSeries> series;
-  for (auto& [a, pair] : by_angle) {
-    series.push_back(pair.first);
-    series.push_back(pair.second);
-  }
-  PlotOptions o;
-  o.title = title;
-  o.x_label = "range [m]";
-  o.y_label = "inflation offset [mm]";
-  o.y_min = 0;
-  writeLinePlot(file, series, o);
+  return os.str();
 }
 
 }  // namespace mfcalib::validate

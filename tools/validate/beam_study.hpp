@@ -120,7 +120,8 @@ std::string beamBinsMarkdown(const BeamStudyResult& r);
 /// the surfaces the prediction used), so the study can be re-binned and re-plotted.
 /// `object_names` (the scene's, indexed by object id) adds each sample's object name.
 std::string beamSamplesCsv(const BeamStudyResult& r, const std::vector<std::string>& object_names = {});
-/// Plot: measured and predicted offset against range, one series pair per orientation bin.
-void writeBeamPlot(const std::filesystem::path& file, const BeamStudyResult& r, const std::string& title);
+/// One CSV row per bin (the table's columns, in metres): what the report's figure of measured
+/// against predicted offset is drawn from (figures.hpp).
+std::string beamBinsCsv(const BeamStudyResult& r);
 
 }  // namespace mfcalib::validate

@@ -8,7 +8,6 @@
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
-#include "validate/plot.hpp"
 #include "validate/table.hpp"
 
 namespace mfcalib::validate {
@@ -43,54 +42,13 @@ std::vector<TrialRecord> ofStudy(const std::vector<TrialRecord>& records, const 
   return out;
 }
 
-// The paper's Fig. 8: converged extrinsics per axis, nominal part removed, one strip per scene.
-void writeExtrinsicStrips(const fs::path& file, const std::vector<TrialRecord>& recs, const std::string& title) {
-  std::vector<std::string> scenes;
-  for (const auto& r : recs)
-    if (std::find(scenes.begin(), scenes.end(), r.spec.scene) == scenes.end()) scenes.push_back(r.spec.scene);
-  static const char* names[6] = {"rx [deg]", "ry [deg]", "rz [deg]", "tx [cm]", "ty [cm]", "tz [cm]"};
-  std::vector<StripPanel> panels(6);
-  for (int a = 0; a < 6; ++a) {
-    panels[a].title = names[a];
-    panels[a].values.assign(scenes.size(), {});
-  }
-  for (const auto& r : recs) {
-    if (!r.converged) continue;
-    const size_t s = std::find(scenes.begin(), scenes.end(), r.spec.scene) - scenes.begin();
-    for (int a = 0; a < 6; ++a) panels[a].values[s].push_back(r.delta[a]);
-  }
-  writeStripPlots(file, scenes, panels, title);
-}
-
-void writeSweepPlot(const fs::path& file, const std::vector<TrialRecord>& recs, bool by_time, const std::string& title) {
-  // One series per scene: mean final rotation error (converged runs) and convergence rate.
-  std::map<std::string, std::map<double, std::pair<std::vector<double>, int>>> data;  // scene -> x -> (errors, runs)
-  for (const auto& r : recs) {
-    const double x = by_time ? r.spec.integration_s : r.spec.perturb_deg;
-    auto& cell = data[r.spec.scene][x];
-    ++cell.second;
-    if (r.converged) cell.first.push_back(r.rotation_deg);
-  }
-  std::vector<PlotSeries> series;
-  int k = 0;
-  for (const auto& [scene, xs] : data) {
-    PlotSeries s;
-    s.name = scene;
-    s.color = paletteColor(k++);
-    for (const auto& [x, cell] : xs) {
-      s.x.push_back(x);
-      s.y.push_back(100.0 * cell.first.size() / std::max(1, cell.second));
-    }
-    series.push_back(s);
-  }
-  PlotOptions o;
-  o.title = title;
-  o.x_label = by_time ? "integration time [s]" : "initial rotation error [deg]";
-  o.y_label = "converged [%]";
-  o.y_min = 0;
-  o.y_max = 105;
-  o.log_x = by_time;
-  writeLinePlot(file, series, o);
+// Lines of `md` that show `png` (Markdown image links), removed when it could not be drawn.
+std::string withoutFigure(const std::string& md, const std::string& png) {
+  std::istringstream in(md);
+  std::string out, line;
+  while (std::getline(in, line))
+    if (line.find("](" + png + ")") == std::string::npos) out += line + "\n";
+  return out;
 }
 
 }  // namespace
@@ -113,9 +71,9 @@ ReportSummary writeReport(const fs::path& out, const std::vector<TrialRecord>& r
   write("trials.csv", csv);
   write("trials.jsonl", jsonl);
 
+  std::vector<FigureSpec> figures;
+  const std::string header = "# Validation report\n\nCommand:\n\n```\n" + ctx.command + "\n```\n\n";
   std::ostringstream md;
-  md << "# Validation report\n\n";
-  md << "Command:\n\n```\n" << ctx.command << "\n```\n\n";
   md << "A run counts as converged when the calibrator reports convergence and its error is under " << plan.max_rotation_deg
      << " deg and " << plan.max_translation_cm << " cm. Initial guesses: ground truth perturbed by exactly the stated "
      << "rotation about a uniformly random axis and translation in a uniformly random direction.\n\n";
@@ -137,22 +95,42 @@ ReportSummary writeReport(const fs::path& out, const std::vector<TrialRecord>& r
     const std::string table = tableMarkdown(makeTable(recs, st.group_by));
     write(std::string("table_") + st.id + ".md", table);
     md << "## " << st.title << "\n\n" << table << "\n";
+    // The paper's Fig. 8 (converged extrinsics per axis and scene, with the mean's 95% interval),
+    // and the sweeps' convergence rates with their binomial intervals.
+    FigureSpec f;
+    f.data = "trials.csv";
+    f.study = st.id;
     if (std::string(st.id) == "table" || std::string(st.id) == "beam") {
-      const std::string png = std::string("extrinsics_") + st.id + ".png";
-      writeExtrinsicStrips(out / png, recs, std::string("Converged extrinsics minus ground truth (") + st.id + ")");
-      summary.files.push_back(out / png);
-      md << "![converged extrinsics per axis](" << png << ")\n\n";
+      f.kind = "extrinsics";
+      f.title = std::string("Converged extrinsics minus ground truth (") + st.id + ")";
+      f.output = std::string("extrinsics_") + st.id + ".png";
+      md << "![converged extrinsics per axis](" << f.output << ")\n\n";
+    } else if (std::string(st.id) == "basin" || std::string(st.id) == "time") {
+      f.kind = "sweep";
+      f.title = st.title;
+      f.output = std::string(st.id) + ".png";
+      f.x = std::string(st.id) == "time" ? "integration_s" : "perturb_deg";
+      f.log_x = std::string(st.id) == "time";
+      md << "![" << st.title << "](" << f.output << ")\n\n";
     }
-    if (std::string(st.id) == "basin" || std::string(st.id) == "time") {
-      const std::string png = std::string(st.id) + ".png";
-      writeSweepPlot(out / png, recs, std::string(st.id) == "time", st.title);
-      summary.files.push_back(out / png);
-      md << "![" << st.title << "](" << png << ")\n\n";
-    }
+    if (!f.kind.empty()) figures.push_back(f);
   }
-  md << ctx.extra_markdown;
-  md << "\n## Configuration\n\n```\n" << ctx.configuration << "\n```\n";
-  write("report.md", md.str());
+  figures.insert(figures.end(), ctx.extra_figures.begin(), ctx.extra_figures.end());
+  std::string body = md.str(), extra = ctx.extra_markdown, note;
+  const FigureOutcome drawn = drawFigures(out, figures, ctx.plotter);
+  if (!figures.empty()) summary.files.push_back(out / "figures.json");
+  summary.figures_drawn = drawn.drawn;
+  summary.figures_note = drawn.message;
+  summary.files.insert(summary.files.end(), drawn.files.begin(), drawn.files.end());
+  if (!drawn.drawn) {
+    for (const auto& f : figures) {
+      body = withoutFigure(body, f.output);
+      extra = withoutFigure(extra, f.output);
+    }
+    note = "Figures not drawn: " + drawn.message + ". Their data are in this folder; `python3 tools/python/mfcalib/plots.py " +
+           "figures.json` draws them.\n\n";
+  }
+  write("report.md", header + note + body + extra + "\n## Configuration\n\n```\n" + ctx.configuration + "\n```\n");
   return summary;
 }
 
