@@ -87,3 +87,6 @@ foreach(src ${MFCALIB_BENCH_SOURCES})
   endif()
   mfcalib_set_warnings(${name})
 endforeach()
+
+# The Python package (module and plotter): tools/python.
+add_subdirectory(python)
