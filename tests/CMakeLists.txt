@@ -48,3 +48,24 @@ if(TARGET mfcalib_import AND TARGET mfcalib_sim AND TARGET mfcalib_calib)
   endif()
   mfcalib_add_tests(import ${MFCALIB_IMPORT_TEST_LIBS})
 endif()
+
+# Python: tests/python/test_*.py through Debian's python3-pytest, against build/python (the module
+# and the plotter). test_plots.py needs only matplotlib; the others the compiled module.
+if(Python3_FOUND)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest" RESULT_VARIABLE MFCALIB_PYTEST_MISSING
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(MFCALIB_PYTEST_MISSING)
+    message(STATUS "Python tests off: ${Python3_EXECUTABLE} has no pytest (python3-pytest)")
+  else()
+    file(GLOB MFCALIB_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+    foreach(t ${MFCALIB_PYTHON_TESTS})
+      get_filename_component(name ${t} NAME_WE)
+      if(NOT name STREQUAL "test_plots" AND NOT TARGET _mfcalib)
+        continue()
+      endif()
+      add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+      set_tests_properties(python_${name} PROPERTIES LABELS python ENVIRONMENT
+        "PYTHONPATH=${MFCALIB_PYTHON_BUILD_DIR};MFCALIB_SOURCE_DIR=${PROJECT_SOURCE_DIR};MFCALIB_BINARY=$<TARGET_FILE:mfcalib>")
+    endforeach()
+  endif()
+endif()

@@ -89,7 +89,7 @@ PointCloud cloudFromNumpy(const py::array& a) {
   for (const char* n : {"x", "y", "z"})
     if (!f.contains(n)) throw Error(std::string("a point cloud needs the field '") + n + "'");
   const auto column = [&](const char* name) {
-    const py::array col = py::array_t<double, py::array::forcecast>(a[py::str(name)]);
+    const py::array col = py::array_t<double, py::array::c_style | py::array::forcecast>(a[py::str(name)]);
     const double* d = static_cast<const double*>(col.data());
     return std::vector<double>(d, d + col.size());
   };

@@ -60,7 +60,8 @@ def wilson(k, n, z=_Z975):
     d = 1 + z * z / n
     c = (p + z * z / (2 * n)) / d
     h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return max(0.0, c - h), min(1.0, c + h)
+    # All or none: the interval ends exactly at 1 or 0 (rounding would leave it a hair inside).
+    return (0.0 if k == 0 else max(0.0, c - h)), (1.0 if k == n else min(1.0, c + h))
 
 
 def read_csv(path):
@@ -162,8 +163,8 @@ def figure_sweep(spec, folder):
             k = sum(1 for r in cells[x] if r["converged"] == "1")
             w = wilson(k, n)
             rate.append(100.0 * k / n)
-            lo.append(100.0 * (k / n - w[0]))
-            hi.append(100.0 * (w[1] - k / n))
+            lo.append(max(0.0, 100.0 * (k / n - w[0])))
+            hi.append(max(0.0, 100.0 * (w[1] - k / n)))
             v = [float(r["rotation_deg"]) for r in cells[x] if r["converged"] == "1"]
             if v:
                 m, h = mean_ci(v)
@@ -200,7 +201,7 @@ def figure_beam(spec, folder):
     rows = read_csv(os.path.join(folder, spec["data"]))
     fig, ax = plt.subplots(figsize=(7.5, 4.2), constrained_layout=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    bins = []
+    bins, handles = [], []
     for r in rows:
         key = (float(r["angle_lo_deg"]), float(r["angle_hi_deg"]))
         if key not in bins:
@@ -211,15 +212,18 @@ def figure_beam(spec, folder):
         half = [0.5 * (float(r["range_hi_m"]) - float(r["range_lo_m"])) for r in sel]
         c = colours[i % len(colours)]
         name = "%.0f-%.0f deg" % (lo_deg, hi_deg)
-        ax.errorbar(mid, [1000 * float(r["measured_m"]) for r in sel], xerr=half,
-                    yerr=[1000 * float(r["measured_se_m"]) for r in sel], fmt="o", ls="none", color=c, ms=5, capsize=3,
-                    label="measured " + name)
-        ax.plot(mid, [1000 * float(r["predicted_m"]) for r in sel], ls="--", marker="x", color=c, ms=6,
-                label="predicted " + name)
+        measured = ax.errorbar(mid, [1000 * float(r["measured_m"]) for r in sel], xerr=half,
+                               yerr=[1000 * float(r["measured_se_m"]) for r in sel], fmt="o", ls="none", color=c, ms=5,
+                               capsize=3, label="measured " + name)
+        predicted, = ax.plot(mid, [1000 * float(r["predicted_m"]) for r in sel], ls="--", marker="x", color=c, ms=6,
+                             label="predicted " + name)
+        handles += [measured, predicted]
     ax.set_xlabel("range [m]")
     ax.set_ylabel("inflation offset [mm]")
     ax.set_ylim(bottom=0)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), title="outward angle from vertical")
+    # Each bin's measured (markers, error bars) and predicted (dashed line) entries side by side.
+    ax.legend(handles, [h.get_label() for h in handles], loc="upper left", bbox_to_anchor=(1.02, 1.0),
+              title="outward angle from vertical")
     ax.set_title(spec["title"])
     return fig
 
