@@ -69,3 +69,18 @@ if(Python3_FOUND)
     endforeach()
   endif()
 endif()
+
+# The Slurm job array, really run (scripts/slurm-validate.sh): a single-node Slurm in a temporary
+# folder, `validate --shard i/3` as an array, `merge` after it, the merged report compared with a
+# single-process run. A small plan (3 starts, 2 s of Avia at 640 x 512).
+find_program(MFCALIB_SBATCH sbatch)
+find_program(MFCALIB_SLURMD slurmd PATHS /usr/sbin)
+find_program(MFCALIB_MUNGED munged PATHS /usr/sbin)
+if(TARGET mfcalib_validate AND MFCALIB_SBATCH AND MFCALIB_SLURMD AND MFCALIB_MUNGED)
+  add_test(NAME slurm_validate COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-validate.sh
+           --mfcalib $<TARGET_FILE:mfcalib> --shards 3 --
+           office --trials 3 --time 2 --sub-rays 4 --edge-sub-rays 0 --width 640 --height 512 --spp 1)
+  set_tests_properties(slurm_validate PROPERTIES LABELS slurm TIMEOUT 900)
+else()
+  message(STATUS "Slurm test off (slurm-wlm and munge are needed)")
+endif()

@@ -1,5 +1,6 @@
 """The mfcalib module: the demo's loop (generate, simulate, calibrate, error), numpy types, errors,
 and the GIL released while the C++ works."""
+import os
 import threading
 import time
 
@@ -90,3 +91,14 @@ def test_the_gil_is_released_during_calibration(capture):
     during = [x for x in ticks if start < x < end]
     # Held GIL: at most a tick or two (at the switch interval); released: one per 10 ms.
     assert len(during) > 0.5 * (end - start) / 0.01 * 0.5, (len(during), end - start)
+
+
+def test_the_documented_example_runs(tmp_path, source_dir):
+    import subprocess
+    import sys
+    script = os.path.join(source_dir, "docs", "examples", "simulate_calibrate_plot.py")
+    p = subprocess.run([sys.executable, script, "--small", "--starts", "2", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "start 1: converged" in p.stdout, p.stdout
+    assert (tmp_path / "errors.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
