@@ -11,10 +11,21 @@
 
 namespace testbag {
 
+/// The test process's folders, removed when it exits (the bags and captures take tens of MB).
+struct TempDirs {
+  std::vector<std::filesystem::path> dirs;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+inline TempDirs temp_dirs;
+
 inline std::filesystem::path tempDir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("mfcalib_import_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
+  temp_dirs.dirs.push_back(d);
   return d;
 }
 
