@@ -17,6 +17,9 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools
   libtinygltf-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev
+  librosbag-storage-dev libroslz4-dev libbz2-dev libsqlite3-dev libsensor-msgs-dev
+  python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
+  slurm-wlm munge
 )
 
 export DEBIAN_FRONTEND=noninteractive
