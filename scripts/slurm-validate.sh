@@ -94,7 +94,7 @@ CPUS=$(nproc)
 export SLURM_CONF="$WORK/slurm.conf"
 cat > "$SLURM_CONF" <<CONF
 ClusterName=mfcalib-ci
-SlurmctldHost=$NODE
+SlurmctldHost=$NODE(127.0.0.1)
 SlurmctldPort=$CTLD_PORT
 SlurmdPort=$SLURMD_PORT
 AuthType=auth/munge
