@@ -173,7 +173,9 @@ TEST(BadBags, Ros1RandomDamageIsAnErrorOrAnImportNeverACrash) {
     // Uncompressed, most changed bytes land in point data, which any value fits (145 of 150
     // import); compressed, every change breaks the chunk's decompression.
     EXPECT_GT(refused, 0);
-    if (c == rosbag::compression::Uncompressed) EXPECT_GT(imported, 0);
+    if (c == rosbag::compression::Uncompressed) {
+      EXPECT_GT(imported, 0);
+    }
   }
 }
 
