@@ -63,7 +63,9 @@ if(Python3_FOUND)
       if(NOT name STREQUAL "test_plots" AND NOT TARGET _mfcalib)
         continue()
       endif()
-      add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+      # --basetemp: the captures the tests simulate stay in the build folder, cleared on every run.
+      add_test(NAME python_${name} COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+               --basetemp=${CMAKE_BINARY_DIR}/pytest-${name} ${t})
       set_tests_properties(python_${name} PROPERTIES LABELS python ENVIRONMENT
         "PYTHONPATH=${MFCALIB_PYTHON_BUILD_DIR};MFCALIB_SOURCE_DIR=${PROJECT_SOURCE_DIR};MFCALIB_BINARY=$<TARGET_FILE:mfcalib>")
     endforeach()
