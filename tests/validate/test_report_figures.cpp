@@ -67,6 +67,7 @@ TEST(ReportFigures, DrawnByMatplotlib) {
   EXPECT_NE(md.find("(basin.png)"), std::string::npos);
   EXPECT_EQ(md.find("Figures not drawn"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "figures.json"));
+  fs::remove_all(out);
 }
 
 TEST(ReportFigures, WithoutMatplotlibTheReportSaysSoAndIsComplete) {
@@ -94,6 +95,7 @@ TEST(ReportFigures, WithoutMatplotlibTheReportSaysSoAndIsComplete) {
   EXPECT_NE(md.find("## Accuracy per scene (Table 1)"), std::string::npos);
   EXPECT_TRUE(fs::exists(out / "trials.csv"));
   EXPECT_TRUE(fs::exists(out / "table_basin.md"));
+  fs::remove_all(out);
 }
 
 TEST(ReportFigures, WithoutPythonTheReportSaysSo) {
@@ -106,4 +108,5 @@ TEST(ReportFigures, WithoutPythonTheReportSaysSo) {
   EXPECT_FALSE(s.figures_drawn);
   EXPECT_NE(s.figures_note.find("/nonexistent/python3 cannot be run"), std::string::npos) << s.figures_note;
   EXPECT_TRUE(fs::exists(out / "report.md"));
+  fs::remove_all(out);
 }
