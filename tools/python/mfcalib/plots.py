@@ -109,7 +109,10 @@ def figure_extrinsics(spec, folder):
     conv = _converged(rows, spec["study"])
     axes_names = [("d_rx_deg", "rx [deg]"), ("d_ry_deg", "ry [deg]"), ("d_rz_deg", "rz [deg]"),
                   ("d_tx_cm", "tx [cm]"), ("d_ty_cm", "ty [cm]"), ("d_tz_cm", "tz [cm]")]
-    fig, axes = plt.subplots(1, 6, figsize=(max(10.0, 1.2 * len(scenes) * 6 / 2.5), 3.6), constrained_layout=True)
+    # Rotation on the first row, translation on the second; each panel about 0.45 in per scene.
+    width = 3 * max(3.0, 0.45 * len(scenes) + 0.8)
+    fig, grid = plt.subplots(2, 3, figsize=(width, 6.4), constrained_layout=True)
+    axes = list(grid.flat)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, (col, label) in zip(axes, axes_names):
         lim = 0.0
