@@ -139,7 +139,7 @@ def figure_extrinsics(spec, folder):
 
 def _dodge(x, i, n, log_x, span):
     """x moved a little per series, so that equal cells of several scenes stay apart."""
-    k = (i - (n - 1) / 2.0) * 0.012
+    k = (i - (n - 1) / 2.0) * 0.006
     return x * (10 ** k) if log_x else x + k * span
 
 
