@@ -99,7 +99,9 @@ void expectSameResult(const fs::path& bag, const std::string& lidar, const std::
 
 }  // namespace
 
-TEST(ImportCalibrates, TheReferenceCalibrates) {
+// One test: each TEST runs in its own process under ctest, and the recording (a simulation and the
+// reference calibration) is the expensive part.
+TEST(ImportCalibrates, Ros1AndRos2BagsCalibrateLikePcdAndPng) {
   const auto& j = referenceResult();
   ASSERT_TRUE(j.at("converged").get<bool>()) << j.at("reason");
   Isometry3d T = Isometry3d::Identity();
@@ -109,22 +111,16 @@ TEST(ImportCalibrates, TheReferenceCalibrates) {
   const PoseError e = poseError(T, rec().T_gt);
   EXPECT_LT(e.rotation_deg, 0.3);
   EXPECT_LT(e.translation_cm, 3.0);
-}
 
-TEST(ImportCalibrates, Ros2BagCalibratesLikePcdAndPng) {
-  const fs::path bag = rec().dir / "rig_ros2";
-  writeRos2(bag, rec().streams);
   const Topics tp;
-  expectSameResult(bag, tp.custom, tp.image, "ros2_custom_image");
-  expectSameResult(bag, tp.points, tp.compressed, "ros2_points_compressed");
-}
-
+  const fs::path ros2 = rec().dir / "rig_ros2";
+  writeRos2(ros2, rec().streams);
+  expectSameResult(ros2, tp.custom, tp.image, "ros2_custom_image");
+  expectSameResult(ros2, tp.points, tp.compressed, "ros2_points_compressed");
 #ifdef MFCALIB_HAVE_ROSBAG
-TEST(ImportCalibrates, Ros1BagCalibratesLikePcdAndPng) {
-  const fs::path bag = rec().dir / "rig.bag";
-  writeRos1(bag, rec().streams, rosbag::compression::LZ4);
-  const Topics tp;
-  expectSameResult(bag, tp.custom, tp.image, "ros1_custom_image");
-  expectSameResult(bag, tp.points, tp.compressed, "ros1_points_compressed");
-}
+  const fs::path ros1 = rec().dir / "rig.bag";
+  writeRos1(ros1, rec().streams, rosbag::compression::LZ4);
+  expectSameResult(ros1, tp.custom, tp.image, "ros1_custom_image");
+  expectSameResult(ros1, tp.points, tp.compressed, "ros1_points_compressed");
 #endif
+}
