@@ -9,7 +9,39 @@ if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
     PUBLIC mfcalib::core mfcalib::sim mfcalib::calib
     PRIVATE ${OpenCV_LIBS} TBB::tbb nlohmann_json::nlohmann_json yaml-cpp)
   target_include_directories(mfcalib_validate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  # The report's figures: matplotlib through the Python package's plotter (validate/figures.hpp).
+  set(MFCALIB_PLOTTER_PYTHON "${Python3_EXECUTABLE}")
+  if(NOT MFCALIB_PLOTTER_PYTHON)
+    set(MFCALIB_PLOTTER_PYTHON python3)
+  endif()
+  target_compile_definitions(mfcalib_validate PRIVATE
+    MFCALIB_PYTHON_EXECUTABLE="${MFCALIB_PLOTTER_PYTHON}"
+    MFCALIB_PLOTTER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/python/mfcalib/plots.py")
   mfcalib_set_warnings(mfcalib_validate)
+endif()
+
+# mfcalib_import: ROS 1 and ROS 2 bags to capture folders (`mfcalib import`, docs/ros-bags.md).
+find_package(SQLite3)
+if(SQLite3_FOUND)
+  include(MfcalibRosbag)
+  file(GLOB MFCALIB_IMPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/import/*.cpp)
+  if(NOT TARGET mfcalib::rosbag_storage)
+    list(FILTER MFCALIB_IMPORT_SOURCES EXCLUDE REGEX "ros1_check\\.cpp$")
+  endif()
+  add_library(mfcalib_import STATIC ${MFCALIB_IMPORT_SOURCES})
+  add_library(mfcalib::import ALIAS mfcalib_import)
+  target_include_directories(mfcalib_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(mfcalib_import
+    PUBLIC mfcalib::core SQLite::SQLite3
+    PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp)
+  target_include_directories(mfcalib_import SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  if(TARGET mfcalib::rosbag_storage)
+    target_link_libraries(mfcalib_import PRIVATE mfcalib::rosbag_storage)
+    target_compile_definitions(mfcalib_import PRIVATE MFCALIB_HAVE_ROSBAG=1)
+  endif()
+  mfcalib_set_warnings(mfcalib_import)
+else()
+  message(STATUS "libsqlite3-dev not found: no `mfcalib import`")
 endif()
 
 # One executable, one file per subcommand (cmd_*.cpp registers itself). No algorithm lives here.
@@ -26,6 +58,10 @@ if(TARGET mfcalib_calib)
 endif()
 if(TARGET mfcalib_validate)
   target_link_libraries(mfcalib PRIVATE mfcalib::validate)
+endif()
+if(TARGET mfcalib_import)
+  target_link_libraries(mfcalib PRIVATE mfcalib::import)
+  target_compile_definitions(mfcalib PRIVATE MFCALIB_HAVE_IMPORT=1)
 endif()
 # Where the bundled scenes are found by default (overridable with --scenes-dir or MFCALIB_SCENES_DIR).
 target_compile_definitions(mfcalib PRIVATE MFCALIB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
@@ -51,3 +87,6 @@ foreach(src ${MFCALIB_BENCH_SOURCES})
   endif()
   mfcalib_set_warnings(${name})
 endforeach()
+
+# The Python package (module and plotter): tools/python.
+add_subdirectory(python)
