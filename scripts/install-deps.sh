@@ -15,7 +15,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libopencv-dev libpcl-dev
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
-  libtinygltf-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
+  libtinygltf-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev zlib1g-dev
   libgtest-dev libgmock-dev
 )
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/camera_io.hpp"
@@ -15,6 +16,19 @@
 
 namespace mfcalib::sim {
 namespace {
+
+// Option ranges (checked before any work): what the simulator can hold in memory on an ordinary
+// machine, far beyond any calibration capture (the paper's is 30 s of an Avia: 7.2 M pulses).
+constexpr int kMaxImageSide = 16384;
+constexpr double kMaxImagePixels = 67108864.0;  // 2^26, 8192 x 8192
+constexpr double kMaxIntegrationTimeS = 3600.0;
+constexpr double kMaxPulses = 268435456.0;  // 2^28
+
+std::string formatValue(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -93,8 +107,15 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
 }  // namespace
 
 void SimulateCameraOptions::check() const {
-  if (width <= 0 || height <= 0) throw Error("camera: width and height must be positive");
+  if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide)
+    throw Error("camera: width and height must be in [1, " + std::to_string(kMaxImageSide) + "] pixels (got " +
+                std::to_string(width) + " x " + std::to_string(height) + ")");
+  if (static_cast<double>(width) * height > kMaxImagePixels)
+    throw Error("camera: " + std::to_string(width) + " x " + std::to_string(height) + " pixels is over the " +
+                std::to_string(static_cast<long long>(kMaxImagePixels) >> 20) + " M pixels the renderer accepts");
   if (!(focal_px >= 0.0) || !std::isfinite(focal_px)) throw Error("camera: focal_px must be >= 0");
+  for (double c : coefficients)
+    if (!std::isfinite(c)) throw Error("camera: distortion coefficients must be finite");
   const DistortionModel m = parseDistortionModel(distortion);
   if (!coefficients.empty() && static_cast<int>(coefficients.size()) != distortionSize(m))
     throw Error("camera: " + distortion + " takes " + std::to_string(distortionSize(m)) + " coefficients, got " +
@@ -104,8 +125,15 @@ void SimulateCameraOptions::check() const {
 void SimulateOptions::check() const {
   if (scene.empty()) throw Error("simulate: no scene file given", ExitCode::kUsage);
   if (output_dir.empty()) throw Error("simulate: no output folder given", ExitCode::kUsage);
-  lidarModel(lidar_model);  // throws for unknown names
+  const LidarModel& model = lidarModel(lidar_model);  // throws for unknown names
   lidar.check();
+  // Before anything is allocated: the cloud takes about 110 bytes per pulse that returns.
+  if (lidar.integration_time_s > kMaxIntegrationTimeS ||
+      lidar.integration_time_s * model.points_per_second > kMaxPulses)
+    throw Error("lidar: integration_time_s " + formatValue(lidar.integration_time_s) + " s at " +
+                formatValue(model.points_per_second) + " pulses/s is beyond the simulator's limit (at most " +
+                formatValue(kMaxIntegrationTimeS) + " s and " + std::to_string(static_cast<long long>(kMaxPulses)) +
+                " pulses)");
   camera.check();
   if (camera.enabled) render.check();
 }
@@ -152,8 +180,9 @@ std::string SimulateResult::toJson() const {
   return j.dump(2) + "\n";
 }
 
-SimulateResult simulateCapture(const SimulateOptions& o) {
-  o.check();
+namespace {
+
+SimulateResult simulateUnguarded(const SimulateOptions& o) {
   const auto t_start = Clock::now();
   auto progress = [&](const char* stage, double f) {
     if (o.progress) o.progress(stage, f);
@@ -198,41 +227,64 @@ SimulateResult simulateCapture(const SimulateOptions& o) {
     progress("camera", 1.0);
   }
 
+  if (lidar.cloud.empty()) {
+    // Nothing to calibrate with: say so instead of writing a capture without points.
+    throw Error(o.scene, "the LiDAR saw nothing: 0 points from " + std::to_string(lidar.pulses) + " pulses (" +
+                             std::to_string(lidar.pulses_no_echo) + " without an echo); is anything of the scene within " +
+                             formatValue(model.min_range_m) + "-" + formatValue(model.max_range_m) +
+                             " m in front of the lidar node?");
+  }
+
   progress("write", 0.0);
   const auto t_write = Clock::now();
-  const std::filesystem::path& dir = o.output_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error(dir, "cannot create the output folder: " + ec.message());
-  writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
-  if (!lidar.cloud.empty()) writeImage8(dir / "top_view.png", renderTopView(lidar.cloud));
-  progress("write", 0.5);
-  if (o.camera.enabled) {
-    CameraRenderFiles files;
-    files.image8 = dir / "image.png";
-    files.depth = dir / "depth.exr";
-    if (o.write_object_id) files.object_id = dir / "object_id.exr";
-    writeCameraRender(render, files);
-  }
-  writeCameraYaml(dir / "camera.yaml", res.camera);
-  Extrinsic gt;
-  gt.T_camera_lidar = res.T_camera_lidar;
-  writeExtrinsicFile(dir / "ground_truth.yaml", gt);
-  writeTextAtomic(dir / "config.json", configJson(o, model, res.camera, lidar).dump(2) + "\n");
-  CaptureManifest m;
-  m.dir = dir;
-  m.lidar_model = model.name;
-  m.cloud = "cloud.pcd";
-  if (o.camera.enabled) m.image = "image.png";
-  m.camera = "camera.yaml";
-  m.ground_truth = std::filesystem::path("ground_truth.yaml");
-  m.integration_time_s = o.lidar.integration_time_s;
-  writeCaptureManifest(m);
-  res.write_seconds = since(t_write);
-  res.wall_seconds = since(t_start);
-  writeTextAtomic(dir / "simulation.json", res.toJson());
+  // The folder is written whole (atomic_file.hpp): a run killed at any moment leaves the old
+  // capture or the new one, never the new cloud beside the old image and ground truth.
+  writeFolderAtomic(o.output_dir, "capture.yaml", [&](const std::filesystem::path& dir) {
+    writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
+    writeImage8(dir / "top_view.png", renderTopView(lidar.cloud));
+    progress("write", 0.5);
+    if (o.camera.enabled) {
+      CameraRenderFiles files;
+      files.image8 = dir / "image.png";
+      files.depth = dir / "depth.exr";
+      if (o.write_object_id) files.object_id = dir / "object_id.exr";
+      writeCameraRender(render, files);
+    }
+    writeCameraYaml(dir / "camera.yaml", res.camera);
+    Extrinsic gt;
+    gt.T_camera_lidar = res.T_camera_lidar;
+    writeExtrinsicFile(dir / "ground_truth.yaml", gt);
+    writeTextAtomic(dir / "config.json", configJson(o, model, res.camera, lidar).dump(2) + "\n");
+    CaptureManifest m;
+    m.dir = dir;
+    m.lidar_model = model.name;
+    m.cloud = "cloud.pcd";
+    if (o.camera.enabled) m.image = "image.png";
+    m.camera = "camera.yaml";
+    m.ground_truth = std::filesystem::path("ground_truth.yaml");
+    m.integration_time_s = o.lidar.integration_time_s;
+    writeCaptureManifest(m);
+    res.write_seconds = since(t_write);
+    res.wall_seconds = since(t_start);
+    writeTextAtomic(dir / "simulation.json", res.toJson());
+  });
   progress("write", 1.0);
   return res;
+}
+
+}  // namespace
+
+SimulateResult simulateCapture(const SimulateOptions& o) {
+  o.check();
+  try {
+    return simulateUnguarded(o);
+  } catch (const std::bad_alloc&) {
+    const LidarModel& m = lidarModel(o.lidar_model);
+    throw Error(o.scene, "not enough memory for this simulation (" +
+                             formatValue(o.lidar.integration_time_s * m.points_per_second) + " pulses, a " +
+                             std::to_string(o.camera.width) + " x " + std::to_string(o.camera.height) +
+                             " image): shorten --time or shrink the image");
+  }
 }
 
 }  // namespace mfcalib::sim

@@ -1,6 +1,10 @@
 #pragma once
-// Runs the mfcalib executable as a user would, with a time bound, and keeps what it printed. A
-// crash or a sanitizer report is then visible as a signal exit code or a multi-line stderr.
+// Runs the mfcalib executable as a user would, with a bound on its time and its address space, and
+// keeps what it printed and what it cost (CPU time, peak resident memory from wait4). A crash or a
+// sanitizer report is then visible as a signal exit code or a multi-line stderr.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,6 +13,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mfcalib/core/atomic_file.hpp"
@@ -18,7 +23,9 @@ namespace mfcalib::test {
 struct CliResult {
   int code = -1;          ///< exit code; 124 = killed by the time bound, 128 + n = signal n
   std::string out, err;   ///< stdout, stderr
-  double seconds = 0.0;
+  double seconds = 0.0;      ///< wall time
+  double cpu_seconds = 0.0;  ///< user + system time of the process
+  double peak_mb = 0.0;      ///< peak resident set size (ru_maxrss), MB
   std::vector<std::string> errLines() const {
     std::vector<std::string> lines;
     std::istringstream s(err);
@@ -28,19 +35,90 @@ struct CliResult {
   }
 };
 
-/// `mfcalib ARGS` under `timeout`, stdout and stderr into files next to `log_stem`.
-inline CliResult runMfcalib(const std::string& args, const std::filesystem::path& log_stem, int timeout_s = 60) {
+struct RunLimits {
+  int timeout_s = 60;  ///< wall time before SIGKILL (a hang on a FIFO uses no CPU)
+  /// Address space (setrlimit RLIMIT_AS): a runaway allocation fails at once instead of swapping.
+  /// Not the 512 MB bound itself: the libraries reserve address space they never touch (thread
+  /// stacks, allocator arenas), so that bound is asserted on the peak resident memory.
+  std::size_t address_space_bytes = std::size_t{4} << 30;
+  int cpu_limit_s = 120;  ///< RLIMIT_CPU (SIGXCPU beyond it)
+};
+
+/// Splits a command line at blanks; single quotes group (for paths holding blanks).
+inline std::vector<std::string> splitArgs(const std::string& line) {
+  std::vector<std::string> args;
+  std::string cur;
+  bool quoted = false, any = false;
+  for (char c : line) {
+    if (c == '\'') {
+      quoted = !quoted;
+      any = true;
+    } else if (c == ' ' && !quoted) {
+      if (any) args.push_back(cur);
+      cur.clear();
+      any = false;
+    } else {
+      cur += c;
+      any = true;
+    }
+  }
+  if (any) args.push_back(cur);
+  return args;
+}
+
+/// `mfcalib ARGS` under the limits, stdout and stderr into files next to `log_stem`.
+inline CliResult runMfcalib(const std::vector<std::string>& args, const std::filesystem::path& log_stem,
+                            const RunLimits& limits = {}) {
   CliResult r;
   const std::string out = log_stem.string() + ".out", err = log_stem.string() + ".err";
-  const std::string cmd = "timeout -k 5 " + std::to_string(timeout_s) + " " + MFCALIB_BINARY + " " + args + " > '" +
-                          out + "' 2> '" + err + "'";
+  std::vector<std::string> argv_s = {MFCALIB_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
   const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(cmd.c_str());
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const rlimit as{limits.address_space_bytes, limits.address_space_bytes};
+    const rlimit cpu{static_cast<rlim_t>(limits.cpu_limit_s), static_cast<rlim_t>(limits.cpu_limit_s) + 5};
+    ::setrlimit(RLIMIT_AS, &as);
+    ::setrlimit(RLIMIT_CPU, &cpu);
+    const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fi = ::open("/dev/null", O_RDONLY);
+    ::dup2(fo, 1);
+    ::dup2(fe, 2);
+    ::dup2(fi, 0);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  bool killed = false;
+  for (;;) {
+    const pid_t done = ::wait4(pid, &status, WNOHANG, &usage);
+    if (done == pid) break;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(limits.timeout_s) && !killed) {
+      ::kill(pid, SIGKILL);
+      killed = true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.cpu_seconds = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                  1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+  r.peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  r.code = killed ? 124 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   r.out = readText(out);
   r.err = readText(err);
   return r;
+}
+
+/// The same with the arguments as one line (splitArgs).
+inline CliResult runMfcalib(const std::string& args, const std::filesystem::path& log_stem, int timeout_s = 60) {
+  RunLimits limits;
+  limits.timeout_s = timeout_s;
+  return runMfcalib(splitArgs(args), log_stem, limits);
 }
 
 /// Every regular file under `dir` (recursively); empty when `dir` does not exist.

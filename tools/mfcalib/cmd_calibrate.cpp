@@ -1,12 +1,14 @@
 // mfcalib calibrate: CAPTURE... -> extrinsic. Thin: flags -> PipelineOptions -> runPipeline() -> files.
 // Exit codes: 0 converged, 3 ran but not converged (result.json says why; no extrinsic is written),
 // 1 bad input, 2 bad command line.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
 #include "command.hpp"
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/extrinsic_io.hpp"
@@ -19,6 +21,18 @@
 #include "mfcalib/calib/pipeline.hpp"
 
 namespace {
+
+// Beyond these a perturbation is not a start near the answer but a random pose (or meaningless).
+constexpr double kMaxPerturbationDeg = 180.0;
+constexpr double kMaxPerturbationCm = 10000.0;
+
+void checkPerturbation(const char* flag, double v, double max) {
+  if (!std::isfinite(v) || v < 0.0 || v > max) {
+    std::ostringstream s;
+    s << flag << " must be a finite number in [0, " << max << "] (got " << v << ")";
+    throw mfcalib::Error(s.str(), mfcalib::ExitCode::kUsage);
+  }
+}
 
 struct CalibrateFlags {
   std::vector<std::string> captures;
@@ -42,15 +56,27 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   const bool quiet = common.quiet;
   auto say = [&](const std::string& s) { if (!quiet) std::cout << "  " << s << "\n" << std::flush; };
 
+  // Every flag is checked before any file is read (exit 2): a NaN or infinite perturbation, an
+  // unknown edge type, an output folder that must not be replaced.
+  cli::rethrowAsUsage([&] {
+    checkPerturbation("--perturb-deg", f.perturb_deg, kMaxPerturbationDeg);
+    checkPerturbation("--perturb-cm", f.perturb_cm, kMaxPerturbationCm);
+    checkFolderReplaceable(f.output, "result.json");
+  });
   calib::PipelineOptions options;
   if (!f.config.empty()) {
-    const std::string lidar_json = calib::applyCalibratorConfigFile(f.config, &options.calibrator);
-    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, f.config, &options.lidar_edges);
+    // A value of the wrong JSON type escapes the config reader as nlohmann's exception: name the file.
+    withFileErrors(f.config, [&] {
+      const std::string lidar_json = calib::applyCalibratorConfigFile(f.config, &options.calibrator);
+      if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, f.config, &options.lidar_edges);
+    });
   }
-  if (f.no_beam) options.calibrator.beam.enabled = false;
-  if (f.no_coarse) options.calibrator.coarse.enabled = false;
-  if (!f.edges.empty()) options.calibrator.use_types = calib::parseEdgeTypeList(f.edges);
-  options.check();
+  cli::rethrowAsUsage([&] {
+    if (f.no_beam) options.calibrator.beam.enabled = false;
+    if (f.no_coarse) options.calibrator.coarse.enabled = false;
+    if (!f.edges.empty()) options.calibrator.use_types = calib::parseEdgeTypeList(f.edges);
+    options.check();
+  });
 
   std::vector<Capture> captures;
   for (const auto& dir : f.captures) {
@@ -73,7 +99,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     base = first.initial->T_camera_lidar;
     base_name = "the capture's initial extrinsic";
   }
-  const bool perturb = f.perturb_deg > 0.0 || f.perturb_cm > 0.0;
+  const bool perturb = f.perturb_deg > 0.0 || f.perturb_cm > 0.0;  // finite and >= 0 (checked above)
   if (!base && perturb && first.ground_truth) {
     base = first.ground_truth->T_camera_lidar;
     base_name = "the ground truth";
@@ -83,7 +109,6 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
                 ExitCode::kUsage);
   Isometry3d T0 = *base;
   if (perturb) {
-    if (f.perturb_deg < 0.0 || f.perturb_cm < 0.0) throw Error("--perturb-deg and --perturb-cm must be >= 0", ExitCode::kUsage);
     T0 = applyPerturbation(*base, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));
     std::ostringstream s;
     s << "start: " << base_name << " perturbed by " << f.perturb_deg << " deg / " << f.perturb_cm << " cm (seed " << f.seed << ")";
@@ -97,15 +122,24 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   const calib::CalibrationResult& r = run.result;
   for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
 
+  // The output folder is written whole (core/atomic_file.hpp): killed at any moment, it holds the
+  // previous result or this one, never this result.json beside the last run's extrinsic.
   const fs::path out(f.output);
-  const calib::WrittenOutputs written = calib::writeCalibrationOutputs(out, r);
-  if (!f.no_pictures) {
-    for (std::size_t i = 0; i < run.views.size(); ++i) {
-      const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
-      calib::writePictures(out, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
-                           r.T_camera_lidar);
+  calib::WrittenOutputs written;
+  writeFolderAtomic(out, "result.json", [&](const fs::path& tmp) {
+    written = calib::writeCalibrationOutputs(tmp, r);
+    if (!f.no_pictures) {
+      for (std::size_t i = 0; i < run.views.size(); ++i) {
+        const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
+        calib::writePictures(tmp, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
+                             r.T_camera_lidar);
+      }
     }
-  }
+  });
+  // Said under their final names.
+  written.result_json = out / written.result_json.filename();
+  if (written.extrinsic) written.extrinsic = out / written.extrinsic->filename();
+  if (written.exports) written.exports = out / written.exports->filename();
 
   std::ostringstream s;
   s << std::fixed << std::setprecision(3);

@@ -1,11 +1,13 @@
 // mfcalib demo: the main job on an embedded default. Simulates a bundled scene (Avia + 1280x1024
 // camera), calibrates it from the ground truth perturbed by exactly 5 deg / 10 cm, prints the error
 // against the ground truth and writes the result and overlays. Thin: the work is in sim, calib, validate.
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 
 #include "command.hpp"
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "scenes_dir.hpp"
 
@@ -31,6 +33,10 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
   namespace fs = std::filesystem;
   auto say = [&](const std::string& s) { if (!common.quiet) std::cout << s << "\n" << std::flush; };
 
+  cli::rethrowAsUsage([&] {
+    for (const double v : {f.perturb_deg, f.perturb_cm, f.time_s})
+      if (!std::isfinite(v) || v < 0.0) throw Error("--perturb-deg, --perturb-cm and --time must be finite and >= 0");
+  });
   validate::RunnerOptions ro;
   ro.scenes_dir = cli::scenesDir(f.scenes_dir);
   ro.cache_dir = fs::path(f.output) / "captures";
@@ -46,10 +52,12 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
 
   calib::PipelineRun run = calib::runPipeline({capture}, T0, ro.pipeline, [&](const std::string& s) { say("  " + s); });
   const fs::path out = fs::path(f.output) / "calibration";
-  const auto written = calib::writeCalibrationOutputs(out, run.result);
-  if (!run.views.empty() && !run.images.empty() && !run.diagnostics.empty())
-    calib::writePictures(out, "", run.images[0], run.views[0], run.diagnostics[0], &capture.cloud, T0,
-                         run.result.converged ? run.result.T_camera_lidar : T0);
+  writeFolderAtomic(out, "result.json", [&](const fs::path& tmp) {
+    (void)calib::writeCalibrationOutputs(tmp, run.result);
+    if (!run.views.empty() && !run.images.empty() && !run.diagnostics.empty())
+      calib::writePictures(tmp, "", run.images[0], run.views[0], run.diagnostics[0], &capture.cloud, T0,
+                           run.result.converged ? run.result.T_camera_lidar : T0);
+  });
 
   const PoseError e0 = poseError(T0, T_gt), e1 = poseError(run.result.T_camera_lidar, T_gt);
   std::cout << std::fixed << std::setprecision(3);
@@ -61,7 +69,7 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
   std::cout << std::setprecision(3) << "final error:   " << e1.rotation_deg << " deg / " << std::setprecision(2)
             << e1.translation_cm << " cm (1-sigma " << std::setprecision(3) << run.result.sigma_rotation_deg.norm()
             << " deg / " << std::setprecision(2) << run.result.sigma_translation_cm.norm() << " cm)\n";
-  std::cout << "result: " << written.result_json.string() << "; overlays in " << out.string() << "\n";
+  std::cout << "result: " << (out / "result.json").string() << "; overlays in " << out.string() << "\n";
   return 0;
 }
 

@@ -67,6 +67,7 @@ mfcalib::cli::RunFn setupScene(CLI::App& sub, const mfcalib::cli::CommonFlags& c
       for (const auto& k : mfcalib::sim::sceneKinds()) {
         mfcalib::sim::SceneGeneratorOptions o = f->options;
         o.kind = k.name;
+        mfcalib::cli::rethrowAsUsage([&] { o.check(); });
         writeOne(*f, o, fs::path(f->output) / (k.name + ".glb"), flags->quiet);
       }
       return 0;
@@ -74,8 +75,12 @@ mfcalib::cli::RunFn setupScene(CLI::App& sub, const mfcalib::cli::CommonFlags& c
     if (f->kind.empty()) throw Error("give a scene KIND (see --list)", ExitCode::kUsage);
     if (fs::path(f->output).extension() != ".glb")
       throw Error(fs::path(f->output), "the scene is written as glTF binary: use a .glb name", ExitCode::kUsage);
+    std::error_code ec;
+    if (fs::is_directory(fs::path(f->output), ec))
+      throw Error(fs::path(f->output), "is a folder: give the name of the .glb file to write", ExitCode::kUsage);
     mfcalib::sim::SceneGeneratorOptions o = f->options;
     o.kind = f->kind;
+    mfcalib::cli::rethrowAsUsage([&] { o.check(); });
     writeOne(*f, o, f->output, flags->quiet);
     return 0;
   };

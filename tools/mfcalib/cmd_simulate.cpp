@@ -9,6 +9,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/simulate.hpp"
@@ -102,12 +103,18 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
     if (f->scene.empty()) throw Error("give a SCENE file (.glb or .gltf)", ExitCode::kUsage);
     if (f->output.empty()) throw Error("give the capture folder with -o DIR", ExitCode::kUsage);
     auto& o = f->options;
-    o.scene = f->scene;
-    o.output_dir = f->output;
-    o.rig_yaml = f->rig;
-    o.lidar.return_mode = mfcalib::sim::parseReturnMode(f->return_mode);
-    o.render.seed = o.lidar.seed;
-    o.camera.enabled = !f->no_image;
+    // Every option is checked before the scene is even read: a bad value is exit 2 at once, not
+    // std::bad_alloc (--time 1e7) or a failure minutes later.
+    mfcalib::cli::rethrowAsUsage([&] {
+      o.scene = f->scene;
+      o.output_dir = f->output;
+      o.rig_yaml = f->rig;
+      o.lidar.return_mode = mfcalib::sim::parseReturnMode(f->return_mode);
+      o.render.seed = o.lidar.seed;
+      o.camera.enabled = !f->no_image;
+      o.check();
+      mfcalib::checkFolderReplaceable(o.output_dir, "capture.yaml");
+    });
     ProgressBar bar;
     if (!flags->quiet && ::isatty(STDERR_FILENO))
       o.progress = [&bar](const std::string& stage, double fraction) { bar.update(stage, fraction); };

@@ -26,6 +26,12 @@ struct CommandInfo {
 
 std::vector<CommandInfo>& commandRegistry();
 
+/// The text on one line (newlines become blanks): every message the CLI prints is one line.
+std::string oneLine(std::string text);
+/// Runs check() (flags -> options, options.check(), the output path): an mfcalib::Error it throws
+/// is a bad command line, exit 2, whatever code the library gave it.
+void rethrowAsUsage(const std::function<void()>& check);
+
 struct Registrar {
   Registrar(std::string name, std::string description, int order, SetupFn setup) {
     commandRegistry().push_back({std::move(name), std::move(description), order, std::move(setup)});

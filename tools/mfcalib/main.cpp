@@ -11,6 +11,21 @@ std::vector<CommandInfo>& commandRegistry() {
   static std::vector<CommandInfo> registry;
   return registry;
 }
+
+std::string oneLine(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+void rethrowAsUsage(const std::function<void()>& check) {
+  try {
+    check();
+  } catch (const Error& e) {
+    throw Error(e.what(), ExitCode::kUsage);
+  }
+}
 }  // namespace mfcalib::cli
 
 int main(int argc, char** argv) {
@@ -33,16 +48,25 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);  // prints help/version (exit 0) or the parse error (exit 2-ish)
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, exit 2 (docs/calibrator.md), whatever CLI11's own code for the kind of mistake.
+    std::cerr << "mfcalib: usage error: " << cli::oneLine(e.what()) << " (see mfcalib --help)\n";
+    return static_cast<int>(ExitCode::kUsage);
   }
   try {
     for (auto& [sub, run] : runs)
       if (sub->parsed()) return run();
   } catch (const mfcalib::Error& e) {
-    std::cerr << "mfcalib: error: " << e.what() << "\n";
+    std::cerr << "mfcalib: " << (e.code() == ExitCode::kUsage ? "usage error: " : "error: ") << cli::oneLine(e.what())
+              << "\n";
     return static_cast<int>(e.code());
+  } catch (const std::bad_alloc&) {
+    // The libraries turn this into a message naming the file they were reading; what is left is
+    // the work itself.
+    std::cerr << "mfcalib: error: not enough memory for this run\n";
+    return static_cast<int>(ExitCode::kFailure);
   } catch (const std::exception& e) {
-    std::cerr << "mfcalib: error: " << e.what() << "\n";
+    std::cerr << "mfcalib: error: " << cli::oneLine(e.what()) << "\n";
     return static_cast<int>(ExitCode::kFailure);
   }
   return static_cast<int>(ExitCode::kUsage);

@@ -8,6 +8,7 @@
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "io/config_binding.hpp"
 
 namespace mfcalib::calib {
@@ -181,7 +182,7 @@ std::string optionsToJson(const CalibratorOptions& options) {
 void applyCalibratorConfig(const std::string& text, const std::string& source, CalibratorOptions* options) {
   json j;
   try {
-    const YAML::Node root = YAML::Load(text);
+    const YAML::Node root = loadYamlBounded(text, source);
     if (root.IsNull()) return;
     if (!root.IsMap()) throw Error(source, "a configuration must be a mapping of option names");
     j = yamlToJson(root);
@@ -245,7 +246,7 @@ void applyCalibratorConfig(const std::string& text, const std::string& source, C
 std::string applyCalibratorConfigText(const std::string& text, const std::string& source, CalibratorOptions* options) {
   applyCalibratorConfig(text, source, options);
   try {
-    const YAML::Node root = YAML::Load(text);
+    const YAML::Node root = loadYamlBounded(text, source);
     if (root.IsMap() && root["lidar_edges"]) return yamlToJson(root["lidar_edges"]).dump();
   } catch (const YAML::Exception&) {
   }
@@ -253,7 +254,7 @@ std::string applyCalibratorConfigText(const std::string& text, const std::string
 }
 
 std::string applyCalibratorConfigFile(const std::filesystem::path& file, CalibratorOptions* options) {
-  return applyCalibratorConfigText(readText(file), file.string(), options);
+  return applyCalibratorConfigText(readBoundedText(file, "a calibrator configuration"), file.string(), options);
 }
 
 }  // namespace mfcalib::calib

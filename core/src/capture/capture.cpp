@@ -69,15 +69,19 @@ fs::path CaptureManifest::resolve(const fs::path& p) const {
 CaptureManifest readCaptureManifest(const fs::path& dir) {
   CaptureManifest m;
   fs::path file;
-  if (fs::is_regular_file(dir)) {
-    file = dir;
-    m.dir = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
-  } else {
-    if (!fs::exists(dir)) throw Error(dir, "capture folder does not exist");
+  std::error_code ec;
+  // The error_code forms: a symbolic link loop or a permission problem must become our message
+  // (readSmallText names it), not std::filesystem's exception.
+  if (fs::is_directory(fs::status(dir, ec))) {
     file = dir / kManifestName;
     m.dir = dir;
+    if (!fs::exists(fs::symlink_status(file, ec)))
+      throw Error(file, "file does not exist (a capture folder needs a capture.yaml manifest)");
+  } else {
+    if (!fs::exists(fs::symlink_status(dir, ec))) throw Error(dir, "capture folder does not exist");
+    file = dir;  // the manifest itself; anything but a regular file is refused by readSmallText
+    m.dir = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
   }
-  if (!fs::exists(file)) throw Error(file, "file does not exist (a capture folder needs a capture.yaml manifest)");
   // A key of the wrong kind (a list where a path belongs) makes yaml-cpp throw: name the file.
   withYamlStructureErrors(file, [&] {
     const YAML::Node root = parseYaml(file, normaliseYamlText(readSmallText(file, "a capture manifest")));

@@ -144,10 +144,23 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
     c.dropped_non_finite = report.dropped_non_finite;
     c.cloud_format = report.format;
     c.cloud_fields = report.field_names;
-    if (c.cloud.empty()) throw Error(cloud_file, "the cloud holds no valid points");
-    if (c.dropped_non_finite > 0)
-      c.warnings.push_back("dropped " + std::to_string(c.dropped_non_finite) + " of " + std::to_string(c.points_in_file) +
+    const std::size_t bad_xyz = c.dropped_non_finite - report.dropped_non_finite_intensity;
+    const std::size_t bad_intensity = report.dropped_non_finite_intensity;
+    if (c.cloud.empty()) {
+      std::string why;
+      if (c.points_in_file == 0) why = " (the file declares 0 points)";
+      else if (bad_intensity == 0) why = ": the coordinates of all " + std::to_string(bad_xyz) + " are NaN or infinite";
+      else if (bad_xyz == 0) why = ": all " + std::to_string(bad_intensity) + " have finite coordinates but a NaN or infinite intensity";
+      else why = ": " + std::to_string(bad_xyz) + " have NaN or infinite coordinates, " + std::to_string(bad_intensity) +
+                 " a NaN or infinite intensity";
+      throw Error(cloud_file, "the cloud holds no valid points" + why);
+    }
+    if (bad_xyz > 0)
+      c.warnings.push_back("dropped " + std::to_string(bad_xyz) + " of " + std::to_string(c.points_in_file) +
                            " points whose coordinates are NaN or infinite (no return)");
+    if (bad_intensity > 0)
+      c.warnings.push_back("dropped " + std::to_string(bad_intensity) + " of " + std::to_string(c.points_in_file) +
+                           " points whose intensity is NaN or infinite (their coordinates are finite)");
     if (!c.cloud.hasIntensity())
       c.warnings.push_back("the cloud has no intensity field: only depth edges can be used, not intensity edges "
                            "(road paint, signs)");
@@ -166,6 +179,7 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
   } else {
     const fs::path image_file = manifest.resolve(manifest.image);
     const ImageInfo info = readImageInfo(image_file);
+    if (options.decode_image) (void)readImage8(image_file);
     c.image_width = info.width;
     c.image_height = info.height;
     c.image_channels = info.channels;

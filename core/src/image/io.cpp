@@ -7,6 +7,7 @@
 #include "mfcalib/core/atomic_file.hpp"
 #include "image/internal.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 
 namespace mfcalib {
 
@@ -16,25 +17,50 @@ namespace OIIO = OIIO_NAMESPACE;
 namespace {
 
 // A camera image larger than this is refused before its pixels are allocated (a corrupt header
-// can declare any size): 2^28 pixels is 16384 x 16384, far beyond any calibration camera.
+// can declare any size): 2^28 pixels is 16384 x 16384, far beyond any calibration camera, and the
+// same bound holds for samples (pixels x channels), so that channels cannot multiply it.
 constexpr double kMaxImagePixels = 268435456.0;
+constexpr double kMaxImageSamples = 268435456.0;
+constexpr int kMaxImageChannels = 16;
+// Compressed formats let a small file declare a huge image of one colour (a PNG of one flat
+// colour deflates about 1000:1). Above 2^23 samples (2.8 Mpx RGB, about 8 MB decoded) the image
+// must not decode to more than 32 bytes per byte of file: real photographs compress 2-20:1, the
+// simulator's PNGs 2-3:1.
+constexpr double kBombFreeSamples = 8388608.0;
+constexpr double kMaxSamplesPerFileByte = 32.0;
+
+std::string dims(int w, int h, int c) { return std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c); }
+
+std::string firstLine(const std::string& s) {
+  std::string line = s.substr(0, s.find('\n'));
+  return line.empty() ? std::string("unknown reason") : line;
+}
+
+// Before any pixel is decoded (or, for PNG, inflated): the declared size against the limits above.
+void checkDeclaredSize(const fs::path& file, int width, int height, int channels, double file_bytes) {
+  if (width <= 0 || height <= 0 || channels <= 0) throw Error(file, "image has no pixels");
+  const double pixels = double(width) * height, samples = pixels * channels;
+  if (pixels > kMaxImagePixels || samples > kMaxImageSamples || channels > kMaxImageChannels)
+    throw Error(file, "image declares " + dims(width, height, channels) + ": too large for a camera image");
+  if (samples > kBombFreeSamples && samples > kMaxSamplesPerFileByte * file_bytes)
+    throw Error(file, "image declares " + dims(width, height, channels) + " from only " +
+                          std::to_string(static_cast<long long>(file_bytes)) +
+                          " bytes of file: refused as a decompression bomb (no camera image compresses this well)");
+}
 
 std::unique_ptr<OIIO::ImageInput> openImage(const fs::path& file) {
-  if (!fs::exists(file)) throw Error(file, "image file does not exist");
-  if (fs::is_directory(file)) throw Error(file, "is a folder, not an image file");
-  if (detail::hasPngSignature(file)) detail::checkPngStructure(file);  // else libpng prints to stderr
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) {
-    std::string why = OIIO::geterror();
-    if (why.empty()) why = "unknown reason";
-    throw Error(file, "image does not decode (" + why.substr(0, why.find('\n')) + ")");
+  // Only regular files: a FIFO would hang OIIO's open, /dev/zero would be read without end.
+  const double file_bytes = static_cast<double>(regularFileSize(file, "an image file"));
+  if (file_bytes == 0) throw Error(file, "image file is empty");
+  if (detail::hasPngSignature(file)) {  // checked by us first, else libpng prints to stderr
+    int w = 0, h = 0, c = 0;
+    if (detail::pngHeader(file, &w, &h, &c)) checkDeclaredSize(file, w, h, c, file_bytes);
+    detail::checkPngStructure(file, kMaxImagePixels);
   }
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) throw Error(file, "image does not decode (" + firstLine(OIIO::geterror()) + ")");
   const auto& spec = in->spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
-    throw Error(file, "image has no pixels");
-  if (double(spec.width) * spec.height > kMaxImagePixels || spec.nchannels > 64)
-    throw Error(file, "image declares " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
-                          std::to_string(spec.nchannels) + ": too large for a camera image");
+  checkDeclaredSize(file, spec.width, spec.height, spec.nchannels, file_bytes);
   return in;
 }
 
@@ -42,9 +68,29 @@ template <typename T>
 void readPixels(const fs::path& file, OIIO::ImageInput& in, OIIO::TypeDesc type, std::vector<T>* out) {
   const auto& spec = in.spec();
   out->resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
-  if (!in.read_image(0, 0, 0, spec.nchannels, type, out->data())) {
-    std::string why = in.geterror();
-    throw Error(file, "image is truncated or corrupt (" + why.substr(0, why.find('\n')) + ")");
+  if (!in.read_image(0, 0, 0, spec.nchannels, type, out->data()))
+    throw Error(file, "image is truncated or corrupt (" + firstLine(in.geterror()) + ")");
+}
+
+// A writer that cannot write (a full disk) does not always say so: read the file back before it
+// gets its final name. PNG through our own check, the rest through a full decode.
+void verifyWritten(const fs::path& file, const fs::path& tmp, int width, int height, int channels) {
+  std::error_code ec;
+  if (fs::file_size(tmp, ec) == 0 || ec) throw Error(file, "cannot write image (nothing was written: disk full?)");
+  try {
+    if (detail::hasPngSignature(tmp)) {
+      detail::checkPngStructure(tmp, kMaxImagePixels);
+      return;
+    }
+    auto in = OIIO::ImageInput::open(tmp.string());
+    if (!in) throw Error(tmp, "does not decode (" + firstLine(OIIO::geterror()) + ")");
+    const auto& spec = in->spec();
+    if (spec.width != width || spec.height != height || spec.nchannels != channels)
+      throw Error(tmp, "reads back as " + dims(spec.width, spec.height, spec.nchannels));
+    std::vector<float> pixels;
+    readPixels(tmp, *in, OIIO::TypeDesc::FLOAT, &pixels);
+  } catch (const Error& e) {
+    throw Error(file, std::string("cannot write image: what was written does not read back (disk full?): ") + e.what());
   }
 }
 
@@ -56,13 +102,13 @@ void writeWithOiio(const fs::path& file, int width, int height, int channels, OI
     if (!out) throw Error(file, "no image writer for extension '" + file.extension().string() + "'");
     OIIO::ImageSpec spec(width, height, channels, type);
     if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close())
-      throw Error(file, "cannot write image (" + out->geterror() + ")");
+      throw Error(file, "cannot write image (" + firstLine(out->geterror()) + ")");
+    out.reset();
+    verifyWritten(file, tmp, width, height, channels);
   });
 }
 
-}  // namespace
-
-ImageInfo readImageInfo(const fs::path& file) {
+ImageInfo readInfo(const fs::path& file) {
   auto in = openImage(file);
   const auto& spec = in->spec();
   ImageInfo info;
@@ -74,7 +120,7 @@ ImageInfo readImageInfo(const fs::path& file) {
   return info;
 }
 
-Image8 readImage8(const fs::path& file) {
+Image8 readAs8(const fs::path& file) {
   auto in = openImage(file);
   Image8 img;
   img.width = in->spec().width;
@@ -84,7 +130,7 @@ Image8 readImage8(const fs::path& file) {
   return img;
 }
 
-ImageF readImageF(const fs::path& file) {
+ImageF readAsF(const fs::path& file) {
   auto in = openImage(file);
   ImageF img;
   img.width = in->spec().width;
@@ -92,6 +138,20 @@ ImageF readImageF(const fs::path& file) {
   img.channels = in->spec().nchannels;
   readPixels(file, *in, OIIO::TypeDesc::FLOAT, &img.data);
   return img;
+}
+
+}  // namespace
+
+ImageInfo readImageInfo(const fs::path& file) {
+  return withFileErrors(file, [&] { return readInfo(file); });
+}
+
+Image8 readImage8(const fs::path& file) {
+  return withFileErrors(file, [&] { return readAs8(file); });
+}
+
+ImageF readImageF(const fs::path& file) {
+  return withFileErrors(file, [&] { return readAsF(file); });
 }
 
 void writeImage8(const fs::path& file, const Image8& image) {

@@ -9,6 +9,7 @@
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/se3.hpp"
+#include "mfcalib/core/text_limits.hpp"
 
 namespace mfcalib::detail {
 
@@ -50,25 +51,9 @@ std::string yamlStructureMessage(const YAML::Exception& e) {
   return "unexpected YAML structure" + where + ": " + msg;
 }
 
-YAML::Node parseYaml(const fs::path& file, const std::string& text) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw Error(file, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-}
+YAML::Node parseYaml(const fs::path& file, const std::string& text) { return loadYamlBounded(text, file); }
 
-nlohmann::json parseJson(const fs::path& file, const std::string& text) {
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    std::string msg = e.what();
-    // "[json.exception.parse_error.101] parse error at line 3, column 5: ..." -> drop the prefix.
-    const std::size_t p = msg.find("] ");
-    if (p != std::string::npos) msg = msg.substr(p + 2);
-    throw Error(file, "JSON syntax error: " + msg);
-  }
-}
+nlohmann::json parseJson(const fs::path& file, const std::string& text) { return parseJsonBounded(text, file); }
 
 YAML::Node jsonToYaml(const nlohmann::json& j) {
   YAML::Node n;
@@ -92,12 +77,7 @@ YAML::Node jsonToYaml(const nlohmann::json& j) {
 }
 
 std::string readSmallText(const fs::path& file, const std::string& what) {
-  std::error_code ec;
-  const auto bytes = fs::file_size(file, ec);
-  constexpr std::uintmax_t kMax = 4u << 20;
-  if (!ec && bytes > kMax)
-    throw Error(file, "too large for " + what + " (" + std::to_string(bytes >> 20) + " MB): is it the right file?");
-  std::string t = readText(file);
+  std::string t = readBoundedText(file, what);
   if (t.find('\0') != std::string::npos) throw Error(file, "binary file, not " + what);
   return t;
 }

@@ -20,13 +20,16 @@ std::string yamlStructureMessage(const YAML::Exception& e);
 /// Runs read(); a YAML::Exception escaping it becomes Error(file, yamlStructureMessage(e)), so that
 /// a file of the right syntax but the wrong shape is still reported naming the file (found by
 /// fuzz_camera and fuzz_extrinsic: yaml-cpp's BadSubscript reached the CLI without a file name).
+/// Any other exception (std::bad_alloc included) becomes one line naming the file (withFileErrors).
 template <typename F>
 auto withYamlStructureErrors(const std::filesystem::path& file, F&& read) -> decltype(read()) {
-  try {
-    return read();
-  } catch (const YAML::Exception& e) {
-    throw Error(file, yamlStructureMessage(e));
-  }
+  return withFileErrors(file, [&] {
+    try {
+      return read();
+    } catch (const YAML::Exception& e) {
+      throw Error(file, yamlStructureMessage(e));
+    }
+  });
 }
 
 /// Shortest text that reads back to the same double ("2152.8", not "2152.8000000000002").
@@ -37,17 +40,20 @@ std::string formatNumber(double v);
 /// whether the directive was there.
 std::string normaliseYamlText(const std::string& text, bool* had_opencv_header = nullptr);
 
-/// Parses YAML text; a syntax error becomes Error(file, "YAML syntax error at line N: ...").
+/// Parses YAML text within the default TextLimits (loadYamlBounded): a syntax error becomes
+/// Error(file, "YAML syntax error at line N: ..."), deep nesting or alias expansion a refusal.
 YAML::Node parseYaml(const std::filesystem::path& file, const std::string& text);
-/// Parses JSON text; a syntax error becomes Error(file, "JSON syntax error ...").
+/// Parses JSON text within the default TextLimits (parseJsonBounded); a syntax error becomes
+/// Error(file, "JSON syntax error ...").
 nlohmann::json parseJson(const std::filesystem::path& file, const std::string& text);
 /// The same tree as a YAML node (numbers as shortest round-trip text), so one set of accessors
 /// serves both syntaxes.
 YAML::Node jsonToYaml(const nlohmann::json& j);
 
-/// The whole of a small text file (a calibration file, a manifest). A binary file (NUL bytes in its
-/// first kilobytes) or one over 4 MB is refused with "FILE: binary file, not WHAT" so that a cloud
-/// or an image given by mistake gets a clear message instead of a parser's confusion.
+/// The whole of a small text file (a calibration file, a manifest): a regular file of at most
+/// TextLimits::max_bytes (readBoundedText). A binary file (NUL bytes) is refused with
+/// "FILE: binary file, not WHAT" so that a cloud or an image given by mistake gets a clear message
+/// instead of a parser's confusion.
 std::string readSmallText(const std::filesystem::path& file, const std::string& what);
 
 /// First non-blank character of the text, or '\0'.

@@ -11,6 +11,7 @@
 #endif
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "point_cloud/internal.hpp"
 
 namespace mfcalib::detail {
@@ -84,12 +85,8 @@ void adviseHugePages(std::vector<T>& v) {
 }  // namespace
 
 std::size_t fileSizeChecked(const fs::path& file) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(file, ec);
-  if (ec || !fs::exists(st)) throw Error(file, "file does not exist");
-  if (fs::is_directory(st)) throw Error(file, "is a folder, not a point cloud file");
-  const auto size = fs::file_size(file, ec);
-  if (ec) throw Error(file, "cannot read the file size: " + ec.message());
+  // Only regular files: a FIFO would hang the reader, /dev/zero would be read without end.
+  const std::uintmax_t size = regularFileSize(file, "a point cloud file");
   if (size == 0) throw Error(file, "file is empty");
   return static_cast<std::size_t>(size);
 }
@@ -283,11 +280,16 @@ void appendNumber(std::string& out, FieldType t, double v) {
 
 PointCloud finishRead(PointCloud cloud, const std::string& format, std::size_t points_in_file,
                       std::vector<std::string> field_names, PointCloudReadReport* report) {
+  std::size_t bad_intensity = 0;  // finite x y z but NaN or infinite intensity: said apart
+  if (cloud.hasIntensity())
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      bad_intensity += cloud.points[i].allFinite() && !std::isfinite(cloud.intensity[i]);
   const std::size_t dropped = cloud.removeNonFinite();
   if (report) {
     report->format = format;
     report->points_in_file = points_in_file;
     report->dropped_non_finite = dropped;
+    report->dropped_non_finite_intensity = bad_intensity;
     report->field_names = std::move(field_names);
   }
   return cloud;

@@ -29,6 +29,27 @@ PointCloud readKittiBin(const fs::path& file, const PointCloudReadOptions& optio
   return finishRead(b.take(), "kitti bin", n, {"x", "y", "z", "intensity"}, report);
 }
 
+PointCloud readByExtension(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
+  std::string ext = file.extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
+    throw Error(file, "unknown point cloud extension '" + ext + "' (expected .pcd, .ply or .bin)");
+  const ContentKind kind = sniffContent(readFileBytes(file, 4096).view());
+  const ContentKind expected = ext == ".pcd"   ? ContentKind::kPcd
+                               : ext == ".ply" ? ContentKind::kPly
+                                               : ContentKind::kOther;
+  if (kind != expected) {
+    if (kind != ContentKind::kOther)
+      throw Error(file, std::string("the extension says ") + ext.substr(1) + " but the content is " +
+                            contentKindName(kind) + " (rename the file)");
+    throw Error(file, std::string("not a ") + (ext == ".pcd" ? "PCD" : "PLY") + " file (no " +
+                          (ext == ".pcd" ? "VERSION/FIELDS header" : "'ply' magic line") + ")");
+  }
+  if (ext == ".pcd") return readPcd(file, options, report);
+  if (ext == ".ply") return readPly(file, options, report);
+  return readKittiBin(file, options, report);
+}
+
 }  // namespace detail
 
 void PointCloudReadOptions::check() const {
@@ -43,24 +64,9 @@ PointCloud readPointCloud(const fs::path& file, PointCloudReadReport* report) {
 
 PointCloud readPointCloud(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
   options.check();
-  std::string ext = file.extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  if (ext != ".pcd" && ext != ".ply" && ext != ".bin")
-    throw Error(file, "unknown point cloud extension '" + ext + "' (expected .pcd, .ply or .bin)");
-  const detail::ContentKind kind = detail::sniffContent(detail::readFileBytes(file, 4096).view());
-  const detail::ContentKind expected = ext == ".pcd"   ? detail::ContentKind::kPcd
-                                       : ext == ".ply" ? detail::ContentKind::kPly
-                                                       : detail::ContentKind::kOther;
-  if (kind != expected) {
-    if (kind != detail::ContentKind::kOther)
-      throw Error(file, std::string("the extension says ") + ext.substr(1) + " but the content is " +
-                            detail::contentKindName(kind) + " (rename the file)");
-    throw Error(file, std::string("not a ") + (ext == ".pcd" ? "PCD" : "PLY") + " file (no " +
-                          (ext == ".pcd" ? "VERSION/FIELDS header" : "'ply' magic line") + ")");
-  }
-  if (ext == ".pcd") return detail::readPcd(file, options, report);
-  if (ext == ".ply") return detail::readPly(file, options, report);
-  return detail::readKittiBin(file, options, report);
+  // A header can declare more than fits in memory before any check sees it: std::bad_alloc then
+  // still becomes one line naming the file.
+  return withFileErrors(file, [&] { return detail::readByExtension(file, options, report); });
 }
 
 }  // namespace mfcalib

@@ -29,6 +29,12 @@ struct PcdHeader {
   std::vector<std::string> fieldNames() const;
 };
 
+/// The header is read from the first this many bytes of the file (a real header is a few hundred).
+constexpr std::size_t kMaxPcdHeaderBytes = std::size_t{1} << 16;
+/// Values per point (COUNT summed over the fields) the reader accepts: PCL's widest descriptors
+/// (ESF 640, SHOT 352 + 9) fit many times over; a lying header must not make millions of columns.
+constexpr std::size_t kMaxPcdColumns = 4096;
+
 /// Parses the header found at the start of `head` (the first bytes of the file). Throws
 /// Error(file, "header: ...") naming the problem: inconsistent FIELDS/SIZE/TYPE/COUNT, an unknown
 /// TYPE, POINTS != WIDTH*HEIGHT, no x/y/z, an unknown DATA kind, a header without DATA, ...

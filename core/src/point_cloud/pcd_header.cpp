@@ -167,6 +167,9 @@ PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view hea
         break;
     }
   }
+  if (!have_data && head.size() >= kMaxPcdHeaderBytes)
+    fail("no DATA line in the first " + std::to_string(kMaxPcdHeaderBytes / 1024) +
+         " KB (a PCD header is a few lines; this is not one, or it is far too long)");
   if (!have_data) fail("no DATA line (is the header complete?)");
   if (names.empty()) fail("no FIELDS line");
   if (!seen[2]) fail("no SIZE line");
@@ -184,7 +187,7 @@ PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view hea
   if (!seen[6]) h.height = 1;
 
   std::set<std::string> unique;
-  std::size_t offset = 0;
+  std::size_t offset = 0, columns = 0;
   for (std::size_t k = 0; k < nf; ++k) {
     PcdField f;
     f.name = names[k];
@@ -193,7 +196,10 @@ PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view hea
       fail("field '" + f.name + "': TYPE " + types[k] + " with SIZE " + std::to_string(sizes[k]) +
            " is not a valid pair (I/U with 1, 2, 4, 8; F with 4, 8)");
     f.count = counts[k];
-    if (f.count > 1'000'000) fail("field '" + f.name + "': COUNT " + std::to_string(f.count) + " is implausible");
+    if (f.count > kMaxPcdColumns) fail("field '" + f.name + "': COUNT " + std::to_string(f.count) + " is implausible");
+    columns += f.count;
+    if (columns > kMaxPcdColumns)
+      fail("the fields declare over " + std::to_string(kMaxPcdColumns) + " values per point (COUNT summed): implausible");
     if ((f.name == "x" || f.name == "y" || f.name == "z") && f.count != 1)
       fail("field '" + f.name + "' must have COUNT 1");
     f.offset = offset;

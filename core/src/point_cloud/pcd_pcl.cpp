@@ -40,7 +40,7 @@ FieldType fromPcl(const fs::path& file, const pcl::PCLPointField& f) {
 }  // namespace
 
 PointCloud readPcdWithPcl(const fs::path& file) {
-  const detail::PcdHeader h = detail::parsePcdHeader(file, detail::readFileBytes(file, 1u << 16).view());
+  const detail::PcdHeader h = detail::parsePcdHeader(file, detail::readFileBytes(file, detail::kMaxPcdHeaderBytes).view());
   static std::once_flag quiet;
   std::call_once(quiet, [] { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); });
   pcl::PCLPointCloud2 blob;

@@ -80,7 +80,7 @@ PointCloud readAsciiBody(const fs::path& file, const PcdHeader& h, const PointCl
 
 PointCloud readPcd(const fs::path& file, const PointCloudReadOptions& options, PointCloudReadReport* report) {
   const std::size_t file_size = fileSizeChecked(file);
-  const PcdHeader h = parsePcdHeader(file, readFileBytes(file, 1u << 16).view());
+  const PcdHeader h = parsePcdHeader(file, readFileBytes(file, kMaxPcdHeaderBytes).view());
   const std::string format = std::string("pcd ") + encodingName(h.encoding);
   PointCloud cloud;
   if (h.points == 0) {

@@ -36,6 +36,8 @@ std::string oneLine(const std::string& text) {
 struct ImageLoaderContext {
   std::vector<std::string>* warnings = nullptr;
   const tinygltf::Model* model = nullptr;
+  std::size_t texel_budget = 0;  ///< texels all textures may decode to (kMinTexelBudget, kTexelsPerFileByte)
+  std::size_t texels = 0;        ///< decoded so far
 };
 
 /// tinygltf 2.7 hands an image stored in a bufferView to the callback as (buffer + byteOffset,
@@ -58,11 +60,19 @@ bool insideItsBuffer(const tinygltf::Model& model, const unsigned char* bytes, i
 bool tolerantImageLoader(tinygltf::Image* image, const int index, std::string* /*err*/,
                          std::string* /*warn*/, int req_width, int req_height,
                          const unsigned char* bytes, int size, void* user) {
-  const auto* context = static_cast<const ImageLoaderContext*>(user);
+  auto* context = static_cast<ImageLoaderContext*>(user);
   std::string err, warn;
+  int w = 0, h = 0;
   if (!insideItsBuffer(*context->model, bytes, size)) {
     err = "its bufferView runs past the end of its buffer";
+  } else if (size <= 0 || !textureDimensions(bytes, static_cast<std::size_t>(size), &w, &h)) {
+    err = "not a PNG or JPEG image";
+  } else if (w <= 0 || h <= 0 || static_cast<double>(w) * h > static_cast<double>(context->texel_budget - context->texels)) {
+    // Checked on the header, before stb_image allocates: a small PNG can declare a huge image.
+    err = "it declares " + std::to_string(w) + "x" + std::to_string(h) + " texels, beyond what is left of the scene's " +
+          std::to_string(context->texel_budget >> 20) + " M texel budget";
   } else if (tinygltf::LoadImageData(image, index, &err, &warn, req_width, req_height, bytes, size, nullptr)) {
+    context->texels += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
     return true;
   }
   std::vector<std::string>* warnings = context->warnings;
@@ -100,6 +110,12 @@ class AccessorReader {
     const std::string name = what + " (accessor " + std::to_string(index) + ")";
     if (a.sparse.isSparse) throw Error(file, name + ": sparse accessors are not supported");
     count_ = a.count;
+    if (a.bufferView < 0 && count_ > 0) {
+      // The spec reads it as count zeros (meant for sparse accessors, which are not supported):
+      // data no byte backs, so a huge count would cost memory and time for nothing.
+      throw Error(file, name + ": no bufferView (its " + std::to_string(count_) +
+                            " elements would all be zero; sparse accessors are not supported)");
+    }
     components_ = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
     component_size_ = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
     type_ = a.componentType;
@@ -107,7 +123,7 @@ class AccessorReader {
     if (components_ <= 0 || component_size_ <= 0) {
       throw Error(file, name + ": invalid type or component type");
     }
-    if (a.bufferView < 0) {  // the spec: all zeros
+    if (a.bufferView < 0) {  // count 0: nothing to read
       base_ = nullptr;
       return;
     }
@@ -123,9 +139,15 @@ class AccessorReader {
     if (stride <= 0) throw Error(file, name + ": invalid byteStride");
     stride_ = static_cast<size_t>(stride);
     const size_t element = static_cast<size_t>(components_ * component_size_);
-    const size_t needed = count_ == 0 ? 0 : a.byteOffset + stride_ * (count_ - 1) + element;
-    if (needed > view.byteLength || view.byteOffset + view.byteLength > buffer.data.size()) {
-      throw Error(file, name + ": reads past the end of its buffer (truncated or corrupt buffer)");
+    // Overflow-safe: a count chosen so that stride * count wraps must not pass the check.
+    size_t needed = 0, view_end = 0;
+    const bool wraps = count_ > 0 && (__builtin_mul_overflow(stride_, count_ - 1, &needed) ||
+                                      __builtin_add_overflow(needed, element, &needed) ||
+                                      __builtin_add_overflow(needed, a.byteOffset, &needed));
+    if (wraps || needed > view.byteLength || __builtin_add_overflow(view.byteOffset, view.byteLength, &view_end) ||
+        view_end > buffer.data.size()) {
+      throw Error(file, name + ": " + std::to_string(count_) +
+                            " elements read past the end of its buffer (truncated or corrupt buffer)");
     }
     base_ = buffer.data.data() + view.byteOffset + a.byteOffset;
   }
@@ -204,10 +226,19 @@ Eigen::Matrix4d localTransform(const tinygltf::Node& node) {
 }
 
 /// Rigid part of a node's world matrix (sensor poses must be rigid; scale is dropped with a warning).
-Isometry3d rigidPart(const Eigen::Matrix4d& M, const std::string& what, SceneStats* stats) {
+/// A sensor scaled to zero (its orientation is then undefined) or placed beyond kMaxCoordinateM is
+/// refused: the first gave a 0-point capture, the second tripped an Embree assertion.
+Isometry3d rigidPart(const fs::path& file, const Eigen::Matrix4d& M, const std::string& what, SceneStats* stats) {
+  if (!M.allFinite()) throw Error(file, what + " node: its transform is not finite");
+  const Eigen::Vector3d position = M.topRightCorner<3, 1>();
+  if (position.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+    throw Error(file, what + " node is " + std::to_string(position.norm()) + " m from the origin (at most " +
+                          std::to_string(static_cast<long long>(kMaxCoordinateM)) + " m on each axis)");
   Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d s = svd.singularValues();
+  if (!(s.minCoeff() > 1e-9 * std::max(1.0, s.maxCoeff())))
+    throw Error(file, what + " node (or a parent) is scaled to zero along an axis: its orientation is undefined");
   if ((s.array() - 1.0).abs().maxCoeff() > 1e-6) {
     stats->warnings.push_back(what + " node is scaled; its scale is ignored for the sensor pose");
   }
@@ -231,8 +262,11 @@ std::string lower(std::string s) {
 
 class Loader {
  public:
-  Loader(const fs::path& file, tinygltf::Model& model, SceneData* out)
-      : file_(file), model_(model), out_(*out) {}
+  Loader(const fs::path& file, tinygltf::Model& model, std::size_t input_bytes, SceneData* out)
+      : file_(file), model_(model), out_(*out) {
+    triangle_budget_ = std::max(kMinTriangleBudget, kTrianglesPerFileByte * input_bytes);
+    texel_budget_ = std::max(kMinTexelBudget, kTexelsPerFileByte * input_bytes);
+  }
 
   void run() {
     checkExtensions();
@@ -242,6 +276,11 @@ class Loader {
     if (out_.indices.empty()) {
       throw Error(file_, "no triangle geometry in the default scene" +
                              std::string(skipped_primitives_ ? " (only point/line primitives)" : ""));
+    }
+    if (with_area_ == 0) {
+      // Rays can hit nothing: the simulation would "succeed" with an empty cloud and a black image.
+      throw Error(file_, "all " + std::to_string(out_.indices.size() / 3) +
+                             " triangles are degenerate (zero area): nothing for the sensors to see");
     }
     out_.stats.triangles = out_.indices.size() / 3;
     out_.stats.instances = out_.object_names.size() - 1;
@@ -279,7 +318,14 @@ class Loader {
         img = &model_.images[static_cast<size_t>(gt.source)];
       }
       if (img != nullptr && tex.name.empty()) tex.name = img->uri.empty() ? img->name : img->uri;
-      if (img == nullptr || img->image.empty() || img->width <= 0 || img->height <= 0) {
+      const double texels = img == nullptr ? 0.0 : static_cast<double>(img->width) * img->height;
+      if (img != nullptr && texels > static_cast<double>(texel_budget_ - texel_copies_)) {
+        // Every texture keeps its own copy: many textures of one large image would multiply it.
+        out_.stats.warnings.push_back("texture " + std::to_string(t) + " ('" + tex.name + "') is beyond the scene's " +
+                                      std::to_string(texel_budget_ >> 20) + " M texel budget; grey used instead");
+        tex.width = tex.height = 1;
+        tex.rgba = {188, 188, 188, 255};
+      } else if (img == nullptr || img->image.empty() || img->width <= 0 || img->height <= 0) {
         out_.stats.warnings.push_back(
             "texture " + std::to_string(t) + " ('" + tex.name + "') " +
             (img == nullptr ? "has no image" : "image is missing or empty") + "; grey used instead");
@@ -287,6 +333,7 @@ class Loader {
         tex.rgba = {188, 188, 188, 255};  // sRGB 188 = linear 0.5
       } else {
         convertImage(*img, &tex);
+        texel_copies_ += static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
       }
       out_.textures.push_back(std::move(tex));
     }
@@ -384,11 +431,40 @@ class Loader {
       for (size_t i = 0; i < child.size(); ++i)
         if (!child[i]) roots.push_back(static_cast<int>(i));
     }
+    checkTree(roots);
     visiting_.assign(model_.nodes.size(), false);
     for (int r : roots) visit(r, Eigen::Matrix4d::Identity());
     if (skipped_primitives_ > 0) {
       out_.stats.warnings.push_back(std::to_string(skipped_primitives_) +
                                     " non-triangle primitive(s) (points/lines) skipped");
+    }
+  }
+
+  /// glTF 2.0 (section 3.5.2): the nodes form disjoint trees; a node has at most one parent and a
+  /// scene's roots have none. A node graph that shares children (a DAG) would be walked once per
+  /// path: 40 levels of 2 children each is 2^40 visits from a file of a few kilobytes.
+  void checkTree(const std::vector<int>& roots) {
+    std::vector<int> parent(model_.nodes.size(), -1);
+    for (size_t p = 0; p < model_.nodes.size(); ++p) {
+      for (int c : model_.nodes[p].children) {
+        if (c < 0 || static_cast<size_t>(c) >= model_.nodes.size())
+          throw Error(file_, "node " + std::to_string(p) + " has child " + std::to_string(c) + ", which does not exist");
+        int& mine = parent[static_cast<size_t>(c)];
+        if (mine >= 0)
+          throw Error(file_, "node " + std::to_string(c) + " has two parents (nodes " + std::to_string(mine) + " and " +
+                                 std::to_string(p) + "): glTF nodes must form a tree");
+        mine = static_cast<int>(p);
+      }
+    }
+    std::vector<bool> seen(model_.nodes.size(), false);
+    for (int r : roots) {
+      if (r < 0 || static_cast<size_t>(r) >= model_.nodes.size())
+        throw Error(file_, "the scene's root node " + std::to_string(r) + " does not exist");
+      if (parent[static_cast<size_t>(r)] >= 0)
+        throw Error(file_, "the scene's root node " + std::to_string(r) + " is also a child of node " +
+                               std::to_string(parent[static_cast<size_t>(r)]));
+      if (seen[static_cast<size_t>(r)]) throw Error(file_, "the scene lists root node " + std::to_string(r) + " twice");
+      seen[static_cast<size_t>(r)] = true;
     }
   }
 
@@ -402,6 +478,7 @@ class Loader {
     visiting_[static_cast<size_t>(index)] = true;
     const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
     const Eigen::Matrix4d M = parent * localTransform(node);
+    if (!M.allFinite()) throw Error(file_, "node " + std::to_string(index) + " ('" + node.name + "'): its transform is not finite");
     const std::string name = lower(node.name);
     if (name == "lidar") lidar_nodes_.push_back(M);
     if (name == "camera") camera_nodes_.push_back({M, node.camera});
@@ -446,10 +523,20 @@ class Loader {
     const uint32_t base = static_cast<uint32_t>(out_.positions.size());
     const Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = M.topRightCorner<3, 1>();
+    // Counted before anything is copied: instancing lets a small file name any number of triangles.
+    const size_t triangles = triangleCount(mode, prim.indices >= 0 ? indexCount(prim, what) : nv);
+    if (triangles > triangle_budget_ - emitted_triangles_)
+      throw Error(file_, what + ": the scene flattens to more than " + std::to_string(triangle_budget_) +
+                             " triangles (node instances are copied; the limit grows with the file's size)");
+    emitted_triangles_ += triangles;
     for (size_t i = 0; i < nv; ++i) {
       const Eigen::Vector3d v(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2));
-      const Eigen::Vector3f w = (A * v + t).cast<float>();
-      if (!w.allFinite()) throw Error(file_, what + ": non-finite vertex position");
+      const Eigen::Vector3d wd = A * v + t;
+      if (!wd.allFinite()) throw Error(file_, what + ": non-finite vertex position");
+      if (wd.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+        throw Error(file_, what + ": a vertex lies " + std::to_string(wd.norm()) + " m from the origin (at most " +
+                               std::to_string(static_cast<long long>(kMaxCoordinateM)) + " m on each axis)");
+      const Eigen::Vector3f w = wd.cast<float>();
       out_.positions.push_back(w);
       out_.bounds.extend(w);
     }
@@ -487,6 +574,8 @@ class Loader {
       out_.indices.insert(out_.indices.end(), {base + a, base + b, base + c});
       out_.tri_material.push_back(material);
       out_.tri_object.push_back(object);
+      const Eigen::Vector3f& pa = out_.positions[base + a];
+      if ((out_.positions[base + b] - pa).cross(out_.positions[base + c] - pa).squaredNorm() > 0.0f) ++with_area_;
     };
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       for (size_t i = 0; i + 2 < idx.size(); i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
@@ -501,13 +590,24 @@ class Loader {
     return out_.indices.size() > before;
   }
 
+  static size_t triangleCount(int mode, size_t n) {
+    if (mode == TINYGLTF_MODE_TRIANGLES) return n / 3;
+    return n >= 3 ? n - 2 : 0;  // strip or fan
+  }
+
+  size_t indexCount(const tinygltf::Primitive& prim, const std::string& what) const {
+    if (prim.indices < 0 || static_cast<size_t>(prim.indices) >= model_.accessors.size())
+      throw Error(file_, what + " indices: accessor " + std::to_string(prim.indices) + " does not exist");
+    return model_.accessors[static_cast<size_t>(prim.indices)].count;
+  }
+
   void chooseRig() {
     Rig& rig = out_.rig;
     bool have_lidar = false, have_camera = false;
     if (lidar_nodes_.size() > 1) out_.stats.warnings.push_back("several nodes named 'lidar'; the first is used");
     if (camera_nodes_.size() > 1) out_.stats.warnings.push_back("several nodes named 'camera'; the first is used");
     if (!lidar_nodes_.empty()) {
-      rig.T_world_lidar = rigidPart(lidar_nodes_.front(), "lidar", &out_.stats);
+      rig.T_world_lidar = rigidPart(file_, lidar_nodes_.front(), "lidar", &out_.stats);
       have_lidar = true;
     }
     std::pair<Eigen::Matrix4d, int> cam;
@@ -522,7 +622,7 @@ class Loader {
       // glTF camera frame: looks down -z, y up, x right -> computer vision: z forward, y down.
       Isometry3d T_gltf_cv = Isometry3d::Identity();
       T_gltf_cv.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-      rig.T_world_camera = rigidPart(cam.first, "camera", &out_.stats) * T_gltf_cv;
+      rig.T_world_camera = rigidPart(file_, cam.first, "camera", &out_.stats) * T_gltf_cv;
       if (cam.second >= 0 && static_cast<size_t>(cam.second) < model_.cameras.size()) {
         const tinygltf::Camera& c = model_.cameras[static_cast<size_t>(cam.second)];
         if (c.type == "perspective") {
@@ -542,6 +642,8 @@ class Loader {
   SceneData& out_;
   uint32_t default_material_ = 0;
   size_t skipped_primitives_ = 0;
+  size_t triangle_budget_ = kMinTriangleBudget, emitted_triangles_ = 0, with_area_ = 0;
+  size_t texel_budget_ = kMinTexelBudget, texel_copies_ = 0;
   std::vector<bool> visiting_;
   std::vector<Eigen::Matrix4d> lidar_nodes_;
   std::vector<std::pair<Eigen::Matrix4d, int>> camera_nodes_, glcamera_nodes_;
@@ -550,31 +652,37 @@ class Loader {
 }  // namespace
 
 SceneData loadGltf(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw Error(file, "scene file does not exist");
   std::string ext = lower(file.extension().string());
   if (ext != ".gltf" && ext != ".glb") {
     throw Error(file, "not a glTF scene (expected a .gltf or .glb file)");
   }
+  GltfSource source;
+  readGltfSource(file, ext == ".glb", &source);
   SceneData data;
   tinygltf::TinyGLTF reader;
   tinygltf::Model model;
   ImageLoaderContext image_context{&data.stats.warnings, &model};
+  image_context.texel_budget = std::max(kMinTexelBudget, kTexelsPerFileByte * source.bytes.size());
   reader.SetImageLoader(&tolerantImageLoader, &image_context);
+  reader.SetFsCallbacks(confinedFsCallbacks(&source));
   std::string err, warn;
   bool ok = false;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(source.bytes.data());
+  const auto length = static_cast<unsigned int>(source.bytes.size());
   try {
-    ok = ext == ".glb" ? reader.LoadBinaryFromFile(&model, &err, &warn, file.string())
-                       : reader.LoadASCIIFromFile(&model, &err, &warn, file.string());
+    ok = source.binary ? reader.LoadBinaryFromMemory(&model, &err, &warn, bytes, length, source.folder.string())
+                       : reader.LoadASCIIFromString(&model, &err, &warn, source.bytes.data(), length,
+                                                    source.folder.string());
   } catch (const std::exception& e) {  // nlohmann::json can throw on pathological input
     throw Error(file, std::string("cannot parse glTF: ") + e.what());
   }
+  if (!source.refusals.empty()) throw Error(file, oneLine(source.refusals.front()));
   if (!ok) {
     std::string msg = oneLine(err.empty() ? warn : err);
     throw Error(file, "cannot load glTF: " + (msg.empty() ? std::string("unknown error") : msg));
   }
   if (!warn.empty()) data.stats.warnings.push_back("tinygltf: " + oneLine(warn));
-  Loader(file, model, &data).run();
+  Loader(file, model, source.bytes.size() + source.external_bytes, &data).run();
   return data;
 }
 

@@ -14,6 +14,10 @@
 
 #include "mfcalib/sim/scene.hpp"
 
+namespace tinygltf {
+struct FsCallbacks;
+}
+
 namespace mfcalib::sim::detail {
 
 enum class Wrap { kRepeat, kClamp, kMirror };
@@ -55,6 +59,40 @@ struct SceneData {
 /// Parses a .gltf/.glb into flattened world-space triangles, materials, textures and the rig found
 /// in the node names. Throws mfcalib::Error(file, ...) on anything it cannot use.
 SceneData loadGltf(const std::filesystem::path& file);
+
+// Limits on what a scene file may make the loader do (docs/reliability.md): a small file must not
+// be able to make it read, allocate or compute without bound.
+/// Bytes of the scene file, and of all its external buffers and images together.
+constexpr std::size_t kMaxSceneBytes = std::size_t{1} << 30;
+/// Nesting of the glTF JSON (a scene needs about 8 levels; extras add a few).
+constexpr int kMaxGltfJsonDepth = 64;
+/// Coordinates of vertices and sensors, metres from the origin: beyond, float rays lose their
+/// precision and Embree's bounds arithmetic overflows (a lidar node at 1e30 tripped an assertion).
+constexpr double kMaxCoordinateM = 1e6;
+/// Triangles after node instances are flattened: at least this many...
+constexpr std::size_t kMinTriangleBudget = std::size_t{1} << 21;
+/// ...or this many per byte of the scene file (instancing lets a small file name many triangles).
+constexpr std::size_t kTrianglesPerFileByte = 8;
+/// Texels of all decoded textures together (RGBA, 4 bytes each), at least this many...
+constexpr std::size_t kMinTexelBudget = std::size_t{1} << 24;
+/// ...or this many per byte of the scene file and its external files.
+constexpr std::size_t kTexelsPerFileByte = 64;
+
+/// The scene's bytes and what tinygltf may read besides them.
+struct GltfSource {
+  std::filesystem::path file;
+  std::filesystem::path folder;  ///< canonical folder of the scene: external files must lie inside
+  std::string bytes;
+  bool binary = false;
+  std::vector<std::string> refusals;  ///< external files refused, for the error message
+  std::size_t external_bytes = 0;     ///< read from external files so far
+};
+/// Reads the file (regular, at most kMaxSceneBytes) and checks a GLB's framing and the JSON's nesting.
+void readGltfSource(const std::filesystem::path& file, bool binary, GltfSource* src);
+/// File system callbacks for tinygltf confined to src->folder, reading at most kMaxSceneBytes in all.
+tinygltf::FsCallbacks confinedFsCallbacks(GltfSource* src);
+/// Width and height from a PNG or JPEG header; false for anything else.
+bool textureDimensions(const unsigned char* bytes, std::size_t size, int* width, int* height);
 
 /// Reads a rig YAML (keys documented in scene.hpp) over `rig`: each sensor given in the file
 /// replaces the one from the glTF nodes. have_lidar / have_camera: in = found in the nodes, out =

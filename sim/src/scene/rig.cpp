@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim::detail {
@@ -58,14 +59,9 @@ Isometry3d pose(const YAML::Node& node, const fs::path& file, const std::string&
 }  // namespace
 
 static void applyRigYamlUnguarded(const fs::path& file, Rig* rig, bool* have_lidar_io, bool* have_camera_io) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::BadFile&) {
-    throw Error(file, "cannot open rig file");
-  } catch (const YAML::Exception& e) {
-    throw Error(file, "malformed rig YAML: " + std::string(e.what()));
-  }
+  // Bounded like every other input text: a regular file of at most 4 MB, nesting and alias
+  // expansion limited (core/text_limits.hpp).
+  const YAML::Node root = loadYamlBounded(readBoundedText(file, "a rig YAML"), file);
   if (!root.IsMap()) throw Error(file, "rig YAML must be a map with lidar / camera / T_camera_lidar");
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
@@ -103,6 +99,13 @@ static void applyRigYamlUnguarded(const fs::path& file, Rig* rig, bool* have_lid
     have_camera = changed = true;
   }
   if (!changed) throw Error(file, "rig YAML gives no sensor pose");
+  // Beyond this, rays lose their precision and Embree's bounds overflow (scene/internal.hpp).
+  for (const auto& [name, T] : {std::pair<const char*, const Isometry3d*>{"lidar", &rig->T_world_lidar},
+                                {"camera", &rig->T_world_camera}})
+    if (T->translation().cwiseAbs().maxCoeff() > kMaxCoordinateM)
+      throw Error(file, std::string(name) + " is " + std::to_string(T->translation().norm()) +
+                            " m from the origin (at most " + std::to_string(static_cast<long long>(kMaxCoordinateM)) +
+                            " m on each axis)");
   rig->source = from_nodes ? "gltf nodes + " + file.string() : file.string();
   rig->valid = have_lidar && have_camera;
 }

@@ -121,6 +121,12 @@ Scene::~Scene() = default;
 
 Scene Scene::load(const fs::path& file, const SceneLoadOptions& options) {
   options.check();
+  // A scene can still ask for more memory than there is (a large but legal one): std::bad_alloc
+  // and any library exception become one line naming the file.
+  return withFileErrors(file, [&] { return loadUnguarded(file, options); });
+}
+
+Scene Scene::loadUnguarded(const fs::path& file, const SceneLoadOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   auto impl = std::make_unique<Impl>();
   impl->data = detail::loadGltf(file);

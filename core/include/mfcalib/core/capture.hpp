@@ -86,6 +86,10 @@ struct CaptureLoadOptions {
   /// The calibrator reads only "intensity" and its ring field (spherical image ring_field, "ring");
   /// Capture::cloud_fields still lists the file's fields.
   std::optional<std::vector<std::string>> cloud_fields = std::nullopt;
+  /// Decode the whole image once (and drop the pixels), so that damage in the pixel data (a PNG
+  /// whose compressed data is short, a truncated JPEG) is refused here, not accepted by a
+  /// header-only look. false: the header only.
+  bool decode_image = true;
   void check() const {}
 };
 

@@ -2,6 +2,7 @@
 // One exception type for every recoverable failure in the libraries. The CLI catches it, prints
 // what() on one line and exits non-zero; nothing in the libraries calls exit() or aborts.
 #include <filesystem>
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -28,5 +29,24 @@ class Error : public std::runtime_error {
  private:
   ExitCode code_;
 };
+
+/// Runs read() for `file`; whatever else escapes it becomes one mfcalib::Error naming the file:
+/// std::bad_alloc ("not enough memory"), and any library exception (yaml-cpp, nlohmann::json,
+/// std::filesystem, OpenImageIO's) with its message on one line. An mfcalib::Error passes unchanged.
+template <typename F>
+auto withFileErrors(const std::filesystem::path& file, F&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw Error(file, "not enough memory to read it (the file declares more data than this machine can hold)");
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    for (char& c : what)
+      if (c == '\n' || c == '\r') c = ' ';
+    throw Error(file, what);
+  }
+}
 
 }  // namespace mfcalib

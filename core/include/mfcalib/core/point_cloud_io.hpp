@@ -19,7 +19,8 @@ namespace mfcalib {
 struct PointCloudReadReport {
   std::string format;                 ///< "pcd ascii", "pcd binary_compressed", "ply binary_little_endian", "kitti bin"
   std::size_t points_in_file = 0;
-  std::size_t dropped_non_finite = 0;
+  std::size_t dropped_non_finite = 0;  ///< points dropped: coordinates or intensity NaN or infinite
+  std::size_t dropped_non_finite_intensity = 0;  ///< of those, points with finite coordinates
   std::vector<std::string> field_names;  ///< as in the file
 };
 

@@ -106,6 +106,7 @@ class Scene {
  private:
   struct Impl;
   explicit Scene(std::unique_ptr<Impl> impl);
+  static Scene loadUnguarded(const std::filesystem::path& file, const SceneLoadOptions& options);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -1,0 +1,188 @@
+// Bounded reading and parsing of untrusted text files (text_limits.hpp).
+#include "mfcalib/core/text_limits.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+#include "mfcalib/core/error.hpp"
+
+namespace mfcalib {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string expected(const std::string& what) { return what.empty() ? "" : " (expected " + what + ")"; }
+
+std::string kindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "is a folder, not a file";
+  if (S_ISFIFO(mode)) return "is a named pipe (FIFO), not a regular file";
+  if (S_ISCHR(mode)) return "is a character device (like /dev/zero), not a regular file";
+  if (S_ISBLK(mode)) return "is a block device, not a regular file";
+  if (S_ISSOCK(mode)) return "is a socket, not a regular file";
+  return "is not a regular file";
+}
+
+[[noreturn]] void refuseErrno(const fs::path& file, int err, const std::string& what) {
+  switch (err) {
+    case ENOENT: {
+      struct stat l {};
+      if (::lstat(file.c_str(), &l) == 0 && S_ISLNK(l.st_mode))
+        throw Error(file, "is a symbolic link to a file that does not exist" + expected(what));
+      throw Error(file, "file does not exist" + expected(what));
+    }
+    case ELOOP: throw Error(file, "is a symbolic link loop (the links never reach a file)");
+    case EACCES: throw Error(file, "permission denied");
+    case ENOTDIR: throw Error(file, "a part of the path is a file, not a folder");
+    case ENAMETOOLONG: throw Error(file, "the path is too long");
+    default: throw Error(file, std::string("cannot open: ") + std::strerror(err));
+  }
+}
+
+std::string humanBytes(std::uintmax_t b) {
+  if (b >= (std::uintmax_t{1} << 20)) return std::to_string(b >> 20) + " MB";
+  if (b >= 1024) return std::to_string(b >> 10) + " KB";
+  return std::to_string(b) + " bytes";
+}
+
+class YamlWalk {
+ public:
+  YamlWalk(const fs::path& source, const TextLimits& limits) : source_(source), limits_(limits) {}
+  void visit(const YAML::Node& n, int depth) {
+    if (depth > limits_.max_depth)
+      throw Error(source_, "YAML nested deeper than " + std::to_string(limits_.max_depth) + " levels" + where(n));
+    if (++nodes_ > limits_.max_nodes)
+      throw Error(source_, "YAML expands to more than " + std::to_string(limits_.max_nodes) +
+                               " nodes (aliases referring to anchors many times over?)" + where(n));
+    if (n.IsMap()) {
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        visit(it->first, depth + 1);
+        visit(it->second, depth + 1);
+      }
+    } else if (n.IsSequence()) {
+      for (auto it = n.begin(); it != n.end(); ++it) visit(*it, depth + 1);
+    }
+  }
+
+ private:
+  static std::string where(const YAML::Node& n) {
+    const YAML::Mark m = n.Mark();
+    return m.is_null() ? "" : " at line " + std::to_string(m.line + 1);
+  }
+  const fs::path& source_;
+  const TextLimits& limits_;
+  std::size_t nodes_ = 0;
+};
+
+}  // namespace
+
+void TextLimits::check() const {
+  if (max_bytes == 0 || max_depth <= 0 || max_nodes == 0)
+    throw Error("TextLimits", "max_bytes, max_depth and max_nodes must be positive");
+}
+
+std::uintmax_t regularFileSize(const fs::path& file, const std::string& what) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) refuseErrno(file, errno, what);
+  if (!S_ISREG(st.st_mode)) throw Error(file, kindOf(st.st_mode) + expected(what));
+  return static_cast<std::uintmax_t>(st.st_size);
+}
+
+std::string readBoundedText(const fs::path& file, const std::string& what, std::size_t max_bytes) {
+  const std::uintmax_t size = regularFileSize(file, what);
+  const std::string for_what = what.empty() ? "" : " for " + what;
+  if (size > max_bytes)
+    throw Error(file, "too large" + for_what + " (" + humanBytes(size) + ", at most " + humanBytes(max_bytes) +
+                          "): is it the right file?");
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) refuseErrno(file, errno, what);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error(file, (S_ISREG(st.st_mode) ? std::string("cannot read") : kindOf(st.st_mode)) + expected(what));
+  }
+  std::string text;
+  text.resize(static_cast<std::size_t>(size) + 1);  // one more: a file that grew is noticed
+  std::size_t got = 0;
+  while (got < text.size()) {
+    const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw Error(file, std::string("read failed: ") + std::strerror(err));
+    }
+    if (n == 0) break;
+    got += static_cast<std::size_t>(n);
+    if (got > max_bytes) {
+      ::close(fd);
+      throw Error(file, "too large" + for_what + " (over " + humanBytes(max_bytes) + ", it grew while read)");
+    }
+    if (got == text.size()) text.resize(std::min(text.size() * 2, max_bytes + 1));
+  }
+  ::close(fd);
+  text.resize(got);
+  return text;
+}
+
+int jsonNestingDepth(std::string_view text, int stop) {
+  int depth = 0, deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > deepest) deepest = depth;
+      if (deepest > stop) return stop + 1;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+nlohmann::json parseJsonBounded(const std::string& text, const fs::path& source, const TextLimits& limits) {
+  limits.check();
+  if (text.size() > limits.max_bytes)
+    throw Error(source, "JSON text too large (" + humanBytes(text.size()) + ", at most " + humanBytes(limits.max_bytes) + ")");
+  if (jsonNestingDepth(text, limits.max_depth) > limits.max_depth)
+    throw Error(source, "JSON nested deeper than " + std::to_string(limits.max_depth) + " levels");
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    std::string msg = e.what();
+    // "[json.exception.parse_error.101] parse error at line 3, column 5: ..." -> drop the prefix.
+    const std::size_t p = msg.find("] ");
+    if (p != std::string::npos) msg = msg.substr(p + 2);
+    throw Error(source, "JSON syntax error: " + msg);
+  }
+}
+
+YAML::Node loadYamlBounded(const std::string& text, const fs::path& source, const TextLimits& limits) {
+  limits.check();
+  if (text.size() > limits.max_bytes)
+    throw Error(source, "YAML text too large (" + humanBytes(text.size()) + ", at most " + humanBytes(limits.max_bytes) + ")");
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp refuses nesting past 2000 levels itself (DeepRecursion), before our walk.
+    throw Error(source, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  YamlWalk(source, limits).visit(root, 0);
+  return root;
+}
+
+}  // namespace mfcalib
