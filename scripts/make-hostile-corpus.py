@@ -34,9 +34,19 @@ _spec.loader.exec_module(bad)
 
 CAL = "calibrate {case} -o {out} --no-pictures -q"
 INFO = "info {case}"
-SIM_FLAGS = "-o {out} --time 0.05 --width 64 --height 48 --spp 1 --sub-rays 1 --edge-sub-rays 0 -q"
-SIM = "simulate {case}/scene.glb " + SIM_FLAGS
-SIM_GLTF = "simulate {case}/scene.gltf " + SIM_FLAGS
+SIM_FLAGS = {"--time": "0.05", "--width": "64", "--height": "48", "--spp": "1", "--sub-rays": "1", "--edge-sub-rays": "0"}
+
+
+def sim(scene="scene.glb", **over):
+    """`mfcalib simulate` on a case's scene, small and quick; `over` replaces flags (time="1e7")."""
+    flags = dict(SIM_FLAGS)
+    for k, v in over.items():
+        flags["--" + k.replace("_", "-")] = v
+    return "simulate {case}/" + scene + " -o {out} " + " ".join("%s %s" % kv for kv in flags.items()) + " -q"
+
+
+SIM = sim()
+SIM_GLTF = sim("scene.gltf")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -170,9 +180,9 @@ def capture_cases():
               "image.tif", "too large"))
     c.append(("tiff_16384x16384x16_info", {"image.tif": tiff_header(16384, 16384, 16)}, cap(image="image.tif"), INFO, 1,
               "image.tif", "too large"))
-    c.append(("png_bomb_16384x16384", {"image.png": png_flat(16384, 16384)}, cap(image="image.png"), CAL, 1,
+    c.append(("png_bomb_12288x12288", {"image.png": png_flat(12288, 12288)}, cap(image="image.png"), CAL, 1,
               "image.png", "decompression bomb"))
-    c.append(("png_bomb_8192x8192_rgba_info", {"image.png": png_flat(8192, 8192, 6)}, cap(image="image.png"), INFO, 1,
+    c.append(("png_bomb_6144x6144_rgba_info", {"image.png": png_flat(6144, 6144, 6)}, cap(image="image.png"), INFO, 1,
               "image.png", "decompression bomb"))
     # Silent successes.
     c.append(("png_short_idat", {"image.png": png_short_idat()}, cap(image="image.png"), CAL, 1, "image.png",
@@ -382,10 +392,10 @@ def scene_cases():
     c.append(("accessor_count_wraps", g(mutate=wrapping_accessor), None, SIM, 1, "scene.glb", "past the end"))
     c.append(("gltf_instances_3000", {"scene.glb": glb(*scene(positions=box(5.0, 0.0, 0.0, 0.2, 4.0, 4.0) * 84,
                                                              mutate=instances(3000)))}, None, SIM, 1, "scene.glb",
-              "flattens to more than"))
+              "triangles, over the"))
     c.append(("rig_billion_laughs", dict(g(), **{"scene.rig.yaml": billion_laughs("lidar")}), None, SIM, 1, "scene.rig.yaml",
               "expands to more than"))
-    c.append(("texture_bomb_16384", {"scene.glb": glb(*texture(png_flat(16384, 16384)))}, None, SIM, 0, "-", "-"))
+    c.append(("texture_bomb_8192", {"scene.glb": glb(*texture(png_flat(8192, 8192)))}, None, SIM, 0, "-", "-"))
     c.append(("texture_copies_400", {"scene.glb": glb(*texture(png_flat(2048, 2048, 6), textures=400))}, None, SIM, 0,
               "-", "-"))
     for kind, name in [("fifo", "named pipe"), ("devzero", "character device"), ("loop", "symbolic link loop"),
@@ -410,11 +420,11 @@ def scene_cases():
               "outside the scene's folder", ["link outside.bin /etc/passwd"]))
     c.append(("buffer_fifo", g(mutate=escape_uri("pipe.bin")), None, SIM, 1, "pipe.bin", "named pipe", ["fifo pipe.bin"]))
     # Command lines.
-    c.append(("sim_time_1e7", g(), None, SIM + " --time 1e7", 2, "integration_time_s", "limit"))
-    c.append(("sim_time_nan", g(), None, SIM + " --time nan", 2, "integration_time_s", "finite"))
-    c.append(("sim_width_100000", g(), None, SIM + " --width 100000", 2, "width", "[1, 16384]"))
-    c.append(("sim_width_zero", g(), None, SIM + " --width 0", 2, "width", "[1, 16384]"))
-    c.append(("sim_spp_negative", g(), None, SIM + " --spp -1", 2, "samples_per_pixel", "[1, 4096]"))
+    c.append(("sim_time_1e7", g(), None, sim(time="1e7"), 2, "integration_time_s", "limit"))
+    c.append(("sim_time_nan", g(), None, sim(time="nan"), 2, "integration_time_s", "finite"))
+    c.append(("sim_width_100000", g(), None, sim(width="100000"), 2, "width", "[1, 16384]"))
+    c.append(("sim_width_zero", g(), None, sim(width="0"), 2, "width", "[1, 16384]"))
+    c.append(("sim_spp_negative", g(), None, sim(spp="-1"), 2, "samples_per_pixel", "[1, 4096]"))
     c.append(("sim_unknown_lidar", g(), None, SIM + " --lidar hal9000", 2, "hal9000", "unknown"))
     c.append(("sim_unknown_return_mode", g(), None, SIM + " --return-mode loudest", 2, "loudest", "return"))
     c.append(("sim_output_holds_other_files", g(), None, SIM, 2, "capture.yaml", "other files", ["outfolder"]))

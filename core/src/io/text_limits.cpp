@@ -80,6 +80,42 @@ class YamlWalk {
   std::size_t nodes_ = 0;
 };
 
+// Deepest nesting of YAML flow collections ([...] and {...}), quoted scalars and comments skipped.
+// yaml-cpp recurses once per level while it parses and refuses deep documents with a message that
+// does not say why ("bad file"), so deep flow nesting is counted here first.
+int yamlFlowNestingDepth(std::string_view text, int stop) {
+  int depth = 0, deepest = 0;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (comment) {
+      comment = c != '\n';
+      continue;
+    }
+    if (quote == '"') {
+      if (c == '\\') ++i;
+      else if (c == '"') quote = 0;
+      continue;
+    }
+    if (quote == '\'') {
+      if (c == '\'') quote = 0;  // '' (an escaped quote) reopens at once
+      continue;
+    }
+    if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t' || text[i - 1] == '\n')) {
+      comment = true;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      if (++depth > deepest) deepest = depth;
+      if (deepest > stop) return stop + 1;
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 }  // namespace
 
 void TextLimits::check() const {
@@ -174,6 +210,8 @@ YAML::Node loadYamlBounded(const std::string& text, const fs::path& source, cons
   limits.check();
   if (text.size() > limits.max_bytes)
     throw Error(source, "YAML text too large (" + humanBytes(text.size()) + ", at most " + humanBytes(limits.max_bytes) + ")");
+  if (yamlFlowNestingDepth(text, limits.max_depth) > limits.max_depth)
+    throw Error(source, "YAML nested deeper than " + std::to_string(limits.max_depth) + " levels");
   YAML::Node root;
   try {
     root = YAML::Load(text);

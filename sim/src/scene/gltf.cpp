@@ -232,8 +232,7 @@ Isometry3d rigidPart(const fs::path& file, const Eigen::Matrix4d& M, const std::
   if (!M.allFinite()) throw Error(file, what + " node: its transform is not finite");
   const Eigen::Vector3d position = M.topRightCorner<3, 1>();
   if (position.cwiseAbs().maxCoeff() > kMaxCoordinateM)
-    throw Error(file, what + " node is " + std::to_string(position.norm()) + " m from the origin (at most " +
-                          std::to_string(static_cast<long long>(kMaxCoordinateM)) + " m on each axis)");
+    throw Error(file, what + " node is " + beyondCoordinateRange(position.norm()));
   Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d s = svd.singularValues();
@@ -432,6 +431,7 @@ class Loader {
         if (!child[i]) roots.push_back(static_cast<int>(i));
     }
     checkTree(roots);
+    checkTriangleBudget(roots);
     visiting_.assign(model_.nodes.size(), false);
     for (int r : roots) visit(r, Eigen::Matrix4d::Identity());
     if (skipped_primitives_ > 0) {
@@ -466,6 +466,47 @@ class Loader {
       if (seen[static_cast<size_t>(r)]) throw Error(file_, "the scene lists root node " + std::to_string(r) + " twice");
       seen[static_cast<size_t>(r)] = true;
     }
+  }
+
+  /// Before anything is copied: the triangles of every mesh instance the traversal will flatten
+  /// (each node once: checkTree made it a forest), from the accessor counts alone.
+  void checkTriangleBudget(const std::vector<int>& roots) {
+    std::vector<double> per_mesh(model_.meshes.size(), -1.0);
+    double total = 0.0;
+    std::vector<int> stack(roots.begin(), roots.end());
+    while (!stack.empty()) {
+      const tinygltf::Node& node = model_.nodes[static_cast<size_t>(stack.back())];
+      stack.pop_back();
+      stack.insert(stack.end(), node.children.begin(), node.children.end());
+      if (node.mesh < 0 || static_cast<size_t>(node.mesh) >= model_.meshes.size()) continue;
+      double& n = per_mesh[static_cast<size_t>(node.mesh)];
+      if (n < 0.0) {
+        n = 0.0;
+        const tinygltf::Mesh& mesh = model_.meshes[static_cast<size_t>(node.mesh)];
+        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+          const tinygltf::Primitive& prim = mesh.primitives[p];
+          const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+          if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            continue;
+          const bool indexed = prim.indices >= 0;
+          const int acc = indexed ? prim.indices : attribute(prim, "POSITION");
+          if (acc < 0) continue;  // no POSITION: skipped with a warning later
+          // The count must be backed by bytes before it is believed (AccessorReader checks that).
+          const std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p) + (indexed ? " indices" : " POSITION");
+          n += static_cast<double>(triangleCount(mode, AccessorReader(model_, acc, file_, what).count()));
+        }
+      }
+      total += n;
+    }
+    if (total > static_cast<double>(triangle_budget_))
+      throw Error(file_, "the scene flattens to " + std::to_string(static_cast<long long>(total)) + " triangles, over the " +
+                             std::to_string(triangle_budget_) +
+                             " this file may make (node instances are copied; the limit grows with the file's size)");
+  }
+
+  static int attribute(const tinygltf::Primitive& prim, const char* name) {
+    const auto it = prim.attributes.find(name);
+    return it == prim.attributes.end() ? -1 : it->second;
   }
 
   void visit(int index, const Eigen::Matrix4d& parent) {
@@ -534,8 +575,7 @@ class Loader {
       const Eigen::Vector3d wd = A * v + t;
       if (!wd.allFinite()) throw Error(file_, what + ": non-finite vertex position");
       if (wd.cwiseAbs().maxCoeff() > kMaxCoordinateM)
-        throw Error(file_, what + ": a vertex lies " + std::to_string(wd.norm()) + " m from the origin (at most " +
-                               std::to_string(static_cast<long long>(kMaxCoordinateM)) + " m on each axis)");
+        throw Error(file_, what + ": a vertex lies " + beyondCoordinateRange(wd.norm()));
       const Eigen::Vector3f w = wd.cast<float>();
       out_.positions.push_back(w);
       out_.bounds.extend(w);

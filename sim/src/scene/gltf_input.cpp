@@ -5,6 +5,7 @@
 // "../../../../etc/passwd" was read). tinygltf's own path expansion (wordexp) is never used.
 #include <tiny_gltf.h>
 
+#include <cstdio>
 #include <cstring>
 
 #include "mfcalib/core/error.hpp"
@@ -59,7 +60,8 @@ bool confinedFileExists(const std::string& abs_filename, void* user) {
                               src->folder.string() + " (external buffers and images must lie inside it)");
     return false;
   }
-  return fs::is_regular_file(p, ec);
+  // Anything that exists: ReadWholeFile then refuses a FIFO or a device by name.
+  return fs::exists(p, ec);
 }
 
 std::string identityPath(const std::string& path, void*) { return path; }
@@ -113,6 +115,12 @@ tinygltf::FsCallbacks confinedFsCallbacks(GltfSource* src) {
   fs.WriteWholeFile = &refuseWrite;
   fs.user_data = src;
   return fs;
+}
+
+std::string beyondCoordinateRange(double distance_m) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%.3g m from the origin (at most %.0f m on each axis)", distance_m, kMaxCoordinateM);
+  return buf;
 }
 
 bool textureDimensions(const unsigned char* b, std::size_t size, int* width, int* height) {

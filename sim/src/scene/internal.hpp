@@ -69,6 +69,8 @@ constexpr int kMaxGltfJsonDepth = 64;
 /// Coordinates of vertices and sensors, metres from the origin: beyond, float rays lose their
 /// precision and Embree's bounds arithmetic overflows (a lidar node at 1e30 tripped an assertion).
 constexpr double kMaxCoordinateM = 1e6;
+/// "X m from the origin (at most 1e+06 m on each axis)" for a position beyond kMaxCoordinateM.
+std::string beyondCoordinateRange(double distance_m);
 /// Triangles after node instances are flattened: at least this many...
 constexpr std::size_t kMinTriangleBudget = std::size_t{1} << 21;
 /// ...or this many per byte of the scene file (instancing lets a small file name many triangles).

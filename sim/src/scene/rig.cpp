@@ -103,9 +103,7 @@ static void applyRigYamlUnguarded(const fs::path& file, Rig* rig, bool* have_lid
   for (const auto& [name, T] : {std::pair<const char*, const Isometry3d*>{"lidar", &rig->T_world_lidar},
                                 {"camera", &rig->T_world_camera}})
     if (T->translation().cwiseAbs().maxCoeff() > kMaxCoordinateM)
-      throw Error(file, std::string(name) + " is " + std::to_string(T->translation().norm()) +
-                            " m from the origin (at most " + std::to_string(static_cast<long long>(kMaxCoordinateM)) +
-                            " m on each axis)");
+      throw Error(file, std::string(name) + " is " + beyondCoordinateRange(T->translation().norm()));
   rig->source = from_nodes ? "gltf nodes + " + file.string() : file.string();
   rig->valid = have_lidar && have_camera;
 }

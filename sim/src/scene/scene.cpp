@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim {
@@ -108,10 +109,7 @@ inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, fl
 }  // namespace
 
 void SceneLoadOptions::check() const {
-  if (!rig_yaml.empty()) {
-    std::error_code ec;
-    if (!fs::is_regular_file(rig_yaml, ec)) throw Error(rig_yaml, "rig file does not exist");
-  }
+  if (!rig_yaml.empty()) (void)regularFileSize(rig_yaml, "a rig YAML");  // names a FIFO, a loop, a folder
 }
 
 Scene::Scene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

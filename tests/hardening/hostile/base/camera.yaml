@@ -1,0 +1,9 @@
+format: mfcalib-camera/1
+model: none
+width: 64
+height: 48
+fx: 40
+fy: 40
+cx: 31.5
+cy: 23.5
+distortion: {}

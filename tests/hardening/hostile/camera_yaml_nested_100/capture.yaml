@@ -1,0 +1,6 @@
+format: mfcalib-capture/1
+lidar_model: avia
+cloud: ../base/cloud.pcd
+image: ../base/image.png
+camera: camera.yaml
+initial_extrinsic: ../base/initial.txt

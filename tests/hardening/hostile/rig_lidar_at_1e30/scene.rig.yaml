@@ -1,0 +1,2 @@
+lidar:
+  translation: [1e30, 0, 0]
