@@ -42,7 +42,17 @@ struct RunLimits {
   /// stacks, allocator arenas), so that bound is asserted on the peak resident memory.
   std::size_t address_space_bytes = std::size_t{4} << 30;
   int cpu_limit_s = 120;  ///< RLIMIT_CPU (SIGXCPU beyond it)
+  /// RLIMIT_FSIZE, 0 = none: no file may grow beyond it, and a write past it fails with EFBIG
+  /// (SIGXFSZ ignored), as on a full disk.
+  std::size_t file_size_bytes = 0;
 };
+
+/// The mfcalib executable under test: the one built beside the tests, or $MFCALIB_TEST_BINARY (to
+/// check that a test fails against an older build).
+inline std::string mfcalibBinary() {
+  const char* env = std::getenv("MFCALIB_TEST_BINARY");
+  return env != nullptr && *env != '\0' ? std::string(env) : std::string(MFCALIB_BINARY);
+}
 
 /// Splits a command line at blanks; single quotes group (for paths holding blanks).
 inline std::vector<std::string> splitArgs(const std::string& line) {
@@ -71,7 +81,7 @@ inline CliResult runMfcalib(const std::vector<std::string>& args, const std::fil
                             const RunLimits& limits = {}) {
   CliResult r;
   const std::string out = log_stem.string() + ".out", err = log_stem.string() + ".err";
-  std::vector<std::string> argv_s = {MFCALIB_BINARY};
+  std::vector<std::string> argv_s = {mfcalibBinary()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -83,6 +93,11 @@ inline CliResult runMfcalib(const std::vector<std::string>& args, const std::fil
     const rlimit cpu{static_cast<rlim_t>(limits.cpu_limit_s), static_cast<rlim_t>(limits.cpu_limit_s) + 5};
     ::setrlimit(RLIMIT_AS, &as);
     ::setrlimit(RLIMIT_CPU, &cpu);
+    if (limits.file_size_bytes > 0) {
+      const rlimit fsize{limits.file_size_bytes, limits.file_size_bytes};
+      ::signal(SIGXFSZ, SIG_IGN);  // inherited through exec: writes then fail instead of killing
+      ::setrlimit(RLIMIT_FSIZE, &fsize);
+    }
     const int fo = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fe = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int fi = ::open("/dev/null", O_RDONLY);

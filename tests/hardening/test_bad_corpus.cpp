@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 
@@ -61,9 +62,14 @@ TEST_P(BadCorpus, CalibrateRefusesWithOneLineNamingTheFile) {
       test::runMfcalib("calibrate -q '" + dir.string() + "' -o '" + out.string() + "' --no-pictures", work / "calibrate");
   const std::string all = "exit " + std::to_string(r.code) + "\nstderr:\n" + r.err + "stdout:\n" + r.out;
 
+  std::printf("LIMITS %-34s exit %d  cpu %.2f s  wall %.2f s  peak %3.0f MB\n", GetParam().c_str(), r.code, r.cpu_seconds,
+              r.seconds, r.peak_mb);
   EXPECT_NE(r.code, 124) << "hung past the time bound\n" << all;
   EXPECT_LT(r.code, 128) << "crashed (signal " << r.code - 128 << ")\n" << all;
   EXPECT_LT(r.seconds, 30.0) << all;
+  // The bound of docs/reliability.md for any input under 1 MB (test_input_limits.cpp holds the rest).
+  EXPECT_LT(r.cpu_seconds, 5.0) << all;
+  EXPECT_LT(r.peak_mb, 512.0) << all;
   EXPECT_EQ(r.code, want.exit) << all;
 
   // One line about the problem (warnings before it are allowed, a sanitizer report or a stack is
@@ -113,6 +119,8 @@ TEST_P(BadCorpus, InfoDoesNotCrashOrHang) {
   const test::CliResult r = test::runMfcalib("info '" + dir.string() + "'", work / "info");
   EXPECT_TRUE(r.code == 0 || r.code == 1) << "exit " << r.code << "\n" << r.err;
   EXPECT_LT(r.seconds, 30.0);
+  EXPECT_LT(r.cpu_seconds, 5.0);
+  EXPECT_LT(r.peak_mb, 512.0);
   if (r.code == 1) {
     const auto lines = r.errLines();
     ASSERT_FALSE(lines.empty());

@@ -135,6 +135,14 @@ fs::path writeFolderAtomic(const fs::path& dir, const std::string& marker,
   if (ec) throw Error(dir, "cannot create a temporary folder beside it: " + ec.message());
   try {
     write(tmp);
+  } catch (const Error& e) {
+    fs::remove_all(tmp, ec);
+    // Said of the final name: the temporary folder is a detail the user never sees.
+    std::string what = e.what();
+    const std::string from = tmp.string(), to = target.string();
+    for (std::size_t at = what.find(from); at != std::string::npos; at = what.find(from, at + to.size()))
+      what.replace(at, from.size(), to);
+    throw Error(what, e.code());
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;
