@@ -3,7 +3,18 @@
 #include <cmath>
 
 #include "fuzz_common.hpp"
+#include "structure_mutator.hpp"
 #include "mfcalib/core/extrinsic_io.hpp"
+
+namespace {
+// Keys the structure-aware mutator inserts (fuzz/structure_mutator.hpp).
+const std::vector<std::string> kExtrinsicKeys = {
+    "T_camera_lidar", "T_lidar_camera", "translation", "quaternion", "x", "y", "z", "w", "format",
+    "frames", "parent", "child", "param", "sensor_calib", "rows", "cols", "data", "sensor_name",
+    "target_sensor_name"};
+}  // namespace
+
+MFCALIB_FUZZ_STRUCTURE_MUTATOR(mfcalib::fuzz::Kind::kText, kExtrinsicKeys)
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace mfcalib;

@@ -5,7 +5,22 @@
 #include <cstring>
 
 #include "fuzz_common.hpp"
+#include "structure_mutator.hpp"
 #include "mfcalib/sim/scene.hpp"
+
+namespace {
+// Keys the structure-aware mutator inserts (fuzz/structure_mutator.hpp).
+const std::vector<std::string> kGltfKeys = {
+    "asset", "version", "scene", "scenes", "nodes", "children", "mesh", "meshes", "primitives",
+    "attributes", "POSITION", "TEXCOORD_0", "indices", "material", "materials", "accessors",
+    "bufferView", "bufferViews", "buffers", "buffer", "byteOffset", "byteLength", "byteStride", "count",
+    "componentType", "type", "uri", "images", "textures", "source", "sampler", "samplers", "extras",
+    "lidar_reflectivity", "name", "translation", "rotation", "scale", "matrix", "camera", "cameras",
+    "mode", "extensionsRequired", "extensionsUsed", "sparse", "min", "max", "pbrMetallicRoughness",
+    "baseColorTexture", "baseColorFactor", "index", "mimeType", "lidar"};
+}  // namespace
+
+MFCALIB_FUZZ_STRUCTURE_MUTATOR(mfcalib::fuzz::Kind::kGltf, kGltfKeys)
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace mfcalib;

@@ -15,7 +15,8 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-600}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_pcd fuzz_ply fuzz_kitti_bin fuzz_camera fuzz_extrinsic fuzz_manifest fuzz_gltf)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(fuzz_pcd fuzz_ply fuzz_kitti_bin fuzz_camera fuzz_extrinsic fuzz_manifest fuzz_gltf
+                                      fuzz_text_limits fuzz_rig)
 command -v clang++ >/dev/null || { echo "fuzz.sh: needs clang (apt-get install clang)" >&2; exit 1; }
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 WORK=${FUZZ_WORK:-/tmp/mfcalib-fuzz}
@@ -30,6 +31,28 @@ nice -n 10 cmake --build "$BUILD" --parallel "$JOBS" --target "${TARGETS[@]}" fu
 mkdir -p "$WORK/seeds" "$WORK/logs"
 rm -rf "$WORK/seeds"/*
 "$BUILD/fuzz/fuzz_make_seeds" "$WORK/seeds"
+# Every class of the hostile and bad-input corpora (tests/hardening/) seeds the target of its format:
+# deep nesting, alias expansion, lying counts, path escapes, ... (docs/reliability.md).
+seed_from_corpus() {  # TARGET_SEED_DIR GLOB...
+  local dir="$1"; shift
+  mkdir -p "$dir"
+  for pattern in "$@"; do
+    for f in tests/hardening/hostile/*/$pattern tests/hardening/corpus/*/$pattern; do
+      [ -f "$f" ] && cp "$f" "$dir/$(basename "$(dirname "$f")")_$(basename "$f")"
+    done
+  done
+  return 0
+}
+seed_from_corpus "$WORK/seeds/camera" 'camera.*'
+seed_from_corpus "$WORK/seeds/extrinsic" 'initial.*'
+seed_from_corpus "$WORK/seeds/manifest" capture.yaml
+seed_from_corpus "$WORK/seeds/gltf" scene.glb scene.gltf
+seed_from_corpus "$WORK/seeds/rig" '*.rig.yaml' rig.yaml
+seed_from_corpus "$WORK/seeds/text_limits" 'camera.*' 'initial.*' capture.yaml config.yaml '*.rig.yaml'
+cp "$WORK/seeds/camera"/* "$WORK/seeds/extrinsic"/* "$WORK/seeds/text_limits/" 2>/dev/null || true
+seed_from_corpus "$WORK/seeds/pcd" '*.pcd'
+seed_from_corpus "$WORK/seeds/ply" '*.ply'
+seed_from_corpus "$WORK/seeds/kitti_bin" '*.bin'
 [ -f "$WORK/summary.tsv" ] || printf 'target\tseconds\texecs\tcorpus\tfindings\tdate\n' > "$WORK/summary.tsv"
 
 status=0
@@ -40,15 +63,19 @@ for t in "${TARGETS[@]}"; do
   mkdir -p "$corpus" "$artifacts"
   dict=()
   [ -f "fuzz/${t#fuzz_}.dict" ] && dict=("-dict=fuzz/${t#fuzz_}.dict")
+  max_len=65536
+  [ "$t" = fuzz_gltf ] && max_len=300000  # the hostile scenes (deep extras, texture bombs) are larger
   echo "== $t: ${SECONDS_PER_TARGET} s (log $WORK/logs/$t.log)"
   start=$(date +%s)
   marker="$WORK/logs/$t.start"
   touch "$marker"
   # -timeout: one input taking 10 s is a hang; -rss_limit_mb: an absurd declared size must be
-  # refused, not allocated. Single process, lowest priority: the machine is shared.
+  # refused, not allocated. Single process, lowest priority: the machine is shared. The nested
+  # formats (camera, extrinsic, manifest, glTF, rig, text_limits) mutate structurally as well
+  # (fuzz/structure_mutator.hpp).
   set +e
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} nice -n 19 "$BUILD/fuzz/$t" \
-    -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+    -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
     -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" "$seeds" \
     > "$WORK/logs/$t.log" 2>&1
   rc=$?

@@ -11,6 +11,7 @@
 #include "mfcalib/calib/io/lidar_edge_config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scenes_dir.hpp"
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
@@ -70,11 +71,14 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
   plan.lidar_models = f.models;
   plan.configs = f.configs;
-  if (!f.config.empty()) plan.calibrator_config = readText(f.config);
+  if (!f.config.empty()) plan.calibrator_config = readBoundedText(f.config, "a calibrator configuration");
   if (!plan.calibrator_config.empty()) {
     const std::string source = f.config.empty() ? "calibrator_config" : f.config;
-    const std::string lidar_json = calib::applyCalibratorConfigText(plan.calibrator_config, source, &ro.pipeline.calibrator);
-    if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, source, &ro.pipeline.lidar_edges);
+    withFileErrors(source, [&] {
+      const std::string lidar_json =
+          calib::applyCalibratorConfigText(plan.calibrator_config, source, &ro.pipeline.calibrator);
+      if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, source, &ro.pipeline.lidar_edges);
+    });
   }
   plan.check();
   ro.check();
