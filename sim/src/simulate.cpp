@@ -230,7 +230,8 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
   if (lidar.cloud.empty()) {
     // Nothing to calibrate with: say so instead of writing a capture without points.
     throw Error(o.scene, "the LiDAR saw nothing: 0 points from " + std::to_string(lidar.pulses) + " pulses (" +
-                             std::to_string(lidar.pulses_no_echo) + " without an echo); is anything of the scene within " +
+                             std::to_string(lidar.pulses_no_echo) +
+                             " without an echo); is anything of the scene within " +
                              formatValue(model.min_range_m) + "-" + formatValue(model.max_range_m) +
                              " m in front of the lidar node?");
   }

@@ -86,8 +86,10 @@ std::vector<Moment> moments(const std::string& first_file, const std::string& la
            [](const fs::path& out, const Start& start) {
              const fs::path p = partialBeside(out);
              if (!p.empty() && !fs::is_empty(p)) return true;
-             for (const auto& f : test::filesUnder(out))
-               if (!start.files.count(f.filename().string()) || start.files.at(f.filename().string()) != inode(f)) return true;
+             for (const auto& f : test::filesUnder(out)) {
+               const auto was = start.files.find(f.filename().string());
+               if (was == start.files.end() || was->second != inode(f)) return true;
+             }
              return false;
            }},
           {first_file + " written",

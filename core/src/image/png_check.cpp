@@ -165,9 +165,11 @@ void checkPngStructure(const std::filesystem::path& file, double max_pixels) {
     const std::string name(reinterpret_cast<const char*>(type), 4);
     if (!(isLetter(type[0]) && isLetter(type[1]) && isLetter(type[2]) && isLetter(type[3])))
       throw Error(file, "corrupt PNG: chunk " + std::to_string(index) + " has no valid type");
-    if (index == 0 && (name != "IHDR" || length != 13)) throw Error(file, "corrupt PNG: does not start with an IHDR chunk");
+    if (index == 0 && (name != "IHDR" || length != 13))
+      throw Error(file, "corrupt PNG: does not start with an IHDR chunk");
     if (length > 0x7FFFFFFFu || pos + 12 + length > size)
-      throw Error(file, "truncated PNG: chunk " + name + " declares " + std::to_string(length) + " bytes, the file ends first");
+      throw Error(file, "truncated PNG: chunk " + name + " declares " + std::to_string(length) +
+                            " bytes, the file ends first");
     if (crc32(type, 4 + std::size_t(length)) != be32(&b[pos + 8 + length]))
       throw Error(file, "corrupt PNG: CRC mismatch in chunk " + name);
     const unsigned char* data = &b[pos + 8];

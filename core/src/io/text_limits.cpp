@@ -192,7 +192,8 @@ int jsonNestingDepth(std::string_view text, int stop) {
 nlohmann::json parseJsonBounded(const std::string& text, const fs::path& source, const TextLimits& limits) {
   limits.check();
   if (text.size() > limits.max_bytes)
-    throw Error(source, "JSON text too large (" + humanBytes(text.size()) + ", at most " + humanBytes(limits.max_bytes) + ")");
+    throw Error(source, "JSON text too large (" + humanBytes(text.size()) + ", at most " +
+                            humanBytes(limits.max_bytes) + ")");
   if (jsonNestingDepth(text, limits.max_depth) > limits.max_depth)
     throw Error(source, "JSON nested deeper than " + std::to_string(limits.max_depth) + " levels");
   try {
@@ -209,7 +210,8 @@ nlohmann::json parseJsonBounded(const std::string& text, const fs::path& source,
 YAML::Node loadYamlBounded(const std::string& text, const fs::path& source, const TextLimits& limits) {
   limits.check();
   if (text.size() > limits.max_bytes)
-    throw Error(source, "YAML text too large (" + humanBytes(text.size()) + ", at most " + humanBytes(limits.max_bytes) + ")");
+    throw Error(source, "YAML text too large (" + humanBytes(text.size()) + ", at most " +
+                            humanBytes(limits.max_bytes) + ")");
   if (yamlFlowNestingDepth(text, limits.max_depth) > limits.max_depth)
     throw Error(source, "YAML nested deeper than " + std::to_string(limits.max_depth) + " levels");
   YAML::Node root;

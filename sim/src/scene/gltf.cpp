@@ -12,77 +12,13 @@
 #include <set>
 
 #include "mfcalib/core/error.hpp"
+#include "scene/gltf_private.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim::detail {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string oneLine(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '\n' || c == '\r') {
-      if (!out.empty() && out.back() != ' ') out += "; ";
-    } else {
-      out += c;
-    }
-  }
-  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
-  return out;
-}
-
-/// What the image callback needs: where warnings go, and the model being parsed (its buffers).
-struct ImageLoaderContext {
-  std::vector<std::string>* warnings = nullptr;
-  const tinygltf::Model* model = nullptr;
-  std::size_t texel_budget = 0;  ///< texels all textures may decode to (kMinTexelBudget, kTexelsPerFileByte)
-  std::size_t texels = 0;        ///< decoded so far
-};
-
-/// tinygltf 2.7 hands an image stored in a bufferView to the callback as (buffer + byteOffset,
-/// byteLength) without checking that the view lies inside its buffer (found by fuzz_gltf: stb_image
-/// read past a 1370-byte GLB buffer). Bytes that start inside one of the model's buffers must end
-/// inside it too; bytes from anywhere else (a data: URI, an external file) are tinygltf's own copy.
-bool insideItsBuffer(const tinygltf::Model& model, const unsigned char* bytes, int size) {
-  const auto begin = reinterpret_cast<std::uintptr_t>(bytes);
-  for (const tinygltf::Buffer& b : model.buffers) {
-    if (b.data.empty()) continue;
-    const auto lo = reinterpret_cast<std::uintptr_t>(b.data.data());
-    const auto hi = lo + b.data.size();
-    if (begin >= lo && begin < hi) return size >= 0 && static_cast<std::uintptr_t>(size) <= hi - begin;
-  }
-  return true;
-}
-
-/// Image callback: decode with tinygltf's stb, but turn a failure into a warning (grey fallback)
-/// instead of failing the whole scene.
-bool tolerantImageLoader(tinygltf::Image* image, const int index, std::string* /*err*/,
-                         std::string* /*warn*/, int req_width, int req_height,
-                         const unsigned char* bytes, int size, void* user) {
-  auto* context = static_cast<ImageLoaderContext*>(user);
-  std::string err, warn;
-  int w = 0, h = 0;
-  if (!insideItsBuffer(*context->model, bytes, size)) {
-    err = "its bufferView runs past the end of its buffer";
-  } else if (size <= 0 || !textureDimensions(bytes, static_cast<std::size_t>(size), &w, &h)) {
-    err = "not a PNG or JPEG image";
-  } else if (w <= 0 || h <= 0 || static_cast<double>(w) * h > static_cast<double>(context->texel_budget - context->texels)) {
-    // Checked on the header, before stb_image allocates: a small PNG can declare a huge image.
-    err = "it declares " + std::to_string(w) + "x" + std::to_string(h) + " texels, beyond what is left of the scene's " +
-          std::to_string(context->texel_budget >> 20) + " M texel budget";
-  } else if (tinygltf::LoadImageData(image, index, &err, &warn, req_width, req_height, bytes, size, nullptr)) {
-    context->texels += static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-    return true;
-  }
-  std::vector<std::string>* warnings = context->warnings;
-  warnings->push_back("image " + std::to_string(index) + " ('" +
-                      (image->uri.empty() ? image->name : image->uri) +
-                      "') cannot be decoded (" + oneLine(err) + "); grey used instead");
-  image->image.clear();
-  image->width = image->height = 0;
-  return true;
-}
 
 /// Extensions that may be *required* without changing what the simulator sees (or that the
 /// generic accessor reader handles: KHR_mesh_quantization's normalised integer attributes).
@@ -96,115 +32,6 @@ Wrap toWrap(int mode) {
   if (mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return Wrap::kMirror;
   return Wrap::kRepeat;
 }
-
-/// Reads accessor elements as float (normalised integers scaled per the spec) or as indices,
-/// honouring byteStride, with every byte range checked against its buffer.
-class AccessorReader {
- public:
-  AccessorReader(const tinygltf::Model& model, int index, const fs::path& file,
-                 const std::string& what) {
-    if (index < 0 || static_cast<size_t>(index) >= model.accessors.size()) {
-      throw Error(file, what + ": accessor " + std::to_string(index) + " does not exist");
-    }
-    const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
-    const std::string name = what + " (accessor " + std::to_string(index) + ")";
-    if (a.sparse.isSparse) throw Error(file, name + ": sparse accessors are not supported");
-    count_ = a.count;
-    if (a.bufferView < 0 && count_ > 0) {
-      // The spec reads it as count zeros (meant for sparse accessors, which are not supported):
-      // data no byte backs, so a huge count would cost memory and time for nothing.
-      throw Error(file, name + ": no bufferView (its " + std::to_string(count_) +
-                            " elements would all be zero; sparse accessors are not supported)");
-    }
-    components_ = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-    component_size_ = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-    type_ = a.componentType;
-    normalized_ = a.normalized;
-    if (components_ <= 0 || component_size_ <= 0) {
-      throw Error(file, name + ": invalid type or component type");
-    }
-    if (a.bufferView < 0) {  // count 0: nothing to read
-      base_ = nullptr;
-      return;
-    }
-    if (static_cast<size_t>(a.bufferView) >= model.bufferViews.size()) {
-      throw Error(file, name + ": bufferView " + std::to_string(a.bufferView) + " does not exist");
-    }
-    const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(a.bufferView)];
-    if (view.buffer < 0 || static_cast<size_t>(view.buffer) >= model.buffers.size()) {
-      throw Error(file, name + ": buffer " + std::to_string(view.buffer) + " does not exist");
-    }
-    const tinygltf::Buffer& buffer = model.buffers[static_cast<size_t>(view.buffer)];
-    const int stride = a.ByteStride(view);
-    if (stride <= 0) throw Error(file, name + ": invalid byteStride");
-    stride_ = static_cast<size_t>(stride);
-    const size_t element = static_cast<size_t>(components_ * component_size_);
-    // Overflow-safe: a count chosen so that stride * count wraps must not pass the check.
-    size_t needed = 0, view_end = 0;
-    const bool wraps = count_ > 0 && (__builtin_mul_overflow(stride_, count_ - 1, &needed) ||
-                                      __builtin_add_overflow(needed, element, &needed) ||
-                                      __builtin_add_overflow(needed, a.byteOffset, &needed));
-    if (wraps || needed > view.byteLength || __builtin_add_overflow(view.byteOffset, view.byteLength, &view_end) ||
-        view_end > buffer.data.size()) {
-      throw Error(file, name + ": " + std::to_string(count_) +
-                            " elements read past the end of its buffer (truncated or corrupt buffer)");
-    }
-    base_ = buffer.data.data() + view.byteOffset + a.byteOffset;
-  }
-
-  size_t count() const { return count_; }
-  int components() const { return components_; }
-
-  float get(size_t i, int c) const {
-    if (base_ == nullptr) return 0.0f;
-    const unsigned char* p = base_ + i * stride_ + static_cast<size_t>(c * component_size_);
-    switch (type_) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return load<float>(p);
-      case TINYGLTF_COMPONENT_TYPE_DOUBLE: return static_cast<float>(load<double>(p));
-      case TINYGLTF_COMPONENT_TYPE_BYTE:
-        return norm(load<int8_t>(p), 127.0f, true);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return norm(load<uint8_t>(p), 255.0f, false);
-      case TINYGLTF_COMPONENT_TYPE_SHORT: return norm(load<int16_t>(p), 32767.0f, true);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return norm(load<uint16_t>(p), 65535.0f, false);
-      case TINYGLTF_COMPONENT_TYPE_INT: return static_cast<float>(load<int32_t>(p));
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return static_cast<float>(load<uint32_t>(p));
-      default: return 0.0f;
-    }
-  }
-
-  /// Index value; only unsigned integer component types are valid for indices.
-  bool isIndexType() const {
-    return type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-           type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-           type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  }
-  uint32_t index(size_t i) const {
-    if (base_ == nullptr) return 0;
-    const unsigned char* p = base_ + i * stride_;
-    if (type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return load<uint8_t>(p);
-    if (type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) return load<uint16_t>(p);
-    return load<uint32_t>(p);
-  }
-
- private:
-  template <typename T>
-  static T load(const unsigned char* p) {
-    T v;
-    std::memcpy(&v, p, sizeof(T));  // strided data need not be aligned
-    return v;
-  }
-  template <typename T>
-  float norm(T v, float scale, bool is_signed) const {
-    if (!normalized_) return static_cast<float>(v);
-    const float f = static_cast<float>(v) / scale;
-    return is_signed ? std::max(f, -1.0f) : f;
-  }
-
-  const unsigned char* base_ = nullptr;
-  size_t count_ = 0, stride_ = 0;
-  int components_ = 0, component_size_ = 0, type_ = 0;
-  bool normalized_ = false;
-};
 
 Eigen::Matrix4d localTransform(const tinygltf::Node& node) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
@@ -448,7 +275,8 @@ class Loader {
     for (size_t p = 0; p < model_.nodes.size(); ++p) {
       for (int c : model_.nodes[p].children) {
         if (c < 0 || static_cast<size_t>(c) >= model_.nodes.size())
-          throw Error(file_, "node " + std::to_string(p) + " has child " + std::to_string(c) + ", which does not exist");
+          throw Error(file_, "node " + std::to_string(p) + " has child " + std::to_string(c) +
+                                 ", which does not exist");
         int& mine = parent[static_cast<size_t>(c)];
         if (mine >= 0)
           throw Error(file_, "node " + std::to_string(c) + " has two parents (nodes " + std::to_string(mine) + " and " +
@@ -486,20 +314,23 @@ class Loader {
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
           const tinygltf::Primitive& prim = mesh.primitives[p];
           const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-          if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+          if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+              mode != TINYGLTF_MODE_TRIANGLE_FAN)
             continue;
           const bool indexed = prim.indices >= 0;
           const int acc = indexed ? prim.indices : attribute(prim, "POSITION");
           if (acc < 0) continue;  // no POSITION: skipped with a warning later
           // The count must be backed by bytes before it is believed (AccessorReader checks that).
-          const std::string what = "mesh '" + mesh.name + "' primitive " + std::to_string(p) + (indexed ? " indices" : " POSITION");
+          const std::string what =
+              "mesh '" + mesh.name + "' primitive " + std::to_string(p) + (indexed ? " indices" : " POSITION");
           n += static_cast<double>(triangleCount(mode, AccessorReader(model_, acc, file_, what).count()));
         }
       }
       total += n;
     }
     if (total > static_cast<double>(triangle_budget_))
-      throw Error(file_, "the scene flattens to " + std::to_string(static_cast<long long>(total)) + " triangles, over the " +
+      throw Error(file_, "the scene flattens to " + std::to_string(static_cast<long long>(total)) +
+                             " triangles, over the " +
                              std::to_string(triangle_budget_) +
                              " this file may make (node instances are copied; the limit grows with the file's size)");
   }
@@ -519,7 +350,8 @@ class Loader {
     visiting_[static_cast<size_t>(index)] = true;
     const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
     const Eigen::Matrix4d M = parent * localTransform(node);
-    if (!M.allFinite()) throw Error(file_, "node " + std::to_string(index) + " ('" + node.name + "'): its transform is not finite");
+    if (!M.allFinite())
+      throw Error(file_, "node " + std::to_string(index) + " ('" + node.name + "'): its transform is not finite");
     const std::string name = lower(node.name);
     if (name == "lidar") lidar_nodes_.push_back(M);
     if (name == "camera") camera_nodes_.push_back({M, node.camera});

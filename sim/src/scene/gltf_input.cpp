@@ -33,7 +33,8 @@ std::string_view glbJsonChunk(const fs::path& file, const std::string& bytes) {
   if (le32(b + 4) != 2) throw Error(file, "GLB version " + std::to_string(le32(b + 4)) + " (only glTF 2.0 is read)");
   const std::uint64_t declared = le32(b + 8), chunk = le32(b + 12);
   if (declared > bytes.size())
-    throw Error(file, "GLB header says " + std::to_string(declared) + " bytes, the file has " + std::to_string(bytes.size()));
+    throw Error(file, "GLB header says " + std::to_string(declared) + " bytes, the file has " +
+                          std::to_string(bytes.size()));
   if (le32(b + 16) != 0x4E4F534Au) throw Error(file, "GLB: the first chunk is not JSON");
   if (chunk > declared - 20) throw Error(file, "GLB: the JSON chunk runs past the end of the file");
   return std::string_view(bytes.data() + 20, static_cast<std::size_t>(chunk));
