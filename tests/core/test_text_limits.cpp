@@ -108,10 +108,21 @@ TEST(TextLimits, YamlAliasExpansionIsBoundedAndOrdinaryAliasesPass) {
   // An anchor used a few times is ordinary YAML.
   const YAML::Node n = loadYamlBounded("d: &d [0.1, 0.2]\nleft: *d\nright: *d\n", "ok.yaml");
   EXPECT_EQ(n["right"][1].as<double>(), 0.2);
-  // A smaller limit is honoured.
+  // The count is what a walk over the expanded tree visits, keys included: here 13 nodes (the map,
+  // two keys, [1, 2] of 3, and [*a, *a] of 1 + 3 + 3).
   TextLimits small;
-  small.max_nodes = 5;
-  EXPECT_THROW((void)loadYamlBounded("[1, 2, 3, 4, 5, 6]", "six.yaml", small), Error);
+  small.max_nodes = 13;
+  EXPECT_NO_THROW((void)loadYamlBounded("a: &a [1, 2]\nb: [*a, *a]\n", "thirteen.yaml", small));
+  small.max_nodes = 12;
+  EXPECT_THROW((void)loadYamlBounded("a: &a [1, 2]\nb: [*a, *a]\n", "thirteen.yaml", small), Error);
+  // A node that contains an alias to itself would make every walk endless.
+  try {
+    (void)loadYamlBounded("a: &a [1, *a]\n", "cycle.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cycle.yaml: YAML alias refers to a node that contains it"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(TextLimits, DeepYamlIsRefusedInFlowAndBlockStyle) {

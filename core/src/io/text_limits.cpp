@@ -4,10 +4,16 @@
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <sstream>
+#include <unordered_map>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "mfcalib/core/error.hpp"
@@ -51,33 +57,88 @@ std::string humanBytes(std::uintmax_t b) {
   return std::to_string(b) + " bytes";
 }
 
-class YamlWalk {
+// The size of a YAML document once its aliases are expanded, computed from the parser's events in
+// one pass: an alias adds the size and height its anchor's node had, so a document of a few hundred
+// bytes that would expand to 9^12 nodes costs no more to measure than its text. A walk over the tree
+// would cost the expansion itself. Nodes are counted as a walk over the loaded tree visits them
+// (keys included); an alias to a collection still open (a node containing itself) is refused.
+class ExpansionCounter : public YAML::EventHandler {
  public:
-  YamlWalk(const fs::path& source, const TextLimits& limits) : source_(source), limits_(limits) {}
-  void visit(const YAML::Node& n, int depth) {
-    if (depth > limits_.max_depth)
-      throw Error(source_, "YAML nested deeper than " + std::to_string(limits_.max_depth) + " levels" + where(n));
-    if (++nodes_ > limits_.max_nodes)
+  ExpansionCounter(const fs::path& source, const TextLimits& limits) : source_(source), limits_(limits) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    leaf(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = done_.find(anchor);
+    if (it == done_.end())
+      throw Error(source_, "YAML alias refers to a node that contains it" + where(mark) + " (a cycle)");
+    add(mark, it->second.first, it->second.second);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Open {
+    YAML::Mark mark;
+    YAML::anchor_t anchor;
+    std::size_t nodes;  ///< of the subtree so far, itself included
+    int height;         ///< levels below it so far
+  };
+  static std::string where(const YAML::Mark& m) {
+    return m.is_null() ? "" : " at line " + std::to_string(m.line + 1);
+  }
+  std::size_t cap(std::size_t n) const { return std::min(n, limits_.max_nodes + 1); }
+  // A finished subtree of `nodes` nodes and `height` levels below its root, at the current depth.
+  void add(const YAML::Mark& mark, std::size_t nodes, int height) {
+    const int depth = static_cast<int>(stack_.size());
+    if (depth + height > limits_.max_depth)
+      throw Error(source_, "YAML nested deeper than " + std::to_string(limits_.max_depth) + " levels" + where(mark));
+    total_ = cap(total_ + nodes);
+    if (total_ > limits_.max_nodes)
       throw Error(source_, "YAML expands to more than " + std::to_string(limits_.max_nodes) +
-                               " nodes (aliases referring to anchors many times over?)" + where(n));
-    if (n.IsMap()) {
-      for (auto it = n.begin(); it != n.end(); ++it) {
-        visit(it->first, depth + 1);
-        visit(it->second, depth + 1);
-      }
-    } else if (n.IsSequence()) {
-      for (auto it = n.begin(); it != n.end(); ++it) visit(*it, depth + 1);
+                               " nodes (aliases referring to anchors many times over?)" + where(mark));
+    if (!stack_.empty()) {
+      stack_.back().nodes = cap(stack_.back().nodes + nodes);
+      stack_.back().height = std::max(stack_.back().height, height + 1);
+    }
+  }
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    add(mark, 1, 0);
+    if (anchor != YAML::NullAnchor) done_[anchor] = {1, 0};
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (static_cast<int>(stack_.size()) > limits_.max_depth)  // this collection's own depth
+      throw Error(source_, "YAML nested deeper than " + std::to_string(limits_.max_depth) + " levels" + where(mark));
+    stack_.push_back({mark, anchor, 1, 0});
+    total_ = cap(total_ + 1);  // the collection itself; its children are added as they finish
+  }
+  void close() {
+    const Open o = stack_.back();
+    stack_.pop_back();
+    if (o.anchor != YAML::NullAnchor) done_[o.anchor] = {o.nodes, o.height};
+    if (!stack_.empty()) {
+      stack_.back().nodes = cap(stack_.back().nodes + o.nodes);
+      stack_.back().height = std::max(stack_.back().height, o.height + 1);
     }
   }
 
- private:
-  static std::string where(const YAML::Node& n) {
-    const YAML::Mark m = n.Mark();
-    return m.is_null() ? "" : " at line " + std::to_string(m.line + 1);
-  }
   const fs::path& source_;
   const TextLimits& limits_;
-  std::size_t nodes_ = 0;
+  std::vector<Open> stack_;
+  std::unordered_map<YAML::anchor_t, std::pair<std::size_t, int>> done_;
+  std::size_t total_ = 0;
 };
 
 // Deepest nesting of YAML flow collections ([...] and {...}), quoted scalars and comments skipped.
@@ -214,15 +275,16 @@ YAML::Node loadYamlBounded(const std::string& text, const fs::path& source, cons
                             humanBytes(limits.max_bytes) + ")");
   if (yamlFlowNestingDepth(text, limits.max_depth) > limits.max_depth)
     throw Error(source, "YAML nested deeper than " + std::to_string(limits.max_depth) + " levels");
-  YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // First the size the tree will have once expanded, from the parser's events; then the tree.
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    ExpansionCounter counter(source, limits);
+    parser.HandleNextDocument(counter);
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    // yaml-cpp refuses nesting past 2000 levels itself (DeepRecursion), before our walk.
     throw Error(source, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
-  YamlWalk(source, limits).visit(root, 0);
-  return root;
 }
 
 }  // namespace mfcalib

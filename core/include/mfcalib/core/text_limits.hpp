@@ -51,9 +51,11 @@ int jsonNestingDepth(std::string_view text, int stop);
 nlohmann::json parseJsonBounded(const std::string& text, const std::filesystem::path& source,
                                 const TextLimits& limits = {});
 
-/// YAML text -> tree. A syntax error is "SOURCE: YAML syntax error at line N: ...". The tree is
-/// then walked once, as every reader later would, with aliases expanded: nesting deeper than
-/// limits.max_depth or more than limits.max_nodes nodes is refused, and the walk stops there.
+/// YAML text -> tree. A syntax error is "SOURCE: YAML syntax error at line N: ...". Before the tree
+/// is built, its size with every alias expanded (what a reader's walk would visit) is computed from
+/// the parser's events in one pass, in time linear in the text: nesting deeper than
+/// limits.max_depth, more than limits.max_nodes nodes, or an alias inside the node it refers to
+/// (a cycle) is refused.
 YAML::Node loadYamlBounded(const std::string& text, const std::filesystem::path& source,
                            const TextLimits& limits = {});
 
