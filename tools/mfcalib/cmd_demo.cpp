@@ -41,7 +41,7 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
   ro.scenes_dir = cli::scenesDir(f.scenes_dir);
   ro.cache_dir = fs::path(f.output) / "captures";
   ro.progress = say;
-  ro.check();
+  cli::rethrowAsUsage([&] { ro.check(); });
   const fs::path capture_dir = validate::ensureCapture(f.scene, f.lidar_model, f.time_s, ro);
   const Capture capture = loadCapture(readCaptureManifest(capture_dir), calib::pipelineLoadOptions(ro.pipeline));
   if (!capture.ground_truth) throw Error(capture_dir, "capture has no ground truth");

@@ -80,8 +80,10 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
       if (!lidar_json.empty()) calib::applyLidarEdgeConfig(lidar_json, source, &ro.pipeline.lidar_edges);
     });
   }
-  plan.check();
-  ro.check();
+  cli::rethrowAsUsage([&] {  // a value out of range is a bad command line (exit 2)
+    plan.check();
+    ro.check();
+  });
 
   const auto all = expandPlan(plan);
   const auto [si, sn] = f.shard.empty() ? std::make_pair(0, 1) : parseShard(f.shard);
