@@ -393,6 +393,9 @@ def scene_cases():
     c.append(("gltf_instances_3000", {"scene.glb": glb(*scene(positions=box(5.0, 0.0, 0.0, 0.2, 4.0, 4.0) * 84,
                                                              mutate=instances(3000)))}, None, SIM, 1, "scene.glb",
               "triangles, over the"))
+    c.append(("gltf_instances_stacked_900", {"scene.glb": glb(*scene(positions=box(5.0, 0.0, 0.0, 0.2, 4.0, 4.0) * 84,
+                                                                    mutate=instances(900)))}, None, SIM, 1, "scene.glb",
+              "surfaces on average"))
     c.append(("rig_billion_laughs", dict(g(), **{"scene.rig.yaml": billion_laughs("lidar")}), None, SIM, 1, "scene.rig.yaml",
               "expands to more than"))
     c.append(("texture_bomb_8192", {"scene.glb": glb(*texture(png_flat(8192, 8192)))}, None, SIM, 0, "-", "-"))

@@ -3,6 +3,7 @@
 // under MFCALIB_SANITIZE (scripts/sanitize.sh) the undefined behaviour found must not recur.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <fstream>
 #include <string>
 
@@ -141,4 +142,19 @@ TEST(FuzzRegression, GlbImageViewPastItsBufferIsNoOverflow) {
   sim::SceneLoadOptions options;
   options.require_rig = false;
   expectCleanOutcome(file, [&] { (void)sim::Scene::load(file, options); });
+}
+
+// fuzz_gltf (structure-aware): a 178 KB .glb instancing one 1008-triangle mesh about 2000 times at
+// nearly one place. It passed the flattened-triangle budget of the time and made every ray cross
+// thousands of surfaces: 12,000 LiDAR pulses and a 64 x 48 image took 32 s and 518 MB (the fuzz
+// target's 10 s timeout). Now refused at load, by the triangle budget (and, under it, by the ray
+// cost: test_input_limits' gltf_instances_stacked_900), quickly and in one line.
+TEST(FuzzRegression, GlbOfStackedInstancesIsRefusedQuickly) {
+  const std::string bytes = base64File("gltf_stacked_instances.glb.base64");
+  ASSERT_EQ(bytes.size(), 178844u);
+  const fs::path file = writeBytes("stacked.glb", bytes);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW((void)sim::Scene::load(file), Error);
+  expectCleanOutcome(file, [&] { (void)sim::Scene::load(file); });
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
 }

@@ -134,6 +134,29 @@ TEST_F(SceneLimits, InstancesBeyondTheTriangleBudgetAreRefusedBeforeAnyCopy) {
   EXPECT_NE(loadError(dir_ / "instances.glb").find("the scene flattens to 2200000 triangles"), std::string::npos);
 }
 
+TEST_F(SceneLimits, CopiesStackedInOnePlaceAreRefusedByTheirRayCost) {
+  // 1000 copies of a closed box (12 triangles) at one place: 12,000 triangles, far under the triangle
+  // budget, but a ray from inside crosses 1000 surfaces, one through it from outside 2000.
+  GltfBuilder b;
+  GltfBuilder::MeshSpec box;
+  const float c[8][3] = {{-1, -1, 4}, {1, -1, 4}, {1, 1, 4}, {-1, 1, 4}, {-1, -1, 6}, {1, -1, 6}, {1, 1, 6}, {-1, 1, 6}};
+  for (int i = 0; i < 8; ++i) box.positions.emplace_back(c[i][0], c[i][1], c[i][2]);
+  box.indices = {0, 2, 1, 0, 3, 2, 4, 5, 6, 4, 6, 7, 0, 1, 5, 0, 5, 4, 3, 6, 2, 3, 7, 6, 0, 4, 7, 0, 7, 3, 1, 2, 6, 1, 6, 5};
+  const int mesh = b.addMesh(box);
+  for (int i = 0; i < 1000; ++i) b.addNode("copy" + std::to_string(i), mesh);
+  b.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
+  b.write(dir_ / "stacked.glb");
+  EXPECT_NE(loadError(dir_ / "stacked.glb").find("surfaces on average"), std::string::npos);
+  // One box: a ray from inside crosses one surface, from outside two; far under the limit.
+  GltfBuilder one;
+  one.addNode("box", one.addMesh(box));
+  one.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
+  one.write(dir_ / "one.glb");
+  const Scene s = Scene::load(dir_ / "one.glb");
+  EXPECT_GT(s.stats().mean_surfaces_per_ray, 0.0);
+  EXPECT_LT(s.stats().mean_surfaces_per_ray, 3.0);
+}
+
 TEST_F(SceneLimits, ScenesThatCannotBeSeenAndZeroScaledSensorsAreRefused) {
   GltfBuilder flat;
   GltfBuilder::MeshSpec spec;

@@ -72,13 +72,21 @@ constexpr double kMaxCoordinateM = 1e6;
 /// "X m from the origin (at most 1e+06 m on each axis)" for a position beyond kMaxCoordinateM.
 std::string beyondCoordinateRange(double distance_m);
 /// Triangles after node instances are flattened: at least this many...
-constexpr std::size_t kMinTriangleBudget = std::size_t{1} << 21;
+/// (about 250 bytes each once the BVH is built: 2^20 keep a run under 512 MB)...
+constexpr std::size_t kMinTriangleBudget = std::size_t{1} << 20;
 /// ...or this many per byte of the scene file (instancing lets a small file name many triangles).
-constexpr std::size_t kTrianglesPerFileByte = 8;
+constexpr std::size_t kTrianglesPerFileByte = 1;
 /// Texels of all decoded textures together (RGBA, 4 bytes each), at least this many...
 constexpr std::size_t kMinTexelBudget = std::size_t{1} << 24;
 /// ...or this many per byte of the scene file and its external files.
 constexpr std::size_t kTexelsPerFileByte = 64;
+
+/// Surfaces a ray may cross on average (probe rays from the sensors and the scene's centre): a
+/// closed room gives 2-10, a street or a forest tens; stacked copies of a mesh give thousands.
+constexpr double kMaxMeanSurfacesPerRay = 256.0;
+/// Casts the probe rays through the built BVH (whose scene has RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION),
+/// fills stats->mean_surfaces_per_ray / max_surfaces_per_ray, and refuses a scene beyond the limit.
+void checkRayCost(const std::filesystem::path& file, const SceneData& d, RTCScene scene, SceneStats* stats);
 
 /// The scene's bytes and what tinygltf may read besides them.
 struct GltfSource {

@@ -55,7 +55,9 @@ void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* devic
   rtcCommitGeometry(geom);
   *scene = rtcNewScene(*device);
   rtcSetSceneBuildQuality(*scene, RTC_BUILD_QUALITY_HIGH);
-  rtcSetSceneFlags(*scene, RTC_SCENE_FLAG_ROBUST);  // no leaks through shared edges
+  // Robust: no leaks through shared edges. Context filters: only the probe rays of checkRayCost
+  // use one (every other query passes none).
+  rtcSetSceneFlags(*scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcAttachGeometryByID(*scene, geom, 0);
   rtcReleaseGeometry(geom);
   rtcCommitScene(*scene);
@@ -150,6 +152,7 @@ Scene Scene::loadUnguarded(const fs::path& file, const SceneLoadOptions& options
   const auto t1 = std::chrono::steady_clock::now();
   buildBvh(file, impl->data, &impl->device, &impl->scene);
   d.stats.bvh_seconds = secondsSince(t1);
+  detail::checkRayCost(file, impl->data, impl->scene, &d.stats);
   return Scene(std::move(impl));
 }
 

@@ -76,6 +76,8 @@ struct SceneStats {
   std::vector<std::string> warnings;  ///< e.g. missing texture, skipped non-triangle primitive
   double load_seconds = 0.0;          ///< parsing and flattening the glTF
   double bvh_seconds = 0.0;           ///< building the Embree BVH
+  double mean_surfaces_per_ray = 0.0;  ///< surfaces a probe ray crosses, on average (the ray cost)
+  std::uint32_t max_surfaces_per_ray = 0;
 };
 
 class Scene {
