@@ -63,19 +63,24 @@ for t in "${TARGETS[@]}"; do
   mkdir -p "$corpus" "$artifacts"
   dict=()
   [ -f "fuzz/${t#fuzz_}.dict" ] && dict=("-dict=fuzz/${t#fuzz_}.dict")
-  max_len=65536
-  [ "$t" = fuzz_gltf ] && max_len=300000  # the hostile scenes (deep extras, texture bombs) are larger
+  max_len=65536 timeout=10
+  if [ "$t" = fuzz_gltf ]; then
+    max_len=300000  # the hostile scenes (deep extras, texture bombs) are larger
+    # A scene at the triangle budget (2^20) takes about 1 s to flatten and build in a Release build,
+    # several under ASan on a shared machine: 30 s, and every timeout is replayed in Release.
+    timeout=30
+  fi
   echo "== $t: ${SECONDS_PER_TARGET} s (log $WORK/logs/$t.log)"
   start=$(date +%s)
   marker="$WORK/logs/$t.start"
   touch "$marker"
-  # -timeout: one input taking 10 s is a hang; -rss_limit_mb: an absurd declared size must be
+  # -timeout: one input taking 10 s (30 s for glTF) is a hang; -rss_limit_mb: an absurd declared size must be
   # refused, not allocated. Single process, lowest priority: the machine is shared. The nested
   # formats (camera, extrinsic, manifest, glTF, rig, text_limits) mutate structurally as well
   # (fuzz/structure_mutator.hpp).
   set +e
   ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} nice -n 19 "$BUILD/fuzz/$t" \
-    -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
+    -max_total_time="$SECONDS_PER_TARGET" -timeout="$timeout" -rss_limit_mb=2048 -max_len="$max_len" \
     -print_final_stats=1 -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" "$seeds" \
     > "$WORK/logs/$t.log" 2>&1
   rc=$?

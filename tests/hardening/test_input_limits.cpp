@@ -97,7 +97,7 @@ class HostileInput : public ::testing::TestWithParam<std::string> {};
 
 TEST(HostileCorpus, HasTheGeneratedCasesAndEachIsUnder1MB) {
   const auto names = caseNames();
-  EXPECT_GE(names.size(), 96u) << "run python3 scripts/make-hostile-corpus.py";
+  EXPECT_GE(names.size(), 97u) << "run python3 scripts/make-hostile-corpus.py";
   for (const auto& n : names)
     for (const auto& f : test::filesUnder(kHostile / n)) EXPECT_LT(fs::file_size(f), kMaxInputBytes) << f;
 }

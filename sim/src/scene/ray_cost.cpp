@@ -14,7 +14,9 @@ namespace mfcalib::sim::detail {
 namespace {
 
 constexpr unsigned kProbeDirections = 128;  // per origin, on a Fibonacci sphere
-constexpr std::uint32_t kCountCap = 1u << 16;  // per ray: counting stops there
+// Per ray, counting stops there: enough to decide (16 times the limit on the mean), little enough
+// that a pathological scene is refused quickly.
+constexpr std::uint32_t kCountCap = 4096;
 
 /// The intersection context of a probe ray; Embree hands it to the filter.
 struct ProbeContext {
@@ -33,6 +35,18 @@ void countAndReject(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+void finish(const std::filesystem::path& file, double total, std::uint32_t worst, unsigned rays, SceneStats* stats) {
+  stats->mean_surfaces_per_ray = rays > 0 ? total / rays : 0.0;
+  stats->max_surfaces_per_ray = worst;
+  if (stats->mean_surfaces_per_ray <= kMaxMeanSurfacesPerRay) return;
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "a ray crosses %.0f surfaces on average (%u at most, over %u probe rays from the sensors and the "
+                "scene's centre; at most %.0f): copies of geometry stacked in one place?",
+                stats->mean_surfaces_per_ray, worst, rays, kMaxMeanSurfacesPerRay);
+  throw Error(file, buf);
+}
+
 }  // namespace
 
 void checkRayCost(const std::filesystem::path& file, const SceneData& d, RTCScene scene, SceneStats* stats) {
@@ -43,6 +57,7 @@ void checkRayCost(const std::filesystem::path& file, const SceneData& d, RTCScen
   std::uint32_t worst = 0;
   unsigned rays = 0;
   const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  const double decided = kMaxMeanSurfacesPerRay * static_cast<double>(kProbeDirections * origins.size());
   for (const Eigen::Vector3f& o : origins) {
     for (unsigned k = 0; k < kProbeDirections; ++k) {
       const double z = 1.0 - 2.0 * (k + 0.5) / kProbeDirections, r = std::sqrt(1.0 - z * z), phi = golden * k;
@@ -68,18 +83,11 @@ void checkRayCost(const std::filesystem::path& file, const SceneData& d, RTCScen
       total += probe.surfaces;
       worst = std::max(worst, probe.surfaces);
       ++rays;
+      // Over the limit whatever the remaining rays cross: say so now (on the rays cast so far).
+      if (total > decided) return finish(file, total, worst, rays, stats);
     }
   }
-  stats->mean_surfaces_per_ray = total / rays;
-  stats->max_surfaces_per_ray = worst;
-  if (stats->mean_surfaces_per_ray > kMaxMeanSurfacesPerRay) {
-    char buf[256];
-    std::snprintf(buf, sizeof(buf),
-                  "a ray crosses %.0f surfaces on average (%u at most, over %u probe rays from the sensors and the "
-                  "scene's centre; at most %.0f): copies of geometry stacked in one place?",
-                  stats->mean_surfaces_per_ray, worst, rays, kMaxMeanSurfacesPerRay);
-    throw Error(file, buf);
-  }
+  finish(file, total, worst, rays, stats);
 }
 
 }  // namespace mfcalib::sim::detail
