@@ -15,7 +15,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libopencv-dev libpcl-dev
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
-  libtinygltf-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
+  libtinygltf-dev nlohmann-json3-dev libyaml-cpp-dev libcli11-dev zlib1g-dev
   libgtest-dev libgmock-dev
   librosbag-storage-dev libroslz4-dev libbz2-dev libsqlite3-dev libsensor-msgs-dev
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest

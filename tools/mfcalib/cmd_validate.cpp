@@ -10,6 +10,7 @@
 #include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scenes_dir.hpp"
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
@@ -72,13 +73,15 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
   plan.lidar_models = f.models;
   plan.configs = f.configs;
-  if (!f.config.empty()) plan.calibrator_config = readText(f.config);
+  if (!f.config.empty()) plan.calibrator_config = readBoundedText(f.config, "a calibrator configuration");
   if (!plan.calibrator_config.empty()) {
     const std::string source = f.config.empty() ? "calibrator_config" : f.config;
-    calib::applyConfigText(plan.calibrator_config, source, &ro.pipeline);
+    withFileErrors(source, [&] { calib::applyConfigText(plan.calibrator_config, source, &ro.pipeline); });
   }
-  plan.check();
-  ro.check();
+  cli::rethrowAsUsage([&] {  // a value out of range is a bad command line (exit 2)
+    plan.check();
+    ro.check();
+  });
 
   const auto all = expandPlan(plan);
   const auto [si, sn] = f.shard.empty() ? std::make_pair(0, 1) : parseShard(f.shard);

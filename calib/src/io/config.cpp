@@ -12,6 +12,7 @@
 #include "io/option_rows.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 
 namespace mfcalib::calib {
 
@@ -63,7 +64,12 @@ json yamlToJson(const YAML::Node& n, const std::string& source, int depth, std::
 
 json parseConfig(const std::string& text, const std::string& source) {
   try {
-    const YAML::Node root = YAML::Load(text);
+    // The expanded size is bounded from the parser's events before any tree walk (billion laughs,
+    // deep nesting); the walk below keeps its own counters as a second line.
+    TextLimits limits;
+    limits.max_depth = kMaxDepth;
+    limits.max_nodes = kMaxNodes;
+    const YAML::Node root = loadYamlBounded(text, source, limits);
     if (root.IsNull()) return json::object();
     if (!root.IsMap()) throw Error(source, "a configuration must be a mapping of option names");
     std::size_t nodes = 0;
@@ -151,7 +157,7 @@ void applyConfigText(const std::string& text, const std::string& source, LidarEd
 }
 
 void applyConfigFile(const std::filesystem::path& file, PipelineOptions* options) {
-  applyConfigText(readText(file), file.string(), options);
+  applyConfigText(readBoundedText(file, "a calibrator configuration"), file.string(), options);
 }
 
 }  // namespace mfcalib::calib

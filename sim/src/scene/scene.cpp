@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim {
@@ -54,7 +55,9 @@ void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* devic
   rtcCommitGeometry(geom);
   *scene = rtcNewScene(*device);
   rtcSetSceneBuildQuality(*scene, RTC_BUILD_QUALITY_HIGH);
-  rtcSetSceneFlags(*scene, RTC_SCENE_FLAG_ROBUST);  // no leaks through shared edges
+  // Robust: no leaks through shared edges. Context filters: only the probe rays of checkRayCost
+  // use one (every other query passes none).
+  rtcSetSceneFlags(*scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcAttachGeometryByID(*scene, geom, 0);
   rtcReleaseGeometry(geom);
   rtcCommitScene(*scene);
@@ -108,10 +111,7 @@ inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, fl
 }  // namespace
 
 void SceneLoadOptions::check() const {
-  if (!rig_yaml.empty()) {
-    std::error_code ec;
-    if (!fs::is_regular_file(rig_yaml, ec)) throw Error(rig_yaml, "rig file does not exist");
-  }
+  if (!rig_yaml.empty()) (void)regularFileSize(rig_yaml, "a rig YAML");  // names a FIFO, a loop, a folder
 }
 
 Scene::Scene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -121,6 +121,12 @@ Scene::~Scene() = default;
 
 Scene Scene::load(const fs::path& file, const SceneLoadOptions& options) {
   options.check();
+  // A scene can still ask for more memory than there is (a large but legal one): std::bad_alloc
+  // and any library exception become one line naming the file.
+  return withFileErrors(file, [&] { return loadUnguarded(file, options); });
+}
+
+Scene Scene::loadUnguarded(const fs::path& file, const SceneLoadOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   auto impl = std::make_unique<Impl>();
   impl->data = detail::loadGltf(file);
@@ -146,6 +152,7 @@ Scene Scene::load(const fs::path& file, const SceneLoadOptions& options) {
   const auto t1 = std::chrono::steady_clock::now();
   buildBvh(file, impl->data, &impl->device, &impl->scene);
   d.stats.bvh_seconds = secondsSince(t1);
+  detail::checkRayCost(file, impl->data, impl->scene, &d.stats);
   return Scene(std::move(impl));
 }
 
