@@ -12,67 +12,13 @@
 #include <set>
 
 #include "mfcalib/core/error.hpp"
+#include "scene/gltf_private.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim::detail {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string oneLine(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '\n' || c == '\r') {
-      if (!out.empty() && out.back() != ' ') out += "; ";
-    } else {
-      out += c;
-    }
-  }
-  while (!out.empty() && (out.back() == ' ' || out.back() == ';')) out.pop_back();
-  return out;
-}
-
-/// What the image callback needs: where warnings go, and the model being parsed (its buffers).
-struct ImageLoaderContext {
-  std::vector<std::string>* warnings = nullptr;
-  const tinygltf::Model* model = nullptr;
-};
-
-/// tinygltf 2.7 hands an image stored in a bufferView to the callback as (buffer + byteOffset,
-/// byteLength) without checking that the view lies inside its buffer (found by fuzz_gltf: stb_image
-/// read past a 1370-byte GLB buffer). Bytes that start inside one of the model's buffers must end
-/// inside it too; bytes from anywhere else (a data: URI, an external file) are tinygltf's own copy.
-bool insideItsBuffer(const tinygltf::Model& model, const unsigned char* bytes, int size) {
-  const auto begin = reinterpret_cast<std::uintptr_t>(bytes);
-  for (const tinygltf::Buffer& b : model.buffers) {
-    if (b.data.empty()) continue;
-    const auto lo = reinterpret_cast<std::uintptr_t>(b.data.data());
-    const auto hi = lo + b.data.size();
-    if (begin >= lo && begin < hi) return size >= 0 && static_cast<std::uintptr_t>(size) <= hi - begin;
-  }
-  return true;
-}
-
-/// Image callback: decode with tinygltf's stb, but turn a failure into a warning (grey fallback)
-/// instead of failing the whole scene.
-bool tolerantImageLoader(tinygltf::Image* image, const int index, std::string* /*err*/,
-                         std::string* /*warn*/, int req_width, int req_height,
-                         const unsigned char* bytes, int size, void* user) {
-  const auto* context = static_cast<const ImageLoaderContext*>(user);
-  std::string err, warn;
-  if (!insideItsBuffer(*context->model, bytes, size)) {
-    err = "its bufferView runs past the end of its buffer";
-  } else if (tinygltf::LoadImageData(image, index, &err, &warn, req_width, req_height, bytes, size, nullptr)) {
-    return true;
-  }
-  std::vector<std::string>* warnings = context->warnings;
-  warnings->push_back("image " + std::to_string(index) + " ('" +
-                      (image->uri.empty() ? image->name : image->uri) +
-                      "') cannot be decoded (" + oneLine(err) + "); grey used instead");
-  image->image.clear();
-  image->width = image->height = 0;
-  return true;
-}
 
 /// Extensions that may be *required* without changing what the simulator sees (or that the
 /// generic accessor reader handles: KHR_mesh_quantization's normalised integer attributes).
@@ -86,103 +32,6 @@ Wrap toWrap(int mode) {
   if (mode == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT) return Wrap::kMirror;
   return Wrap::kRepeat;
 }
-
-/// Reads accessor elements as float (normalised integers scaled per the spec) or as indices,
-/// honouring byteStride, with every byte range checked against its buffer.
-class AccessorReader {
- public:
-  AccessorReader(const tinygltf::Model& model, int index, const fs::path& file,
-                 const std::string& what) {
-    if (index < 0 || static_cast<size_t>(index) >= model.accessors.size()) {
-      throw Error(file, what + ": accessor " + std::to_string(index) + " does not exist");
-    }
-    const tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
-    const std::string name = what + " (accessor " + std::to_string(index) + ")";
-    if (a.sparse.isSparse) throw Error(file, name + ": sparse accessors are not supported");
-    count_ = a.count;
-    components_ = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-    component_size_ = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-    type_ = a.componentType;
-    normalized_ = a.normalized;
-    if (components_ <= 0 || component_size_ <= 0) {
-      throw Error(file, name + ": invalid type or component type");
-    }
-    if (a.bufferView < 0) {  // the spec: all zeros
-      base_ = nullptr;
-      return;
-    }
-    if (static_cast<size_t>(a.bufferView) >= model.bufferViews.size()) {
-      throw Error(file, name + ": bufferView " + std::to_string(a.bufferView) + " does not exist");
-    }
-    const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(a.bufferView)];
-    if (view.buffer < 0 || static_cast<size_t>(view.buffer) >= model.buffers.size()) {
-      throw Error(file, name + ": buffer " + std::to_string(view.buffer) + " does not exist");
-    }
-    const tinygltf::Buffer& buffer = model.buffers[static_cast<size_t>(view.buffer)];
-    const int stride = a.ByteStride(view);
-    if (stride <= 0) throw Error(file, name + ": invalid byteStride");
-    stride_ = static_cast<size_t>(stride);
-    const size_t element = static_cast<size_t>(components_ * component_size_);
-    const size_t needed = count_ == 0 ? 0 : a.byteOffset + stride_ * (count_ - 1) + element;
-    if (needed > view.byteLength || view.byteOffset + view.byteLength > buffer.data.size()) {
-      throw Error(file, name + ": reads past the end of its buffer (truncated or corrupt buffer)");
-    }
-    base_ = buffer.data.data() + view.byteOffset + a.byteOffset;
-  }
-
-  size_t count() const { return count_; }
-  int components() const { return components_; }
-
-  float get(size_t i, int c) const {
-    if (base_ == nullptr) return 0.0f;
-    const unsigned char* p = base_ + i * stride_ + static_cast<size_t>(c * component_size_);
-    switch (type_) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return load<float>(p);
-      case TINYGLTF_COMPONENT_TYPE_DOUBLE: return static_cast<float>(load<double>(p));
-      case TINYGLTF_COMPONENT_TYPE_BYTE:
-        return norm(load<int8_t>(p), 127.0f, true);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return norm(load<uint8_t>(p), 255.0f, false);
-      case TINYGLTF_COMPONENT_TYPE_SHORT: return norm(load<int16_t>(p), 32767.0f, true);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return norm(load<uint16_t>(p), 65535.0f, false);
-      case TINYGLTF_COMPONENT_TYPE_INT: return static_cast<float>(load<int32_t>(p));
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return static_cast<float>(load<uint32_t>(p));
-      default: return 0.0f;
-    }
-  }
-
-  /// Index value; only unsigned integer component types are valid for indices.
-  bool isIndexType() const {
-    return type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-           type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-           type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-  }
-  uint32_t index(size_t i) const {
-    if (base_ == nullptr) return 0;
-    const unsigned char* p = base_ + i * stride_;
-    if (type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return load<uint8_t>(p);
-    if (type_ == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) return load<uint16_t>(p);
-    return load<uint32_t>(p);
-  }
-
- private:
-  template <typename T>
-  static T load(const unsigned char* p) {
-    T v;
-    std::memcpy(&v, p, sizeof(T));  // strided data need not be aligned
-    return v;
-  }
-  template <typename T>
-  float norm(T v, float scale, bool is_signed) const {
-    if (!normalized_) return static_cast<float>(v);
-    const float f = static_cast<float>(v) / scale;
-    return is_signed ? std::max(f, -1.0f) : f;
-  }
-
-  const unsigned char* base_ = nullptr;
-  size_t count_ = 0, stride_ = 0;
-  int components_ = 0, component_size_ = 0, type_ = 0;
-  bool normalized_ = false;
-};
 
 Eigen::Matrix4d localTransform(const tinygltf::Node& node) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
@@ -204,10 +53,18 @@ Eigen::Matrix4d localTransform(const tinygltf::Node& node) {
 }
 
 /// Rigid part of a node's world matrix (sensor poses must be rigid; scale is dropped with a warning).
-Isometry3d rigidPart(const Eigen::Matrix4d& M, const std::string& what, SceneStats* stats) {
+/// A sensor scaled to zero (its orientation is then undefined) or placed beyond kMaxCoordinateM is
+/// refused: the first gave a 0-point capture, the second tripped an Embree assertion.
+Isometry3d rigidPart(const fs::path& file, const Eigen::Matrix4d& M, const std::string& what, SceneStats* stats) {
+  if (!M.allFinite()) throw Error(file, what + " node: its transform is not finite");
+  const Eigen::Vector3d position = M.topRightCorner<3, 1>();
+  if (position.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+    throw Error(file, what + " node is " + beyondCoordinateRange(position.norm()));
   Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d s = svd.singularValues();
+  if (!(s.minCoeff() > 1e-9 * std::max(1.0, s.maxCoeff())))
+    throw Error(file, what + " node (or a parent) is scaled to zero along an axis: its orientation is undefined");
   if ((s.array() - 1.0).abs().maxCoeff() > 1e-6) {
     stats->warnings.push_back(what + " node is scaled; its scale is ignored for the sensor pose");
   }
@@ -231,8 +88,11 @@ std::string lower(std::string s) {
 
 class Loader {
  public:
-  Loader(const fs::path& file, tinygltf::Model& model, SceneData* out)
-      : file_(file), model_(model), out_(*out) {}
+  Loader(const fs::path& file, tinygltf::Model& model, std::size_t input_bytes, SceneData* out)
+      : file_(file), model_(model), out_(*out) {
+    triangle_budget_ = std::max(kMinTriangleBudget, kTrianglesPerFileByte * input_bytes);
+    texel_budget_ = std::max(kMinTexelBudget, kTexelsPerFileByte * input_bytes);
+  }
 
   void run() {
     checkExtensions();
@@ -242,6 +102,11 @@ class Loader {
     if (out_.indices.empty()) {
       throw Error(file_, "no triangle geometry in the default scene" +
                              std::string(skipped_primitives_ ? " (only point/line primitives)" : ""));
+    }
+    if (with_area_ == 0) {
+      // Rays can hit nothing: the simulation would "succeed" with an empty cloud and a black image.
+      throw Error(file_, "all " + std::to_string(out_.indices.size() / 3) +
+                             " triangles are degenerate (zero area): nothing for the sensors to see");
     }
     out_.stats.triangles = out_.indices.size() / 3;
     out_.stats.instances = out_.object_names.size() - 1;
@@ -279,7 +144,14 @@ class Loader {
         img = &model_.images[static_cast<size_t>(gt.source)];
       }
       if (img != nullptr && tex.name.empty()) tex.name = img->uri.empty() ? img->name : img->uri;
-      if (img == nullptr || img->image.empty() || img->width <= 0 || img->height <= 0) {
+      const double texels = img == nullptr ? 0.0 : static_cast<double>(img->width) * img->height;
+      if (img != nullptr && texels > static_cast<double>(texel_budget_ - texel_copies_)) {
+        // Every texture keeps its own copy: many textures of one large image would multiply it.
+        out_.stats.warnings.push_back("texture " + std::to_string(t) + " ('" + tex.name + "') is beyond the scene's " +
+                                      std::to_string(texel_budget_ >> 20) + " M texel budget; grey used instead");
+        tex.width = tex.height = 1;
+        tex.rgba = {188, 188, 188, 255};
+      } else if (img == nullptr || img->image.empty() || img->width <= 0 || img->height <= 0) {
         out_.stats.warnings.push_back(
             "texture " + std::to_string(t) + " ('" + tex.name + "') " +
             (img == nullptr ? "has no image" : "image is missing or empty") + "; grey used instead");
@@ -287,6 +159,7 @@ class Loader {
         tex.rgba = {188, 188, 188, 255};  // sRGB 188 = linear 0.5
       } else {
         convertImage(*img, &tex);
+        texel_copies_ += static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
       }
       tex.mean_luminance = meanLuminance(tex);
       out_.textures.push_back(std::move(tex));
@@ -385,12 +258,87 @@ class Loader {
       for (size_t i = 0; i < child.size(); ++i)
         if (!child[i]) roots.push_back(static_cast<int>(i));
     }
+    checkTree(roots);
+    checkTriangleBudget(roots);
     visiting_.assign(model_.nodes.size(), false);
     for (int r : roots) visit(r, Eigen::Matrix4d::Identity());
     if (skipped_primitives_ > 0) {
       out_.stats.warnings.push_back(std::to_string(skipped_primitives_) +
                                     " non-triangle primitive(s) (points/lines) skipped");
     }
+  }
+
+  /// glTF 2.0 (section 3.5.2): the nodes form disjoint trees; a node has at most one parent and a
+  /// scene's roots have none. A node graph that shares children (a DAG) would be walked once per
+  /// path: 40 levels of 2 children each is 2^40 visits from a file of a few kilobytes.
+  void checkTree(const std::vector<int>& roots) {
+    std::vector<int> parent(model_.nodes.size(), -1);
+    for (size_t p = 0; p < model_.nodes.size(); ++p) {
+      for (int c : model_.nodes[p].children) {
+        if (c < 0 || static_cast<size_t>(c) >= model_.nodes.size())
+          throw Error(file_, "node " + std::to_string(p) + " has child " + std::to_string(c) +
+                                 ", which does not exist");
+        int& mine = parent[static_cast<size_t>(c)];
+        if (mine >= 0)
+          throw Error(file_, "node " + std::to_string(c) + " has two parents (nodes " + std::to_string(mine) + " and " +
+                                 std::to_string(p) + "): glTF nodes must form a tree");
+        mine = static_cast<int>(p);
+      }
+    }
+    std::vector<bool> seen(model_.nodes.size(), false);
+    for (int r : roots) {
+      if (r < 0 || static_cast<size_t>(r) >= model_.nodes.size())
+        throw Error(file_, "the scene's root node " + std::to_string(r) + " does not exist");
+      if (parent[static_cast<size_t>(r)] >= 0)
+        throw Error(file_, "the scene's root node " + std::to_string(r) + " is also a child of node " +
+                               std::to_string(parent[static_cast<size_t>(r)]));
+      if (seen[static_cast<size_t>(r)]) throw Error(file_, "the scene lists root node " + std::to_string(r) + " twice");
+      seen[static_cast<size_t>(r)] = true;
+    }
+  }
+
+  /// Before anything is copied: the triangles of every mesh instance the traversal will flatten
+  /// (each node once: checkTree made it a forest), from the accessor counts alone.
+  void checkTriangleBudget(const std::vector<int>& roots) {
+    std::vector<double> per_mesh(model_.meshes.size(), -1.0);
+    double total = 0.0;
+    std::vector<int> stack(roots.begin(), roots.end());
+    while (!stack.empty()) {
+      const tinygltf::Node& node = model_.nodes[static_cast<size_t>(stack.back())];
+      stack.pop_back();
+      stack.insert(stack.end(), node.children.begin(), node.children.end());
+      if (node.mesh < 0 || static_cast<size_t>(node.mesh) >= model_.meshes.size()) continue;
+      double& n = per_mesh[static_cast<size_t>(node.mesh)];
+      if (n < 0.0) {
+        n = 0.0;
+        const tinygltf::Mesh& mesh = model_.meshes[static_cast<size_t>(node.mesh)];
+        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+          const tinygltf::Primitive& prim = mesh.primitives[p];
+          const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+          if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+              mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            continue;
+          const bool indexed = prim.indices >= 0;
+          const int acc = indexed ? prim.indices : attribute(prim, "POSITION");
+          if (acc < 0) continue;  // no POSITION: skipped with a warning later
+          // The count must be backed by bytes before it is believed (AccessorReader checks that).
+          const std::string what =
+              "mesh '" + mesh.name + "' primitive " + std::to_string(p) + (indexed ? " indices" : " POSITION");
+          n += static_cast<double>(triangleCount(mode, AccessorReader(model_, acc, file_, what).count()));
+        }
+      }
+      total += n;
+    }
+    if (total > static_cast<double>(triangle_budget_))
+      throw Error(file_, "the scene flattens to " + std::to_string(static_cast<long long>(total)) +
+                             " triangles, over the " +
+                             std::to_string(triangle_budget_) +
+                             " this file may make (node instances are copied; the limit grows with the file's size)");
+  }
+
+  static int attribute(const tinygltf::Primitive& prim, const char* name) {
+    const auto it = prim.attributes.find(name);
+    return it == prim.attributes.end() ? -1 : it->second;
   }
 
   void visit(int index, const Eigen::Matrix4d& parent) {
@@ -403,6 +351,8 @@ class Loader {
     visiting_[static_cast<size_t>(index)] = true;
     const tinygltf::Node& node = model_.nodes[static_cast<size_t>(index)];
     const Eigen::Matrix4d M = parent * localTransform(node);
+    if (!M.allFinite())
+      throw Error(file_, "node " + std::to_string(index) + " ('" + node.name + "'): its transform is not finite");
     const std::string name = lower(node.name);
     if (name == "lidar") lidar_nodes_.push_back(M);
     if (name == "camera") camera_nodes_.push_back({M, node.camera});
@@ -447,10 +397,19 @@ class Loader {
     const uint32_t base = static_cast<uint32_t>(out_.positions.size());
     const Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = M.topRightCorner<3, 1>();
+    // Counted before anything is copied: instancing lets a small file name any number of triangles.
+    const size_t triangles = triangleCount(mode, prim.indices >= 0 ? indexCount(prim, what) : nv);
+    if (triangles > triangle_budget_ - emitted_triangles_)
+      throw Error(file_, what + ": the scene flattens to more than " + std::to_string(triangle_budget_) +
+                             " triangles (node instances are copied; the limit grows with the file's size)");
+    emitted_triangles_ += triangles;
     for (size_t i = 0; i < nv; ++i) {
       const Eigen::Vector3d v(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2));
-      const Eigen::Vector3f w = (A * v + t).cast<float>();
-      if (!w.allFinite()) throw Error(file_, what + ": non-finite vertex position");
+      const Eigen::Vector3d wd = A * v + t;
+      if (!wd.allFinite()) throw Error(file_, what + ": non-finite vertex position");
+      if (wd.cwiseAbs().maxCoeff() > kMaxCoordinateM)
+        throw Error(file_, what + ": a vertex lies " + beyondCoordinateRange(wd.norm()));
+      const Eigen::Vector3f w = wd.cast<float>();
       out_.positions.push_back(w);
       out_.bounds.extend(w);
     }
@@ -488,6 +447,8 @@ class Loader {
       out_.indices.insert(out_.indices.end(), {base + a, base + b, base + c});
       out_.tri_material.push_back(material);
       out_.tri_object.push_back(object);
+      const Eigen::Vector3f& pa = out_.positions[base + a];
+      if ((out_.positions[base + b] - pa).cross(out_.positions[base + c] - pa).squaredNorm() > 0.0f) ++with_area_;
     };
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       for (size_t i = 0; i + 2 < idx.size(); i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
@@ -502,13 +463,24 @@ class Loader {
     return out_.indices.size() > before;
   }
 
+  static size_t triangleCount(int mode, size_t n) {
+    if (mode == TINYGLTF_MODE_TRIANGLES) return n / 3;
+    return n >= 3 ? n - 2 : 0;  // strip or fan
+  }
+
+  size_t indexCount(const tinygltf::Primitive& prim, const std::string& what) const {
+    if (prim.indices < 0 || static_cast<size_t>(prim.indices) >= model_.accessors.size())
+      throw Error(file_, what + " indices: accessor " + std::to_string(prim.indices) + " does not exist");
+    return model_.accessors[static_cast<size_t>(prim.indices)].count;
+  }
+
   void chooseRig() {
     Rig& rig = out_.rig;
     bool have_lidar = false, have_camera = false;
     if (lidar_nodes_.size() > 1) out_.stats.warnings.push_back("several nodes named 'lidar'; the first is used");
     if (camera_nodes_.size() > 1) out_.stats.warnings.push_back("several nodes named 'camera'; the first is used");
     if (!lidar_nodes_.empty()) {
-      rig.T_world_lidar = rigidPart(lidar_nodes_.front(), "lidar", &out_.stats);
+      rig.T_world_lidar = rigidPart(file_, lidar_nodes_.front(), "lidar", &out_.stats);
       have_lidar = true;
     }
     std::pair<Eigen::Matrix4d, int> cam;
@@ -523,7 +495,7 @@ class Loader {
       // glTF camera frame: looks down -z, y up, x right -> computer vision: z forward, y down.
       Isometry3d T_gltf_cv = Isometry3d::Identity();
       T_gltf_cv.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-      rig.T_world_camera = rigidPart(cam.first, "camera", &out_.stats) * T_gltf_cv;
+      rig.T_world_camera = rigidPart(file_, cam.first, "camera", &out_.stats) * T_gltf_cv;
       if (cam.second >= 0 && static_cast<size_t>(cam.second) < model_.cameras.size()) {
         const tinygltf::Camera& c = model_.cameras[static_cast<size_t>(cam.second)];
         if (c.type == "perspective") {
@@ -543,6 +515,8 @@ class Loader {
   SceneData& out_;
   uint32_t default_material_ = 0;
   size_t skipped_primitives_ = 0;
+  size_t triangle_budget_ = kMinTriangleBudget, emitted_triangles_ = 0, with_area_ = 0;
+  size_t texel_budget_ = kMinTexelBudget, texel_copies_ = 0;
   std::vector<bool> visiting_;
   std::vector<Eigen::Matrix4d> lidar_nodes_;
   std::vector<std::pair<Eigen::Matrix4d, int>> camera_nodes_, glcamera_nodes_;
@@ -551,31 +525,37 @@ class Loader {
 }  // namespace
 
 SceneData loadGltf(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw Error(file, "scene file does not exist");
   std::string ext = lower(file.extension().string());
   if (ext != ".gltf" && ext != ".glb") {
     throw Error(file, "not a glTF scene (expected a .gltf or .glb file)");
   }
+  GltfSource source;
+  readGltfSource(file, ext == ".glb", &source);
   SceneData data;
   tinygltf::TinyGLTF reader;
   tinygltf::Model model;
   ImageLoaderContext image_context{&data.stats.warnings, &model};
+  image_context.texel_budget = std::max(kMinTexelBudget, kTexelsPerFileByte * source.bytes.size());
   reader.SetImageLoader(&tolerantImageLoader, &image_context);
+  reader.SetFsCallbacks(confinedFsCallbacks(&source));
   std::string err, warn;
   bool ok = false;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(source.bytes.data());
+  const auto length = static_cast<unsigned int>(source.bytes.size());
   try {
-    ok = ext == ".glb" ? reader.LoadBinaryFromFile(&model, &err, &warn, file.string())
-                       : reader.LoadASCIIFromFile(&model, &err, &warn, file.string());
+    ok = source.binary ? reader.LoadBinaryFromMemory(&model, &err, &warn, bytes, length, source.folder.string())
+                       : reader.LoadASCIIFromString(&model, &err, &warn, source.bytes.data(), length,
+                                                    source.folder.string());
   } catch (const std::exception& e) {  // nlohmann::json can throw on pathological input
     throw Error(file, std::string("cannot parse glTF: ") + e.what());
   }
+  if (!source.refusals.empty()) throw Error(file, oneLine(source.refusals.front()));
   if (!ok) {
     std::string msg = oneLine(err.empty() ? warn : err);
     throw Error(file, "cannot load glTF: " + (msg.empty() ? std::string("unknown error") : msg));
   }
   if (!warn.empty()) data.stats.warnings.push_back("tinygltf: " + oneLine(warn));
-  Loader(file, model, &data).run();
+  Loader(file, model, source.bytes.size() + source.external_bytes, &data).run();
   return data;
 }
 
