@@ -268,6 +268,7 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
     res.write_seconds = since(t_write);
     res.wall_seconds = since(t_start);
     writeTextAtomic(dir / "simulation.json", res.toJson());
+    if (o.extra_files) o.extra_files(dir);
   });
   progress("write", 1.0);
   return res;

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -30,6 +31,7 @@ struct SimulateFlags {
   mfcalib::cli::PopulationFlags population;
   std::vector<CLI::Option*> member_owned;  ///< flags a population member sets itself
   CLI::Option *time = nullptr, *seed = nullptr;
+  std::filesystem::path scene_temporary;  ///< a member's scene until its capture is written
 };
 
 /// The member's capture options under the flags: --time and --seed may override the member's,
@@ -46,14 +48,22 @@ void applyMember(SimulateFlags* f) {
   if (f->time->count() > 0) o.lidar.integration_time_s = time;
   if (f->seed->count() > 0) o.lidar.seed = seed;
   namespace fs = std::filesystem;
-  if (f->scene.empty()) {  // the member's own scene, beside its capture
-    f->scene = (fs::path(f->output) / "scene.glb").string();
-    std::error_code ec;
-    fs::create_directories(f->output, ec);
-    if (ec) throw Error(fs::path(f->output), "cannot create the output folder: " + ec.message());
-    mfcalib::sim::writeSceneGlb(mfcalib::sim::generateMember(m), f->scene);
+  const std::string member_json = m.toJson();
+  std::string glb;
+  if (f->scene.empty()) {  // the member's own scene, written into its capture folder with it
+    const std::vector<std::uint8_t> bytes = mfcalib::sim::encodeGlb(mfcalib::sim::generateMember(m));
+    glb.assign(bytes.begin(), bytes.end());
+    // The loader reads a file: a temporary beside the capture folder until the folder is written.
+    const fs::path out = fs::path(f->output);
+    const fs::path name = out.filename().empty() ? out.parent_path().filename() : out.filename();
+    f->scene_temporary = fs::absolute(out).parent_path() / ("." + name.string() + ".member-" + std::to_string(::getpid()) + ".glb");
+    mfcalib::writeTextAtomic(f->scene_temporary, glb);
+    f->scene = f->scene_temporary.string();
   }
-  mfcalib::writeTextAtomic(fs::path(f->output) / "member.json", m.toJson());
+  o.extra_files = [member_json, glb](const fs::path& dir) {
+    if (!glb.empty()) mfcalib::writeTextAtomic(dir / "scene.glb", glb);
+    mfcalib::writeTextAtomic(dir / "member.json", member_json);
+  };
 }
 
 /// A one-line progress bar on stderr, redrawn when the percentage changes.
@@ -137,6 +147,13 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
       return 0;
     }
     if (f->output.empty()) throw Error("give the capture folder with -o DIR", ExitCode::kUsage);
+    struct RemoveTemporary {  // a member's scene file, once its capture holds it (or on an error)
+      const std::filesystem::path& file;
+      ~RemoveTemporary() {
+        std::error_code ec;
+        if (!file.empty()) std::filesystem::remove(file, ec);
+      }
+    } temporary{f->scene_temporary};
     if (f->population.active()) applyMember(f.get());
     if (f->scene.empty()) throw Error("give a SCENE file (.glb or .gltf)", ExitCode::kUsage);
     auto& o = f->options;

@@ -5,12 +5,11 @@
 #if defined(MFCALIB_HAVE_SIM)
 #include <CLI/CLI.hpp>
 #include <cstdint>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "mfcalib/sim/scene_population.hpp"
 
 namespace mfcalib::cli {
@@ -44,11 +43,7 @@ struct PopulationFlags {
     if (ways > 1)
       throw Error("give one of --population-seed, --population-string and --member-json", ExitCode::kUsage);
     if (!member_json.empty()) {
-      std::ifstream in(member_json);
-      if (!in) throw Error(member_json, "cannot read");
-      std::ostringstream text;
-      text << in.rdbuf();
-      return sim::PopulationMember::fromJson(text.str(), member_json);
+      return sim::PopulationMember::fromJson(readBoundedText(member_json, "a population member JSON"), member_json);
     }
     sim::PopulationOptions o;
     o.kinds = kinds;

@@ -48,6 +48,9 @@ struct SimulateOptions {
   bool write_object_id = true;  ///< object_id.exr beside depth.exr
   /// Progress: stage ("load", "lidar", "camera", "write") and fraction in [0, 1]. May be empty.
   std::function<void(const std::string& stage, double fraction)> progress;
+  /// Writes files of the caller's into the capture folder while it is written (as a whole, with
+  /// the capture: a population member's scene and parameters). May be empty.
+  std::function<void(const std::filesystem::path& dir)> extra_files;
   void check() const;  ///< throws mfcalib::Error
 };
 
