@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <tuple>
 
 #include "command.hpp"
 #include "mfcalib/calib/io/config.hpp"
@@ -15,6 +16,7 @@
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
 #include "validate/beam_section.hpp"
+#include "validate/population_report.hpp"
 #include "validate/report.hpp"
 #include "validate/runner.hpp"
 
@@ -31,7 +33,42 @@ struct ValidateFlags {
   mfcalib::validate::SimSettings sim;
   int jobs = 0;
   std::string command_line;
+  // Population run (validate/population.hpp).
+  std::string population_seeds, population_integration = "default";
+  CLI::Option *lidar_model_option = nullptr, *time_option = nullptr;
+  std::vector<std::string> population_kinds, population_models;
 };
+
+// Flags -> PopulationPlan; seeds from a range or a string, and the options the members are drawn with.
+void setupPopulation(ValidateFlags& f) {
+  using mfcalib::Error;
+  using mfcalib::ExitCode;
+  mfcalib::validate::PopulationPlan& p = f.plan.population;
+  if (!p.active()) {
+    if (!f.population_seeds.empty() || !p.seed_from.empty() || p.tuning)
+      throw Error("--population-seeds, --population-seed-from and --tuning-run need --population N", ExitCode::kUsage);
+    return;
+  }
+  if (!f.population_seeds.empty()) std::tie(p.seed_first, p.seed_last) = mfcalib::validate::parseSeedRange(f.population_seeds);
+  p.options.kinds = f.population_kinds;
+  p.options.lidar_models = f.population_models;
+  p.options.integration = mfcalib::sim::parseIntegrationPolicy(f.population_integration);
+  if (f.scenes.empty() && (f.lidar_model_option->count() || f.time_option->count()))
+    throw Error("population members carry their own LiDAR model and integration time: use --population-models and "
+                "--population-integration / --population-time",
+                ExitCode::kUsage);
+}
+
+// The run's simulation and configuration flags, for the command that reproduces one member.
+std::string simReproduceFlags(const ValidateFlags& f) {
+  const mfcalib::validate::SimSettings d;
+  std::ostringstream os;
+  if (f.sim.sub_rays != d.sub_rays) os << " --sub-rays " << f.sim.sub_rays;
+  if (f.sim.edge_sub_rays != d.edge_sub_rays) os << " --edge-sub-rays " << f.sim.edge_sub_rays;
+  if (f.sim.samples_per_pixel != d.samples_per_pixel) os << " --spp " << f.sim.samples_per_pixel;
+  if (!f.config.empty()) os << " --config " << f.config;
+  return os.str();
+}
 
 std::vector<std::string> bundledScenes(const fs::path& dir) {
   std::vector<std::string> names;
@@ -45,10 +82,11 @@ std::vector<std::string> bundledScenes(const fs::path& dir) {
 
 void finish(const fs::path& out, const std::vector<mfcalib::validate::TrialRecord>& records,
             const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra,
-            const std::vector<mfcalib::validate::FigureSpec>& extra_figures) {
+            const std::vector<mfcalib::validate::FigureSpec>& extra_figures, const std::string& sim_flags) {
   using namespace mfcalib::validate;
   ReportContext ctx;
   ctx.command = command;
+  ctx.reproduce_flags = planReproduceFlags(plan) + sim_flags;
   ctx.configuration = planToJson(plan);
   ctx.extra_markdown = extra;
   ctx.extra_figures = extra_figures;
@@ -70,7 +108,8 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   if (f.trial_logs) ro.trial_log_dir = out / "logs";
   if (!common.quiet) ro.progress = [](const std::string& s) { std::cout << s << "\n" << std::flush; };
   ValidationPlan& plan = f.plan;
-  plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
+  cli::rethrowAsUsage([&] { setupPopulation(f); });
+  plan.scenes = !f.scenes.empty() ? f.scenes : plan.population.active() ? std::vector<std::string>{} : bundledScenes(ro.scenes_dir);
   plan.lidar_models = f.models;
   plan.configs = f.configs;
   if (!f.config.empty()) plan.calibrator_config = readBoundedText(f.config, "a calibrator configuration");
@@ -83,6 +122,9 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
     ro.check();
   });
 
+  if (plan.population.active() && !common.quiet)
+    std::cout << "population: " << plan.population.members << " members, " << plan.population.seedSource() << " ("
+              << plan.population.seedSet() << " set)\n";
   const auto all = expandPlan(plan);
   const auto [si, sn] = f.shard.empty() ? std::make_pair(0, 1) : parseShard(f.shard);
   const auto trials = selectShard(all, si, sn);
@@ -98,7 +140,7 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   }
   std::vector<FigureSpec> figures;
   const std::string extra = plan.beam_study ? beamSection(plan, ro, out, &figures) : "";
-  finish(out, records, plan, f.command_line, extra, figures);
+  finish(out, records, plan, f.command_line, extra, figures, simReproduceFlags(f));
   return 0;
 }
 
@@ -110,7 +152,8 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--scenes-dir", f->scenes_dir, "Folder of the bundled scenes");
   sub.add_flag("--trial-logs", f->trial_logs, "Write each trial's calibrator log to OUTPUT/logs/");
   sub.add_option("--cache", f->cache, "Folder for simulated captures (default OUTPUT/captures)");
-  sub.add_option("--lidar-model", f->models, "LiDAR model(s)")->delimiter(',')->capture_default_str();
+  f->lidar_model_option =
+      sub.add_option("--lidar-model", f->models, "LiDAR model(s)")->delimiter(',')->capture_default_str();
   sub.add_option("--configs", f->configs, "Calibrator configurations: all, dc, dd, int, a+b, ...-nobeam")
       ->delimiter(',')->capture_default_str();
   sub.add_option("--config", f->config, "YAML file of calibrator options applied under every configuration "
@@ -119,7 +162,7 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--perturb-deg", p.perturb_deg, "Initial rotation error, degrees (exact)")->capture_default_str();
   sub.add_option("--perturb-cm", p.perturb_cm, "Initial translation error, cm (exact)")->capture_default_str();
   sub.add_option("--seed", p.seed, "Seed of the perturbations")->capture_default_str();
-  sub.add_option("--time", p.integration_s, "LiDAR integration time, seconds")->capture_default_str();
+  f->time_option = sub.add_option("--time", p.integration_s, "LiDAR integration time, seconds")->capture_default_str();
   sub.add_option("--max-rot", p.max_rotation_deg, "Converged only below this rotation error, deg")->capture_default_str();
   sub.add_option("--max-trans", p.max_translation_cm, "Converged only below this translation error, cm")
       ->capture_default_str();
@@ -134,6 +177,23 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--width", f->sim.camera_width, "Camera width, pixels")->capture_default_str();
   sub.add_option("--height", f->sim.camera_height, "Camera height, pixels")->capture_default_str();
   sub.add_option("--sim-seed", f->sim.seed, "Simulation seed")->capture_default_str();
+  auto& pop = p.population;
+  sub.add_option("--population", pop.members, "Validate N fresh population members (scene, rig, camera, LiDAR each)");
+  sub.add_option("--population-seeds", f->population_seeds, "Members' seeds: the range A-B (1-1000 = tuning seeds)");
+  sub.add_option("--population-seed-from", pop.seed_from,
+                 "Members' seeds drawn from this text (e.g. a commit hash), with the member index");
+  sub.add_flag("--tuning-run", pop.tuning, "Allow tuning seeds (1-1000): the report says it is a tuning run");
+  sub.add_option("--population-kinds", f->population_kinds, "Kinds the members are drawn from (default: all but degenerate)")
+      ->delimiter(',');
+  sub.add_option("--population-models", f->population_models, "LiDAR models the members are drawn from (default: all)")
+      ->delimiter(',');
+  sub.add_option("--population-integration", f->population_integration,
+                 "default (Livox 30 s, spinning one sweep) | fixed | range")
+      ->capture_default_str();
+  sub.add_option("--population-time", pop.options.fixed_integration_s, "Integration time of --population-integration fixed, s")
+      ->capture_default_str();
+  sub.add_option("--population-image-scale", pop.options.image_scale, "Scale of the members' image sizes (0.1-2)")
+      ->capture_default_str();
   sub.add_option("--shard", f->shard, "Run only shard i/n of the trials (combine with `mfcalib merge`)");
   sub.add_option("-j,--jobs", f->jobs, "Threads (0 = all cores)")->capture_default_str();
   const mfcalib::cli::CommonFlags* c = &common;
@@ -178,7 +238,7 @@ mfcalib::cli::RunFn setupMerge(CLI::App& sub, const mfcalib::cli::CommonFlags&) 
       throw Error("merge: the shards hold " + std::to_string(records.size()) + " trials, the plan has " +
                   std::to_string(expected) + " (a shard is missing or incomplete)");
     writeTextAtomic(fs::path(f->output) / "plan.json", plan_text);
-    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {});
+    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {}, "");
     return 0;
   };
 }

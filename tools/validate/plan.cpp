@@ -34,7 +34,11 @@ ConfigSpec parseConfig(const std::string& name) {
 }
 
 void ValidationPlan::check() const {
-  if (scenes.empty()) throw Error("validation plan: no scenes");
+  population.check();
+  if (scenes.empty() && !population.active()) throw Error("validation plan: no scenes");
+  if (population.active() && (ablation || beam_study || basin || time_sweep))
+    throw Error("validation plan: a population run has no ablation, beam, basin or time study (run them on the "
+                "bundled scenes)", ExitCode::kUsage);
   if (lidar_models.empty()) throw Error("validation plan: no LiDAR model");
   if (configs.empty()) throw Error("validation plan: no calibrator configuration");
   for (const auto& c : configs) parseConfig(c);
@@ -64,6 +68,34 @@ struct Step {
   double deg, cm, integration_s;
 };
 
+std::uint64_t trialSeed(const ValidationPlan& plan, const std::string& scene, size_t step, int trial) {
+  return mix(plan.seed ^ mix(hashString(scene) ^ mix(step * 1000003ULL + static_cast<std::uint64_t>(trial))));
+}
+
+// A member's trials are seeded by its scene name (kind and seed) like a bundled scene's, so the
+// member alone (`--population 1 --population-seeds S-S`) gets the same starts as in a large run.
+void addPopulation(std::vector<TrialSpec>& out, const ValidationPlan& plan) {
+  for (std::uint64_t seed : plan.population.seeds()) {
+    const sim::PopulationMember m = sim::drawMember(plan.population.options, seed);
+    for (const auto& config : plan.configs)
+      for (int t = 0; t < plan.trials; ++t) {
+        TrialSpec s;
+        s.study = kPopulationStudy;
+        s.scene = memberSceneName(m);
+        s.kind = m.scene.kind;
+        s.member_seed = seed;
+        s.lidar_model = m.lidar_model;
+        s.integration_s = m.integration_time_s;
+        s.config = config;
+        s.trial = t;
+        s.perturb_deg = plan.perturb_deg;
+        s.perturb_cm = plan.perturb_cm;
+        s.seed = trialSeed(plan, s.scene, 0, t);
+        out.push_back(s);
+      }
+  }
+}
+
 void addStudy(std::vector<TrialSpec>& out, const ValidationPlan& plan, const std::string& study,
               const std::vector<Step>& steps, const std::vector<std::string>& configs) {
   for (const auto& scene : plan.scenes)
@@ -80,7 +112,7 @@ void addStudy(std::vector<TrialSpec>& out, const ValidationPlan& plan, const std
             s.trial = t;
             s.perturb_deg = steps[k].deg;
             s.perturb_cm = steps[k].cm;
-            s.seed = mix(plan.seed ^ mix(hashString(scene) ^ mix(k * 1000003ULL + static_cast<std::uint64_t>(t))));
+            s.seed = trialSeed(plan, scene, k, t);
             out.push_back(s);
           }
 }
@@ -105,7 +137,13 @@ std::vector<TrialSpec> expandPlan(const ValidationPlan& plan) {
     for (double t : plan.integration_steps) steps.push_back({plan.perturb_deg, plan.perturb_cm, t});
     addStudy(out, plan, "time", steps, {plan.configs.front()});
   }
+  if (plan.population.active()) addPopulation(out, plan);
   return out;
+}
+
+ErrorBounds convergedBounds(const ValidationPlan& plan, const TrialSpec& spec) {
+  if (spec.study == kPopulationStudy) return falseAcceptBounds(plan.population, spec.lidar_model);
+  return {plan.max_rotation_deg, plan.max_translation_cm};
 }
 
 std::vector<TrialSpec> selectShard(const std::vector<TrialSpec>& all, int i, int n) {

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "validate/population.hpp"
 #include "validate/trial.hpp"
 
 namespace mfcalib::validate {
@@ -23,7 +24,7 @@ struct ConfigSpec {
 ConfigSpec parseConfig(const std::string& name);
 
 struct ValidationPlan {
-  std::vector<std::string> scenes;              ///< bundled scene names or capture folders
+  std::vector<std::string> scenes;              ///< bundled scene names or capture folders (may be empty with a population)
   std::vector<std::string> lidar_models{"avia"};
   std::vector<std::string> configs{"all"};      ///< the main table's configurations
   int trials = 10;                              ///< starts per (scene, configuration)
@@ -44,14 +45,23 @@ struct ValidationPlan {
   std::vector<std::pair<double, double>> basin_steps{{1, 10}, {2, 10}, {5, 10}, {10, 20}, {15, 30}};  ///< deg, cm
   std::vector<double> integration_steps{1, 2, 5, 10, 30};  ///< seconds
 
-  // A run counts as converged only when the calibrator says so AND the error is under these.
+  /// Fresh population members, each calibrated from `trials` starts (study "population"); they
+  /// carry their own LiDAR model and integration time, and their own bounds (PopulationPlan).
+  PopulationPlan population;
+
+  // A run counts as converged only when the calibrator says so AND the error is under these
+  // (population trials: falseAcceptBounds of their LiDAR model).
   double max_rotation_deg = 0.5;
   double max_translation_cm = 3.0;
 
   void check() const;
 };
 
-/// Deterministic order: study, scene, lidar model, step, configuration, trial. Trial seeds depend on
+/// The bounds a trial's error must stay under to count as converged.
+ErrorBounds convergedBounds(const ValidationPlan& plan, const TrialSpec& spec);
+
+/// Deterministic order: study, scene, lidar model, step, configuration, trial (population trials
+/// last: member, configuration, trial). Trial seeds depend on
 /// (plan seed, scene, step, trial) but not on the configuration: configurations start from the same guesses.
 std::vector<TrialSpec> expandPlan(const ValidationPlan& plan);
 

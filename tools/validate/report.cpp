@@ -8,6 +8,7 @@
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "validate/population_report.hpp"
 #include "validate/table.hpp"
 
 namespace mfcalib::validate {
@@ -74,8 +75,11 @@ ReportSummary writeReport(const fs::path& out, const std::vector<TrialRecord>& r
   std::vector<FigureSpec> figures;
   const std::string header = "# Validation report\n\nCommand:\n\n```\n" + ctx.command + "\n```\n\n";
   std::ostringstream md;
-  md << "A run counts as converged when the calibrator reports convergence and its error is under " << plan.max_rotation_deg
-     << " deg and " << plan.max_translation_cm << " cm. Initial guesses: ground truth perturbed by exactly the stated "
+  md << "A run counts as converged when the calibrator reports convergence and its error is under ";
+  if (plan.scenes.empty()) md << "its LiDAR model's bound (the population section)";
+  else md << plan.max_rotation_deg << " deg and " << plan.max_translation_cm << " cm";
+  if (!plan.scenes.empty() && plan.population.active()) md << " (population members: their LiDAR model's bound)";
+  md << ". Initial guesses: ground truth perturbed by exactly the stated "
      << "rotation about a uniformly random axis and translation in a uniformly random direction.\n\n";
   md << summary.trials << " trials, " << summary.ran << " ran, " << summary.converged << " converged.\n\n";
 
@@ -114,6 +118,14 @@ ReportSummary writeReport(const fs::path& out, const std::vector<TrialRecord>& r
       md << "![" << st.title << "](" << f.output << ")\n\n";
     }
     if (!f.kind.empty()) figures.push_back(f);
+  }
+  if (plan.population.active()) {
+    const PopulationSummary ps = summarizePopulation(records, plan, ctx.reproduce_flags);
+    const std::string pmd = populationMarkdown(ps);
+    write("population.md", pmd);
+    write("population.json", populationJson(ps));
+    write("population.csv", populationCsv(ps));
+    md << pmd << "\n";
   }
   figures.insert(figures.end(), ctx.extra_figures.begin(), ctx.extra_figures.end());
   std::string body = md.str(), extra = ctx.extra_markdown, note;

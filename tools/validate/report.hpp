@@ -5,6 +5,7 @@
 //   extrinsics_<study>.png         distribution of converged extrinsics per axis (the paper's Fig. 8)
 //   basin.png, time.png            sweeps, when present
 //   figures.json                   what the figures are drawn from (figures.hpp: matplotlib)
+//   population.md/.json/.csv       a population run's per-kind and per-model report (population_report.hpp)
 //   report.md                      all of the above, with the command, versions and configuration
 #include <filesystem>
 #include <string>
@@ -24,6 +25,9 @@ struct ReportContext {
   /// one that could not be drawn is left out).
   std::vector<FigureSpec> extra_figures;
   PlotterOptions plotter = PlotterOptions::fromEnvironment();
+  /// A population run's own flags (starts, perturbation, simulation), appended to the command that
+  /// reproduces a false accept (planReproduceFlags and the simulation's flags).
+  std::string reproduce_flags;
 };
 
 struct ReportSummary {

@@ -13,6 +13,7 @@
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "mfcalib/sim/scene_population.hpp"
 #include "mfcalib/sim/simulate.hpp"
 
 namespace mfcalib::validate {
@@ -88,6 +89,41 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
   return dir;
 }
 
+fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions& o) {
+  const std::string text = m.toJson() + "|" + std::to_string(o.sim.sub_rays) + "|edge" +
+                           std::to_string(o.sim.edge_sub_rays) + "|" + std::to_string(o.sim.samples_per_pixel) + "|" +
+                           o.sim.tag();
+  std::uint32_t h = 2166136261u;  // FNV-1a, as SimSettings::tag
+  for (unsigned char c : text) h = (h ^ c) * 16777619u;
+  char name[256];
+  std::snprintf(name, sizeof(name), "pop-%s-%llu-%s-%08x", m.scene.kind.c_str(), static_cast<unsigned long long>(m.seed),
+                m.lidar_model.c_str(), h);
+  const fs::path dir = o.cache_dir / name;
+  if (fs::exists(dir / "capture.yaml")) {
+    if (o.progress) o.progress("reusing capture " + dir.string());
+    return dir;
+  }
+  if (o.progress)
+  {
+    char line[256];
+    std::snprintf(line, sizeof(line), "simulating population member %llu (%s, %s, %g s)",
+                  static_cast<unsigned long long>(m.seed), m.scene.kind.c_str(), m.lidar_model.c_str(),
+                  m.integration_time_s);
+    o.progress(line);
+  }
+  const fs::path glb = o.cache_dir / (std::string(name) + ".glb");
+  sim::writeSceneGlb(sim::generateMember(m), glb);
+  sim::SimulateOptions base;
+  base.lidar.sub_rays = o.sim.sub_rays;
+  base.lidar.edge_sub_rays = o.sim.edge_sub_rays;
+  base.render.samples_per_pixel = o.sim.samples_per_pixel;
+  sim::SimulateOptions so = sim::simulateOptionsFor(m, base);
+  so.scene = glb;
+  so.output_dir = dir;
+  sim::simulateCapture(so);
+  return dir;
+}
+
 calib::PipelineOptions optionsForConfig(const std::string& config, const calib::PipelineOptions& base) {
   const ConfigSpec c = parseConfig(config);
   calib::PipelineOptions o = base;
@@ -138,7 +174,9 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
     }
     std::string dir;
     try {
-      dir = ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
+      dir = t.study == kPopulationStudy
+                ? ensureMemberCapture(sim::drawMember(plan.population.options, t.member_seed), o).string()
+                : ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
     } catch (const Error& e) {
       dir = "!" + key;
       prepared[dir].error = e.what();
@@ -211,8 +249,8 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
           r.sigma[static_cast<std::size_t>(a)] = res.reported_sigma_rotation_deg[a];
           r.sigma[static_cast<std::size_t>(3 + a)] = res.reported_sigma_translation_cm[a];
         }
-        r.converged = res.converged && r.rotation_deg <= plan.max_rotation_deg &&
-                      r.translation_cm <= plan.max_translation_cm;
+        const ErrorBounds bounds = convergedBounds(plan, r.spec);
+        r.converged = res.converged && r.rotation_deg <= bounds.rotation_deg && r.translation_cm <= bounds.translation_cm;
       } catch (const Error& e) {
         r.reason = e.what();
       }

@@ -48,6 +48,12 @@ std::filesystem::path resolveScene(const std::string& scene, const std::filesyst
 std::filesystem::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
                                     const RunnerOptions& options);
 
+/// Simulates (or reuses) a population member's capture: the member's scene (written beside the
+/// capture as NAME.glb), LiDAR, integration time, camera and noise, with `options.sim`'s sub-rays and
+/// samples per pixel (its camera size, distortion and seed are the member's own). The folder name
+/// holds the member's kind, seed and model and a hash of its parameters and the simulation settings.
+std::filesystem::path ensureMemberCapture(const sim::PopulationMember& member, const RunnerOptions& options);
+
 /// Calibrator options for a configuration name (parseConfig) on top of `base`.
 calib::PipelineOptions optionsForConfig(const std::string& config, const calib::PipelineOptions& base);
 

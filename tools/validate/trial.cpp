@@ -37,7 +37,7 @@ std::string csvHeader() {
   return "study,scene,lidar_model,integration_s,config,trial,seed,perturb_deg,perturb_cm,ran,calibrator_converged,"
          "converged,initial_rotation_deg,initial_translation_cm,rotation_deg,translation_cm,d_rx_deg,d_ry_deg,"
          "d_rz_deg,d_tx_cm,d_ty_cm,d_tz_cm,edges_dc,edges_dd,edges_int,matches_dc,matches_dd,matches_int,"
-         "iterations,time_s,s_rx_deg,s_ry_deg,s_rz_deg,s_tx_cm,s_ty_cm,s_tz_cm,reason\n";
+         "iterations,time_s,s_rx_deg,s_ry_deg,s_rz_deg,s_tx_cm,s_ty_cm,s_tz_cm,kind,member_seed,reason\n";
 }
 
 namespace {
@@ -61,7 +61,7 @@ std::string toCsvRow(const TrialRecord& r) {
   for (int m : r.matches) os << ',' << m;
   os << ',' << r.iterations << ',' << r.time_s;
   for (double v : r.sigma) os << ',' << v;
-  os << ',' << csvQuote(r.reason) << '\n';
+  os << ',' << s.kind << ',' << s.member_seed << ',' << csvQuote(r.reason) << '\n';
   return os.str();
 }
 
@@ -90,6 +90,10 @@ std::string toJsonLine(const TrialRecord& r) {
             {"matches", r.matches},
             {"iterations", r.iterations},
             {"time_s", r.time_s}};
+  if (!s.kind.empty()) {
+    j["kind"] = s.kind;
+    j["member_seed"] = s.member_seed;
+  }
   return j.dump() + "\n";
 }
 
@@ -121,6 +125,8 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.matches = j.at("matches").get<std::array<int, 3>>();
     r.iterations = j.at("iterations").get<int>();
     r.time_s = j.at("time_s").get<double>();
+    s.kind = j.value("kind", std::string());
+    s.member_seed = j.value("member_seed", std::uint64_t{0});
     return r;
   } catch (const json::exception& e) {
     throw Error(file, "line " + std::to_string(line_number) + ": not a trial record (" + e.what() + ")");

@@ -19,7 +19,10 @@ struct TrialSpec {
   double perturb_deg = 5.0;     ///< exact initial rotation error, degrees
   double perturb_cm = 10.0;     ///< exact initial translation error, centimetres
   std::uint64_t seed = 0;       ///< perturbation seed (derived from the plan seed and the indices)
-  std::string study;            ///< which comparison produced it: "table", "ablation", "beam", "basin", "time"
+  std::string study;            ///< which comparison produced it: "table", "ablation", "beam", "basin", "time",
+                                ///< "population" (a population member: population.hpp)
+  std::string kind;             ///< population trials: the member's scene kind (empty otherwise)
+  std::uint64_t member_seed = 0;  ///< population trials: the member's seed (`mfcalib scene --population-seed`)
 
   /// Stable key, e.g. "office|avia|10|all|5|10|3" (used to match shards and cached results).
   std::string key() const;
