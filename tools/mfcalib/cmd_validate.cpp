@@ -190,6 +190,9 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--population-integration", f->population_integration,
                  "default (Livox 30 s, spinning one sweep) | fixed | range")
       ->capture_default_str();
+  sub.add_option("--population-livox-time", pop.options.livox_integration_s,
+                 "Livox members' integration time under --population-integration default, s")
+      ->capture_default_str();
   sub.add_option("--population-time", pop.options.fixed_integration_s, "Integration time of --population-integration fixed, s")
       ->capture_default_str();
   sub.add_option("--population-image-scale", pop.options.image_scale, "Scale of the members' image sizes (0.1-2)")

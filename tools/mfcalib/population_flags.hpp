@@ -18,7 +18,7 @@ struct PopulationFlags {
   std::uint64_t seed = 0;
   std::string from_string, member_json, integration = "default";
   std::vector<std::string> kinds, models;
-  double fixed_time_s = 10.0, image_scale = 1.0;
+  double fixed_time_s = 10.0, livox_time_s = sim::PopulationOptions{}.livox_integration_s, image_scale = 1.0;
   CLI::Option* seed_option = nullptr;
 
   void add(CLI::App& sub) {
@@ -30,6 +30,9 @@ struct PopulationFlags {
     sub.add_option("--population-models", models, "LiDAR models the member is drawn from (default: all)")
         ->delimiter(',');
     sub.add_option("--population-integration", integration, "default (Livox 30 s, spinning one sweep) | fixed | range")
+        ->capture_default_str();
+    sub.add_option("--population-livox-time", livox_time_s,
+                   "Livox members' integration time under --population-integration default, s")
         ->capture_default_str();
     sub.add_option("--population-time", fixed_time_s, "Integration time of --population-integration fixed, s")
         ->capture_default_str();
@@ -50,6 +53,7 @@ struct PopulationFlags {
     o.lidar_models = models;
     o.integration = sim::parseIntegrationPolicy(integration);
     o.fixed_integration_s = fixed_time_s;
+    o.livox_integration_s = livox_time_s;
     o.image_scale = image_scale;
     return sim::drawMember(o, from_string.empty() ? seed : sim::seedFromString(from_string));
   }

@@ -118,6 +118,8 @@ std::string populationOptionFlags(const PopulationPlan& p) {
   if (o.integration != sim::IntegrationPolicy::kDefault)
     os << " --population-integration " << sim::integrationPolicyName(o.integration);
   if (o.integration == sim::IntegrationPolicy::kFixed) os << " --population-time " << o.fixed_integration_s;
+  if (o.integration == sim::IntegrationPolicy::kDefault && o.livox_integration_s != sim::PopulationOptions{}.livox_integration_s)
+    os << " --population-livox-time " << o.livox_integration_s;
   if (o.image_scale != 1.0) os << " --population-image-scale " << o.image_scale;
   return os.str();
 }

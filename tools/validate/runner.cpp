@@ -103,8 +103,7 @@ fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions
     if (o.progress) o.progress("reusing capture " + dir.string());
     return dir;
   }
-  if (o.progress)
-  {
+  if (o.progress) {
     char line[256];
     std::snprintf(line, sizeof(line), "simulating population member %llu (%s, %s, %g s)",
                   static_cast<unsigned long long>(m.seed), m.scene.kind.c_str(), m.lidar_model.c_str(),
