@@ -64,6 +64,7 @@ ValidationPlan gatePlan(const std::string& seed_from) {
   p.seed_from = seed_from;
   p.options.livox_integration_s = 4.0;  // spinning members: one sweep
   p.options.image_scale = 0.5;
+  p.sim_flags = " --sub-rays 16 --edge-sub-rays 64 --spp 2";  // gateOptions()
   return plan;
 }
 
@@ -77,8 +78,6 @@ RunnerOptions gateOptions() {
   return o;
 }
 
-// The flags of gateOptions() and gatePlan() for the reproduction command.
-const char* kSimFlags = " --sub-rays 16 --edge-sub-rays 64 --spp 2";
 
 }  // namespace
 
@@ -94,8 +93,8 @@ TEST(PopulationGate, NoFalseAcceptAndEnoughConvergeOnAFreshPopulation) {
   std::error_code ec;
   fs::remove_all(o.cache_dir, ec);
 
-  const std::string flags = planReproduceFlags(plan) + kSimFlags;
-  const PopulationSummary s = summarizePopulation(records, plan, flags);
+  const std::string flags = planReproduceFlags(plan);
+  const PopulationSummary s = summarizePopulation(records, plan);
   std::cout << populationMarkdown(s);
   const std::string run = "mfcalib validate --population " + std::to_string(kMembers) + " --population-seed-from " + text +
                           populationOptionFlags(plan.population) + flags + " -o out/gate";

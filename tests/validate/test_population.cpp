@@ -216,7 +216,7 @@ TEST(PopulationReport, CountsIntervalsFalseAcceptsAndCoverage) {
   TrialRecord other = record("office", "avia", 1, true, 9.0, 90.0);
   other.spec.study = "table";  // not part of the population
   recs.push_back(other);
-  const PopulationSummary s = summarizePopulation(recs, plan, " --trials 2");
+  const PopulationSummary s = summarizePopulation(recs, plan);
   EXPECT_EQ(s.seed_set, "evaluation");
   EXPECT_EQ(s.all.runs, 8);
   EXPECT_EQ(s.all.ran, 7);

@@ -39,26 +39,6 @@ struct ValidateFlags {
   std::vector<std::string> population_kinds, population_models;
 };
 
-// Flags -> PopulationPlan; seeds from a range or a string, and the options the members are drawn with.
-void setupPopulation(ValidateFlags& f) {
-  using mfcalib::Error;
-  using mfcalib::ExitCode;
-  mfcalib::validate::PopulationPlan& p = f.plan.population;
-  if (!p.active()) {
-    if (!f.population_seeds.empty() || !p.seed_from.empty() || p.tuning)
-      throw Error("--population-seeds, --population-seed-from and --tuning-run need --population N", ExitCode::kUsage);
-    return;
-  }
-  if (!f.population_seeds.empty()) std::tie(p.seed_first, p.seed_last) = mfcalib::validate::parseSeedRange(f.population_seeds);
-  p.options.kinds = f.population_kinds;
-  p.options.lidar_models = f.population_models;
-  p.options.integration = mfcalib::sim::parseIntegrationPolicy(f.population_integration);
-  if (f.scenes.empty() && (f.lidar_model_option->count() || f.time_option->count()))
-    throw Error("population members carry their own LiDAR model and integration time: use --population-models and "
-                "--population-integration / --population-time",
-                ExitCode::kUsage);
-}
-
 // The run's simulation and configuration flags, for the command that reproduces one member.
 std::string simReproduceFlags(const ValidateFlags& f) {
   const mfcalib::validate::SimSettings d;
@@ -80,13 +60,33 @@ std::vector<std::string> bundledScenes(const fs::path& dir) {
   return names;
 }
 
+// Flags -> PopulationPlan; seeds from a range or a string, and the options the members are drawn with.
+void setupPopulation(ValidateFlags& f) {
+  using mfcalib::Error;
+  using mfcalib::ExitCode;
+  mfcalib::validate::PopulationPlan& p = f.plan.population;
+  if (!p.active()) {
+    if (!f.population_seeds.empty() || !p.seed_from.empty() || p.tuning)
+      throw Error("--population-seeds, --population-seed-from and --tuning-run need --population N", ExitCode::kUsage);
+    return;
+  }
+  p.sim_flags = simReproduceFlags(f);
+  if (!f.population_seeds.empty()) std::tie(p.seed_first, p.seed_last) = mfcalib::validate::parseSeedRange(f.population_seeds);
+  p.options.kinds = f.population_kinds;
+  p.options.lidar_models = f.population_models;
+  p.options.integration = mfcalib::sim::parseIntegrationPolicy(f.population_integration);
+  if (f.scenes.empty() && (f.lidar_model_option->count() || f.time_option->count()))
+    throw Error("population members carry their own LiDAR model and integration time: use --population-models and "
+                "--population-integration / --population-time",
+                ExitCode::kUsage);
+}
+
 void finish(const fs::path& out, const std::vector<mfcalib::validate::TrialRecord>& records,
             const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra,
-            const std::vector<mfcalib::validate::FigureSpec>& extra_figures, const std::string& sim_flags) {
+            const std::vector<mfcalib::validate::FigureSpec>& extra_figures) {
   using namespace mfcalib::validate;
   ReportContext ctx;
   ctx.command = command;
-  ctx.reproduce_flags = planReproduceFlags(plan) + sim_flags;
   ctx.configuration = planToJson(plan);
   ctx.extra_markdown = extra;
   ctx.extra_figures = extra_figures;
@@ -140,7 +140,7 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   }
   std::vector<FigureSpec> figures;
   const std::string extra = plan.beam_study ? beamSection(plan, ro, out, &figures) : "";
-  finish(out, records, plan, f.command_line, extra, figures, simReproduceFlags(f));
+  finish(out, records, plan, f.command_line, extra, figures);
   return 0;
 }
 
@@ -241,7 +241,7 @@ mfcalib::cli::RunFn setupMerge(CLI::App& sub, const mfcalib::cli::CommonFlags&) 
       throw Error("merge: the shards hold " + std::to_string(records.size()) + " trials, the plan has " +
                   std::to_string(expected) + " (a shard is missing or incomplete)");
     writeTextAtomic(fs::path(f->output) / "plan.json", plan_text);
-    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {}, "");
+    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {});
     return 0;
   };
 }

@@ -16,6 +16,7 @@ json populationToJson(const PopulationPlan& p) {
           {"seed_last", p.seed_last},
           {"seed_from", p.seed_from},
           {"tuning", p.tuning},
+          {"sim_flags", p.sim_flags},
           {"seed_set", p.seedSet()},
           {"kinds", o.kinds},
           {"lidar_models", o.lidar_models},
@@ -55,6 +56,7 @@ PopulationPlan populationFromJson(const json& j) {
   p.seed_last = j.at("seed_last").get<std::uint64_t>();
   p.seed_from = j.at("seed_from").get<std::string>();
   p.tuning = j.at("tuning").get<bool>();
+  p.sim_flags = j.value("sim_flags", std::string());
   o.kinds = j.at("kinds").get<std::vector<std::string>>();
   o.lidar_models = j.at("lidar_models").get<std::vector<std::string>>();
   o.integration = sim::parseIntegrationPolicy(j.at("integration").get<std::string>());

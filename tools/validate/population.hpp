@@ -22,6 +22,9 @@ struct PopulationPlan {
   std::string seed_from;              ///< the text the members' seeds are drawn from
   bool tuning = false;                ///< the run may use tuning seeds (and says it is a tuning run)
   sim::PopulationOptions options;     ///< kinds, LiDAR models, integration policy, image scale
+  /// The run's simulation flags as given (" --sub-rays 16 ..."), recorded for the commands that
+  /// reproduce a member (reproduceCommand), so that merged shards print the same commands.
+  std::string sim_flags;
   // False accepts: the calibrator says converged while the error exceeds these (the bounds).
   double livox_max_rotation_deg = 0.5, livox_max_translation_cm = 3.0;
   double spinning_max_rotation_deg = 1.0, spinning_max_translation_cm = 20.0;

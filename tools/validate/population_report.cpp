@@ -155,11 +155,12 @@ std::string planReproduceFlags(const ValidationPlan& plan) {
     os << " --configs ";
     for (size_t i = 0; i < plan.configs.size(); ++i) os << (i ? "," : "") << plan.configs[i];
   }
+  os << plan.population.sim_flags;
   return os.str();
 }
 
-PopulationSummary summarizePopulation(const std::vector<TrialRecord>& records, const ValidationPlan& plan,
-                                      const std::string& reproduce_flags) {
+PopulationSummary summarizePopulation(const std::vector<TrialRecord>& records, const ValidationPlan& plan) {
+  const std::string reproduce_flags = planReproduceFlags(plan);
   PopulationSummary s;
   const PopulationPlan& p = plan.population;
   s.members = p.members;

@@ -50,18 +50,16 @@ struct PopulationSummary {
 /// only a zero error).
 bool withinSigma(const TrialRecord& r, double k);
 
-/// Summarizes the population trials of `records` (other studies are ignored). `reproduce_flags`
-/// are the run's own flags (perturbation, starts, seed, simulation), appended to each false
-/// accept's command.
-PopulationSummary summarizePopulation(const std::vector<TrialRecord>& records, const ValidationPlan& plan,
-                                      const std::string& reproduce_flags);
+/// Summarizes the population trials of `records` (other studies are ignored). Each false accept's
+/// command gets the run's own flags: planReproduceFlags and the population's sim_flags.
+PopulationSummary summarizePopulation(const std::vector<TrialRecord>& records, const ValidationPlan& plan);
 
 std::string populationMarkdown(const PopulationSummary& s);
 std::string populationJson(const PopulationSummary& s);
 std::string populationCsv(const PopulationSummary& s);
 
-/// The flags of `plan` that a member's reproduction needs beside the population's own: starts,
-/// perturbation, perturbation seed and configurations.
+/// The flags of `plan` that a member's reproduction needs beside the population's options: starts,
+/// perturbation, perturbation seed, configurations and the simulation's flags (sim_flags).
 std::string planReproduceFlags(const ValidationPlan& plan);
 
 }  // namespace mfcalib::validate

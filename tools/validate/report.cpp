@@ -120,7 +120,7 @@ ReportSummary writeReport(const fs::path& out, const std::vector<TrialRecord>& r
     if (!f.kind.empty()) figures.push_back(f);
   }
   if (plan.population.active()) {
-    const PopulationSummary ps = summarizePopulation(records, plan, ctx.reproduce_flags);
+    const PopulationSummary ps = summarizePopulation(records, plan);
     const std::string pmd = populationMarkdown(ps);
     write("population.md", pmd);
     write("population.json", populationJson(ps));

@@ -25,9 +25,6 @@ struct ReportContext {
   /// one that could not be drawn is left out).
   std::vector<FigureSpec> extra_figures;
   PlotterOptions plotter = PlotterOptions::fromEnvironment();
-  /// A population run's own flags (starts, perturbation, simulation), appended to the command that
-  /// reproduces a false accept (planReproduceFlags and the simulation's flags).
-  std::string reproduce_flags;
 };
 
 struct ReportSummary {
