@@ -260,7 +260,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       char line[512];
       std::snprintf(line, sizeof(line), "[%zu/%zu] %s %s trial %d: %s, %.3f deg / %.2f cm", ++done, unique.size(),
                     r.spec.scene.c_str(), r.spec.config.c_str(), r.spec.trial,
-                    r.converged ? "converged" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
+                    r.converged ? "converged" : r.calibrator_converged ? "ACCEPTED beyond the bounds" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
       o.progress(line);
     }
   });
