@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "capture/kitti_rings.hpp"
 #include "io/file_format_util.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
@@ -145,6 +146,7 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
     c.cloud_format = report.format;
     c.cloud_fields = report.field_names;
     if (c.cloud.empty()) throw Error(cloud_file, "the cloud holds no valid points");
+    detail::addRingsFromFiringOrder(c, cloud_file, options);
     if (c.dropped_non_finite > 0)
       c.warnings.push_back("dropped " + std::to_string(c.dropped_non_finite) + " of " + std::to_string(c.points_in_file) +
                            " points whose coordinates are NaN or infinite (no return)");
