@@ -15,6 +15,7 @@ namespace mfcalib::calib {
 void PipelineOptions::check() const {
   lidar_edges.check();
   image_edges.check();
+  verdict_profile.check();
   calibrator.check();
 }
 
@@ -147,6 +148,11 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   options.check();
   if (captures.empty()) throw Error("calibrate: no capture given");
   const auto t0 = std::chrono::steady_clock::now();
+  const VerdictProfileChoice profile =
+      chooseVerdictProfile(captures, options.verdict_profile, options.lidar_edges.spherical.image.ring_field);
+  PipelineOptions effective = options;
+  if (profile.profile == VerdictProfile::kSingleSweep) applySingleSweepProfile(&effective.calibrator);
+  report(progress, progress::VerdictProfileChosen{verdictProfileName(profile.profile), profile.automatic, profile.reason});
   PipelineRun run;
   std::vector<std::string> warnings;
   std::vector<StageTiming> timings;
@@ -162,9 +168,12 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   // The registration's result, completed with what the pipeline did before it: the effective
   // configuration (every stage's), the capture stages' timings and warnings, the error against
   // ground truth where the capture has one.
-  run.result = calibrate(run.views, T_initial, options.calibrator, progress, &run.diagnostics);
+  run.result = calibrate(run.views, T_initial, effective.calibrator, progress, &run.diagnostics);
   CalibrationResult& r = run.result;
-  r.options_json = optionsToJsonText(options);
+  r.options_json = optionsToJsonText(effective);
+  r.verdict_profile = verdictProfileName(profile.profile);
+  r.verdict_profile_automatic = profile.automatic;
+  r.verdict_profile_reason = profile.reason;
   r.timings.insert(r.timings.begin(), timings.begin(), timings.end());
   r.warnings.insert(r.warnings.begin(), warnings.begin(), warnings.end());
   if (captures.front().ground_truth) {

@@ -27,6 +27,9 @@ std::string runSummary(const RunFinished& e) {
 struct Describe {
   std::ostringstream s;
   Describe() { s.precision(3); }
+  void operator()(const VerdictProfileChosen& e) {
+    s << "verdict profile: " << e.profile << (e.automatic ? " (from the captures: " : " (") << e.reason << ")";
+  }
   void operator()(const CaptureStarted& e) { s << "capture " << e.capture; }
   void operator()(const LidarEdgesFound& e) {
     s.precision(6);

@@ -98,6 +98,9 @@ std::string resultToJson(const CalibrationResult& r) {
   j["warnings"] = r.warnings;
   if (r.error_initial) j["error_initial"] = {{"rotation_deg", r.error_initial->rotation_deg}, {"translation_cm", r.error_initial->translation_cm}};
   if (r.error_final) j["error_vs_ground_truth"] = {{"rotation_deg", r.error_final->rotation_deg}, {"translation_cm", r.error_final->translation_cm}};
+  j["verdict_profile"] = {{"profile", r.verdict_profile},
+                          {"chosen", r.verdict_profile_automatic ? "from the captures" : "by verdict_profile.choice"},
+                          {"reason", r.verdict_profile_reason}};
   j["options"] = r.options_json.empty() ? json::object() : json::parse(r.options_json);
   return j.dump(2) + "\n";
 }

@@ -65,6 +65,11 @@ struct CalibrationResult {
   std::vector<StageTiming> timings;  ///< wall time per stage
   double total_seconds = 0.0;
   std::string options_json;          ///< the effective configuration
+  /// The verdict profile the run used (search/sweep_profile.hpp): "accumulated" or "single_sweep",
+  /// whether it was chosen from the captures or forced by verdict_profile.choice, and why.
+  std::string verdict_profile = "accumulated";
+  bool verdict_profile_automatic = true;
+  std::string verdict_profile_reason;
   std::vector<std::string> warnings;
   std::vector<std::string> captures; ///< names (folders) of the captures used
 

@@ -11,6 +11,7 @@
 #include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/image_edges/image_edges.hpp"
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
+#include "mfcalib/calib/search/sweep_profile.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/image_io.hpp"
 
@@ -19,6 +20,7 @@ namespace mfcalib::calib {
 struct PipelineOptions {
   LidarEdgeOptions lidar_edges;
   ImageEdgeOptions image_edges;
+  VerdictProfileOptions verdict_profile;
   CalibratorOptions calibrator;
   void check() const;
   /// The registration's keys sit at the top level of a configuration file, beside these two.
@@ -26,6 +28,7 @@ struct PipelineOptions {
   void visit(V& v) {
     v.group("lidar_edges", lidar_edges, "the three kinds of LiDAR edges (Sec. III-B)");
     v.group("image_edges", image_edges, "image edges: Canny with thresholds from the image's noise, sub-pixel positions");
+    v.group("verdict_profile", verdict_profile, "the verdict's profile: one sweep of a spinning LiDAR, or the default bounds");
     calibrator.visit(v);
   }
 };
@@ -43,7 +46,8 @@ struct PipelineRun {
 /// three times the memory and several seconds (docs/performance.md).
 CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options);
 
-/// Runs the pipeline. `T_initial` is the start (the caller resolves --initial, the capture's guess, or
+/// Runs the pipeline. The verdict profile is chosen from the captures first (search/sweep_profile.hpp),
+/// and the result and the progress say which one and why. `T_initial` is the start (the caller resolves --initial, the capture's guess, or
 /// a perturbation). Data errors (empty cloud, camera model whose size disagrees with the image,
 /// unreadable files) throw mfcalib::Error; a run that cannot be trusted returns converged = false.
 PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& T_initial, const PipelineOptions& options,

@@ -19,6 +19,12 @@ struct MatchFractions {
   std::array<double, 3> per_type{};
 };
 
+/// The verdict profile a run uses (search/sweep_profile.hpp), chosen from its captures or forced.
+struct VerdictProfileChosen {
+  std::string profile;  ///< "accumulated" or "single_sweep"
+  bool automatic = true;
+  std::string reason;
+};
 struct CaptureStarted {
   std::string capture;
 };
@@ -102,7 +108,7 @@ struct SecondSearchFailed {
 }  // namespace progress
 
 using ProgressEvent =
-    std::variant<progress::CaptureStarted, progress::LidarEdgesFound, progress::LidarImageBuilt, progress::PlanePairsJudged,
+    std::variant<progress::VerdictProfileChosen, progress::CaptureStarted, progress::LidarEdgesFound, progress::LidarImageBuilt, progress::PlanePairsJudged,
                  progress::ImageEdgesFound, progress::PointsSelected, progress::CoarseFinished, progress::RoundFinished,
                  progress::RunFinished, progress::RefineStarted, progress::RefineKept, progress::SearchRepeated,
                  progress::SecondSearchFailed>;
