@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The overlay figures of docs/real-data.md (docs/figures/real/), from the shared real captures:
-#  - road-a: the edges at the reference next to the single-sweep run's last pose (from the reference);
-#  - road-b: the zebra crossing, the car and the fences at the reference next to the single-sweep
-#    run's last pose (from the reference), and a crop around the yellow centre line, at the
-#    reference next to the paint-only run's last pose.
+#  - road-a: the edges at the reference next to the last pose of the run started there;
+#  - road-b: the zebra crossing, the car and the fences at the reference next to the result of the
+#    run started there, and a crop around the yellow centre line, at the reference next to the
+#    paint-only run's last pose.
+# Every run uses scenes/real/config.yaml; the single-sweep verdict profile is chosen from the capture.
 # The images are reduced derivatives of the OpenCalib captures (Apache-2.0, see
 # ../shared/data/real/README.md). Needs a build, ../shared/data/real and oiiotool (openimageio-tools).
 # Usage: scripts/real-overlays.sh [WORK_DIR]
@@ -14,11 +15,10 @@ bin=build/tools/mfcalib
 [ -x "$bin" ] || { echo "real-overlays.sh: build first (scripts/build.sh): $bin not found" >&2; exit 1; }
 command -v oiiotool >/dev/null || { echo "real-overlays.sh: needs oiiotool (apt-get install openimageio-tools)" >&2; exit 1; }
 mkdir -p "$work" docs/figures/real
-cat scenes/real/config.yaml scenes/real/single-sweep.yaml > "$work/single.yaml"
 # Runs that do not converge exit non-zero; their last poses are drawn all the same.
-"$bin" calibrate scenes/real/road-a -o "$work/road-a" --config "$work/single.yaml" -q || true
-"$bin" calibrate scenes/real/road-b -o "$work/road-b-all" --config "$work/single.yaml" -q || true
-"$bin" calibrate scenes/real/road-b -o "$work/road-b" --config "$work/single.yaml" --edges int -q || true
+"$bin" calibrate scenes/real/road-a -o "$work/road-a" --config scenes/real/config.yaml -q || true
+"$bin" calibrate scenes/real/road-b -o "$work/road-b-all" --config scenes/real/config.yaml -q || true
+"$bin" calibrate scenes/real/road-b -o "$work/road-b" --config scenes/real/config.yaml --edges int -q || true
 oiiotool "$work/road-a/overlay_edges_initial.png" --resize 800x500 -o "$work/a_ref.png"
 oiiotool "$work/road-a/overlay_edges_final.png" --resize 800x500 -o "$work/a_res.png"
 oiiotool "$work/a_ref.png" "$work/a_res.png" --mosaic:pad=10 2x1 --compression jpeg:85 \

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Simulated single sweeps of a spinning LiDAR (spin64, 0.1 s) in four street arrangements
 # (`mfcalib scene street --seed 1..4`: the same rig, so the same T_camera_lidar), calibrated one by
-# one and jointly, from 5 starts at exactly 3 deg / 10 cm, with the default bounds and with the
-# single-sweep verdict profile of scenes/real/single-sweep.yaml. One line per run: verdict, error
-# against the exact ground truth, and the Hessian 1-sigma of the translation (camera x, y, z).
+# one and jointly, from 5 starts at exactly 3 deg / 10 cm, with the verdict profile chosen from the
+# captures ("auto": one sweep gets the single-sweep profile, four together the default bounds) and
+# with the default bounds forced ("strict": verdict_profile.choice accumulated). One line per run:
+# verdict, error against the exact ground truth, and the Hessian 1-sigma of the translation
+# (camera x, y, z).
 # See docs/real-data.md.
 # Usage: scripts/spin-sweeps.sh [OUT]   (needs a build; ~2 min on 2 cores)
 set -euo pipefail
@@ -28,9 +30,10 @@ verdict = "converged" if r["converged"] else "NOT converged (" + r["failure"] + 
 print(f"{verdict:32s} error {e['rotation_deg']:.3f} deg / {e['translation_cm']:.2f} cm   1-sigma t {s[0]:.2f} {s[1]:.2f} {s[2]:.2f} cm")
 PY
 }
-for cfg in default single; do
+printf 'verdict_profile: {choice: accumulated}\n' > "$out/strict.yaml"
+for cfg in strict auto; do
   extra=()
-  [ "$cfg" = single ] && extra=(--config scenes/real/single-sweep.yaml)
+  [ "$cfg" = strict ] && extra=(--config "$out/strict.yaml")
   for set in 1 2 3 4 joint; do
     if [ "$set" = joint ]; then use=("${caps[@]}"); else use=("${caps[$((set - 1))]}"); fi
     for seed in 1 2 3 4 5; do

@@ -1,10 +1,10 @@
-// The calibrator on the shared real captures (docs/real-data.md): single sweeps of a 64-ring spinning
-// LiDAR, with the owner's reference extrinsic. With the default options no run on them says
-// "converged" (one sweep leaves the translation's 1-sigma over the default bound), so what is
-// asserted is honesty: from a perturbed start the calibrator either says "not converged" with a
-// reason, or converges within the issue's bound of 0.5 deg / 10 cm of the reference; it never returns
-// its start as a result. On road-b its pose must also end within that bound, converged or not.
-// Skipped when ../shared is absent.
+// The calibrator on the shared real captures (docs/real-data.md): single sweeps of 64-ring spinning
+// LiDARs, with the owners' reference extrinsics, all with the one configuration
+// scenes/real/config.yaml; the verdict profile is chosen from each capture (one sweep: single_sweep).
+// What is asserted is honesty: from a perturbed start the calibrator either says "not converged"
+// with a reason, or converges within the issue's bound of 0.5 deg / 10 cm of the reference; it
+// never returns its start as a result. road-b must converge within that bound. Skipped when
+// ../shared is absent.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -21,15 +21,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The run's pose (the result, or the last pose of a refused run) against the reference. With
-// `single_sweep`, the verdict profile scenes/real/single-sweep.yaml is applied after config.yaml.
-PoseError expectHonest(const std::string& name, std::uint64_t seed, bool single_sweep = false,
-                       bool* converged = nullptr) {
+// The run's pose (the result, or the last pose of a refused run) against the reference.
+PoseError expectHonest(const std::string& name, std::uint64_t seed, bool* converged = nullptr) {
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real" / name;
   calib::PipelineOptions o;
   calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o);
-  if (single_sweep)
-    calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/single-sweep.yaml", &o);
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
   EXPECT_TRUE(c.ground_truth.has_value()) << "the manifest names the reference as ground_truth";
   if (!c.ground_truth) return {};
@@ -37,6 +33,8 @@ PoseError expectHonest(const std::string& name, std::uint64_t seed, bool single_
   const Isometry3d T0 = applyPerturbation(T_ref, makePerturbation(3.0, 0.10, seed));
   const calib::PipelineRun run = calib::runPipeline({c}, T0, o);
   const calib::CalibrationResult& r = run.result;
+  EXPECT_EQ(r.verdict_profile, "single_sweep") << name << ": " << r.verdict_profile_reason;
+  EXPECT_TRUE(r.verdict_profile_automatic);
   // Spinning-LiDAR path: rings (from the field, or estimated) and edges of both kinds.
   EXPECT_GT(r.per_type[1].edge_points, 500u) << name;
   EXPECT_GT(r.per_type[2].edge_points, 100u) << name;
@@ -57,20 +55,12 @@ bool sharedDataPresent() { return fs::exists(fs::path(MFCALIB_SHARED_DIR) / "dat
 }  // namespace
 
 // Seed 1 is the start that ended 1.17 deg / 13.9 cm off before the paint edges across rings
-// (docs/real-data.md); since then every start of seeds 1-10 ends within 0.26 deg / 7.4 cm.
-TEST(RealCaptures, RoadBFromAPerturbedStartIsHonestAndEndsWithinTheBound) {
-  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
-  const PoseError e = expectHonest("road-b", 1);
-  EXPECT_LT(e.rotation_deg, 0.5);
-  EXPECT_LT(e.translation_cm, 10.0);
-}
-
-// With the single-sweep verdict profile, seeds 1-10 all say "converged" since edges across a
-// dropout are placed half a column past the foreground (before: 7 of 10, seed 1 `ambiguous`).
-TEST(RealCaptures, RoadBWithTheSingleSweepProfileConvergesWithinTheBound) {
+// (docs/real-data.md); with the single-sweep profile chosen from the capture, seeds 1-10 all say
+// "converged" within 0.25 deg / 6.5 cm.
+TEST(RealCaptures, RoadBFromAPerturbedStartConvergesWithinTheBound) {
   if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
   bool converged = false;
-  const PoseError e = expectHonest("road-b", 1, true, &converged);
+  const PoseError e = expectHonest("road-b", 1, &converged);
   EXPECT_TRUE(converged);
   EXPECT_LT(e.rotation_deg, 0.5);
   EXPECT_LT(e.translation_cm, 10.0);
@@ -92,6 +82,17 @@ TEST(RealCaptures, RoadBHasDepthJumpsAcrossDropouts) {
 TEST(RealCaptures, RoadAFromAPerturbedStartIsHonest) {
   if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
   expectHonest("road-a", 1);
+}
+
+// The KITTI frame: an HDL-64E .bin without a ring field, whose rings come from the firing order
+// (core/firing_order.hpp), and KITTI's calib.txt as intrinsics and reference extrinsic.
+TEST(RealCaptures, KittiFromAPerturbedStartIsHonest) {
+  if (!sharedDataPresent()) GTEST_SKIP() << "shared real captures not found in " << MFCALIB_SHARED_DIR << "/data/real";
+  calib::PipelineOptions o;
+  const Capture c = loadCapture(readCaptureManifest(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/kitti"),
+                                calib::pipelineLoadOptions(o));
+  ASSERT_NE(c.cloud.field("ring"), nullptr) << "no ring field derived from the firing order";
+  expectHonest("kitti", 1);
 }
 
 TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {

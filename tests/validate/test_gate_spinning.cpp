@@ -1,7 +1,9 @@
 // CI gate for spinning LiDARs: simulated single 0.1 s sweeps of a 64-ring sensor (spin64, no ring
 // field: rings estimated from elevation bands) in four street arrangements with the same rig,
 // calibrated jointly from 3 deg / 10 cm. One sweep does not determine the translation to the 1 cm
-// bound, and the verdict says so; four sweeps together do (three: 1.02x the bound).
+// bound, and the verdict held to it says so; alone it gets the single-sweep profile and, when it
+// converges, lands within 0.5 deg / 10 cm. Four sweeps together meet the default bounds (three:
+// 1.02x the bound).
 //
 // Measured on 2026-12-16 with the simulator's defaults (32 sub-rays, 1280x1024 at 16 spp), streets
 // seeds 1-4, starts seeds 1-5: joint 0.04-0.06 deg / 1.6-2.0 cm, converged; each single sweep
@@ -60,24 +62,38 @@ Sweeps simulateSweeps(int count) {
 
 }  // namespace
 
-TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsReportedUnconstrained) {
+TEST(GateSpinning, FourSweepsCalibrateJointlyWhereOneIsHeldToTheSingleSweepProfile) {
   const Sweeps s = simulateSweeps(4);
   for (const auto& c : s.captures)  // the same rig in every arrangement
     EXPECT_LT(poseError(c.ground_truth->T_camera_lidar, s.T_true).translation_cm, 1e-6);
   const Isometry3d T0 = applyPerturbation(s.T_true, makePerturbation(3.0, 0.10, 1));
   const calib::PipelineOptions po;
 
+  // One sweep alone gets the single-sweep profile (search/sweep_profile.hpp); held to the default
+  // bounds it must not claim a 1 cm translation.
   const calib::PipelineRun one = calib::runPipeline({s.captures.front()}, T0, po);
-  EXPECT_FALSE(one.result.converged) << "a single sweep claimed a 1 cm translation: " << one.result.reason;
-  EXPECT_FALSE(one.result.reason.empty());
+  EXPECT_EQ(one.result.verdict_profile, "single_sweep") << one.result.verdict_profile_reason;
+  EXPECT_TRUE(one.result.verdict_profile_automatic);
+  if (one.result.converged) {
+    const PoseError e1 = poseError(one.result.T_camera_lidar, s.T_true);
+    EXPECT_LT(e1.rotation_deg, 0.5) << one.result.reason;
+    EXPECT_LT(e1.translation_cm, 10.0) << one.result.reason;
+  }
+  calib::PipelineOptions strict = po;
+  strict.verdict_profile.choice = calib::VerdictProfile::kAccumulated;
+  const calib::PipelineRun one_strict = calib::runPipeline({s.captures.front()}, T0, strict);
+  EXPECT_EQ(one_strict.result.verdict_profile, "accumulated");
+  EXPECT_FALSE(one_strict.result.converged) << "a single sweep claimed a 1 cm translation: " << one_strict.result.reason;
+  EXPECT_FALSE(one_strict.result.reason.empty());
 
   const calib::PipelineRun joint = calib::runPipeline(s.captures, T0, po);
+  EXPECT_EQ(joint.result.verdict_profile, "accumulated") << joint.result.verdict_profile_reason;
   ASSERT_TRUE(joint.result.converged) << joint.result.reason;
   const PoseError e = poseError(joint.result.T_camera_lidar, s.T_true);
   EXPECT_LT(e.rotation_deg, 0.10);
   EXPECT_LT(e.translation_cm, 3.0);
   // Four sweeps determine the translation better than one (Hessian 1-sigma, every axis).
-  for (int a = 0; a < 3; ++a) EXPECT_LT(joint.result.sigma_translation_cm[a], one.result.sigma_translation_cm[a]);
+  for (int a = 0; a < 3; ++a) EXPECT_LT(joint.result.sigma_translation_cm[a], one_strict.result.sigma_translation_cm[a]);
 
   // With the weak tier on, a single sweep may converge, but only by naming its weak translation
   // directions with their 1-sigma (between the 1 cm bound and the 10 cm weak bound).

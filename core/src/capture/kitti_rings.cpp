@@ -2,6 +2,7 @@
 #include "capture/kitti_rings.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "mfcalib/core/firing_order.hpp"
@@ -24,11 +25,12 @@ void addRingsFromFiringOrder(Capture& c, const std::filesystem::path& cloud_file
   }
   PointField& f = c.cloud.addField("ring", FieldType::kU16);
   for (std::size_t i = 0; i < r.ring.size(); ++i) f.values[i] = r.ring[i];
+  const double seam = std::fabs(r.seam_azimuth_deg) < 0.005 ? 0.0 : r.seam_azimuth_deg;  // no "-0.00"
   char buf[256];
   std::snprintf(buf, sizeof(buf),
                 "%s: ring field derived from the firing order: %d lasers one after the other, each sweeping "
                 "%s from azimuth %.2f deg (%.1f%% of the points beyond %.0f m within %.2f deg of their laser's cone)",
-                file.c_str(), r.rings, r.counter_clockwise ? "counter-clockwise" : "clockwise", r.seam_azimuth_deg + 0.0,
+                file.c_str(), r.rings, r.counter_clockwise ? "counter-clockwise" : "clockwise", seam,
                 100.0 * r.consistent_fraction, o.far_range_m, o.elevation_tolerance_deg);
   c.notes.push_back(buf);
 }
