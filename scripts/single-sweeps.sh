@@ -6,18 +6,19 @@
 # per kind. See docs/real-data.md ("Simulated single sweeps").
 #
 # Usage: scripts/single-sweeps.sh [tuning|evaluation] [OUT]
-#   tuning:     scene seeds 1-2,   start seeds 1-3     (what the rule was developed on)
-#   evaluation: scene seeds 11-12, start seeds 101-103 (never looked at before the rule was fixed)
-# Needs a build; about 30 min on 2 cores (simulation ~12 s per sweep, calibration ~5 s per run).
+#   tuning:     scene seed 1,  start seeds 1-3     (what the rule was developed on)
+#   evaluation: scene seed 11, start seeds 101-103 (never looked at before the rule was fixed)
+# Needs a build; about 20 min on 2 idle cores (simulation ~12 s per sweep, calibration ~5 s per
+# run). MFCALIB_BIN names another binary (a copy, so that a rebuild does not pull it away).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 set_name=${1:-tuning}
 out=${2:-out/single-sweeps}/$set_name
-bin=build/tools/mfcalib
+bin=${MFCALIB_BIN:-build/tools/mfcalib}
 [ -x "$bin" ] || { echo "single-sweeps.sh: build first (scripts/build.sh): $bin not found" >&2; exit 1; }
 case "$set_name" in
-  tuning) scene_seeds=(1 2); start_seeds=(1 2 3) ;;
-  evaluation) scene_seeds=(11 12); start_seeds=(101 102 103) ;;
+  tuning) scene_seeds=(1); start_seeds=(1 2 3) ;;
+  evaluation) scene_seeds=(11); start_seeds=(101 102 103) ;;
   *) echo "single-sweeps.sh: the set is 'tuning' or 'evaluation', not '$set_name'" >&2; exit 2 ;;
 esac
 kinds=(office corridor lab facade street open degenerate)

@@ -193,3 +193,28 @@ TEST_F(CalibrateCli, MissingInitialGuessIsAUsageError) {
   EXPECT_NE(bad.code, 0);
   EXPECT_TRUE(contains(bad.output, "xyz")) << bad.output;
 }
+
+// One sweep of spin64 (its manifest names no integration time: the point count tells) gets the
+// single-sweep verdict profile, said in the progress and in result.json; the configuration can
+// force the default bounds.
+TEST_F(CalibrateCli, TheVerdictProfileIsChosenFromTheCaptureAndCanBeForced) {
+  const fs::path cap = makeCapture("profile", {});
+  const CliRun r = calibrate(cap);
+  EXPECT_TRUE(r.code == 0 || r.code == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "verdict profile: single_sweep (from the captures: profile: spin64, no integration time: "))
+      << r.output;
+  const nlohmann::json j = nlohmann::json::parse(readText(r.out / "result.json"));
+  EXPECT_EQ(j["verdict_profile"]["profile"], "single_sweep");
+  EXPECT_EQ(j["verdict_profile"]["chosen"], "from the captures");
+  EXPECT_EQ(j["options"]["verdict"]["min_match_fraction"].get<double>(), 0.2);
+  EXPECT_EQ(j["options"]["verdict"]["weak_sigma_translation_cm"].get<double>(), 2.0);
+
+  writeTextAtomic(kWork / "strict.yaml", "verdict_profile: {choice: accumulated}\nverdict: {max_rms_residual_px: 3.5}\n");
+  const CliRun s = calibrate(cap, "--config " + (kWork / "strict.yaml").string());
+  EXPECT_TRUE(contains(s.output, "verdict profile: accumulated (verdict_profile.choice says accumulated)")) << s.output;
+  const nlohmann::json k = nlohmann::json::parse(readText(s.out / "result.json"));
+  EXPECT_EQ(k["verdict_profile"]["profile"], "accumulated");
+  EXPECT_EQ(k["verdict_profile"]["chosen"], "by verdict_profile.choice");
+  EXPECT_EQ(k["options"]["verdict"]["min_match_fraction"].get<double>(), 0.6);
+  EXPECT_EQ(k["options"]["verdict"]["max_rms_residual_px"].get<double>(), 3.5);
+}

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <random>
 
@@ -244,8 +245,11 @@ TEST(FiringOrder, TheSharedKittiFrameHas64RingsInElevationOrder) {
   const PointCloud cloud = readPointCloud(file);
   const FiringOrderRings r = ringsFromFiringOrder(cloud);
   ASSERT_TRUE(r.ok) << r.problem;
+  std::cout << "KITTI frame: " << r.rings << " lasers, seam at " << r.seam_azimuth_deg << " deg, "
+            << 100.0 * r.consistent_fraction << " % of the far points on their laser's cone\n";
   EXPECT_EQ(r.rings, 64);
   EXPECT_TRUE(r.counter_clockwise);
+  EXPECT_NEAR(r.seam_azimuth_deg, 0.0, 1.0);  // KITTI cuts its scans straight ahead
   EXPECT_GT(r.consistent_fraction, 0.95);
   std::vector<std::vector<float>> el(64);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
