@@ -23,11 +23,14 @@ std::string head(const fs::path& p, std::size_t n) {
 
 const char kMcapMagic[] = "\x89MCAP0\r\n";
 
+// Never throws: a folder that cannot be read, or whose capture.yaml is a dangling link or a link
+// loop, is not a bag, and the capture reader then says what is wrong with it.
 bool folderIsBag(const fs::path& p) {
-  if (fs::exists(p / "metadata.yaml")) return true;
-  if (fs::exists(p / "capture.yaml")) return false;
-  for (const auto& e : fs::directory_iterator(p))
-    if (e.path().extension() == ".db3" || e.path().extension() == ".mcap") return true;
+  std::error_code ec;
+  if (fs::exists(p / "metadata.yaml", ec)) return true;
+  if (fs::symlink_status(p / "capture.yaml", ec).type() != fs::file_type::not_found) return false;
+  for (fs::directory_iterator it(p, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".db3" || it->path().extension() == ".mcap") return true;
   return false;
 }
 

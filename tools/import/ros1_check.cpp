@@ -125,10 +125,20 @@ std::uint64_t field64(const File& f, const Record& r, const char* name, const ch
 
 }  // namespace
 
-Ros1Structure checkRos1Structure(const fs::path& bag) {
-  File f(bag);
-  Ros1Structure s;
-  s.file_size = f.size();
+namespace {
+
+struct ChunkInfo {
+  std::uint64_t pos;
+  std::uint32_t messages;
+};
+
+struct BagHeader {
+  Record record;
+  std::uint32_t conn_count, chunk_count;
+};
+
+/// The magic line and the bag header record: the index's position and what it announces.
+BagHeader readBagHeader(File& f, const fs::path& bag, Ros1Structure* s) {
   if (f.size() < 13) throw Error(bag, "not a ROS 1 bag (" + std::to_string(f.size()) + " bytes)");
   const auto magic = f.read(0, 13);
   const std::string m(magic.begin(), magic.end());
@@ -137,23 +147,22 @@ Ros1Structure checkRos1Structure(const fs::path& bag) {
 
   const Record header = f.record(13, f.size(), "the bag header");
   if (header.op() != kOpBagHeader) f.damaged(13, "the first record is not the bag header");
-  s.index_pos = field64(f, header, "index_pos", "bag header");
+  s->index_pos = field64(f, header, "index_pos", "bag header");
   const std::uint32_t conn_count = field32(f, header, "conn_count", "bag header");
   const std::uint32_t chunk_count = field32(f, header, "chunk_count", "bag header");
-  if (s.index_pos == 0)
+  if (s->index_pos == 0)
     throw Error(bag, "ROS 1 bag is not indexed (its recording did not finish); `rosbag reindex` rebuilds the index");
-  if (s.index_pos > f.size())
-    throw Error(bag, "truncated ROS 1 bag: its index starts at byte " + std::to_string(s.index_pos) + " but the file has " +
+  if (s->index_pos > f.size())
+    throw Error(bag, "truncated ROS 1 bag: its index starts at byte " + std::to_string(s->index_pos) + " but the file has " +
                          std::to_string(f.size()) + " bytes");
-  if (s.index_pos < header.end) f.damaged(13, "index_pos points into the bag header");
+  if (s->index_pos < header.end) f.damaged(13, "index_pos points into the bag header");
+  return {header, conn_count, chunk_count};
+}
 
-  // The index section: connections, then chunk infos.
-  struct ChunkInfo {
-    std::uint64_t pos;
-    std::uint32_t messages;
-  };
+/// The index section: connections, then chunk infos, as many as the header announces.
+std::vector<ChunkInfo> readIndex(File& f, const BagHeader& header, Ros1Structure* s) {
   std::vector<ChunkInfo> infos;
-  for (std::uint64_t pos = s.index_pos; pos < f.size();) {
+  for (std::uint64_t pos = s->index_pos; pos < f.size();) {
     const Record r = f.record(pos, f.size(), "an index record");
     if (r.op() == kOpConnection) {
       const std::uint32_t conn = field32(f, r, "conn", "connection record");
@@ -162,7 +171,7 @@ Ros1Structure checkRos1Structure(const fs::path& bag) {
       const auto data = f.read(r.data_pos, r.data_len);
       if (!parseFields(data.data(), data.size(), &info) || !info.count("type"))
         f.damaged(r.pos, "malformed connection header of topic " + topic);
-      s.connection_topics[conn] = topic;
+      s->connection_topics[conn] = topic;
     } else if (r.op() == kOpChunkInfo) {
       if (field32(f, r, "ver", "chunk info") != 1) f.damaged(r.pos, "chunk info of an unknown version");
       const std::uint64_t chunk_pos = field64(f, r, "chunk_pos", "chunk info");
@@ -173,59 +182,70 @@ Ros1Structure checkRos1Structure(const fs::path& bag) {
       const auto data = f.read(r.data_pos, r.data_len);
       std::uint64_t messages = 0;
       for (std::uint32_t i = 0; i < count; ++i) messages += le32(data.data() + 8 * i + 4);
-      if (chunk_pos < header.end || chunk_pos >= s.index_pos) f.damaged(r.pos, "chunk info points outside the chunks");
+      if (chunk_pos < header.record.end || chunk_pos >= s->index_pos) f.damaged(r.pos, "chunk info points outside the chunks");
       infos.push_back({chunk_pos, static_cast<std::uint32_t>(messages)});
     } else {
       f.damaged(r.pos, "unexpected record (op " + std::to_string(r.op()) + ") in the index");
     }
     pos = r.end;
   }
-  if (s.connection_topics.size() != conn_count)
-    f.damaged(s.index_pos, "the header announces " + std::to_string(conn_count) + " connections, the index holds " +
-                               std::to_string(s.connection_topics.size()));
-  if (infos.size() != chunk_count)
-    f.damaged(s.index_pos, "the header announces " + std::to_string(chunk_count) + " chunks, the index holds " +
-                               std::to_string(infos.size()));
+  if (s->connection_topics.size() != header.conn_count)
+    f.damaged(s->index_pos, "the header announces " + std::to_string(header.conn_count) + " connections, the index holds " +
+                                std::to_string(s->connection_topics.size()));
+  if (infos.size() != header.chunk_count)
+    f.damaged(s->index_pos, "the header announces " + std::to_string(header.chunk_count) + " chunks, the index holds " +
+                                std::to_string(infos.size()));
+  return infos;
+}
 
-  // Each chunk and the index data records after it.
-  for (const auto& info : infos) {
-    const Record c = f.record(info.pos, s.index_pos, "a chunk");
-    if (c.op() != kOpChunk) f.damaged(info.pos, "chunk info points at a record that is not a chunk");
-    Ros1Chunk chunk;
-    chunk.pos = info.pos;
-    chunk.compression = field(f, c, "compression", 0, "chunk");
-    chunk.size = field32(f, c, "size", "chunk");
-    chunk.data_pos = c.data_pos;
-    chunk.data_len = c.data_len;
-    if (chunk.compression != "none" && chunk.compression != "bz2" && chunk.compression != "lz4")
-      throw Error(bag, "ROS 1 bag chunk at byte " + std::to_string(info.pos) + " is compressed with '" + chunk.compression +
-                           "', which is not read (none, bz2 and lz4 are)");
-    if (chunk.compression == "none" && chunk.size != chunk.data_len) f.damaged(info.pos, "uncompressed chunk of the wrong size");
-    // A recorder closes a chunk at about 768 KB; one message may make it larger, but not 1 GiB.
-    if (chunk.size > (1u << 30)) f.damaged(info.pos, "chunk states " + std::to_string(chunk.size) + " bytes");
-    s.compressions.insert(chunk.compression);
-    std::uint64_t entries = 0;
-    for (std::uint64_t pos = c.end; pos < s.index_pos;) {
-      const Record r = f.record(pos, s.index_pos, "an index data record");
-      if (r.op() != kOpIndex) break;  // the next chunk
-      if (field32(f, r, "ver", "index data") != 1) f.damaged(r.pos, "index data of an unknown version");
-      const std::uint32_t conn = field32(f, r, "conn", "index data");
-      const std::uint32_t count = field32(f, r, "count", "index data");
-      if (r.data_len != 12ull * count) f.damaged(r.pos, "index data of the wrong size");
-      if (!s.connection_topics.count(conn)) f.damaged(r.pos, "index data of an unknown connection");
-      const auto data = f.read(r.data_pos, r.data_len);
-      auto& list = chunk.entries[conn];
-      for (std::uint32_t i = 0; i < count; ++i) {
-        const Ros1IndexEntry e{timeNs(data.data() + 12 * i), le32(data.data() + 12 * i + 8)};
-        if (e.offset >= chunk.size) f.damaged(r.pos, "index entry points beyond its chunk");
-        list.push_back(e);
-      }
-      entries += count;
-      pos = r.end;
+/// One chunk record and the index data records after it, checked against its chunk info.
+Ros1Chunk readChunk(File& f, const fs::path& bag, const ChunkInfo& info, Ros1Structure* s) {
+  const Record c = f.record(info.pos, s->index_pos, "a chunk");
+  if (c.op() != kOpChunk) f.damaged(info.pos, "chunk info points at a record that is not a chunk");
+  Ros1Chunk chunk;
+  chunk.pos = info.pos;
+  chunk.compression = field(f, c, "compression", 0, "chunk");
+  chunk.size = field32(f, c, "size", "chunk");
+  chunk.data_pos = c.data_pos;
+  chunk.data_len = c.data_len;
+  if (chunk.compression != "none" && chunk.compression != "bz2" && chunk.compression != "lz4")
+    throw Error(bag, "ROS 1 bag chunk at byte " + std::to_string(info.pos) + " is compressed with '" + chunk.compression +
+                         "', which is not read (none, bz2 and lz4 are)");
+  if (chunk.compression == "none" && chunk.size != chunk.data_len) f.damaged(info.pos, "uncompressed chunk of the wrong size");
+  // A recorder closes a chunk at about 768 KB; one message may make it larger, but not 1 GiB.
+  if (chunk.size > (1u << 30)) f.damaged(info.pos, "chunk states " + std::to_string(chunk.size) + " bytes");
+  s->compressions.insert(chunk.compression);
+  std::uint64_t entries = 0;
+  for (std::uint64_t pos = c.end; pos < s->index_pos;) {
+    const Record r = f.record(pos, s->index_pos, "an index data record");
+    if (r.op() != kOpIndex) break;  // the next chunk
+    if (field32(f, r, "ver", "index data") != 1) f.damaged(r.pos, "index data of an unknown version");
+    const std::uint32_t conn = field32(f, r, "conn", "index data");
+    const std::uint32_t count = field32(f, r, "count", "index data");
+    if (r.data_len != 12ull * count) f.damaged(r.pos, "index data of the wrong size");
+    if (!s->connection_topics.count(conn)) f.damaged(r.pos, "index data of an unknown connection");
+    const auto data = f.read(r.data_pos, r.data_len);
+    auto& list = chunk.entries[conn];
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const Ros1IndexEntry e{timeNs(data.data() + 12 * i), le32(data.data() + 12 * i + 8)};
+      if (e.offset >= chunk.size) f.damaged(r.pos, "index entry points beyond its chunk");
+      list.push_back(e);
     }
-    if (entries != info.messages) f.damaged(info.pos, "the chunk's index and its chunk info disagree on its messages");
-    s.chunks.push_back(std::move(chunk));
+    entries += count;
+    pos = r.end;
   }
+  if (entries != info.messages) f.damaged(info.pos, "the chunk's index and its chunk info disagree on its messages");
+  return chunk;
+}
+
+}  // namespace
+
+Ros1Structure checkRos1Structure(const fs::path& bag) {
+  File f(bag);
+  Ros1Structure s;
+  s.file_size = f.size();
+  const BagHeader header = readBagHeader(f, bag, &s);
+  for (const auto& info : readIndex(f, header, &s)) s.chunks.push_back(readChunk(f, bag, info, &s));
   return s;
 }
 
