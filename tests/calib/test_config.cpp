@@ -116,7 +116,7 @@ TEST(Config, RefusesBadKeysAndValuesByNameAndChangesNothing) {
       {"lidar_edges: {spherical: {image: {ring_field: 3}}}\n", "ring_field"},
       {"lidar_edges: {spherical: {image: {grid: hex}}}\n", "grid"},
       {"lidar_edges: {min_points: -5}\n", "non-negative"},
-      {"a: [\n", "not valid YAML"},
+      {"a: [\n", "YAML syntax error at line"},
   };
   for (const auto& [text, needle] : cases) {
     const std::string what = refusal(text, &o);

@@ -2,6 +2,8 @@
 // folders holding exactly the points, image and intrinsics the bag holds; `info` lists the topics.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "import/bag.hpp"
 #include "import/bag_import.hpp"
 #include "mfcalib/core/camera_io.hpp"
@@ -249,4 +251,31 @@ TEST(Bags, LidarModelIsGuessedOrGiven) {
   EXPECT_EQ(bag::importBag(f.ros2, f.dir / "none", o).lidar_model, "");
   o.lidar_model = "nonesuch";
   EXPECT_THROW(bag::importBag(f.ros2, f.dir / "bad_model", o), Error);
+}
+
+TEST(Bags, TheCaptureFolderIsWrittenWholeAndOnlyOverACapture) {
+  const auto& f = fx();
+  // A folder of someone else's files is refused by name and left as it was.
+  const fs::path other = f.dir / "someone_elses";
+  fs::create_directories(other);
+  { std::ofstream(other / "notes.txt") << "keep me\n"; }
+  try {
+    bag::importBag(f.ros2, other, topics(f.tp.custom, f.tp.image));
+    ADD_FAILURE() << "an import over a folder of other files was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(other.filename().string()), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(other / "notes.txt"));
+  EXPECT_FALSE(fs::exists(other / "capture.yaml"));
+
+  // An earlier import is replaced as a whole: a file it held that the new one does not write is gone,
+  // and the new folder holds exactly the new import's files.
+  const fs::path out = f.dir / "replaced";
+  bag::importBag(f.ros2, out, topics(f.tp.custom, f.tp.image));
+  { std::ofstream(out / "stale.txt") << "from an earlier run\n"; }
+  const auto r = bag::importBag(f.ros2, out, topics(f.tp.points, f.tp.compressed));
+  EXPECT_FALSE(fs::exists(out / "stale.txt"));
+  EXPECT_EQ(readCaptureManifest(out).image.string(), r.image_file);
+  for (const auto& e : fs::directory_iterator(f.dir))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos) << "temporary left: " << e.path();
 }

@@ -135,107 +135,145 @@ bool edgeDistance(const std::function<bool(const Eigen::Vector3d&)>& on_fg, cons
 
 }  // namespace
 
-BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
-                                 const BeamModel& beam, const calib::BeamCorrectionOptions& prediction,
-                                 const BeamStudyOptions& options, const PulseDensity* density) {
-  options.check();
-  const PointField* label = cloud.field("label");
-  const PointField* object = cloud.field("object");
-  const PointField *x0 = cloud.field("x0"), *y0 = cloud.field("y0"), *z0 = cloud.field("z0");
-  if (!label || !object || !x0 || !y0 || !z0)
+namespace {
+
+/// The simulator's ground-truth fields a beam study reads.
+struct StudyFields {
+  const PointField *label, *object, *x0, *y0, *z0;
+  Eigen::Vector3d truePoint(size_t i) const { return {x0->values[i], y0->values[i], z0->values[i]}; }
+  std::uint32_t objectOf(size_t i) const { return static_cast<std::uint32_t>(object->values[i]); }
+};
+
+StudyFields studyFields(const PointCloud& cloud) {
+  StudyFields f{cloud.field("label"), cloud.field("object"), cloud.field("x0"), cloud.field("y0"), cloud.field("z0")};
+  if (!f.label || !f.object || !f.x0 || !f.y0 || !f.z0)
     throw Error("beam study: the cloud lacks the simulator's fields (label, object, x0 y0 z0)");
+  return f;
+}
 
-  BeamStudyResult result;
-  std::map<std::uint32_t, DirectionGrid> truth;
-  std::vector<size_t> inflation;
-  for (size_t i = 0; i < cloud.size(); ++i) {
-    const int l = static_cast<int>(label->values[i]);
-    const Eigen::Vector3d p(x0->values[i], y0->values[i], z0->values[i]);
-    if (!p.allFinite() || p.norm() < 1e-6) continue;
-    const auto o = static_cast<std::uint32_t>(object->values[i]);
-    if (l == 0) truth[o].add(p.normalized());
-    if (l == 1) inflation.push_back(i);
-  }
-  result.inflation_points = static_cast<int>(inflation.size());
-  const size_t stride = std::max<size_t>(1, inflation.size() / static_cast<size_t>(options.max_points));
-
-  const Eigen::Vector3d origin = T_world_lidar.translation();
-  const Eigen::Matrix3d R = T_world_lidar.linear();
-  FootprintSamplingOptions footprint;
-  footprint.retro_gain = prediction.retro_max_reflectivity;
-  sim::EchoOptions echo;
-  echo.pulse_width_ns = options.pulse_width_ns;
-  footprint.range_sigma_m = echo.rangeSigmaM();
-  auto cast = [&](const Eigen::Vector3d& u) {
+/// Casts the central rays of the study from the LiDAR's pose.
+class CentralRays {
+ public:
+  CentralRays(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, double fg_tolerance_m)
+      : caster_(caster), origin_(T_world_lidar.translation()), R_(T_world_lidar.linear()), fg_tolerance_m_(fg_tolerance_m) {}
+  sim::Hit cast(const Eigen::Vector3d& u) const {
     sim::Ray ray;
-    ray.origin = origin.cast<float>();
-    ray.direction = (R * u).normalized().cast<float>();
+    ray.origin = origin_.cast<float>();
+    ray.direction = (R_ * u).normalized().cast<float>();
     sim::Hit hit;
-    caster.intersect(&ray, &hit, 1);
+    caster_.intersect(&ray, &hit, 1);
     return hit;
-  };
+  }
   // Does the central ray along LiDAR-frame direction u hit the foreground: object o, or another part
   // at about the same range (a lamp's arm on its post), which is one echo with it?
-  auto hitsObject = [&](const Eigen::Vector3d& u, std::uint32_t o, double range) {
+  bool hitsObject(const Eigen::Vector3d& u, std::uint32_t o, double range) const {
     const sim::Hit hit = cast(u);
-    return hit.hit && (hit.object_id == o || std::abs(hit.distance - range) < footprint.fg_tolerance_m);
-  };
-  for (size_t k = 0; k < inflation.size(); k += stride) {
-    const size_t i = inflation[k];
-    const auto o = static_cast<std::uint32_t>(object->values[i]);
-    const Eigen::Vector3d p(x0->values[i], y0->values[i], z0->values[i]);
-    const double range = p.norm();
-    const Eigen::Vector3d u_out = p / range;
-    const auto grid = truth.find(o);
-    Eigen::Vector3d u_in;
-    if (grid == truth.end() || !grid->second.nearest(u_out, &u_in)) continue;
-    if (!hitsObject(u_in, o, range)) continue;
-    if (const sim::Hit h = cast(u_out);
-        h.hit && (h.object_id == o || h.distance < range + std::max(options.min_jump_m, options.min_jump_relative * range)))
-      continue;
-    // Bisect along the great circle between the inside and the outside direction: a first crossing
-    // of the edge, not necessarily the nearest (the nearest true-surface point may lie diagonally).
-    Eigen::Vector3d a = u_in, b = u_out;
-    for (int it = 0; it < 30; ++it) {
-      const Eigen::Vector3d m = (a + b).normalized();
-      (hitsObject(m, o, range) ? a : b) = m;
-    }
-    const double first = std::acos(std::clamp(a.dot(u_out), -1.0, 1.0));
-    if (!(first > 0)) continue;
-    double angle = 0.0;
-    Eigen::Vector3d outward;
-    const auto on_fg = [&](const Eigen::Vector3d& u) { return hitsObject(u, o, range); };
-    double misfit = 0.0;
-    if (!edgeDistance(on_fg, u_out, a, first, &angle, &outward, &misfit)) continue;
-    if (misfit > options.max_edge_misfit) {
-      ++result.corner_points;
-      continue;
-    }
-    a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
-    // The two surfaces at the edge, from the geometry, as the pulse where the predicted inflation ends
-    // sees them (beam_surfaces.hpp).
-    EdgePrediction predicted;
-    if (!predictAtEdge(caster, T_world_lidar, a, outward, u_out, o, beam, footprint, prediction, &predicted)) continue;
-    BeamSample s;
-    s.point = p;
-    s.object = o;
-    s.range_m = range;
-    s.measured_m = angle * range;
-    s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
-    s.predicted_m = predicted.inflation_m;
-    s.surfaces = predicted.surfaces;
-    if (density) s.pulse_density_per_deg2 = density->density(u_out, outward) * (M_PI / 180.0) * (M_PI / 180.0);
-    result.samples.push_back(s);
+    return hit.hit && (hit.object_id == o || std::abs(hit.distance - range) < fg_tolerance_m_);
   }
-  result.measured_points = static_cast<int>(result.samples.size());
 
-  // Bin by range and orientation.
-  struct BinSamples {
-    std::vector<double> measured, predicted, weight;
-  };
+ private:
+  const sim::RayCaster& caster_;
+  Eigen::Vector3d origin_;
+  Eigen::Matrix3d R_;
+  double fg_tolerance_m_;
+};
+
+enum class SampleOutcome { kSample, kSkipped, kCorner };
+
+/// One inflation point's measured distance to the true edge and the beam model's prediction there.
+SampleOutcome measureSample(const StudyFields& f, size_t i, const std::map<std::uint32_t, DirectionGrid>& truth,
+                            const CentralRays& rays, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
+                            const BeamModel& beam, const FootprintSamplingOptions& footprint,
+                            const calib::BeamCorrectionOptions& prediction, const BeamStudyOptions& options,
+                            const PulseDensity* density, BeamSample* sample) {
+  const auto o = f.objectOf(i);
+  const Eigen::Vector3d p = f.truePoint(i);
+  const double range = p.norm();
+  const Eigen::Vector3d u_out = p / range;
+  const auto grid = truth.find(o);
+  Eigen::Vector3d u_in;
+  if (grid == truth.end() || !grid->second.nearest(u_out, &u_in)) return SampleOutcome::kSkipped;
+  if (!rays.hitsObject(u_in, o, range)) return SampleOutcome::kSkipped;
+  if (const sim::Hit h = rays.cast(u_out);
+      h.hit && (h.object_id == o || h.distance < range + std::max(options.min_jump_m, options.min_jump_relative * range)))
+    return SampleOutcome::kSkipped;
+  // Bisect along the great circle between the inside and the outside direction: a first crossing
+  // of the edge, not necessarily the nearest (the nearest true-surface point may lie diagonally).
+  Eigen::Vector3d a = u_in, b = u_out;
+  for (int it = 0; it < 30; ++it) {
+    const Eigen::Vector3d m = (a + b).normalized();
+    (rays.hitsObject(m, o, range) ? a : b) = m;
+  }
+  const double first = std::acos(std::clamp(a.dot(u_out), -1.0, 1.0));
+  if (!(first > 0)) return SampleOutcome::kSkipped;
+  double angle = 0.0;
+  Eigen::Vector3d outward;
+  const auto on_fg = [&](const Eigen::Vector3d& u) { return rays.hitsObject(u, o, range); };
+  double misfit = 0.0;
+  if (!edgeDistance(on_fg, u_out, a, first, &angle, &outward, &misfit)) return SampleOutcome::kSkipped;
+  if (misfit > options.max_edge_misfit) return SampleOutcome::kCorner;
+  a = (u_out - std::tan(angle) * outward).normalized();  // the nearest edge point
+  // The two surfaces at the edge, from the geometry, as the pulse where the predicted inflation ends
+  // sees them (beam_surfaces.hpp).
+  EdgePrediction predicted;
+  if (!predictAtEdge(caster, T_world_lidar, a, outward, u_out, o, beam, footprint, prediction, &predicted))
+    return SampleOutcome::kSkipped;
+  BeamSample& s = *sample;
+  s.point = p;
+  s.object = o;
+  s.range_m = range;
+  s.measured_m = angle * range;
+  s.angle_from_vertical_deg = angleFromVerticalDeg(u_out, outward, beam);
+  s.predicted_m = predicted.inflation_m;
+  s.surfaces = predicted.surfaces;
+  if (density) s.pulse_density_per_deg2 = density->density(u_out, outward) * (M_PI / 180.0) * (M_PI / 180.0);
+  return SampleOutcome::kSample;
+}
+
+struct BinSamples {
+  std::vector<double> measured, predicted, weight;
+};
+
+/// One (orientation, range) bin's weighted mean inflation, measured and predicted.
+BeamBin summarizeBin(std::pair<int, int> key, BinSamples& v, double abin, const BeamStudyOptions& options) {
+  // Weighted when the density is known for nearly every point (the few without one, at the
+  // pattern's sparse rim, are left out of the weighted estimate and its prediction alike);
+  // otherwise every point weighs the same. A bin of mixed weights would compare unlike estimates.
+  const auto known = static_cast<std::size_t>(std::count_if(v.weight.begin(), v.weight.end(), [](double w) { return w > 0; }));
+  const bool weighted = known > 0 && static_cast<double>(known) >= options.min_weighted_fraction * v.weight.size();
+  if (!weighted) std::fill(v.weight.begin(), v.weight.end(), 1.0);
+  BeamBin b;
+  b.angle_lo_deg = key.first * abin;
+  b.angle_hi_deg = (key.first + 1) * abin;
+  b.range_lo_m = key.second * options.range_bin_m;
+  b.range_hi_m = (key.second + 1) * options.range_bin_m;
+  b.points = static_cast<int>(v.measured.size());
+  b.weighted = weighted;
+  b.unweighted_points = weighted ? static_cast<int>(v.measured.size() - known) : 0;
+  double sum_w = 0, sum_measured = 0, sum_predicted = 0;
+  for (std::size_t j = 0; j < v.measured.size(); ++j) {
+    sum_w += v.weight[j];
+    sum_measured += v.weight[j] * v.measured[j];
+    sum_predicted += v.weight[j] * v.predicted[j];
+  }
+  const double mean = sum_measured / sum_w;
+  // The weighted mean's standard error (with n / (n - 1): equal weights give 2 sd / sqrt(n) exactly).
+  double ss = 0;
+  for (std::size_t j = 0; j < v.measured.size(); ++j) ss += std::pow(v.weight[j] * (v.measured[j] - mean), 2);
+  const double n_used = static_cast<double>(b.points - b.unweighted_points);
+  b.measured_m = 2.0 * mean;
+  b.measured_se_m = n_used > 1 ? 2.0 * std::sqrt(ss * n_used / (n_used - 1.0)) / sum_w : 0.0;
+  b.predicted_m = sum_predicted / sum_w;
+  b.measured_quantile_m = quantileOf(v.measured, options.quantile);
+  b.predicted_quantile_m = quantileOf(v.predicted, options.quantile);
+  return b;
+}
+
+/// Bins the samples by range and orientation; bins with enough points are compared.
+void binSamples(const BeamStudyOptions& options, BeamStudyResult* result) {
   std::map<std::pair<int, int>, BinSamples> bins;
   const double abin = 90.0 / options.orientation_bins;
-  for (const auto& s : result.samples) {
+  for (const auto& s : result->samples) {
     const int ri = static_cast<int>(std::floor(s.range_m / options.range_bin_m));
     const int ai = std::min(options.orientation_bins - 1, static_cast<int>(s.angle_from_vertical_deg / abin));
     BinSamples& b = bins[{ai, ri}];
@@ -245,44 +283,56 @@ BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& 
   }
   for (auto& [key, v] : bins) {
     if (static_cast<int>(v.measured.size()) < options.min_points_per_bin) continue;
-    // Weighted when the density is known for nearly every point (the few without one, at the
-    // pattern's sparse rim, are left out of the weighted estimate and its prediction alike);
-    // otherwise every point weighs the same. A bin of mixed weights would compare unlike estimates.
-    const auto known = static_cast<std::size_t>(std::count_if(v.weight.begin(), v.weight.end(), [](double w) { return w > 0; }));
-    const bool weighted = known > 0 && static_cast<double>(known) >= options.min_weighted_fraction * v.weight.size();
-    if (!weighted) std::fill(v.weight.begin(), v.weight.end(), 1.0);
-    BeamBin b;
-    b.angle_lo_deg = key.first * abin;
-    b.angle_hi_deg = (key.first + 1) * abin;
-    b.range_lo_m = key.second * options.range_bin_m;
-    b.range_hi_m = (key.second + 1) * options.range_bin_m;
-    b.points = static_cast<int>(v.measured.size());
-    b.weighted = weighted;
-    b.unweighted_points = weighted ? static_cast<int>(v.measured.size() - known) : 0;
-    double sum_w = 0, sum_measured = 0, sum_predicted = 0;
-    for (std::size_t j = 0; j < v.measured.size(); ++j) {
-      sum_w += v.weight[j];
-      sum_measured += v.weight[j] * v.measured[j];
-      sum_predicted += v.weight[j] * v.predicted[j];
-    }
-    const double mean = sum_measured / sum_w;
-    // The weighted mean's standard error (with n / (n - 1): equal weights give 2 sd / sqrt(n) exactly).
-    double ss = 0;
-    for (std::size_t j = 0; j < v.measured.size(); ++j) ss += std::pow(v.weight[j] * (v.measured[j] - mean), 2);
-    const double n_used = static_cast<double>(b.points - b.unweighted_points);
-    b.measured_m = 2.0 * mean;
-    b.measured_se_m = n_used > 1 ? 2.0 * std::sqrt(ss * n_used / (n_used - 1.0)) / sum_w : 0.0;
-    b.predicted_m = sum_predicted / sum_w;
-    b.measured_quantile_m = quantileOf(v.measured, options.quantile);
-    b.predicted_quantile_m = quantileOf(v.predicted, options.quantile);
-    result.worst_ratio_error = std::max(result.worst_ratio_error, std::abs(b.ratio() - 1.0));
+    const BeamBin b = summarizeBin(key, v, abin, options);
+    result->worst_ratio_error = std::max(result->worst_ratio_error, std::abs(b.ratio() - 1.0));
     if (b.points >= options.large_bin_points) {
-      ++result.large_bins;
-      if (std::abs(b.ratio() - 1.0) <= options.target_ratio_error) ++result.large_bins_on_target;
-      result.worst_large_ratio_error = std::max(result.worst_large_ratio_error, std::abs(b.ratio() - 1.0));
+      ++result->large_bins;
+      if (std::abs(b.ratio() - 1.0) <= options.target_ratio_error) ++result->large_bins_on_target;
+      result->worst_large_ratio_error = std::max(result->worst_large_ratio_error, std::abs(b.ratio() - 1.0));
     }
-    result.bins.push_back(b);
+    result->bins.push_back(b);
   }
+}
+
+}  // namespace
+
+BeamStudyResult measureInflation(const PointCloud& cloud, const sim::RayCaster& caster, const Isometry3d& T_world_lidar,
+                                 const BeamModel& beam, const calib::BeamCorrectionOptions& prediction,
+                                 const BeamStudyOptions& options, const PulseDensity* density) {
+  options.check();
+  const StudyFields f = studyFields(cloud);
+
+  // The true surface's directions per object, and the inflation points to measure.
+  BeamStudyResult result;
+  std::map<std::uint32_t, DirectionGrid> truth;
+  std::vector<size_t> inflation;
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const int l = static_cast<int>(f.label->values[i]);
+    const Eigen::Vector3d p = f.truePoint(i);
+    if (!p.allFinite() || p.norm() < 1e-6) continue;
+    if (l == 0) truth[f.objectOf(i)].add(p.normalized());
+    if (l == 1) inflation.push_back(i);
+  }
+  result.inflation_points = static_cast<int>(inflation.size());
+  const size_t stride = std::max<size_t>(1, inflation.size() / static_cast<size_t>(options.max_points));
+
+  FootprintSamplingOptions footprint;
+  footprint.retro_gain = prediction.retro_max_reflectivity;
+  sim::EchoOptions echo;
+  echo.pulse_width_ns = options.pulse_width_ns;
+  footprint.range_sigma_m = echo.rangeSigmaM();
+  const CentralRays rays(caster, T_world_lidar, footprint.fg_tolerance_m);
+  for (size_t k = 0; k < inflation.size(); k += stride) {
+    BeamSample s;
+    switch (measureSample(f, inflation[k], truth, rays, caster, T_world_lidar, beam, footprint, prediction, options,
+                          density, &s)) {
+      case SampleOutcome::kSample: result.samples.push_back(s); break;
+      case SampleOutcome::kCorner: ++result.corner_points; break;
+      case SampleOutcome::kSkipped: break;
+    }
+  }
+  result.measured_points = static_cast<int>(result.samples.size());
+  binSamples(options, &result);
   return result;
 }
 
