@@ -94,7 +94,7 @@ TEST(PopulationSeeds, BadSourcesAreUsageErrors) {
   EXPECT_EQ(codeOf(p), ExitCode::kUsage);
   EXPECT_EQ(parseSeedRange("1001-1010"), std::make_pair(std::uint64_t{1001}, std::uint64_t{1010}));
   EXPECT_EQ(parseSeedRange("18446744073709551615-18446744073709551615").first, 18446744073709551615ull);
-  for (const char* bad : {"", "5", "-5", "5-", "7-5", "a-b", "1-2-3", "+1-2", "1-18446744073709551616"}) {
+  for (const char* bad : {"", "5", "-5", "5-", "7-5", "0-3", "a-b", "1-2-3", "+1-2", "1-18446744073709551616"}) {
     try {
       parseSeedRange(bad);
       ADD_FAILURE() << bad;

@@ -30,7 +30,7 @@ std::uint64_t memberSeed(std::uint64_t base, int index) {
 
 std::pair<std::uint64_t, std::uint64_t> parseSeedRange(const std::string& text) {
   const auto bad = [&] {
-    return Error("--population-seeds expects A-B with 0 <= A <= B (decimal), got '" + text + "'", ExitCode::kUsage);
+    return Error("--population-seeds expects A-B with 1 <= A <= B (decimal), got '" + text + "'", ExitCode::kUsage);
   };
   const size_t dash = text.find('-');
   if (dash == std::string::npos || dash == 0 || dash + 1 >= text.size()) throw bad();
@@ -43,7 +43,7 @@ std::pair<std::uint64_t, std::uint64_t> parseSeedRange(const std::string& text) 
     return static_cast<std::uint64_t>(v);
   };
   const std::uint64_t a = number(text.substr(0, dash)), b = number(text.substr(dash + 1));
-  if (a > b) throw bad();
+  if (a < 1 || a > b) throw bad();
   return {a, b};
 }
 

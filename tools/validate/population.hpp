@@ -18,7 +18,7 @@ namespace mfcalib::validate {
 
 struct PopulationPlan {
   int members = 0;                    ///< N; 0 = no population (the plan's bundled scenes only)
-  std::uint64_t seed_first = 0, seed_last = 0;  ///< a range A-B (when seed_from is empty)
+  std::uint64_t seed_first = 0, seed_last = 0;  ///< a range A-B, A >= 1 (0-0: no range)
   std::string seed_from;              ///< the text the members' seeds are drawn from
   bool tuning = false;                ///< the run may use tuning seeds (and says it is a tuning run)
   sim::PopulationOptions options;     ///< kinds, LiDAR models, integration policy, image scale
@@ -48,7 +48,7 @@ struct PopulationPlan {
 /// the tuning range when it falls inside it.
 std::uint64_t memberSeed(std::uint64_t base, int index);
 
-/// Parses "A-B" (A <= B, decimal 64-bit). Throws mfcalib::Error (usage) otherwise.
+/// Parses "A-B" (1 <= A <= B, decimal 64-bit). Throws mfcalib::Error (usage) otherwise.
 std::pair<std::uint64_t, std::uint64_t> parseSeedRange(const std::string& text);
 
 /// The bundled scenes' trials count as "table" trials; a member's as "population" trials, with the

@@ -196,7 +196,8 @@ std::string populationMarkdown(const PopulationSummary& s) {
      << " (Livox) or " << b(s.spinning_target) << " (spinning); a "
      << "**false accept** is accepted beyond the bound. Error quantiles are over the accepted runs, with "
      << "distribution-free 95 % intervals ([n/a]: too few runs for one); rates have exact (Clopper-Pearson) 95 % "
-     << "intervals.\n\n";
+     << "intervals. The intervals treat runs as independent; starts of one member mostly end on one pose, so with "
+     << "several starts per member they are narrower than the number of members justifies.\n\n";
   os << "### Per kind\n\n" << groupTable("kind", s.by_kind, s.all) << "\n";
   os << "### Per LiDAR model\n\n" << groupTable("model", s.by_model, s.all) << "\n";
   os << "### Coverage of the reported 1-sigma\n\nAccepted runs whose error is within 2 reported sigma on every axis "
