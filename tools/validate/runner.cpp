@@ -1,5 +1,7 @@
 #include "validate/runner.hpp"
 
+#include <fstream>
+
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -13,6 +15,7 @@
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "mfcalib/sim/scene_population.hpp"
 #include "mfcalib/sim/simulate.hpp"
 
 namespace mfcalib::validate {
@@ -57,6 +60,36 @@ fs::path resolveScene(const std::string& scene, const fs::path& scenes_dir) {
   throw Error(p, "is neither a scene file, a capture folder, nor a bundled scene in " + scenes_dir.string());
 }
 
+namespace {
+
+constexpr const char* kSceneFingerprintFile = "source_scene.fnv";
+
+/// FNV-1a (64 bits) of the scene file's bytes: a cached capture is reused only if it was simulated
+/// from these bytes, so that an edited or regenerated scene under the same name is simulated again
+/// instead of being judged by its old capture.
+std::string sceneFingerprint(const fs::path& scene) {
+  std::ifstream in(scene, std::ios::binary);
+  if (!in) throw Error(scene, "cannot read the scene to fingerprint it");
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof(buf)) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+    if (!in) break;
+  }
+  char out[24];
+  std::snprintf(out, sizeof(out), "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::string readSmallFile(const fs::path& file) {
+  std::ifstream in(file);
+  std::string s;
+  std::getline(in, s);
+  return s;
+}
+
+}  // namespace
+
 fs::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
                        const RunnerOptions& o) {
   const fs::path file = resolveScene(scene, o.scenes_dir);
@@ -65,10 +98,15 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
   std::snprintf(name, sizeof(name), "%s-%s-%gs-%s", file.stem().string().c_str(), model.c_str(), integration_s,
                 o.sim.tag().c_str());
   const fs::path dir = o.cache_dir / name;
-  // simulateCapture writes capture.yaml last, so its presence means a complete capture.
+  const std::string fingerprint = sceneFingerprint(file);
+  // The folder is written whole (simulateCapture), so capture.yaml means a complete capture; it is
+  // reused only when it was simulated from the same scene bytes.
   if (fs::exists(dir / "capture.yaml")) {
-    if (o.progress) o.progress("reusing capture " + dir.string());
-    return dir;
+    if (readSmallFile(dir / kSceneFingerprintFile) == fingerprint) {
+      if (o.progress) o.progress("reusing capture " + dir.string());
+      return dir;
+    }
+    if (o.progress) o.progress("the cached capture " + dir.string() + " was simulated from another version of the scene");
   }
   if (o.progress) o.progress("simulating " + file.string() + " (" + model + ", " + std::to_string(integration_s) + " s)");
   sim::SimulateOptions so;
@@ -84,6 +122,41 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
   so.camera.distortion = o.sim.distortion;
   so.render.samples_per_pixel = o.sim.samples_per_pixel;
   so.render.seed = o.sim.seed;
+  so.extra_files = [&](const fs::path& d) { writeTextAtomic(d / kSceneFingerprintFile, fingerprint + "\n"); };
+  sim::simulateCapture(so);
+  return dir;
+}
+
+fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions& o) {
+  const std::string text = m.toJson() + "|" + std::to_string(o.sim.sub_rays) + "|edge" +
+                           std::to_string(o.sim.edge_sub_rays) + "|" + std::to_string(o.sim.samples_per_pixel) + "|" +
+                           o.sim.tag();
+  std::uint32_t h = 2166136261u;  // FNV-1a, as SimSettings::tag
+  for (unsigned char c : text) h = (h ^ c) * 16777619u;
+  char name[256];
+  std::snprintf(name, sizeof(name), "pop-%s-%llu-%s-%08x", m.scene.kind.c_str(), static_cast<unsigned long long>(m.seed),
+                m.lidar_model.c_str(), h);
+  const fs::path dir = o.cache_dir / name;
+  if (fs::exists(dir / "capture.yaml")) {
+    if (o.progress) o.progress("reusing capture " + dir.string());
+    return dir;
+  }
+  if (o.progress) {
+    char line[256];
+    std::snprintf(line, sizeof(line), "simulating population member %llu (%s, %s, %g s)",
+                  static_cast<unsigned long long>(m.seed), m.scene.kind.c_str(), m.lidar_model.c_str(),
+                  m.integration_time_s);
+    o.progress(line);
+  }
+  const fs::path glb = o.cache_dir / (std::string(name) + ".glb");
+  sim::writeSceneGlb(sim::generateMember(m), glb);
+  sim::SimulateOptions base;
+  base.lidar.sub_rays = o.sim.sub_rays;
+  base.lidar.edge_sub_rays = o.sim.edge_sub_rays;
+  base.render.samples_per_pixel = o.sim.samples_per_pixel;
+  sim::SimulateOptions so = sim::simulateOptionsFor(m, base);
+  so.scene = glb;
+  so.output_dir = dir;
   sim::simulateCapture(so);
   return dir;
 }
@@ -138,7 +211,9 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
     }
     std::string dir;
     try {
-      dir = ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
+      dir = t.study == kPopulationStudy
+                ? ensureMemberCapture(sim::drawMember(plan.population.options, t.member_seed), o).string()
+                : ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
     } catch (const Error& e) {
       dir = "!" + key;
       prepared[dir].error = e.what();
@@ -211,8 +286,8 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
           r.sigma[static_cast<std::size_t>(a)] = res.reported_sigma_rotation_deg[a];
           r.sigma[static_cast<std::size_t>(3 + a)] = res.reported_sigma_translation_cm[a];
         }
-        r.converged = res.converged && r.rotation_deg <= plan.max_rotation_deg &&
-                      r.translation_cm <= plan.max_translation_cm;
+        const ErrorBounds bounds = convergedBounds(plan, r.spec);
+        r.converged = res.converged && r.rotation_deg <= bounds.rotation_deg && r.translation_cm <= bounds.translation_cm;
       } catch (const Error& e) {
         r.reason = e.what();
       }
@@ -223,7 +298,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       char line[512];
       std::snprintf(line, sizeof(line), "[%zu/%zu] %s %s trial %d: %s, %.3f deg / %.2f cm", ++done, unique.size(),
                     r.spec.scene.c_str(), r.spec.config.c_str(), r.spec.trial,
-                    r.converged ? "converged" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
+                    r.converged ? "converged" : r.calibrator_converged ? "ACCEPTED beyond the bounds" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
       o.progress(line);
     }
   });
