@@ -12,10 +12,11 @@
 // the hopeless degenerate one, every LiDAR model), Livox members accumulated 4 s and spinning ones
 // one sweep, at half image size and 16 sub-rays: 20-90 s on 2 cores, by how many Livox members. No
 // kind or model is left out: a false accept anywhere fails it. kClaimedRate is what the calibrator
-// reaches on such short captures today (measured: 1 of 5, 0 of 6, 0 of 6 runs on its first draws; 2 of 5 with
-// only office, lab, facade and corridor on Avia at 4 s; 2 of 12 on 10 s captures of those): at 6 members that claim sets the threshold to
-// 0 passes, so today the gate's teeth are its false-accept and run checks. A claim the 6 runs could
-// test (above 54 %) would fail most commits; raise kClaimedRate when the calibrator earns it.
+// reaches on such short captures today (measured: 1 of 5, 0 of 6, 0 of 6 runs on its first draws; 2
+// of 5 with only office, lab, facade and corridor on Avia at 4 s; 2 of 12 on 10 s captures of
+// those): at 6 members that claim sets the threshold to 0 passes, so today the gate's teeth are its
+// false-accept and run checks. A claim the 6 runs could test (above 54 %) would fail most commits;
+// raise kClaimedRate when the calibrator earns it.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
