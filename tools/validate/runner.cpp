@@ -151,16 +151,11 @@ struct Prepared {
   std::string error;  ///< non-empty when the capture could not be prepared
 };
 
-}  // namespace
-
-std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
-                                   const RunnerOptions& o) {
-  o.check();
-  std::unique_ptr<tbb::global_control> limit;
-  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
-
-  // 1. Captures: simulate or reuse, then prepare (edges), one after the other (each is parallel inside).
-  std::map<std::string, Prepared> prepared;  // key: capture folder
+// The capture folder of every trial (simulated or reused once per scene, model and time), each
+// prepared once into `prepared`; a capture that fails is a Prepared with the error, keyed "!KEY".
+std::vector<std::string> prepareCaptures(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
+                                         const RunnerOptions& o, std::map<std::string, Prepared>* prepared_out) {
+  std::map<std::string, Prepared>& prepared = *prepared_out;
   std::map<std::string, std::string> dir_of;  // (scene, model, time) -> capture folder, resolved once
   std::vector<std::string> capture_of(trials.size());
   for (size_t i = 0; i < trials.size(); ++i) {
@@ -197,6 +192,20 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       p.error = e.what();
     }
   }
+  return capture_of;
+}
+
+}  // namespace
+
+std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
+                                   const RunnerOptions& o) {
+  o.check();
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+
+  // 1. Captures: simulate or reuse, then prepare (edges), one after the other (each is parallel inside).
+  std::map<std::string, Prepared> prepared;  // key: capture folder
+  const std::vector<std::string> capture_of = prepareCaptures(trials, plan, o, &prepared);
 
   // 2. Trials, in parallel; each writes only its own record. Studies share trials (the main table's
   //    "all" runs are also the beam study's "all" runs): each distinct trial runs once and is copied.
