@@ -12,6 +12,7 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/extrinsic_io.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
+#include "mfcalib/sim/lidar_sink.hpp"
 
 namespace mfcalib::sim {
 namespace {
@@ -141,6 +142,9 @@ std::string SimulateResult::toJson() const {
   j["rays_traced"] = rays_traced;
   j["pulses_refined"] = pulses_refined;
   j["lidar_seconds"] = lidar_seconds;
+  j["lidar_stage_thread_seconds"] = {{"pattern", lidar_stages.pattern}, {"beam", lidar_stages.beam},
+                                     {"trace", lidar_stages.trace},     {"echo", lidar_stages.echo},
+                                     {"write", lidar_stages.write}};
   j["lidar_rays_per_second"] = lidar_rays_per_second;
   j["lidar_pulses_per_second"] = lidar_pulses_per_second;
   j["camera_rays"] = camera_rays;
@@ -177,8 +181,22 @@ SimulateResult simulateCapture(const SimulateOptions& o) {
   const auto pattern = ScanPattern::create(model);
   LidarSimOptions lo = o.lidar;
   lo.progress = [&](double f) { progress("lidar", f); };
-  LidarSimResult lidar = simulateLidar(SceneRayCaster(scene), model, *pattern, rig.T_world_lidar, lo);
-  res.points = lidar.cloud.size();
+  const std::filesystem::path& dir = o.output_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw Error(dir, "cannot create the output folder: " + ec.message());
+  // The points stream into cloud.pcd as the pulses are simulated (lidar_sink.hpp), in pulse order.
+  LidarSimResult lidar;
+  std::vector<Eigen::Vector3f> top_xyz;
+  std::vector<std::uint8_t> top_labels;
+  writeFileAtomic(dir / "cloud.pcd", [&](const std::filesystem::path& tmp) {
+    PcdSink sink(tmp, static_cast<std::size_t>(pattern->pulseCount(lo.integration_time_s)), dir / "cloud.pcd");
+    lidar = simulateLidar(SceneRayCaster(scene), model, *pattern, rig.T_world_lidar, lo, &sink);
+    sink.finish();
+    sink.takeTopView(&top_xyz, &top_labels);
+  });
+  res.points = lidar.points;
+  res.lidar_stages = lidar.stages;
   res.label_counts = lidar.label_counts;
   res.pulses = lidar.pulses;
   res.pulses_no_echo = lidar.pulses_no_echo;
@@ -200,12 +218,7 @@ SimulateResult simulateCapture(const SimulateOptions& o) {
 
   progress("write", 0.0);
   const auto t_write = Clock::now();
-  const std::filesystem::path& dir = o.output_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw Error(dir, "cannot create the output folder: " + ec.message());
-  writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
-  if (!lidar.cloud.empty()) writeImage8(dir / "top_view.png", renderTopView(lidar.cloud));
+  if (!top_xyz.empty()) writeImage8(dir / "top_view.png", renderTopView(top_xyz, top_labels));
   progress("write", 0.5);
   if (o.camera.enabled) {
     CameraRenderFiles files;

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "point_cloud/internal.hpp"
@@ -33,6 +34,11 @@ struct PcdHeader {
 /// Error(file, "header: ...") naming the problem: inconsistent FIELDS/SIZE/TYPE/COUNT, an unknown
 /// TYPE, POINTS != WIDTH*HEIGHT, no x/y/z, an unknown DATA kind, a header without DATA, ...
 PcdHeader parsePcdHeader(const std::filesystem::path& file, std::string_view head);
+
+/// The header of a PCD file with these fields (COUNT 1 each), n points (WIDTH n, HEIGHT 1) and
+/// DATA `data` ("ascii", "binary", "binary_compressed"): the writers' one spelling of it.
+std::string pcdHeaderText(const std::vector<std::pair<std::string, FieldType>>& fields, std::size_t n,
+                          const char* data);
 
 /// PCD letter and size for a field type ('F', 4), and back (throws on an invalid pair).
 char pcdTypeLetter(FieldType t);

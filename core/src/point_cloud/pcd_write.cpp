@@ -12,22 +12,29 @@ namespace mfcalib {
 
 namespace fs = std::filesystem;
 
+std::string detail::pcdHeaderText(const std::vector<std::pair<std::string, FieldType>>& fields, std::size_t n,
+                                  const char* data) {
+  std::string names, sizes, types, counts;
+  for (const auto& [name, type] : fields) {
+    names += " " + name;
+    sizes += " " + std::to_string(fieldTypeSize(type));
+    types += std::string(" ") + detail::pcdTypeLetter(type);
+    counts += " 1";
+  }
+  const std::string npts = std::to_string(n);
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names + "\nSIZE" + sizes +
+         "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " + npts + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
+         npts + "\nDATA " + data + "\n";
+}
+
 namespace {
 
 using detail::OutColumn;
 
 std::string pcdHeader(const std::vector<OutColumn>& cols, std::size_t n, const char* data) {
-  std::string fields, sizes, types, counts;
-  for (const OutColumn& c : cols) {
-    fields += " " + c.name;
-    sizes += " " + std::to_string(fieldTypeSize(c.type));
-    types += std::string(" ") + detail::pcdTypeLetter(c.type);
-    counts += " 1";
-  }
-  const std::string npts = std::to_string(n);
-  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + fields + "\nSIZE" + sizes +
-         "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " + npts + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
-         npts + "\nDATA " + data + "\n";
+  std::vector<std::pair<std::string, FieldType>> fields;
+  for (const OutColumn& c : cols) fields.emplace_back(c.name, c.type);
+  return detail::pcdHeaderText(fields, n, data);
 }
 
 void writeOrThrow(std::ofstream& out, const fs::path& file, const void* data, std::size_t size) {

@@ -32,7 +32,10 @@
 //   2 bleeding      it matches no sub-ray hit within tol (a merged echo between surfaces).
 //
 // Determinism: every random draw comes from RandomStream(seed, pulse index, purpose), and blocks
-// of pulses are concatenated in pulse order, so any thread count gives the identical cloud.
+// of pulses are handed on in pulse order (a TBB pipeline whose last stage is serial and in order),
+// so any thread count gives the identical cloud. The points go to a LidarPointSink block by block
+// as they are made: a capture streams them to its PCD (lidar_sink.hpp) instead of holding them.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -67,11 +70,39 @@ struct LidarSimOptions {
   int pulses_per_task = 4096;         ///< TBB grain (a multiple of 16)
   /// Called with the fraction done (0..1), from worker threads but never concurrently; may be empty.
   std::function<void(double)> progress;
+  bool time_stages = true;            ///< fill LidarSimResult::stages (a clock read per stage and packet)
   void check() const;  ///< throws mfcalib::Error
 };
 
+/// One point as the simulator makes it: the cloud's columns (simulateLidar below), LiDAR frame.
+struct LidarPoint {
+  Eigen::Vector3f p, p0, ps;  ///< the point; its noise-free position; the central ray's hit (NaN: none)
+  float intensity = 0.0f;     ///< Livox byte 0..255
+  double time = 0.0;          ///< firing time, seconds
+  std::uint32_t object = 0;
+  std::uint8_t label = 0, echoes = 0, return_index = 0, channel = 0;
+};
+
+/// Receives the points block by block in pulse order, from one thread at a time.
+class LidarPointSink {
+ public:
+  virtual ~LidarPointSink() = default;
+  virtual void consume(const LidarPoint* points, std::size_t count) = 0;
+};
+
+/// Where the LiDAR's time goes, in thread-seconds summed over the workers (on n busy threads they
+/// add up to about n x the wall time). write: the sink (the cloud's columns, or the PCD).
+struct LidarStageSeconds {
+  double pattern = 0.0;  ///< scan pattern: the pulses' directions (Risley refraction)
+  double beam = 0.0;     ///< sub-ray and probe directions, the rays' set-up
+  double trace = 0.0;    ///< RayCaster::intersect (Embree)
+  double echo = 0.0;     ///< returns, waveform echoes, the straddle test, points and labels
+  double write = 0.0;    ///< the sink
+};
+
 struct LidarSimResult {
-  PointCloud cloud;  ///< LiDAR frame; fields below
+  PointCloud cloud;  ///< LiDAR frame; fields below (empty when a sink took the points)
+  std::uint64_t points = 0;          ///< emitted (in the cloud or given to the sink)
   std::uint64_t pulses = 0;          ///< fired
   std::uint64_t pulses_blocked = 0;  ///< no light out of the optics (total internal reflection)
   std::uint64_t pulses_no_echo = 0;  ///< nothing detected (sky, too dark, blind zone)
@@ -81,6 +112,7 @@ struct LidarSimResult {
   std::array<std::uint64_t, 4> label_counts{};  ///< by PointLabel
   double detection_threshold = 0.0;  ///< the threshold used
   double range_sigma_m = 0.0;        ///< the noise used
+  LidarStageSeconds stages;         ///< when options.time_stages
   double wall_s = 0.0;
   double rays_per_second = 0.0, pulses_per_second = 0.0;
   int threads = 0;
@@ -91,7 +123,9 @@ struct LidarSimResult {
 /// point) f32; "xs","ys","zs" (central ray's true surface point, NaN when it hits nothing) f32;
 /// "object" u32 (object of the echo); "echoes" u8 (detected echoes of the pulse); "return_index"
 /// u8 (0-based among the pulse's reported returns); "channel" u8; "time" f64 (seconds).
+/// With a sink, the points go to it (in pulse order) and result.cloud stays empty.
 LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
-                             const Isometry3d& T_world_lidar, const LidarSimOptions& options);
+                             const Isometry3d& T_world_lidar, const LidarSimOptions& options,
+                             LidarPointSink* sink = nullptr);
 
 }  // namespace mfcalib::sim

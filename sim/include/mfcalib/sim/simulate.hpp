@@ -62,6 +62,7 @@ struct SimulateResult {
   std::uint64_t pulses = 0, pulses_no_echo = 0, rays_traced = 0;
   std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays (lidar_sim.hpp)
   double lidar_seconds = 0.0, lidar_rays_per_second = 0.0, lidar_pulses_per_second = 0.0;
+  LidarStageSeconds lidar_stages;  ///< thread-seconds per stage of the LiDAR (write: streaming cloud.pcd)
   // Camera
   std::size_t camera_rays = 0;
   double camera_seconds = 0.0;

@@ -1,0 +1,92 @@
+#pragma once
+// Private to the LiDAR simulator (lidar_sim.hpp): what a worker needs for a run, its reusable
+// scratch, and one task (a block of consecutive pulses) from the pattern to the points.
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+#include "mfcalib/sim/beam.hpp"
+#include "mfcalib/sim/echo.hpp"
+#include "mfcalib/sim/lidar_sim.hpp"
+
+namespace mfcalib::sim::detail {
+
+constexpr int kPacket = 16;  // pulses whose central rays share one packet
+constexpr int kProbes = 8;   // edge refinement's probe rays per pulse, on the footprint's clip ellipse
+
+/// Everything a worker needs, fixed for the run.
+struct LidarContext {
+  const RayCaster& caster;
+  const LidarModel& model;
+  const ScanPattern& pattern;
+  const LidarSimOptions& options;
+  BeamSampler sampler;
+  BeamSampler edge_sampler;  // edge_sub_rays of them (unused when refinement is off)
+  bool refine = false;
+  EchoOptions echo;
+  Eigen::Matrix3f R_world_lidar;
+  Eigen::Vector3f origin;
+  double range_sigma = 0.0;
+  double beam_sigma_max = 0.0;
+  double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
+  double straddle_range_m = 0.0;        // a sub-ray hit farther off the central hit's plane: it straddles an edge
+  float tfar = 0.0f;
+  /// A ray from the LiDAR along LiDAR-frame direction d.
+  Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
+};
+
+/// Thread-seconds per stage, as nanoseconds (summed per worker, then over workers).
+struct StageNanos {
+  std::int64_t pattern = 0, beam = 0, trace = 0, echo = 0;
+};
+
+/// A stopwatch that charges the time since the last lap to a stage; free when timing is off.
+class StageClock {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit StageClock(bool on) : on_(on) {
+    if (on_) last_ = Clock::now();
+  }
+  void lap(std::int64_t* stage) {
+    if (!on_) return;
+    const Clock::time_point now = Clock::now();
+    *stage += std::chrono::duration_cast<std::chrono::nanoseconds>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  bool on_;
+  Clock::time_point last_;
+};
+
+/// Buffers reused by every task a thread runs (sized once, never per pulse).
+struct LidarScratch {
+  std::vector<Ray> rays;
+  std::vector<Hit> hits;
+  std::vector<Eigen::Vector3d> dirs;
+  std::vector<double> weights;
+  std::vector<Ray> edge_rays;  // one pulse's refinement
+  std::vector<Hit> edge_hits;
+  std::vector<Eigen::Vector3d> edge_dirs;
+  std::vector<double> edge_weights;
+  std::vector<SubRayReturn> returns;
+  std::vector<Echo> echoes;
+  std::vector<int> selected;
+  StageNanos nanos;
+};
+
+/// The points and counts of one task.
+struct TaskOutput {
+  std::vector<LidarPoint> points;
+  std::uint64_t pulses = 0, blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0;
+  void clear() {
+    points.clear();
+    pulses = blocked = no_echo = multi_echo = rays = refined = 0;
+  }
+};
+
+/// Pulses [begin, end): packets of 16 pulses, central rays first, then each pulse's sub-rays.
+void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out);
+
+}  // namespace mfcalib::sim::detail
