@@ -1,8 +1,21 @@
 // Waveform echo detection (echo.hpp).
+//
+// Speed: a pulse's echoes are computed from its 32-256 returns, millions of times per capture, so
+// every exponential counts. Three things keep it cheap without changing what is computed:
+//   - the returns are sorted only when they may form several clusters (a span over 6 sigma);
+//   - exp(-a) is a polynomial whose degree follows the largest argument of the cluster: a cluster
+//     within a twentieth of the pulse sigma needs 5 terms, a unimodal one (span < sigma) 14;
+//   - the waveform samples of a wide cluster come from the Gaussian's recurrence along the grid
+//     (g(x + h) = g(x) q, q(x + h) = q(x) exp(-h^2 / sigma^2)), 3 products per sample and return
+//     instead of an exponential, from each return's nearest sample outwards.
+// Each is exact to a few units in the last place of the sums (tests/sim/test_echo_accuracy.cpp
+// holds them against the plain std::exp evaluation of the same definition).
 #include "mfcalib/sim/echo.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "mfcalib/core/error.hpp"
 
@@ -11,109 +24,270 @@ namespace {
 
 constexpr double kSpeedOfLight = 299792458.0;
 constexpr double kFwhmToSigma = 2.3548200450309493;
+constexpr double kLog2e = 1.4426950408889634;
+constexpr double kLn2Hi = 0.6931471803691238;      // ln 2 split in two parts, so that a - k ln 2
+constexpr double kLn2Lo = 1.9082149292705877e-10;  // is exact for the k that occur here
+constexpr int kMaxDegree = 20;
 
-/// exp(-a) for a >= 0. Most sub-rays of a pulse return from one surface within a fraction of the
-/// pulse width (a < 0.5), where the degree-10 Taylor polynomial is exact to 2e-11 relative and far
-/// cheaper than libm; otherwise std::exp.
-inline double expNeg(double a) {
-  if (a >= 0.5) return std::exp(-a);
-  double t = 1.0;
-  for (int k = 10; k >= 1; --k) t = 1.0 - a * t / k;
-  return t;
-}
-
-struct Waveform {
-  const SubRayReturn* r;
-  int n;
-  double inv_two_s2;
-  double inv_s2;
-  double value(double x) const {
-    double w = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double u = x - r[k].range;
-      w += r[k].energy * expNeg(u * u * inv_two_s2);
-    }
-    return w;
-  }
-  /// First and second derivative, for Newton refinement of a peak.
-  void derivatives(double x, double* d1, double* d2) const {
-    *d1 = 0.0;
-    *d2 = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double u = r[k].range - x;
-      const double g = r[k].energy * expNeg(u * u * inv_two_s2);
-      *d1 += g * u * inv_s2;
-      *d2 += g * (u * u * inv_s2 - 1.0) * inv_s2;
+/// (-1)^j / j!, the Taylor coefficients of exp(-a).
+struct Coefficients {
+  double c[kMaxDegree + 1];
+  constexpr Coefficients() : c() {
+    double f = 1.0;
+    for (int j = 0; j <= kMaxDegree; ++j) {
+      if (j > 0) f /= j;
+      c[j] = (j % 2 == 0) ? f : -f;
     }
   }
 };
+constexpr Coefficients kTaylor;
 
-/// Echoes of one cluster of returns [begin, end) whose neighbours are far apart (> 6 sigma).
-void clusterEchoes(const SubRayReturn* r, int n, double sigma, const EchoOptions& o, std::vector<Echo>* out) {
-  const Waveform wf{r, n, 0.5 / (sigma * sigma), 1.0 / (sigma * sigma)};
-  const double lo = r[0].range, hi = r[n - 1].range;
-  if (hi - lo < 0.05 * sigma) {
-    // Nearly coincident returns: the peak is at the energy-weighted mean to O(span^2 / sigma).
-    double e = 0.0, er = 0.0;
-    for (int k = 0; k < n; ++k) {
-      e += r[k].energy;
-      er += r[k].energy * r[k].range;
-    }
-    if (e > 0.0) out->push_back({er / e, wf.value(er / e), 0, -1});
-    return;
+/// The lowest degree d whose Taylor polynomial of exp(-a) is exact to 1e-17 relative for |a| <=
+/// a_max (the remainder a^(d+1) / (d+1)! over exp(-a_max)); kMaxDegree (exact to 1e-17 up to
+/// a_max = 1.1) at most.
+int degreeFor(double a_max) {
+  if (!(a_max > 0.0)) return 0;
+  double term = a_max;  // a^(d+1) / (d+1)! for d = 0
+  for (int d = 0; d < kMaxDegree; ++d) {
+    if (term <= 1e-17 * std::exp(-a_max)) return d;
+    term *= a_max / (d + 2);
   }
-  if (hi - lo < sigma) {
-    // Equal-width Gaussians whose centres lie within one sigma sum to a unimodal waveform (two
-    // of them stay unimodal up to 2 sigma apart): Newton from the energy-weighted mean finds its peak.
-    double e = 0.0, er = 0.0;
-    for (int k = 0; k < n; ++k) {
-      e += r[k].energy;
-      er += r[k].energy * r[k].range;
+  return kMaxDegree;
+}
+
+/// exp(-a) for 0 <= a <= a_max with the degree from degreeFor(a_max) (Horner).
+inline double expNegPoly(double a, int degree) {
+  double p = kTaylor.c[degree];
+  for (int j = degree - 1; j >= 0; --j) p = p * a + kTaylor.c[j];
+  return p;
+}
+
+/// exp(-a) for a >= 0 (and rounding errors below it): a = k ln 2 + r with |r| <= ln 2 / 2, exp(-r) by its degree-13 Taylor
+/// polynomial (remainder 4e-18), then 2^-k put into the exponent. 0 beyond a = 700 (exp(-700) is
+/// 1e-304: no echo hangs on it), NaN gives 0 too.
+inline double expNeg(double a) {
+  if (!(a < 700.0)) return 0.0;
+  const int k = static_cast<int>(a * kLog2e + 0.5);
+  const double r = (a - k * kLn2Hi) - k * kLn2Lo;
+  double p = kTaylor.c[13];
+  for (int j = 12; j >= 0; --j) p = p * r + kTaylor.c[j];
+  const std::uint64_t bits = static_cast<std::uint64_t>(1023 - k) << 52;
+  double scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
+}
+
+/// Samples of the waveform at lo + i step, i in [-1, m] (index i + 1 in w), by the recurrence of
+/// each return's Gaussian from its nearest sample outwards, over the samples within 8.5 sigma of it
+/// (beyond, a return adds less than 3e-16 of its peak). Every return lies in [lo, lo + (m - 1)
+/// step], so the recurrence's factors are exp of arguments >= 0. Four returns at a time: their
+/// recurrences are independent chains of products, which the processor overlaps.
+void sampleWaveform(const SubRayReturn* r, int n, double lo, double step, int m, double sigma,
+                    std::vector<double>* w) {
+  w->assign(static_cast<std::size_t>(m) + 2, 0.0);
+  double* out = w->data() + 1;  // out[i] for i in [-1, m]
+  const double inv_two_s2 = 0.5 / (sigma * sigma);
+  const double c = expNeg(2.0 * step * step * inv_two_s2);  // exp(-h^2 / sigma^2)
+  const int reach = static_cast<int>(std::ceil(8.5 * sigma / step));
+  constexpr int kLanes = 4;
+  for (int k0 = 0; k0 < n; k0 += kLanes) {
+    const int lanes = std::min(kLanes, n - k0);
+    int i0[kLanes], right[kLanes], left[kLanes];
+    double g0[kLanes], qr[kLanes], ql[kLanes];
+    int steps = 0;
+    for (int l = 0; l < lanes; ++l) {
+      const SubRayReturn& ret = r[k0 + l];
+      i0[l] = std::clamp(static_cast<int>(std::lround((ret.range - lo) / step)), -1, m);
+      const double u0 = (lo + i0[l] * step) - ret.range;  // sample minus return
+      g0[l] = ret.energy * expNeg(u0 * u0 * inv_two_s2);
+      // g(i + 1) = g(i) exp(-((u + h)^2 - u^2) / 2 s^2) = g(i) q(i), q(i + 1) = q(i) c; to the left
+      // the same with -h.
+      qr[l] = expNeg((2.0 * u0 * step + step * step) * inv_two_s2);
+      ql[l] = expNeg((-2.0 * u0 * step + step * step) * inv_two_s2);
+      right[l] = std::min(m, i0[l] + reach) - i0[l];
+      left[l] = i0[l] - std::max(-1, i0[l] - reach);
+      steps = std::max({steps, right[l], left[l]});
+      out[i0[l]] += g0[l];
     }
-    double p = er / e;
-    for (int it = 0; it < 8; ++it) {
-      double d1, d2;
-      wf.derivatives(p, &d1, &d2);
-      if (!(d2 < 0.0)) break;
-      const double np = std::clamp(p - d1 / d2, lo, hi);
-      const bool done = std::abs(np - p) < 1e-7;
-      p = np;
+    double gr[kLanes], gl[kLanes];
+    for (int l = 0; l < lanes; ++l) gr[l] = gl[l] = g0[l];
+    for (int j = 1; j <= steps; ++j) {
+      for (int l = 0; l < lanes; ++l) {
+        gr[l] *= qr[l];
+        qr[l] *= c;
+        gl[l] *= ql[l];
+        ql[l] *= c;
+        if (j <= right[l]) out[i0[l] + j] += gr[l];
+        if (j <= left[l]) out[i0[l] - j] += gl[l];
+      }
+    }
+  }
+}
+
+/// The waveform's peak in [lo, hi] around `anchor` (or its value at the anchor when `at_anchor`),
+/// from the returns within 8 sigma of the anchor (the others add less than 1e-14 of their energy).
+/// With u_k = r_k - anchor and G_k = e_k exp(-u_k^2 / 2 s^2), the waveform at anchor + d is
+/// exp(-d^2 / 2 s^2) A(d / s^2), A(t) = sum_k G_k exp(u_k t) = sum_j M_j t^j / j!, M_j = sum_k
+/// G_k u_k^j: its peak is the root of B(t) - s^2 t A(t) (B: the series of M_{j+1}), found by Newton
+/// on the series, O(j) a step instead of O(n). |u_k t| <= max |u_k| max |t| bounds the series'
+/// remainder and sets its length (at most 1.1: a unimodal cluster's span^2 / s^2 < 1; 8 s x one
+/// grid step of s / 8 = 1).
+Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi, double sigma, bool at_anchor,
+              std::vector<double>* scratch) {
+  const double s2 = sigma * sigma, inv_two_s2 = 0.5 / s2, reach = 8.0 * sigma;
+  scratch->resize(static_cast<std::size_t>(3 * n));
+  double* u = scratch->data();
+  double* G = u + n;
+  int* index = reinterpret_cast<int*>(G + n);
+  int m = 0;
+  double u_max = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double d = r[k].range - anchor;
+    if (!(std::abs(d) <= reach)) continue;
+    u[m] = d;
+    index[m++] = k;
+    u_max = std::max(u_max, std::abs(d));
+  }
+  const double a_max = u_max * u_max * inv_two_s2;
+  const int degree = a_max <= 1.1 ? degreeFor(a_max) : -1;
+  for (int j = 0; j < m; ++j) {
+    const double a = u[j] * u[j] * inv_two_s2;
+    G[j] = r[index[j]].energy * (degree >= 0 ? expNegPoly(a, degree) : expNeg(a));
+  }
+  double t = 0.0;
+  const double t_lo = (lo - anchor) / s2, t_hi = (hi - anchor) / s2;
+  const double x = u_max * std::max(std::abs(t_lo), std::abs(t_hi));  // bound on |u_k t|
+  const int terms = std::max(2, degreeFor(x));
+  if (!at_anchor && m > 0) {
+    double M[kMaxDegree + 3] = {};
+    for (int j = 0; j < m; ++j) {
+      double p = G[j];
+      for (int q = 0; q <= terms + 1; ++q) {
+        M[q] += p;
+        p *= u[j];
+      }
+    }
+    // A, B and their derivatives at t as truncated series (the factorials by recurrence).
+    auto series = [&](int first, int count) {
+      double sum = 0.0, f = 1.0;
+      for (int q = 0; q < count; ++q) {
+        sum += M[first + q] * f;
+        f *= t / (q + 1);
+      }
+      return sum;
+    };
+    for (int it = 0; it < 20; ++it) {
+      const double A = series(0, terms + 1), B = series(1, terms + 1);
+      const double dA = series(1, terms), dB = series(2, terms);
+      const double F = B - s2 * t * A, dF = dB - s2 * A - s2 * t * dA;
+      if (!(dF < 0.0)) break;
+      const double nt = std::clamp(t - F / dF, t_lo, t_hi);
+      const bool done = std::abs(nt - t) * s2 < 1e-12;
+      t = nt;
       if (done) break;
     }
-    out->push_back({p, wf.value(p), 0, -1});
+  }
+  // The amplitude and the dominant return, from G_k exp(u_k t).
+  double w = 0.0, best = -1.0;
+  int dominant = 0;
+  const int edegree = std::min(kMaxDegree, degreeFor(x));
+  for (int j = 0; j < m; ++j) {
+    const double c = t == 0.0 ? G[j] : G[j] * expNegPoly(-u[j] * t, edegree);
+    w += c;
+    if (c > best) {
+      best = c;
+      dominant = index[j];
+    }
+  }
+  const double d = s2 * t;
+  return {anchor + d, w * expNeg(d * d * inv_two_s2), r[dominant].object_id, r[dominant].sub_ray};
+}
+
+/// The peak of a cluster whose returns span at most 2 sigma, from its energy-weighted mean. Its
+/// waveform f is log-concave there: with p_k(x) the shares of the returns in f(x), (log f)'' =
+/// (Var_p(r) - s^2) / s^4, and a distribution on an interval of length 2 s has a variance of at
+/// most s^2. So f has one peak, which Newton's method on log f finds: x += s^2 (E_p r - x) /
+/// (s^2 - Var_p r), from the shares at x (n exponentials a step).
+Echo logConcavePeak(const SubRayReturn* r, int n, double mean, double lo, double hi, double sigma) {
+  const double s2 = sigma * sigma, inv_two_s2 = 0.5 / s2;
+  double x = mean;
+  for (int it = 0; it < 30; ++it) {
+    double S0 = 0.0, S1 = 0.0, S2 = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double u = r[k].range - x;
+      const double p = r[k].energy * expNeg(u * u * inv_two_s2);
+      S0 += p;
+      S1 += p * u;
+      S2 += p * u * u;
+    }
+    if (!(S0 > 0.0)) break;
+    const double shift = S1 / S0, var = S2 / S0 - shift * shift;
+    if (!(var < s2)) break;
+    const double nx = std::clamp(x + s2 * shift / (s2 - var), lo, hi);
+    const bool done = std::abs(nx - x) < 1e-12;
+    x = nx;
+    if (done) break;
+  }
+  double w = 0.0, best = -1.0;
+  int dominant = 0;
+  for (int k = 0; k < n; ++k) {
+    const double u = r[k].range - x;
+    const double c = r[k].energy * expNeg(u * u * inv_two_s2);
+    w += c;
+    if (c > best) {
+      best = c;
+      dominant = k;
+    }
+  }
+  return {x, w, r[dominant].object_id, r[dominant].sub_ray};
+}
+
+/// Echoes of one cluster of returns whose neighbours are far apart (> 6 sigma); lo, hi its
+/// extreme ranges.
+void clusterEchoes(const SubRayReturn* r, int n, double lo, double hi, double sigma, const EchoOptions& o,
+                   std::vector<double>* grid, std::vector<double>* moments, std::vector<Echo>* out) {
+  const double span = hi - lo;
+  if (span < sigma) {
+    // Nearly coincident returns (span < 0.05 sigma): the peak is taken at the energy-weighted mean
+    // (to O(span^2 / sigma)). Up to a sigma apart, equal-width Gaussians sum to a unimodal waveform
+    // (two of them stay unimodal up to 2 sigma apart) whose peak is found by Newton from that mean.
+    double e = 0.0, er = 0.0;
+    for (int k = 0; k < n; ++k) {
+      e += r[k].energy;
+      er += r[k].energy * r[k].range;
+    }
+    if (!(e > 0.0)) return;
+    out->push_back(peakNear(r, n, er / e, lo, hi, sigma, span < 0.05 * sigma, moments));
+    return;
+  }
+  if (span <= 2.0 * sigma) {
+    // One peak (logConcavePeak): the one local maximum the samples below would find.
+    double e = 0.0, er = 0.0;
+    for (int k = 0; k < n; ++k) {
+      e += r[k].energy;
+      er += r[k].energy * r[k].range;
+    }
+    if (!(e > 0.0)) return;
+    out->push_back(logConcavePeak(r, n, er / e, lo, hi, sigma));
     return;
   }
   // Sample the waveform between the extreme returns (every peak lies there), find local maxima,
-  // refine each with Newton steps on the analytic sum of Gaussians.
+  // refine each with Newton steps on the analytic sum of Gaussians. The steps stay within one
+  // sample of the maximum, where every return is at most span + step away.
   const double h = o.grid_step_sigmas * sigma;
-  const int m = static_cast<int>(std::ceil((hi - lo) / h)) + 1;
-  const double step = (hi - lo) / (m - 1);
-  double prev = wf.value(lo - step), cur = wf.value(lo);
+  const int m = static_cast<int>(std::ceil(span / h)) + 1;
+  const double step = span / (m - 1);
+  sampleWaveform(r, n, lo, step, m, sigma, grid);
+  const double* w = grid->data() + 1;
   for (int i = 0; i < m; ++i) {
+    const double prev = w[i - 1], cur = w[i], next = w[i + 1];
+    if (!(cur >= prev && cur > next)) continue;
     const double x = lo + i * step;
-    const double next = wf.value(x + step);
-    if (cur >= prev && cur > next) {
-      double p = x;
-      for (int it = 0; it < 4; ++it) {
-        double d1, d2;
-        wf.derivatives(p, &d1, &d2);
-        if (!(d2 < 0.0)) break;
-        const double np = std::clamp(p - d1 / d2, x - step, x + step);
-        if (std::abs(np - p) < 1e-7) {
-          p = np;
-          break;
-        }
-        p = np;
-      }
-      out->push_back({p, wf.value(p), 0, -1});
-    }
-    prev = cur;
-    cur = next;
+    out->push_back(peakNear(r, n, x, x - step, x + step, sigma, false, moments));
   }
 }
 
 }  // namespace
-
 
 void EchoOptions::check() const {
   if (!(pulse_width_ns > 0.0)) throw Error("echo: pulse_width_ns must be positive");
@@ -127,35 +301,34 @@ void detectEchoes(std::vector<SubRayReturn>& returns, const EchoOptions& options
                   int max_echoes) {
   out->clear();
   if (returns.empty()) return;
-  const auto by_range = [](const SubRayReturn& a, const SubRayReturn& b) { return a.range < b.range; };
-  if (!std::is_sorted(returns.begin(), returns.end(), by_range)) std::sort(returns.begin(), returns.end(), by_range);
   const double sigma = options.rangeSigmaM();
   const int n = static_cast<int>(returns.size());
-  int begin = 0;
-  for (int k = 1; k <= n; ++k) {
-    if (k == n || returns[k].range - returns[k - 1].range > 6.0 * sigma) {
-      clusterEchoes(returns.data() + begin, k - begin, sigma, options, out);
-      begin = k;
-    }
+  thread_local std::vector<double> grid, moments;
+  double lo = returns[0].range, hi = lo;
+  for (const SubRayReturn& r : returns) {
+    lo = std::min(lo, r.range);
+    hi = std::max(hi, r.range);
   }
-  // Threshold, then attribute each echo to the sub-ray contributing most at its peak.
-  const double inv_two_s2 = 0.5 / (sigma * sigma);
-  std::size_t kept = 0;
-  for (std::size_t e = 0; e < out->size(); ++e) {
-    Echo echo = (*out)[e];
-    if (!(echo.amplitude >= options.detection_threshold)) continue;
-    double best = -1.0;
-    for (const SubRayReturn& r : returns) {
-      const double u = r.range - echo.range;
-      if (std::abs(u) > 6.0 * sigma) continue;
-      const double c = r.energy * expNeg(u * u * inv_two_s2);
-      if (c > best) {
-        best = c;
-        echo.object_id = r.object_id;
-        echo.dominant_sub_ray = r.sub_ray;
+  if (hi - lo <= 6.0 * sigma) {
+    clusterEchoes(returns.data(), n, lo, hi, sigma, options, &grid, &moments, out);
+  } else {
+    const auto by_range = [](const SubRayReturn& a, const SubRayReturn& b) { return a.range < b.range; };
+    std::sort(returns.begin(), returns.end(), by_range);
+    int begin = 0;
+    for (int k = 1; k <= n; ++k) {
+      if (k == n || returns[k].range - returns[k - 1].range > 6.0 * sigma) {
+        clusterEchoes(returns.data() + begin, k - begin, returns[begin].range, returns[k - 1].range, sigma, options,
+                      &grid, &moments, out);
+        begin = k;
       }
     }
-    (*out)[kept++] = echo;
+  }
+  // Threshold; each echo is attributed to the return contributing most at its peak (within its
+  // cluster: the others are more than 6 sigma away, below 1e-8 of any return's peak).
+  std::size_t kept = 0;
+  for (std::size_t e = 0; e < out->size(); ++e) {
+    if (!((*out)[e].amplitude >= options.detection_threshold)) continue;
+    (*out)[kept++] = (*out)[e];
     if (static_cast<int>(kept) == max_echoes) break;
   }
   out->resize(kept);

@@ -43,8 +43,8 @@ struct Echo {
   int dominant_sub_ray = -1;
 };
 
-/// Echoes of one pulse, sorted by range. `returns` is reordered (sorted by range). `out` is
-/// cleared first; at most `max_echoes` are kept (the nearest ones).
+/// Echoes of one pulse, sorted by range. `returns` may be reordered (sorted by range when they
+/// span more than one cluster). `out` is cleared first; at most `max_echoes` are kept (the nearest).
 void detectEchoes(std::vector<SubRayReturn>& returns, const EchoOptions& options, std::vector<Echo>* out,
                   int max_echoes = 8);
 
