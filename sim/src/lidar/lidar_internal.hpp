@@ -86,6 +86,22 @@ struct TaskOutput {
   }
 };
 
+/// The run's context for these options (the samplers, the echo's options, the thresholds).
+LidarContext makeLidarContext(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
+                              const Isometry3d& T_world_lidar, const LidarSimOptions& options);
+
+/// Rays per pulse after the central ray: the sub-rays, then the probes when refinement is on.
+int groupStride(const LidarContext& c);
+/// Sizes the scratch's buffers for this context (once per thread).
+void prepareScratch(const LidarContext& c, LidarScratch& s);
+/// The valid pulses of [first, last) (at most 16) into pulses / indices; counts the blocked ones.
+int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, PulseDirection* pulses,
+                std::uint64_t* indices, std::uint64_t* blocked);
+/// The rays of n pulses in the simulator's layout into s.rays: the n central rays, then each
+/// pulse's groupStride() rays. Returns how many.
+std::size_t groupRays(const LidarContext& c, const PulseDirection* pulses, const std::uint64_t* indices, int n,
+                      LidarScratch& s);
+
 /// Pulses [begin, end): packets of 16 pulses, central rays first, then each pulse's sub-rays.
 void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out);
 

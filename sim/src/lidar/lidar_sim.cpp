@@ -79,11 +79,10 @@ double seconds(std::int64_t ns) { return 1e-9 * static_cast<double>(ns); }
 
 }  // namespace
 
-LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
-                             const Isometry3d& T_world_lidar, const LidarSimOptions& options, LidarPointSink* sink) {
-  options.check();
-  model.check();
-  const auto t0 = std::chrono::steady_clock::now();
+namespace detail {
+
+LidarContext makeLidarContext(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
+                              const Isometry3d& T_world_lidar, const LidarSimOptions& options) {
   BeamSamplingOptions bo;
   bo.sub_rays = options.sub_rays;
   bo.rotate_per_pulse = options.rotate_beam_per_pulse;
@@ -92,7 +91,7 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
   const bool refine = options.sub_rays > 1 && options.edge_sub_rays > options.sub_rays;
   edge_bo.sub_rays = refine ? options.edge_sub_rays : 1;
   edge_bo.rim_share = refine ? options.edge_rim_share : 0.0;
-  detail::LidarContext c{caster,   model,         pattern,
+  LidarContext c{caster,   model,         pattern,
                          options,  BeamSampler(model.beam, bo), BeamSampler(model.beam, edge_bo),
                          refine,   EchoOptions{}, T_world_lidar.rotation().cast<float>(),
                          T_world_lidar.translation().cast<float>()};
@@ -107,6 +106,18 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
   c.beam_sigma_max = std::max(model.beam.sigmaVerticalRad(), model.beam.sigmaHorizontalRad());
   c.sigma_v = model.beam.sigmaVerticalRad();
   c.sigma_h = model.beam.sigmaHorizontalRad();
+
+  return c;
+}
+
+}  // namespace detail
+
+LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, const ScanPattern& pattern,
+                             const Isometry3d& T_world_lidar, const LidarSimOptions& options, LidarPointSink* sink) {
+  options.check();
+  model.check();
+  const auto t0 = std::chrono::steady_clock::now();
+  const detail::LidarContext c = detail::makeLidarContext(caster, model, pattern, T_world_lidar, options);
 
   LidarSimResult result;
   result.detection_threshold = c.echo.detection_threshold;

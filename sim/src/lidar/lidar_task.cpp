@@ -108,60 +108,78 @@ void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirecti
 
 }  // namespace
 
-void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out) {
-  StageClock clock(c.options.time_stages);
-  const int n_sub = c.sampler.size();
+int groupStride(const LidarContext& c) { return c.sampler.size() + (c.refine ? kProbes : 0); }
+
+void prepareScratch(const LidarContext& c, LidarScratch& s) {
+  if (!s.rays.empty()) return;
+  const int n_sub = c.sampler.size(), stride = groupStride(c);
+  const Ray blank{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), 0.0f, 1e30f};
+  s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + stride), blank);
+  s.hits.resize(s.rays.size());
+  s.dirs.resize(static_cast<std::size_t>(n_sub));
+  s.weights.resize(static_cast<std::size_t>(n_sub));
+  const auto n_edge = static_cast<std::size_t>(c.refine ? c.edge_sampler.size() : 0);
+  s.edge_rays.assign(n_edge, blank);
+  s.edge_hits.resize(n_edge);
+  s.edge_dirs.resize(n_edge);
+  s.edge_weights.resize(n_edge);
+}
+
+int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, PulseDirection* pulses,
+                std::uint64_t* indices, std::uint64_t* blocked) {
+  int n = 0;
+  for (std::uint64_t i = first; i < last; ++i) {
+    const PulseDirection p = c.pattern.pulse(i);
+    if (!p.valid) {
+      ++*blocked;
+      continue;
+    }
+    pulses[n] = p;
+    indices[n] = i;
+    ++n;
+  }
+  return n;
+}
+
+std::size_t groupRays(const LidarContext& c, const PulseDirection* pulses, const std::uint64_t* indices, int n,
+                      LidarScratch& s) {
+  const int n_sub = c.sampler.size(), stride = groupStride(c);
   // With refinement, each pulse also traces kProbes rays on the footprint's clip ellipse (tail_sigmas),
   // for the straddle test only: a pulse whose tail barely reaches an edge (all 32 sub-rays in the sky,
   // the lid's last percent of energy beyond the outermost sub-ray at 2.7 sigma) is found too.
   const double probe_sigmas = c.model.beam.tail_sigmas;
-  const int n_probe = c.refine ? kProbes : 0, stride = n_sub + n_probe;
-  const Ray blank{Eigen::Vector3f::Zero(), Eigen::Vector3f::UnitX(), 0.0f, 1e30f};
-  if (s.rays.empty()) {
-    s.rays.assign(static_cast<std::size_t>(kPacket) * (1 + stride), blank);
-    s.hits.resize(s.rays.size());
-    s.dirs.resize(static_cast<std::size_t>(n_sub));
-    s.weights.resize(static_cast<std::size_t>(n_sub));
-    const auto n_edge = static_cast<std::size_t>(c.refine ? c.edge_sampler.size() : 0);
-    s.edge_rays.assign(n_edge, blank);
-    s.edge_hits.resize(n_edge);
-    s.edge_dirs.resize(n_edge);
-    s.edge_weights.resize(n_edge);
+  const int n_probe = stride - n_sub;
+  for (int k = 0; k < n; ++k) s.rays[static_cast<std::size_t>(k)] = c.ray(pulses[k].direction);
+  for (int k = 0; k < n; ++k) {
+    c.sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.dirs.data(), s.weights.data());
+    Ray* sub = s.rays.data() + n + static_cast<std::size_t>(k) * stride;
+    for (int j = 0; j < n_sub; ++j) sub[j] = c.ray(s.dirs[static_cast<std::size_t>(j)]);
+    if (n_probe > 0) {
+      Eigen::Vector3d v, h;
+      c.sampler.axes(pulses[k].direction, &v, &h);
+      for (int j = 0; j < n_probe; ++j) {
+        const double phi = 2.0 * M_PI * j / n_probe;
+        const Eigen::Vector3d u = pulses[k].direction + std::tan(probe_sigmas * c.sigma_v * std::cos(phi)) * v +
+                                  std::tan(probe_sigmas * c.sigma_h * std::sin(phi)) * h;
+        sub[n_sub + j] = c.ray(u.normalized());
+      }
+    }
   }
+  return static_cast<std::size_t>(n) * (1 + stride);
+}
+
+void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out) {
+  StageClock clock(c.options.time_stages);
+  const int n_sub = c.sampler.size(), stride = groupStride(c);
+  prepareScratch(c, s);
   PulseDirection pulses[kPacket];
   std::uint64_t indices[kPacket];
   for (std::uint64_t first = begin; first < end; first += kPacket) {
     const std::uint64_t last = std::min<std::uint64_t>(first + kPacket, end);
-    int n = 0;
-    for (std::uint64_t i = first; i < last; ++i) {
-      const PulseDirection p = c.pattern.pulse(i);
-      if (!p.valid) {
-        ++out.blocked;
-        continue;
-      }
-      pulses[n] = p;
-      indices[n] = i;
-      ++n;
-    }
+    const int n = groupPulses(c, first, last, pulses, indices, &out.blocked);
     clock.lap(&s.nanos.pattern);
     if (n == 0) continue;
-    for (int k = 0; k < n; ++k) s.rays[static_cast<std::size_t>(k)] = c.ray(pulses[k].direction);
-    for (int k = 0; k < n; ++k) {
-      c.sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.dirs.data(), s.weights.data());
-      Ray* sub = s.rays.data() + n + static_cast<std::size_t>(k) * stride;
-      for (int j = 0; j < n_sub; ++j) sub[j] = c.ray(s.dirs[static_cast<std::size_t>(j)]);
-      if (n_probe > 0) {
-        Eigen::Vector3d v, h;
-        c.sampler.axes(pulses[k].direction, &v, &h);
-        for (int j = 0; j < n_probe; ++j) {
-          const double phi = 2.0 * M_PI * j / n_probe;
-          const Eigen::Vector3d u = pulses[k].direction + std::tan(probe_sigmas * c.sigma_v * std::cos(phi)) * v +
-                                    std::tan(probe_sigmas * c.sigma_h * std::sin(phi)) * h;
-          sub[n_sub + j] = c.ray(u.normalized());
-        }
-      }
-    }
-    const std::size_t count = static_cast<std::size_t>(n) * (1 + stride);
+    const std::size_t count = groupRays(c, pulses, indices, n, s);
     clock.lap(&s.nanos.beam);
     c.caster.intersect(s.rays.data(), s.hits.data(), count);
     clock.lap(&s.nanos.trace);

@@ -283,5 +283,6 @@ const Rig& Scene::rig() const { return impl_->data.rig; }
 const SceneStats& Scene::stats() const { return impl_->data.stats; }
 Eigen::AlignedBox3f Scene::bounds() const { return impl_->data.bounds; }
 const std::vector<std::string>& Scene::objectNames() const { return impl_->data.object_names; }
+void* Scene::embreeScene() const { return impl_->scene; }
 
 }  // namespace mfcalib::sim

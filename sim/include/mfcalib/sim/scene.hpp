@@ -102,6 +102,9 @@ class Scene {
   Eigen::AlignedBox3f bounds() const;
   /// Object names by id (index = object_id), for labels and docs.
   const std::vector<std::string>& objectNames() const;
+  /// The Embree scene (an RTCScene) for code that issues Embree queries itself: the throughput
+  /// probe that measures Embree alone on the simulator's rays (embree_probe.hpp).
+  void* embreeScene() const;
 
  private:
   struct Impl;
