@@ -12,6 +12,20 @@ if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
   mfcalib_set_warnings(mfcalib_validate)
 endif()
 
+# mfcalib_benchmark: `mfcalib bench` (the simulator against Embree alone, the calibrator by stage).
+# Its sources are tools/bench/*.cpp except the stand-alone bench_*.cpp executables below.
+if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
+  file(GLOB MFCALIB_BENCHMARK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  list(FILTER MFCALIB_BENCHMARK_SOURCES EXCLUDE REGEX "/bench_[^/]*\\.cpp$")
+  add_library(mfcalib_benchmark STATIC ${MFCALIB_BENCHMARK_SOURCES})
+  add_library(mfcalib::benchmark ALIAS mfcalib_benchmark)
+  target_include_directories(mfcalib_benchmark PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(mfcalib_benchmark
+    PUBLIC mfcalib::core mfcalib::sim mfcalib::calib
+    PRIVATE TBB::tbb nlohmann_json::nlohmann_json)
+  mfcalib_set_warnings(mfcalib_benchmark)
+endif()
+
 # One executable, one file per subcommand (cmd_*.cpp registers itself). No algorithm lives here.
 file(GLOB MFCALIB_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mfcalib/*.cpp)
 add_executable(mfcalib ${MFCALIB_CLI_SOURCES})
@@ -26,6 +40,9 @@ if(TARGET mfcalib_calib)
 endif()
 if(TARGET mfcalib_validate)
   target_link_libraries(mfcalib PRIVATE mfcalib::validate)
+endif()
+if(TARGET mfcalib_benchmark)
+  target_link_libraries(mfcalib PRIVATE mfcalib::benchmark TBB::tbb)
 endif()
 # Where the bundled scenes are found by default (overridable with --scenes-dir or MFCALIB_SCENES_DIR).
 target_compile_definitions(mfcalib PRIVATE MFCALIB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
