@@ -10,6 +10,7 @@
 #include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/text_limits.hpp"
 #include "scenes_dir.hpp"
 
 #if defined(MFCALIB_HAVE_SIM) && defined(MFCALIB_HAVE_CALIB)
@@ -43,13 +44,16 @@ std::vector<std::string> bundledScenes(const fs::path& dir) {
 }
 
 void finish(const fs::path& out, const std::vector<mfcalib::validate::TrialRecord>& records,
-            const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra) {
+            const mfcalib::validate::ValidationPlan& plan, const std::string& command, const std::string& extra,
+            const std::vector<mfcalib::validate::FigureSpec>& extra_figures) {
   using namespace mfcalib::validate;
   ReportContext ctx;
   ctx.command = command;
   ctx.configuration = planToJson(plan);
   ctx.extra_markdown = extra;
+  ctx.extra_figures = extra_figures;
   const ReportSummary s = writeReport(out, orderLikePlan(records, plan), plan, ctx);
+  if (!s.figures_drawn) std::cerr << "mfcalib: warning: figures not drawn: " << s.figures_note << " (the report is complete without them)\n";
   std::cout << s.trials << " trials, " << s.ran << " ran, " << s.converged << " converged; report: "
             << (out / "report.md").string() << "\n";
 }
@@ -69,13 +73,15 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   plan.scenes = f.scenes.empty() ? bundledScenes(ro.scenes_dir) : f.scenes;
   plan.lidar_models = f.models;
   plan.configs = f.configs;
-  if (!f.config.empty()) plan.calibrator_config = readText(f.config);
+  if (!f.config.empty()) plan.calibrator_config = readBoundedText(f.config, "a calibrator configuration");
   if (!plan.calibrator_config.empty()) {
     const std::string source = f.config.empty() ? "calibrator_config" : f.config;
-    calib::applyConfigText(plan.calibrator_config, source, &ro.pipeline);
+    withFileErrors(source, [&] { calib::applyConfigText(plan.calibrator_config, source, &ro.pipeline); });
   }
-  plan.check();
-  ro.check();
+  cli::rethrowAsUsage([&] {  // a value out of range is a bad command line (exit 2)
+    plan.check();
+    ro.check();
+  });
 
   const auto all = expandPlan(plan);
   const auto [si, sn] = f.shard.empty() ? std::make_pair(0, 1) : parseShard(f.shard);
@@ -90,8 +96,9 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
               << (out / "trials.jsonl").string() << "; combine the shards with `mfcalib merge`\n";
     return 0;
   }
-  const std::string extra = plan.beam_study ? beamSection(plan, ro, out) : "";
-  finish(out, records, plan, f.command_line, extra);
+  std::vector<FigureSpec> figures;
+  const std::string extra = plan.beam_study ? beamSection(plan, ro, out, &figures) : "";
+  finish(out, records, plan, f.command_line, extra, figures);
   return 0;
 }
 
@@ -171,7 +178,7 @@ mfcalib::cli::RunFn setupMerge(CLI::App& sub, const mfcalib::cli::CommonFlags&) 
       throw Error("merge: the shards hold " + std::to_string(records.size()) + " trials, the plan has " +
                   std::to_string(expected) + " (a shard is missing or incomplete)");
     writeTextAtomic(fs::path(f->output) / "plan.json", plan_text);
-    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "");
+    finish(f->output, records, plan, "mfcalib merge -o " + f->output + " ...", "", {});
     return 0;
   };
 }
