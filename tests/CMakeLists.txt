@@ -32,6 +32,10 @@ if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
   # Bad-input corpus, determinism, hopeless cases, atomic outputs (docs/reliability.md).
   mfcalib_add_tests(hardening mfcalib::sim mfcalib::calib TBB::tbb ${OpenCV_LIBS})
 endif()
+if(TARGET mfcalib_benchmark)
+  # `mfcalib bench` in a small configuration: its figures exist and are sane, never a time bound.
+  mfcalib_add_tests(bench mfcalib::core nlohmann_json::nlohmann_json)
+endif()
 
 # Bags written by the tests themselves (docs/ros-bags.md). ROS 1 bags are written with
 # rosbag_storage and Debian's generated sensor_msgs types (libsensor-msgs-dev).
