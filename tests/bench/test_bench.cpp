@@ -90,7 +90,19 @@ TEST(Bench, RawEmbreeAndTheSimulatorOnTheSameScene) {
   const double fraction = m["fraction_of_packet_rate"].get<double>();
   EXPECT_GT(fraction, 0.0);
   EXPECT_LE(fraction, 1.5);
-  EXPECT_NEAR(fraction, m["rays_per_second"].get<double>() / e["packet16_rays_per_second"].get<double>(), 1e-9);
+  // Against the mean of the probes before and after the simulation (the same rays twice).
+  const nlohmann::json& after = s["embree_after"];
+  for (const char* k : {"rays", "single_rays_per_second", "packet16_rays_per_second"}) expectPositive(after, k);
+  EXPECT_EQ(after["rays"], e["rays"]);
+  EXPECT_EQ(after["hit_fraction"], e["hit_fraction"]);
+  const double mean =
+      0.5 * (e["packet16_rays_per_second"].get<double>() + after["packet16_rays_per_second"].get<double>());
+  EXPECT_NEAR(s["packet16_rays_per_second"].get<double>(), mean, 1e-6 * mean);
+  EXPECT_NEAR(s["probe_drift"].get<double>(),
+              after["packet16_rays_per_second"].get<double>() / e["packet16_rays_per_second"].get<double>(), 1e-9);
+  EXPECT_NEAR(fraction, m["rays_per_second"].get<double>() / mean, 1e-9);
+  // The trace stage alone is faster than the whole simulator.
+  EXPECT_GT(m["trace_rays_per_second"].get<double>(), m["rays_per_second"].get<double>());
 
   std::set<std::string> stages;
   for (const nlohmann::json& st : m["stages"]) {
@@ -142,7 +154,7 @@ TEST(Bench, TheCalibrationOfTheCaptureStageByStage) {
 TEST(Bench, TheTableNamesTheFigures) {
   const BenchRun& r = benchRun();
   ASSERT_EQ(r.cli.code, 0) << r.cli.err;
-  for (const char* k : {"packet16", "of packet16", "pulses/s", "lab", "trace", "calibration of", "lidar_edges"})
+  for (const char* k : {"packet16", "of packet16", "pulses/s", "before/after", "lab", "trace", "calibration of", "lidar_edges"})
     EXPECT_NE(r.cli.out.find(k), std::string::npos) << k << " not in\n" << r.cli.out;
 }
 

@@ -2,8 +2,11 @@
 // The benchmark behind `mfcalib bench` (docs/performance.md): per scene, in one run,
 //   1. Embree alone on the simulator's own rays (sim/embree_probe.hpp): single rays and packets;
 //   2. the simulator on that scene (`mfcalib simulate`'s simulateCapture): pulses/s, rays/s, the
-//      fraction of the raw 16-wide packet rate measured in step 1, thread-seconds per LiDAR stage,
-//      the camera, the writing, and the peak memory;
+//      fraction of the raw 16-wide packet rate, thread-seconds per LiDAR stage, the camera, the
+//      writing, and the peak memory;
+//   then Embree alone again on the same rays: the fraction is taken against the mean of the two
+//   probes, and their ratio says how steady the machine was meanwhile (on a shared VM the rates
+//   of the same work vary by 2-3x from minute to minute);
 //   3. optionally `mfcalib calibrate` on the capture just simulated (and on given captures): wall
 //      time per stage (the calibrator's own timings) and the peak memory between its stages.
 // Rates measured in the same run are compared with each other, so the fraction is robust to the
@@ -43,10 +46,16 @@ struct StageFigure {
 struct SceneBench {
   std::filesystem::path scene;
   std::size_t triangles = 0;
-  sim::EmbreeProbeResult raw;
+  sim::EmbreeProbeResult raw;        ///< Embree alone, before the simulation
+  sim::EmbreeProbeResult raw_after;  ///< the same, after it
+  double packet16_rays_per_second = 0.0;  ///< the mean of the two probes' 16-wide packet rates
+  double probe_drift = 0.0;               ///< raw_after / raw packet16 rate (1: a steady machine)
   std::uint64_t pulses = 0, rays = 0, points = 0, pulses_refined = 0;
   double lidar_wall_s = 0.0, pulses_per_second = 0.0, rays_per_second = 0.0;
-  double fraction_of_packet_rate = 0.0;  ///< rays_per_second / raw.packet16_rays_per_second
+  double fraction_of_packet_rate = 0.0;  ///< rays_per_second / packet16_rays_per_second
+  /// Rays per thread-second of the trace stage times the threads: Scene::intersect inside the
+  /// simulator, refinement rays included (the probes trace only each pulse's first rays).
+  double trace_rays_per_second = 0.0;
   double wall_s = 0.0;                   ///< the whole simulateCapture
   double peak_mb = -1.0;                 ///< during simulateCapture
   std::vector<StageFigure> stages;       ///< pattern, beam, trace, echo, write (thread-s), camera, files

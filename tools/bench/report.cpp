@@ -25,6 +25,16 @@ std::string format(const char* fmt, double a, double b = 0, double c = 0, double
 
 std::string mb(double v) { return v < 0 ? "-" : format("%.0f", v); }
 
+nlohmann::json probeJson(const sim::EmbreeProbeResult& p) {
+  return {{"pulses", p.pulses},
+          {"rays", p.rays},
+          {"hit_fraction", p.hit_fraction},
+          {"single_rays_per_second", p.single_rays_per_second},
+          {"packet16_rays_per_second", p.packet16_rays_per_second},
+          {"packet8_rays_per_second", p.packet8_rays_per_second},
+          {"scene_intersect_rays_per_second", p.scene_intersect_rays_per_second}};
+}
+
 }  // namespace
 
 std::string reportJson(const BenchReport& r) {
@@ -37,14 +47,10 @@ std::string reportJson(const BenchReport& r) {
     j["scenes"].push_back(
         {{"scene", s.scene.string()},
          {"triangles", s.triangles},
-         {"embree",
-          {{"pulses", s.raw.pulses},
-           {"rays", s.raw.rays},
-           {"hit_fraction", s.raw.hit_fraction},
-           {"single_rays_per_second", s.raw.single_rays_per_second},
-           {"packet16_rays_per_second", s.raw.packet16_rays_per_second},
-           {"packet8_rays_per_second", s.raw.packet8_rays_per_second},
-           {"scene_intersect_rays_per_second", s.raw.scene_intersect_rays_per_second}}},
+         {"embree", probeJson(s.raw)},
+         {"embree_after", probeJson(s.raw_after)},
+         {"packet16_rays_per_second", s.packet16_rays_per_second},
+         {"probe_drift", s.probe_drift},
          {"simulator",
           {{"pulses", s.pulses},
            {"rays", s.rays},
@@ -54,6 +60,7 @@ std::string reportJson(const BenchReport& r) {
            {"pulses_per_second", s.pulses_per_second},
            {"rays_per_second", s.rays_per_second},
            {"fraction_of_packet_rate", s.fraction_of_packet_rate},
+           {"trace_rays_per_second", s.trace_rays_per_second},
            {"wall_seconds", s.wall_s},
            {"peak_mb", s.peak_mb},
            {"stages", stagesJson(s.stages)}}}});
@@ -76,14 +83,17 @@ std::string reportTable(const BenchReport& r) {
   std::string t = format("%.0f threads, load average %.1f at the start\n", r.threads, r.load_average) +
                   (r.memory_per_stage ? "" : "(peak memory: the process's peak so far; it could not be reset)\n");
   if (!r.scenes.empty()) {
-    t += "\nscene        embree M rays/s: single  packet16  packet8  Scene::intersect | simulator: pulses/s  M rays/s"
-         "  of packet16  lidar s  wall s  peak MB  refined\n";
+    // Embree alone (the probe before the simulation, packet16 also after it), then the simulator.
+    t += "\nscene        embree M rays/s: single  packet16 before/after  packet8  Scene::intersect | simulator:"
+         " pulses/s  M rays/s  trace M rays/s  of packet16  lidar s  wall s  peak MB  refined\n";
     for (const SceneBench& s : r.scenes) {
       char line[512];
-      std::snprintf(line, sizeof line, "%-12s %23.1f %9.1f %8.1f %17.1f | %19.0f %9.2f %10.0f%% %8.2f %7.2f %8s %7.1f%%\n",
+      std::snprintf(line, sizeof line,
+                    "%-12s %23.1f %9.1f / %-9.1f %8.1f %17.1f | %18.0f %9.2f %15.2f %11.0f%% %8.2f %7.2f %8s %7.1f%%\n",
                     s.scene.stem().string().c_str(), s.raw.single_rays_per_second / 1e6,
-                    s.raw.packet16_rays_per_second / 1e6, s.raw.packet8_rays_per_second / 1e6,
-                    s.raw.scene_intersect_rays_per_second / 1e6, s.pulses_per_second, s.rays_per_second / 1e6,
+                    s.raw.packet16_rays_per_second / 1e6, s.raw_after.packet16_rays_per_second / 1e6,
+                    s.raw.packet8_rays_per_second / 1e6, s.raw.scene_intersect_rays_per_second / 1e6,
+                    s.pulses_per_second, s.rays_per_second / 1e6, s.trace_rays_per_second / 1e6,
                     100.0 * s.fraction_of_packet_rate, s.lidar_wall_s, s.wall_s, mb(s.peak_mb).c_str(),
                     s.pulses > 0 ? 100.0 * static_cast<double>(s.pulses_refined) / static_cast<double>(s.pulses) : 0.0);
       t += line;

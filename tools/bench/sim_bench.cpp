@@ -1,5 +1,5 @@
 // The simulator's part of the benchmark (benchmark.hpp): Embree alone on the scene's rays, then
-// `mfcalib simulate` on it, in the same run.
+// `mfcalib simulate` on it, then Embree alone again, in the same run.
 #include <chrono>
 
 #include "bench/internal.hpp"
@@ -14,13 +14,16 @@ SceneBench benchScene(const std::filesystem::path& file, const BenchOptions& o, 
   SceneBench b;
   b.scene = file;
   const LidarModel& model = lidarModel(o.lidar_model);
-  {
-    say(log, "embree alone on " + file.filename().string() + "'s rays");
+  // The scene is loaded for each probe and dropped before the simulation, whose peak memory is
+  // its own.
+  auto probe = [&] {
     const sim::Scene scene = sim::Scene::load(file);
     b.triangles = scene.stats().triangles;
     const auto pattern = sim::ScanPattern::create(model);
-    b.raw = sim::probeEmbree(scene, model, *pattern, scene.rig().T_world_lidar, o.lidar, o.probe);
-  }
+    return sim::probeEmbree(scene, model, *pattern, scene.rig().T_world_lidar, o.lidar, o.probe);
+  };
+  say(log, "embree alone on " + file.filename().string() + "'s rays");
+  b.raw = probe();
   say(log, "simulating " + file.filename().string() + " into " + capture_dir.string());
   sim::SimulateOptions so;
   so.scene = file;
@@ -44,8 +47,13 @@ SceneBench benchScene(const std::filesystem::path& file, const BenchOptions& o, 
   b.lidar_wall_s = r.lidar_seconds;
   b.pulses_per_second = r.lidar_pulses_per_second;
   b.rays_per_second = r.lidar_rays_per_second;
-  if (b.raw.packet16_rays_per_second > 0) b.fraction_of_packet_rate = b.rays_per_second / b.raw.packet16_rays_per_second;
   const sim::LidarStageSeconds& s = r.lidar_stages;
+  if (s.trace > 0) b.trace_rays_per_second = static_cast<double>(b.rays) / s.trace * b.raw.threads;
+  say(log, "embree alone on " + file.filename().string() + "'s rays, again");
+  b.raw_after = probe();
+  b.packet16_rays_per_second = 0.5 * (b.raw.packet16_rays_per_second + b.raw_after.packet16_rays_per_second);
+  if (b.raw.packet16_rays_per_second > 0) b.probe_drift = b.raw_after.packet16_rays_per_second / b.raw.packet16_rays_per_second;
+  if (b.packet16_rays_per_second > 0) b.fraction_of_packet_rate = b.rays_per_second / b.packet16_rays_per_second;
   b.stages = {{"load scene", r.load_seconds, false, -1.0},
               {"pattern", s.pattern, true, -1.0},
               {"beam", s.beam, true, -1.0},
