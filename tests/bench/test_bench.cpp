@@ -166,4 +166,24 @@ TEST(Bench, AnUnknownSceneIsAUsageError) {
   EXPECT_NE(cli.err.find("no-such-scene"), std::string::npos) << cli.err;
 }
 
+TEST(Bench, RunsOnTheThreadsItIsGiven) {
+  const fs::path dir = scratch("threads");
+  const auto cli = runMfcalib("bench lab --scenes-dir " + kScenes +
+                                  " --time 0.05 --no-camera --threads 1 --probe-pulses 256 --probe-seconds 0.01"
+                                  " -q --json -",
+                              dir / "run", 300);
+  ASSERT_EQ(cli.code, 0) << cli.err;
+  const nlohmann::json j = nlohmann::json::parse(cli.out);
+  EXPECT_EQ(j["threads"].get<int>(), 1);
+  EXPECT_GT(j["scenes"][0]["simulator"]["fraction_of_packet_rate"].get<double>(), 0.0);
+}
+
+TEST(Bench, CalibratingWithoutTheCameraIsAUsageError) {
+  const fs::path dir = scratch("no-camera");
+  const auto cli =
+      runMfcalib("bench lab --scenes-dir " + kScenes + " --time 0.05 --no-camera --calibrate", dir / "run");
+  EXPECT_EQ(cli.code, 2) << cli.err;
+  EXPECT_NE(cli.err.find("camera"), std::string::npos) << cli.err;
+}
+
 }  // namespace

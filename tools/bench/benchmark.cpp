@@ -1,9 +1,11 @@
 // The benchmark's run (benchmark.hpp): every scene, then every calibration, in one process.
 #include "bench/benchmark.hpp"
 
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "bench/internal.hpp"
@@ -22,13 +24,16 @@ void BenchOptions::check() const {
   if (width < 16 || height < 16) throw Error("bench: the image must be at least 16 x 16 pixels");
   if (samples_per_pixel < 1) throw Error("bench: samples_per_pixel must be at least 1");
   if (!(perturb_deg >= 0.0) || !(perturb_cm >= 0.0)) throw Error("bench: the perturbation must be >= 0");
-  if (calibrate && !camera) throw Error("bench: calibrating needs the camera image (do not turn the camera off)");
+  if (calibrate && !camera)
+    throw Error("bench: calibrating needs the camera image (do not turn the camera off)", ExitCode::kUsage);
 }
 
 BenchReport runBench(const BenchOptions& o, const std::function<void(const std::string&)>& log) {
   o.check();
   BenchReport report;
-  report.threads = tbb::this_task_arena::max_concurrency();
+  report.threads = static_cast<int>(std::min<std::size_t>(
+      static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   double load[3] = {-1, -1, -1};
   if (getloadavg(load, 3) > 0) report.load_average = load[0];
   PeakMemory memory;

@@ -3,6 +3,7 @@
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -112,7 +113,10 @@ EmbreeProbeResult probeEmbree(const Scene& scene, const LidarModel& model, const
   }
   group_begin.push_back(rays.size());
   r.rays = rays.size();
-  r.threads = tbb::this_task_arena::max_concurrency();
+  // The threads the parallel loops below may use: the arena's, or fewer under a global_control.
+  r.threads = static_cast<int>(std::min<std::size_t>(
+      static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
   auto* rtc = static_cast<RTCScene>(scene.embreeScene());
 
   // Packets as Scene::intersect cuts each group's array: 16 (or 8) consecutive rays, the last one short.
