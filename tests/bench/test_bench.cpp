@@ -76,8 +76,13 @@ TEST(Bench, RawEmbreeAndTheSimulatorOnTheSameScene) {
   for (const char* k : {"pulses", "rays", "single_rays_per_second", "packet16_rays_per_second",
                         "packet8_rays_per_second", "scene_intersect_rays_per_second"})
     expectPositive(e, k);
-  // The probe traces the simulator's first rays: the central ray and 32 sub-rays, plus 8 probes.
-  EXPECT_EQ(e["rays"].get<double>(), e["pulses"].get<double>() * (1 + 32 + 8));
+  // The probe traces the simulator's rays: per pulse the central ray, 32 sub-rays and 8 probes,
+  // and 256 edge sub-rays for the pulses it refines (about a tenth in lab, as the simulator does).
+  EXPECT_EQ(e["first_pass_rays"].get<double>(), e["pulses"].get<double>() * (1 + 32 + 8));
+  EXPECT_EQ(e["rays"].get<double>(), e["first_pass_rays"].get<double>() + 256 * e["pulses_refined"].get<double>());
+  const double refined = e["pulses_refined"].get<double>() / e["pulses"].get<double>();
+  EXPECT_GT(refined, 0.02);
+  EXPECT_LT(refined, 0.3);
   EXPECT_GT(e["hit_fraction"].get<double>(), 0.5);  // lab is a closed room
   EXPECT_LE(e["hit_fraction"].get<double>(), 1.0);
 

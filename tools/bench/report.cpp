@@ -28,6 +28,8 @@ std::string mb(double v) { return v < 0 ? "-" : format("%.0f", v); }
 nlohmann::json probeJson(const sim::EmbreeProbeResult& p) {
   return {{"pulses", p.pulses},
           {"rays", p.rays},
+          {"first_pass_rays", p.first_pass_rays},
+          {"pulses_refined", p.pulses_refined},
           {"hit_fraction", p.hit_fraction},
           {"single_rays_per_second", p.single_rays_per_second},
           {"packet16_rays_per_second", p.packet16_rays_per_second},

@@ -109,10 +109,26 @@ EmbreeProbeResult probeEmbree(const Scene& scene, const LidarModel& model, const
       group_begin.push_back(rays.size());
       rays.insert(rays.end(), s.rays.begin(), s.rays.begin() + static_cast<std::ptrdiff_t>(count));
       r.pulses += static_cast<std::uint64_t>(n);
+      if (!c.refine) continue;
+      // The pulses the simulator refines, by its own test on these rays' hits, add their edge
+      // sub-rays as one batch each, as runTask traces them.
+      caster.intersect(s.rays.data(), s.hits.data(), count);
+      const int stride = detail::groupStride(c);
+      for (int k = 0; k < n; ++k) {
+        const std::size_t base = static_cast<std::size_t>(n) + static_cast<std::size_t>(k) * stride;
+        if (!detail::straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], s.hits[static_cast<std::size_t>(k)],
+                                   s.rays.data() + base, s.hits.data() + base, stride))
+          continue;
+        const int n_edge = detail::edgeRays(c, pulses[k], indices[k], s);
+        group_begin.push_back(rays.size());
+        rays.insert(rays.end(), s.edge_rays.begin(), s.edge_rays.begin() + n_edge);
+        ++r.pulses_refined;
+      }
     }
   }
   group_begin.push_back(rays.size());
   r.rays = rays.size();
+  r.first_pass_rays = r.rays - r.pulses_refined * static_cast<std::uint64_t>(c.refine ? c.edge_sampler.size() : 0);
   // The threads the parallel loops below may use: the arena's, or fewer under a global_control.
   r.threads = static_cast<int>(std::min<std::size_t>(
       static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),

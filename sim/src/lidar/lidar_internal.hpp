@@ -102,6 +102,14 @@ int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, 
 std::size_t groupRays(const LidarContext& c, const PulseDirection* pulses, const std::uint64_t* indices, int n,
                       LidarScratch& s);
 
+/// Does the footprint of the pulse whose central ray and hit these are straddle an edge, judged on
+/// its n sub-rays (and probes) and their hits? Such a pulse is traced again with the edge sampler.
+bool straddlesEdge(const LidarContext& c, const Ray& central_ray, const Hit& central, const Ray* rays, const Hit* hits,
+                   int n);
+/// The refinement's rays of one pulse into s.edge_rays (directions and weights into s.edge_dirs,
+/// s.edge_weights). Returns how many.
+int edgeRays(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, LidarScratch& s);
+
 /// Pulses [begin, end): packets of 16 pulses, central rays first, then each pulse's sub-rays.
 void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out);
 

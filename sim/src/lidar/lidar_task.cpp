@@ -35,32 +35,6 @@ int labelFor(const LidarContext& c, double echo_range, const Hit& central, const
   return best_range < rc ? kLabelInflation : kLabelErosion;
 }
 
-/// Do the sub-rays (or probes) straddle an edge: some hit and some miss, more than one object, or a
-/// hit off the plane of the central ray's hit by more than the pulse's range resolution
-/// (straddle_range_m: 3 range sigmas, 0.76 m for the Avia)? The plane, not the central range, is the
-/// reference because a surface seen at grazing incidence (the ground 20 m out) spreads its sub-rays
-/// over metres of range without any edge in the footprint; a crease (a crate's front face and lid,
-/// one object) leaves the plane.
-bool straddlesEdge(const LidarContext& c, const Ray& central_ray, const Hit& central, const Ray* rays, const Hit* hits,
-                   int n) {
-  if (!central.hit) {
-    for (int k = 0; k < n; ++k)
-      if (hits[k].hit) return true;
-    return false;
-  }
-  const float n_dot_c = central.normal.dot(central_ray.direction);
-  for (int k = 0; k < n; ++k) {
-    const Hit& h = hits[k];
-    if (!h.hit || h.object_id != central.object_id) return true;
-    const float n_dot_k = central.normal.dot(rays[k].direction);
-    // Range along sub-ray k to the central hit's plane (the plane through o + d_c t_c with normal n).
-    const bool on_plane_ray = std::abs(n_dot_k) > 1e-4f;
-    const float expected = on_plane_ray ? central.distance * n_dot_c / n_dot_k : central.distance;
-    if (!(std::abs(h.distance - expected) <= c.straddle_range_m)) return true;
-  }
-  return false;
-}
-
 void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
                   const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub, LidarScratch& s,
                   TaskOutput& out) {
@@ -107,6 +81,40 @@ void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirecti
 }
 
 }  // namespace
+
+/// Do the sub-rays (or probes) straddle an edge: some hit and some miss, more than one object, or a
+/// hit off the plane of the central ray's hit by more than the pulse's range resolution
+/// (straddle_range_m: 3 range sigmas, 0.76 m for the Avia)? The plane, not the central range, is the
+/// reference because a surface seen at grazing incidence (the ground 20 m out) spreads its sub-rays
+/// over metres of range without any edge in the footprint; a crease (a crate's front face and lid,
+/// one object) leaves the plane.
+bool straddlesEdge(const LidarContext& c, const Ray& central_ray, const Hit& central, const Ray* rays, const Hit* hits,
+                   int n) {
+  if (!central.hit) {
+    for (int k = 0; k < n; ++k)
+      if (hits[k].hit) return true;
+    return false;
+  }
+  const float n_dot_c = central.normal.dot(central_ray.direction);
+  for (int k = 0; k < n; ++k) {
+    const Hit& h = hits[k];
+    if (!h.hit || h.object_id != central.object_id) return true;
+    const float n_dot_k = central.normal.dot(rays[k].direction);
+    // Range along sub-ray k to the central hit's plane (the plane through o + d_c t_c with normal n).
+    const bool on_plane_ray = std::abs(n_dot_k) > 1e-4f;
+    const float expected = on_plane_ray ? central.distance * n_dot_c / n_dot_k : central.distance;
+    if (!(std::abs(h.distance - expected) <= c.straddle_range_m)) return true;
+  }
+  return false;
+}
+
+int edgeRays(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, LidarScratch& s) {
+  // The same sampler construction with more sub-rays; its own spiral rotation from (seed, index).
+  const int n_edge = c.edge_sampler.size();
+  c.edge_sampler.directions(pulse.direction, c.options.seed, index, s.edge_dirs.data(), s.edge_weights.data());
+  for (int j = 0; j < n_edge; ++j) s.edge_rays[static_cast<std::size_t>(j)] = c.ray(s.edge_dirs[static_cast<std::size_t>(j)]);
+  return n_edge;
+}
 
 int groupStride(const LidarContext& c) { return c.sampler.size() + (c.refine ? kProbes : 0); }
 
@@ -189,13 +197,8 @@ void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, Lida
       const Hit& central = s.hits[static_cast<std::size_t>(k)];
       if (c.refine && straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], central, s.rays.data() + base,
                                     s.hits.data() + base, stride)) {
-        // The same sampler construction with more sub-rays; its own spiral rotation from (seed, index).
         clock.lap(&s.nanos.echo);
-        const int n_edge = c.edge_sampler.size();
-        c.edge_sampler.directions(pulses[k].direction, c.options.seed, indices[k], s.edge_dirs.data(),
-                                  s.edge_weights.data());
-        for (int j = 0; j < n_edge; ++j)
-          s.edge_rays[static_cast<std::size_t>(j)] = c.ray(s.edge_dirs[static_cast<std::size_t>(j)]);
+        const int n_edge = edgeRays(c, pulses[k], indices[k], s);
         clock.lap(&s.nanos.beam);
         c.caster.intersect(s.edge_rays.data(), s.edge_hits.data(), static_cast<std::size_t>(n_edge));
         clock.lap(&s.nanos.trace);

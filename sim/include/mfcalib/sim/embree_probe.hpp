@@ -1,8 +1,9 @@
 #pragma once
 // Embree alone on the simulator's own rays: the hardware limit the LiDAR simulator is measured
-// against (docs/performance.md). The rays are those simulateLidar would trace first for blocks of
-// consecutive pulses spread evenly over the integration time (central rays, sub-rays and probes
-// in its layout, the same packets), packed once, then traced again and again as
+// against (docs/performance.md). The rays are those simulateLidar traces for blocks of consecutive
+// pulses spread evenly over the integration time: central rays, sub-rays and probes in its layout
+// and packets, and for the pulses its straddle test refines, their edge sub-rays as one batch
+// each. They are packed once, then traced again and again as
 //   - single rays (rtcIntersect1), every thread;
 //   - 16-wide packets (rtcIntersect16), and 8-wide ones, every thread;
 //   - Scene::intersect, the front end the simulator calls (packing, normals, uv and ids included).
@@ -26,6 +27,8 @@ struct EmbreeProbeOptions {
 
 struct EmbreeProbeResult {
   std::uint64_t pulses = 0, rays = 0;  ///< the ray set (one pass)
+  std::uint64_t first_pass_rays = 0;   ///< of `rays`: the central rays, sub-rays and probes
+  std::uint64_t pulses_refined = 0;    ///< pulses whose edge sub-rays are in the set
   double hit_fraction = 0.0;           ///< of the rays that hit something
   double single_rays_per_second = 0.0;
   double packet16_rays_per_second = 0.0;
