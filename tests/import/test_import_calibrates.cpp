@@ -73,6 +73,7 @@ nlohmann::json calibrate(const fs::path& capture, const Isometry3d& T0) {
   nlohmann::json j = nlohmann::json::parse(calib::resultToJson(calib::runPipeline(captures, T0, o).result));
   j.erase("captures");
   j.erase("timings_s");
+  j["verdict_profile"].erase("reason");  // names the capture folder; the profile itself is compared
   return j;
 }
 

@@ -100,8 +100,105 @@ ImportResult importBag(const fs::path& path, const fs::path& out_dir, const Impo
   return importBag(*bag, out_dir, o);
 }
 
+namespace {
+
+/// The LiDAR window: every message received in [begin, end), in one cloud.
+PointCloud readLidarWindow(Bag& bag, const BagTopic& lidar, std::int64_t begin, std::int64_t end,
+                           const ImportOptions& o, ImportResult* r, std::int64_t* first_t, std::int64_t* last_t) {
+  const std::int64_t start = bag.startNs();
+  PointCloud cloud;
+  std::int64_t origin = 0;
+  bag.read(lidar.name, begin, end, [&](std::int64_t t, const std::uint8_t* d, std::size_t n) {
+    const std::string where = "topic " + lidar.name + ", message " + std::to_string(r->lidar_messages) + ": ";
+    try {
+      if (r->lidar_messages == 0) {
+        origin = lidarTimeBase(lidar.type, d, n, bag.dialect());
+        *first_t = t;
+      }
+      LidarMessage m = decodeLidar(lidar.type, d, n, bag.dialect(), origin);
+      if (r->lidar_messages == 0) {
+        r->lidar_frame = m.header.frame_id;
+        r->ignored_fields = m.ignored_fields;
+        cloud = std::move(m.cloud);
+      } else {
+        if (m.header.frame_id != r->lidar_frame)
+          throw Error("frame '" + m.header.frame_id + "' differs from the first message's '" + r->lidar_frame +
+                      "' (one cloud needs one frame)");
+        cloud.append(m.cloud);
+      }
+      r->dropped_points += m.dropped;
+    } catch (const Error& e) {
+      throw Error(bag.path(), where + e.what());
+    }
+    *last_t = t;
+    ++r->lidar_messages;
+  });
+  if (r->lidar_messages == 0)
+    throw Error(bag.path(), "topic " + lidar.name + " has no message between " + std::to_string(o.start_s) + " s and " +
+                                std::to_string(o.start_s + o.seconds) + " s after the bag's start (it spans " +
+                                std::to_string(secondsOf(lidar.first_ns - start)) + "-" +
+                                std::to_string(secondsOf(lidar.last_ns - start)) + " s)");
+  if (cloud.empty()) throw Error(bag.path(), "topic " + lidar.name + ": the window's messages hold no valid point");
+  r->points = cloud.size();
+  // Covered time: the messages' span plus one message period (each message covers one period).
+  r->integration_s = r->lidar_messages > 1 ? secondsOf(*last_t - *first_t) * static_cast<double>(r->lidar_messages) /
+                                                 static_cast<double>(r->lidar_messages - 1)
+                                           : o.seconds;
+  r->integration_s = std::min(r->integration_s, o.seconds);
+  if (r->integration_s < 0.9 * o.seconds) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "the LiDAR topic covers %.2f s of the %.2f s asked for", r->integration_s, o.seconds);
+    r->warnings.push_back(buf);
+  }
+  r->cloud_fields = {"x", "y", "z"};
+  if (cloud.hasIntensity()) r->cloud_fields.push_back("intensity");
+  else r->warnings.push_back("the cloud has no intensity: only depth edges can be used");
+  for (const auto& f : cloud.fields) r->cloud_fields.push_back(f.name);
+  return cloud;
+}
+
+/// The intrinsics of the CameraInfo message nearest the chosen image, at the image's size.
+CameraModel readIntrinsics(Bag& bag, const BagTopic& info, std::int64_t image_time_ns, int width, int height) {
+  const std::vector<std::int64_t> info_times = bag.times(info.name);
+  const std::int64_t info_t = *std::min_element(info_times.begin(), info_times.end(), [&](std::int64_t a, std::int64_t b) {
+    return std::llabs(a - image_time_ns) < std::llabs(b - image_time_ns);
+  });
+  CameraModel camera;
+  bool have_info = false;
+  bag.read(info.name, info_t, info_t + 1, [&](std::int64_t, const std::uint8_t* d, std::size_t n) {
+    if (have_info) return;
+    try {
+      camera = cameraFromInfo(decodeCameraInfo(d, n, bag.dialect()), width, height);
+    } catch (const Error& e) {
+      throw Error(bag.path(), "topic " + info.name + ": " + e.what());
+    }
+    have_info = true;
+  });
+  if (!have_info) throw Error(bag.path(), "topic " + info.name + ": the indexed CameraInfo message is missing");
+  return camera;
+}
+
+/// The LiDAR model: named, none, or guessed from the cloud.
+void chooseLidarModel(const PointCloud& cloud, const ImportOptions& o, ImportResult* r) {
+  if (o.lidar_model == "none") {
+    r->lidar_model_reason = "none asked for";
+  } else if (!o.lidar_model.empty()) {
+    r->lidar_model = o.lidar_model;
+    r->lidar_model_reason = "given";
+  } else {
+    const ModelGuess g = guessLidarModel(cloud, r->integration_s);
+    r->lidar_model = g.model;
+    r->lidar_model_reason = g.reason;
+    if (g.model.empty())
+      r->warnings.push_back("no LiDAR model guessed (" + g.reason + "): the beam correction is off; name one with --lidar-model");
+  }
+}
+
+}  // namespace
+
 ImportResult importBag(Bag& bag, const fs::path& out_dir, const ImportOptions& o) {
   o.check();
+  checkFolderReplaceable(out_dir, "capture.yaml");
   ImportResult r;
   r.bag = bag.path();
   r.capture_dir = out_dir;
@@ -116,61 +213,14 @@ ImportResult importBag(Bag& bag, const fs::path& out_dir, const ImportOptions& o
   r.image_type = image.type;
   r.camera_info_topic = info.name;
 
-  // 1. The LiDAR window: every message received in [begin, end), in one cloud.
   const std::int64_t start = bag.startNs();
   const std::int64_t begin = start + static_cast<std::int64_t>(std::llround(o.start_s * 1e9));
   const std::int64_t end = begin + static_cast<std::int64_t>(std::llround(o.seconds * 1e9));
   r.window_start_s = o.start_s;
-  PointCloud cloud;
-  std::int64_t origin = 0, first_t = 0, last_t = 0;
-  bag.read(lidar.name, begin, end, [&](std::int64_t t, const std::uint8_t* d, std::size_t n) {
-    const std::string where = "topic " + lidar.name + ", message " + std::to_string(r.lidar_messages) + ": ";
-    try {
-      if (r.lidar_messages == 0) {
-        origin = lidarTimeBase(lidar.type, d, n, bag.dialect());
-        first_t = t;
-      }
-      LidarMessage m = decodeLidar(lidar.type, d, n, bag.dialect(), origin);
-      if (r.lidar_messages == 0) {
-        r.lidar_frame = m.header.frame_id;
-        r.ignored_fields = m.ignored_fields;
-        cloud = std::move(m.cloud);
-      } else {
-        if (m.header.frame_id != r.lidar_frame)
-          throw Error("frame '" + m.header.frame_id + "' differs from the first message's '" + r.lidar_frame +
-                      "' (one cloud needs one frame)");
-        cloud.append(m.cloud);
-      }
-      r.dropped_points += m.dropped;
-    } catch (const Error& e) {
-      throw Error(bag.path(), where + e.what());
-    }
-    last_t = t;
-    ++r.lidar_messages;
-  });
-  if (r.lidar_messages == 0)
-    throw Error(bag.path(), "topic " + lidar.name + " has no message between " + std::to_string(o.start_s) + " s and " +
-                                std::to_string(o.start_s + o.seconds) + " s after the bag's start (it spans " +
-                                std::to_string(secondsOf(lidar.first_ns - start)) + "-" +
-                                std::to_string(secondsOf(lidar.last_ns - start)) + " s)");
-  if (cloud.empty()) throw Error(bag.path(), "topic " + lidar.name + ": the window's messages hold no valid point");
-  r.points = cloud.size();
-  // Covered time: the messages' span plus one message period (each message covers one period).
-  r.integration_s = r.lidar_messages > 1 ? secondsOf(last_t - first_t) * static_cast<double>(r.lidar_messages) /
-                                               static_cast<double>(r.lidar_messages - 1)
-                                         : o.seconds;
-  r.integration_s = std::min(r.integration_s, o.seconds);
-  if (r.integration_s < 0.9 * o.seconds) {
-    char buf[160];
-    std::snprintf(buf, sizeof(buf), "the LiDAR topic covers %.2f s of the %.2f s asked for", r.integration_s, o.seconds);
-    r.warnings.push_back(buf);
-  }
-  r.cloud_fields = {"x", "y", "z"};
-  if (cloud.hasIntensity()) r.cloud_fields.push_back("intensity");
-  else r.warnings.push_back("the cloud has no intensity: only depth edges can be used");
-  for (const auto& f : cloud.fields) r.cloud_fields.push_back(f.name);
+  std::int64_t first_t = 0, last_t = 0;
+  const PointCloud cloud = readLidarWindow(bag, lidar, begin, end, o, &r, &first_t, &last_t);
 
-  // 2. The image and its intrinsics.
+  // The image nearest the window's middle, and its intrinsics.
   const ChosenImage chosen = chooseImage(bag, image.name, image.type, begin, end, first_t + (last_t - first_t) / 2, o);
   r.image_time_s = secondsOf(chosen.time_ns - start);
   r.images_averaged = chosen.averaged;
@@ -178,51 +228,25 @@ ImportResult importBag(Bag& bag, const fs::path& out_dir, const ImportOptions& o
   r.image_encoding = chosen.image.encoding;
   int width = chosen.image.width, height = chosen.image.height;
   if (chosen.image.compressed()) imageFileSize(chosen.image, bag.path(), image.name, &width, &height);
-  const std::vector<std::int64_t> info_times = bag.times(info.name);
-  const std::int64_t info_t = *std::min_element(info_times.begin(), info_times.end(), [&](std::int64_t a, std::int64_t b) {
-    return std::llabs(a - chosen.time_ns) < std::llabs(b - chosen.time_ns);
-  });
-  CameraModel camera;
-  bool have_info = false;
-  bag.read(info.name, info_t, info_t + 1, [&](std::int64_t, const std::uint8_t* d, std::size_t n) {
-    if (have_info) return;
-    try {
-      camera = cameraFromInfo(decodeCameraInfo(d, n, bag.dialect()), width, height);
-    } catch (const Error& e) {
-      throw Error(bag.path(), "topic " + info.name + ": " + e.what());
-    }
-    have_info = true;
-  });
-  if (!have_info) throw Error(bag.path(), "topic " + info.name + ": the indexed CameraInfo message is missing");
+  const CameraModel camera = readIntrinsics(bag, info, chosen.time_ns, width, height);
+  chooseLidarModel(cloud, o, &r);
 
-  // 3. The LiDAR model.
-  if (o.lidar_model == "none") {
-    r.lidar_model_reason = "none asked for";
-  } else if (!o.lidar_model.empty()) {
-    r.lidar_model = o.lidar_model;
-    r.lidar_model_reason = "given";
-  } else {
-    const ModelGuess g = guessLidarModel(cloud, r.integration_s);
-    r.lidar_model = g.model;
-    r.lidar_model_reason = g.reason;
-    if (g.model.empty())
-      r.warnings.push_back("no LiDAR model guessed (" + g.reason + "): the beam correction is off; name one with --lidar-model");
-  }
-
-  // 4. The capture folder; capture.yaml last, so that its presence means the folder is complete.
-  fs::create_directories(out_dir);
-  writePcd(out_dir / "cloud.pcd", cloud);
-  r.image_file = writeImageFile(chosen.image, out_dir);
-  writeCameraYaml(out_dir / "camera.yaml", camera);
-  writeTextAtomic(out_dir / "import.json", r.toJson());
-  CaptureManifest m;
-  m.dir = out_dir;
-  m.lidar_model = r.lidar_model;
-  m.cloud = "cloud.pcd";
-  m.image = r.image_file;
-  m.camera = "camera.yaml";
-  m.integration_time_s = r.integration_s;
-  writeCaptureManifest(m);
+  // The capture folder is written whole (core/atomic_file.hpp): an import killed at any moment, or
+  // one over an earlier import, never leaves this cloud beside another image.
+  writeFolderAtomic(out_dir, "capture.yaml", [&](const fs::path& tmp) {
+    writePcd(tmp / "cloud.pcd", cloud);
+    r.image_file = writeImageFile(chosen.image, tmp);
+    writeCameraYaml(tmp / "camera.yaml", camera);
+    writeTextAtomic(tmp / "import.json", r.toJson());
+    CaptureManifest m;
+    m.dir = tmp;
+    m.lidar_model = r.lidar_model;
+    m.cloud = "cloud.pcd";
+    m.image = r.image_file;
+    m.camera = "camera.yaml";
+    m.integration_time_s = r.integration_s;
+    writeCaptureManifest(m);
+  });
   return r;
 }
 

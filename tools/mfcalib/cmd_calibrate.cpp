@@ -2,9 +2,11 @@
 // Exit codes: 0 converged, 3 ran but not converged (result.json says why; no extrinsic is written),
 // 1 bad input, 2 bad command line.
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "command.hpp"
@@ -51,14 +53,13 @@ std::string poseLine(const mfcalib::Isometry3d& T) {
   return s.str();
 }
 
-int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& common) {
-  using namespace mfcalib;
-  namespace fs = std::filesystem;
-  const bool quiet = common.quiet;
-  auto say = [&](const std::string& s) { if (!quiet) std::cout << "  " << s << "\n" << std::flush; };
+using Say = std::function<void(const std::string&)>;
 
-  // Every flag is checked before any file is read (exit 2): a NaN or infinite perturbation, an
-  // unknown edge type, an output folder that must not be replaced.
+/// The calibrator's options from --config and the flags, all checked before any file is read
+/// (exit 2): a NaN or infinite perturbation, an unknown edge type, an output folder that must not be
+/// replaced.
+mfcalib::calib::PipelineOptions optionsFromFlags(const CalibrateFlags& f) {
+  using namespace mfcalib;
   cli::rethrowAsUsage([&] {
     checkPerturbation("--perturb-deg", f.perturb_deg, kMaxPerturbationDeg);
     checkPerturbation("--perturb-cm", f.perturb_cm, kMaxPerturbationCm);
@@ -75,19 +76,12 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     if (!f.edges.empty()) options.calibrator.use_types = calib::parseEdgeTypeList(f.edges);
     options.check();
   });
+  return options;
+}
 
-  std::vector<Capture> captures;
-  for (const auto& dir : f.captures) {
-    if (!quiet) std::cout << "loading " << dir << "\n" << std::flush;
-    captures.push_back(loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(options)));
-    const Capture& c = captures.back();
-    say(std::to_string(c.cloud.size()) + " points, image " + std::to_string(c.image_width) + "x" +
-        std::to_string(c.image_height) + ", LiDAR model " + (c.manifest.lidar_model.empty() ? "unknown" : c.manifest.lidar_model));
-    for (const auto& w : c.warnings) std::cerr << "mfcalib: warning: " << dir << ": " << w << "\n";
-  }
-
-  // The start: --initial, else the capture's guess; a perturbation applies to it (or to the ground truth).
-  const Capture& first = captures.front();
+/// The start: --initial, else the capture's guess; a perturbation applies to it (or to the ground truth).
+mfcalib::Isometry3d startPose(const CalibrateFlags& f, const mfcalib::Capture& first, const Say& say) {
+  using namespace mfcalib;
   std::optional<Isometry3d> base;
   std::string base_name;
   if (!f.initial.empty()) {
@@ -97,7 +91,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
     base = first.initial->T_camera_lidar;
     base_name = "the capture's initial extrinsic";
   }
-  const bool perturb = f.perturb_deg > 0.0 || f.perturb_cm > 0.0;  // finite and >= 0 (checked above)
+  const bool perturb = f.perturb_deg > 0.0 || f.perturb_cm > 0.0;  // finite and >= 0 (checked before)
   if (!base && perturb && first.ground_truth) {
     base = first.ground_truth->T_camera_lidar;
     base_name = "the ground truth";
@@ -105,40 +99,43 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   if (!base)
     throw Error("no initial extrinsic: give --initial FILE, add initial_extrinsic to capture.yaml, or use --perturb-deg/--perturb-cm on a capture with ground truth",
                 ExitCode::kUsage);
-  Isometry3d T0 = *base;
-  if (perturb) {
-    T0 = applyPerturbation(*base, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));
-    std::ostringstream s;
-    s << "start: " << base_name << " perturbed by " << f.perturb_deg << " deg / " << f.perturb_cm << " cm (seed " << f.seed << ")";
-    say(s.str());
-  } else {
+  if (!perturb) {
     say("start: " + base_name);
+    return *base;
   }
+  std::ostringstream s;
+  s << "start: " << base_name << " perturbed by " << f.perturb_deg << " deg / " << f.perturb_cm << " cm (seed " << f.seed << ")";
+  say(s.str());
+  return applyPerturbation(*base, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));
+}
 
-  if (!quiet) std::cout << "calibrating\n" << std::flush;
-  const calib::PipelineRun run = calib::runPipeline(captures, T0, options, calib::progressLines(say));
-  const calib::CalibrationResult& r = run.result;
-  for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
-
-  // The output folder is written whole (core/atomic_file.hpp): killed at any moment, it holds the
-  // previous result or this one, never this result.json beside the last run's extrinsic.
+/// The output folder, written whole (core/atomic_file.hpp): killed at any moment, it holds the
+/// previous result or this one, never this result.json beside the last run's extrinsic. The
+/// paths returned are the final ones.
+mfcalib::calib::WrittenOutputs writeOutputs(const CalibrateFlags& f, const mfcalib::calib::PipelineRun& run,
+                                            const std::vector<mfcalib::Capture>& captures, const mfcalib::Isometry3d& T0) {
+  using namespace mfcalib;
+  namespace fs = std::filesystem;
   const fs::path out(f.output);
+  const calib::CalibrationResult& r = run.result;
   calib::WrittenOutputs written;
   writeFolderAtomic(out, "result.json", [&](const fs::path& tmp) {
     written = calib::writeCalibrationOutputs(tmp, r);
-    if (!f.no_pictures) {
-      for (std::size_t i = 0; i < run.views.size(); ++i) {
-        const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
-        calib::writePictures(tmp, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
-                             r.T_camera_lidar);
-      }
+    if (f.no_pictures) return;
+    for (std::size_t i = 0; i < run.views.size(); ++i) {
+      const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
+      calib::writePictures(tmp, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
+                           r.T_camera_lidar);
     }
   });
-  // Said under their final names.
   written.result_json = out / written.result_json.filename();
   if (written.extrinsic) written.extrinsic = out / written.extrinsic->filename();
   if (written.exports) written.exports = out / written.exports->filename();
+  return written;
+}
 
+/// The verdict, the pose and its uncertainty, as the user reads them.
+std::string verdictText(const mfcalib::calib::CalibrationResult& r) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(3);
   if (r.converged) {
@@ -156,7 +153,7 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
         << " deg of rotation); the other directions meet the bounds\n";
     }
   } else {
-    s << "NOT CONVERGED (" << calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
+    s << "NOT CONVERGED (" << mfcalib::calib::failureReasonName(r.failure) << "): " << r.reason << "\n";
     // What the data determined at the last pose (not a result): shows which directions are weak.
     if (r.sigma_translation_cm.squaredNorm() > 0.0)
       s << "1-sigma at the last pose: rotation " << r.sigma_rotation_deg.transpose() << " deg, translation "
@@ -176,11 +173,41 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
       << " cm, " << (r.converged ? "result " : "last pose ") << r.error_final->rotation_deg << " deg / "
       << r.error_final->translation_cm << " cm\n";
   }
+  return s.str();
+}
+
+std::string writtenText(const mfcalib::calib::WrittenOutputs& written, double seconds) {
+  std::ostringstream s;
   s << "wrote " << written.result_json.string();
   if (written.extrinsic) s << ", " << written.extrinsic->string() << ", " << written.exports->string();
   else s << " (no extrinsic file: the run did not converge)";
-  s << " in " << std::setprecision(2) << r.total_seconds << " s\n";
-  (r.converged ? std::cout : std::cerr) << s.str() << std::flush;
+  s << " in " << std::fixed << std::setprecision(2) << seconds << " s\n";
+  return s.str();
+}
+
+int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& common) {
+  using namespace mfcalib;
+  const bool quiet = common.quiet;
+  const Say say = [&](const std::string& s) { if (!quiet) std::cout << "  " << s << "\n" << std::flush; };
+  const calib::PipelineOptions options = optionsFromFlags(f);
+
+  std::vector<Capture> captures;
+  for (const auto& dir : f.captures) {
+    if (!quiet) std::cout << "loading " << dir << "\n" << std::flush;
+    captures.push_back(loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(options)));
+    const Capture& c = captures.back();
+    say(std::to_string(c.cloud.size()) + " points, image " + std::to_string(c.image_width) + "x" +
+        std::to_string(c.image_height) + ", LiDAR model " + (c.manifest.lidar_model.empty() ? "unknown" : c.manifest.lidar_model));
+    for (const auto& w : c.warnings) std::cerr << "mfcalib: warning: " << dir << ": " << w << "\n";
+  }
+  const Isometry3d T0 = startPose(f, captures.front(), say);
+
+  if (!quiet) std::cout << "calibrating\n" << std::flush;
+  const calib::PipelineRun run = calib::runPipeline(captures, T0, options, calib::progressLines(say));
+  const calib::CalibrationResult& r = run.result;
+  for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
+  const calib::WrittenOutputs written = writeOutputs(f, run, captures, T0);
+  (r.converged ? std::cout : std::cerr) << verdictText(r) << writtenText(written, r.total_seconds) << std::flush;
   return static_cast<int>(r.converged ? ExitCode::kOk : ExitCode::kNotConverged);
 }
 

@@ -79,12 +79,18 @@ void FootprintSamplingOptions::check() const {
     throw Error("beam study: footprint across_half_steps must be in [1, 200] and along_half_steps in [1, 50]");
 }
 
-bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
-                       std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
-                       calib::EdgeSurfaces* surfaces, double* fg_range_m, const Eigen::Vector3d& outward) {
+namespace {
+
+/// Sub-rays over a pulse's footprint, each with its Gaussian weight.
+struct FootprintRays {
+  std::vector<sim::Ray> rays;
+  std::vector<double> weights;
+};
+
+FootprintRays sampleFootprint(const Isometry3d& T_world_lidar, const Eigen::Vector3d& d, const BeamModel& beam,
+                              const FootprintSamplingOptions& options, const Eigen::Vector3d& outward) {
   // Footprint axes as the simulator builds them: vertical in the plane of the ray and z, turned by
   // the beam's orientation about the ray.
-  const Eigen::Vector3d d = edge_dir.normalized();
   Eigen::Vector3d v, h;
   sim::BeamSampler(beam, sim::BeamSamplingOptions{1, false}).axes(d, &v, &h);
   const double sv = beam.sigmaVerticalRad(), sh = beam.sigmaHorizontalRad();
@@ -92,15 +98,14 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
   const int n = options.half_steps;
   const double extent = beam.tail_sigmas;  // the footprint ends at its clip, as the simulator's does
   const double step = extent / n;          // in sigmas
-  std::vector<sim::Ray> rays;
-  std::vector<double> weights;
+  FootprintRays out;
   const Eigen::Matrix3d R = T_world_lidar.linear();
   const auto addRay = [&](const Eigen::Vector3d& dir, double weight) {
     sim::Ray ray;
     ray.origin = T_world_lidar.translation().cast<float>();
     ray.direction = (R * dir).normalized().cast<float>();
-    rays.push_back(ray);
-    weights.push_back(weight);
+    out.rays.push_back(ray);
+    out.weights.push_back(weight);
   };
   const double e2 = extent * extent;
   Eigen::Vector3d across = outward - outward.dot(d) * d;
@@ -131,8 +136,30 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
         addRay(d + std::tan(a * sv) * v + std::tan(b * sh) * h, std::exp(-0.5 * (a * a + b * b)));
       }
   }
-  std::vector<sim::Hit> hits(rays.size());
-  caster.intersect(rays.data(), hits.data(), rays.size());
+  return out;
+}
+
+/// The strongest of the background's echoes: each range cluster is its own echo.
+Echo strongestEcho(std::vector<Return> bg, double w_bg, const FootprintSamplingOptions& options) {
+  std::sort(bg.begin(), bg.end(), [](const Return& a, const Return& b) { return a.range < b.range; });
+  Echo strongest;
+  for (std::size_t begin = 0, k = 1; k <= bg.size(); ++k)
+    if (k == bg.size() || bg[k].range - bg[k - 1].range > options.echo_gap_sigmas * options.range_sigma_m) {
+      const Echo e = echoOf(bg, begin, k, w_bg, options.range_sigma_m);
+      if (e.amplitude > strongest.amplitude) strongest = e;
+      begin = k;
+    }
+  return strongest;
+}
+
+}  // namespace
+
+bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_lidar, const Eigen::Vector3d& edge_dir,
+                       std::uint32_t fg_object, const BeamModel& beam, const FootprintSamplingOptions& options,
+                       calib::EdgeSurfaces* surfaces, double* fg_range_m, const Eigen::Vector3d& outward) {
+  const FootprintRays fp = sampleFootprint(T_world_lidar, edge_dir.normalized(), beam, options, outward);
+  std::vector<sim::Hit> hits(fp.rays.size());
+  caster.intersect(fp.rays.data(), hits.data(), fp.rays.size());
   // The foreground's range at the edge: the central sub-ray's hit on it, else the nearest fg hit.
   double r_edge = 0.0;
   for (const sim::Hit& hit : hits)
@@ -148,14 +175,14 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
   for (std::size_t k = 0; k < hits.size(); ++k) {
     const sim::Hit& hit = hits[k];
     const bool on_fg = hit.hit && (hit.object_id == fg_object || hit.distance < r_edge + options.fg_tolerance_m);
-    if (!on_fg) w_bg += weights[k];
+    if (!on_fg) w_bg += fp.weights[k];
     if (!hit.hit) continue;
     bool retro = false;
     const double rho = caster.reflectivity(hit, &retro);
-    const double cos_i = std::abs(static_cast<double>(hit.normal.dot(rays[k].direction)));
+    const double cos_i = std::abs(static_cast<double>(hit.normal.dot(fp.rays[k].direction)));
     const double r = hit.distance;
     const double amp = (retro ? rho * options.retro_gain : rho * cos_i) / (r * r);
-    (on_fg ? fg : bg).push_back({weights[k], amp, r});
+    (on_fg ? fg : bg).push_back({fp.weights[k], amp, r});
   }
   if (fg.empty()) return false;
   double w_fg = 0.0;
@@ -168,14 +195,7 @@ bool footprintSurfaces(const sim::RayCaster& caster, const Isometry3d& T_world_l
     surfaces->bg_absent = true;
     return true;
   }
-  std::sort(bg.begin(), bg.end(), [](const Return& a, const Return& b) { return a.range < b.range; });
-  Echo strongest;
-  for (std::size_t begin = 0, k = 1; k <= bg.size(); ++k)
-    if (k == bg.size() || bg[k].range - bg[k - 1].range > options.echo_gap_sigmas * options.range_sigma_m) {
-      const Echo e = echoOf(bg, begin, k, w_bg, options.range_sigma_m);
-      if (e.amplitude > strongest.amplitude) strongest = e;
-      begin = k;
-    }
+  const Echo strongest = strongestEcho(std::move(bg), w_bg, options);
   surfaces->bg_range = strongest.range;
   surfaces->bg_reflectivity = strongest.amplitude * strongest.range * strongest.range;
   return true;

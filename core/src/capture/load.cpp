@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "capture/kitti_rings.hpp"
 #include "io/file_format_util.hpp"
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
@@ -155,6 +156,7 @@ Capture loadCapture(const CaptureManifest& manifest, const CaptureLoadOptions& o
                  " a NaN or infinite intensity";
       throw Error(cloud_file, "the cloud holds no valid points" + why);
     }
+    detail::addRingsFromFiringOrder(c, cloud_file, options);
     if (bad_xyz > 0)
       c.warnings.push_back("dropped " + std::to_string(bad_xyz) + " of " + std::to_string(c.points_in_file) +
                            " points whose coordinates are NaN or infinite (no return)");

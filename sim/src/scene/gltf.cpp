@@ -161,6 +161,7 @@ class Loader {
         convertImage(*img, &tex);
         texel_copies_ += static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
       }
+      tex.mean_luminance = meanLuminance(tex);
       out_.textures.push_back(std::move(tex));
     }
     for (const tinygltf::Material& gm : model_.materials) {

@@ -19,7 +19,7 @@ struct VerdictOptions {
   double max_sigma_rotation_deg = 0.1;
   double max_sigma_translation_cm = 1.0;
   /// For single sweeps of a spinning LiDAR, whose forward translation one sweep barely observes
-  /// (scenes/real/single-sweep.yaml sets 2).
+  /// (the single_sweep verdict profile sets 2: search/sweep_profile.hpp).
   double weak_sigma_translation_cm = 0.0;
   double max_rms_residual_px = 3.0;
   double min_match_fraction = 0.6;
