@@ -13,6 +13,7 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/extrinsic_io.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
+#include "mfcalib/sim/lidar_sink.hpp"
 
 namespace mfcalib::sim {
 namespace {
@@ -169,6 +170,9 @@ std::string SimulateResult::toJson() const {
   j["rays_traced"] = rays_traced;
   j["pulses_refined"] = pulses_refined;
   j["lidar_seconds"] = lidar_seconds;
+  j["lidar_stage_thread_seconds"] = {{"pattern", lidar_stages.pattern}, {"beam", lidar_stages.beam},
+                                     {"trace", lidar_stages.trace},     {"echo", lidar_stages.echo},
+                                     {"write", lidar_stages.write}};
   j["lidar_rays_per_second"] = lidar_rays_per_second;
   j["lidar_pulses_per_second"] = lidar_pulses_per_second;
   j["camera_rays"] = camera_rays;
@@ -206,43 +210,52 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
   const auto pattern = ScanPattern::create(model);
   LidarSimOptions lo = o.lidar;
   lo.progress = [&](double f) { progress("lidar", f); };
-  LidarSimResult lidar = simulateLidar(SceneRayCaster(scene), model, *pattern, rig.T_world_lidar, lo);
-  res.points = lidar.cloud.size();
-  res.label_counts = lidar.label_counts;
-  res.pulses = lidar.pulses;
-  res.pulses_no_echo = lidar.pulses_no_echo;
-  res.rays_traced = lidar.rays_traced;
-  res.pulses_refined = lidar.pulses_refined;
-  res.lidar_seconds = lidar.wall_s;
-  res.lidar_rays_per_second = lidar.rays_per_second;
-  res.lidar_pulses_per_second = lidar.pulses_per_second;
-
   res.camera = makeSimulatedCamera(o.camera, rig.camera_yfov);
-  CameraRenderResult render;
-  if (o.camera.enabled) {
-    progress("camera", 0.0);
-    render = renderCamera(scene, res.camera, rig.T_world_camera, o.render);
-    res.camera_rays = render.primary_rays + render.shadow_rays;
-    res.camera_seconds = render.ray_table_seconds + render.render_seconds;
-    progress("camera", 1.0);
-  }
-
-  if (lidar.cloud.empty()) {
-    // Nothing to calibrate with: say so instead of writing a capture without points.
-    throw Error(o.scene, "the LiDAR saw nothing: 0 points from " + std::to_string(lidar.pulses) + " pulses (" +
-                             std::to_string(lidar.pulses_no_echo) +
-                             " without an echo); is anything of the scene within " +
-                             formatValue(model.min_range_m) + "-" + formatValue(model.max_range_m) +
-                             " m in front of the lidar node?");
-  }
-
-  progress("write", 0.0);
-  const auto t_write = Clock::now();
   // The folder is written whole (atomic_file.hpp): a run killed at any moment leaves the old
-  // capture or the new one, never the new cloud beside the old image and ground truth.
+  // capture or the new one, never the new cloud beside the old image and ground truth. The points
+  // stream into its cloud.pcd as the pulses are simulated (lidar_sink.hpp), in pulse order.
   writeFolderAtomic(o.output_dir, "capture.yaml", [&](const std::filesystem::path& dir) {
-    writePcd(dir / "cloud.pcd", lidar.cloud, PcdEncoding::kBinary);
-    writeImage8(dir / "top_view.png", renderTopView(lidar.cloud));
+    LidarSimResult lidar;
+    std::vector<Eigen::Vector3f> top_xyz;
+    std::vector<std::uint8_t> top_labels;
+    {
+      PcdSink sink(dir / "cloud.pcd", static_cast<std::size_t>(pattern->pulseCount(lo.integration_time_s)),
+                   o.output_dir / "cloud.pcd");
+      lidar = simulateLidar(SceneRayCaster(scene), model, *pattern, rig.T_world_lidar, lo, &sink);
+      sink.finish();
+      sink.takeTopView(&top_xyz, &top_labels);
+    }
+    if (lidar.points == 0) {
+      // Nothing to calibrate with: say so instead of writing a capture without points.
+      throw Error(o.scene, "the LiDAR saw nothing: 0 points from " + std::to_string(lidar.pulses) + " pulses (" +
+                               std::to_string(lidar.pulses_no_echo) +
+                               " without an echo); is anything of the scene within " +
+                               formatValue(model.min_range_m) + "-" + formatValue(model.max_range_m) +
+                               " m in front of the lidar node?");
+    }
+    res.points = lidar.points;
+    res.lidar_stages = lidar.stages;
+    res.label_counts = lidar.label_counts;
+    res.pulses = lidar.pulses;
+    res.pulses_no_echo = lidar.pulses_no_echo;
+    res.rays_traced = lidar.rays_traced;
+    res.pulses_refined = lidar.pulses_refined;
+    res.lidar_seconds = lidar.wall_s;
+    res.lidar_rays_per_second = lidar.rays_per_second;
+    res.lidar_pulses_per_second = lidar.pulses_per_second;
+
+    CameraRenderResult render;
+    if (o.camera.enabled) {
+      progress("camera", 0.0);
+      render = renderCamera(scene, res.camera, rig.T_world_camera, o.render);
+      res.camera_rays = render.primary_rays + render.shadow_rays;
+      res.camera_seconds = render.ray_table_seconds + render.render_seconds;
+      progress("camera", 1.0);
+    }
+
+    progress("write", 0.0);
+    const auto t_write = Clock::now();
+    writeImage8(dir / "top_view.png", renderTopView(top_xyz, top_labels));
     progress("write", 0.5);
     if (o.camera.enabled) {
       CameraRenderFiles files;
