@@ -2,10 +2,8 @@
 // rebuilt from its seed alone. The JSON printed is the library's member, the scene written is the
 // member's, a member JSON gives the same member back, and the simulated capture is the member's.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -13,6 +11,7 @@
 
 #include "mfcalib/core/camera_io.hpp"
 #include "mfcalib/sim/scene_population.hpp"
+#include "hardening/cli_run.hpp"
 
 namespace fs = std::filesystem;
 using namespace mfcalib;
@@ -25,21 +24,15 @@ std::string readAll(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = mfcalib::test::CliResult;
 
+// The shared runner (tests/hardening/cli_run.hpp), with bounds a population run fits in.
 CliRun runCli(const std::string& args, const fs::path& dir) {
   fs::create_directories(dir);
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd = std::string(MFCALIB_BINARY) + " " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readAll(out);
-  r.err = readAll(err);
-  return r;
+  mfcalib::test::RunLimits limits;
+  limits.timeout_s = 600;
+  limits.cpu_limit_s = 1200;
+  return mfcalib::test::runMfcalib(mfcalib::test::splitArgs(args), dir / "run", limits);
 }
 
 }  // namespace

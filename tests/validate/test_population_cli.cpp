@@ -3,16 +3,15 @@
 // says which seed set it used, is the same whether run whole or as shards merged, and whose member
 // alone (the reproduction command's range of one seed) gets the same records.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "validate/trial.hpp"
+#include "hardening/cli_run.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,21 +22,15 @@ std::string readAll(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using CliRun = mfcalib::test::CliResult;
 
+// The shared runner (tests/hardening/cli_run.hpp), with bounds a population run fits in.
 CliRun runCli(const std::string& args, const fs::path& dir) {
   fs::create_directories(dir);
-  const fs::path out = dir / "stdout", err = dir / "stderr";
-  const std::string cmd = std::string(MFCALIB_BINARY) + " " + args + " > '" + out.string() + "' 2> '" + err.string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readAll(out);
-  r.err = readAll(err);
-  return r;
+  mfcalib::test::RunLimits limits;
+  limits.timeout_s = 600;
+  limits.cpu_limit_s = 1200;
+  return mfcalib::test::runMfcalib(mfcalib::test::splitArgs(args), dir / "run", limits);
 }
 
 fs::path tempDir(const std::string& name) {
