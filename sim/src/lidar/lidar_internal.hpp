@@ -32,6 +32,9 @@ struct LidarContext {
   double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
   double straddle_range_m = 0.0;        // a sub-ray hit farther off the central hit's plane: it straddles an edge
   float tfar = 0.0f;
+  /// tan of the probes' offsets along the vertical and horizontal axes (the same for every pulse:
+  /// the probes sit at fixed angles on the clip ellipse), set when refinement is on.
+  double probe_tan_v[kProbes] = {}, probe_tan_h[kProbes] = {};
   /// A ray from the LiDAR along LiDAR-frame direction d.
   Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
 };

@@ -106,7 +106,14 @@ LidarContext makeLidarContext(const RayCaster& caster, const LidarModel& model, 
   c.beam_sigma_max = std::max(model.beam.sigmaVerticalRad(), model.beam.sigmaHorizontalRad());
   c.sigma_v = model.beam.sigmaVerticalRad();
   c.sigma_h = model.beam.sigmaHorizontalRad();
-
+  if (refine) {
+    const double probe_sigmas = model.beam.tail_sigmas;
+    for (int j = 0; j < kProbes; ++j) {
+      const double phi = 2.0 * M_PI * j / kProbes;
+      c.probe_tan_v[j] = std::tan(probe_sigmas * c.sigma_v * std::cos(phi));
+      c.probe_tan_h[j] = std::tan(probe_sigmas * c.sigma_h * std::sin(phi));
+    }
+  }
   return c;
 }
 

@@ -152,10 +152,10 @@ int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, 
 std::size_t groupRays(const LidarContext& c, const PulseDirection* pulses, const std::uint64_t* indices, int n,
                       LidarScratch& s) {
   const int n_sub = c.sampler.size(), stride = groupStride(c);
-  // With refinement, each pulse also traces kProbes rays on the footprint's clip ellipse (tail_sigmas),
-  // for the straddle test only: a pulse whose tail barely reaches an edge (all 32 sub-rays in the sky,
-  // the lid's last percent of energy beyond the outermost sub-ray at 2.7 sigma) is found too.
-  const double probe_sigmas = c.model.beam.tail_sigmas;
+  // With refinement, each pulse also traces kProbes rays on the footprint's clip ellipse (tail_sigmas,
+  // offsets c.probe_tan_v/h), for the straddle test only: a pulse whose tail barely reaches an edge
+  // (all 32 sub-rays in the sky, the lid's last percent of energy beyond the outermost sub-ray at
+  // 2.7 sigma) is found too.
   const int n_probe = stride - n_sub;
   for (int k = 0; k < n; ++k) s.rays[static_cast<std::size_t>(k)] = c.ray(pulses[k].direction);
   for (int k = 0; k < n; ++k) {
@@ -166,9 +166,7 @@ std::size_t groupRays(const LidarContext& c, const PulseDirection* pulses, const
       Eigen::Vector3d v, h;
       c.sampler.axes(pulses[k].direction, &v, &h);
       for (int j = 0; j < n_probe; ++j) {
-        const double phi = 2.0 * M_PI * j / n_probe;
-        const Eigen::Vector3d u = pulses[k].direction + std::tan(probe_sigmas * c.sigma_v * std::cos(phi)) * v +
-                                  std::tan(probe_sigmas * c.sigma_h * std::sin(phi)) * h;
+        const Eigen::Vector3d u = pulses[k].direction + c.probe_tan_v[j] * v + c.probe_tan_h[j] * h;
         sub[n_sub + j] = c.ray(u.normalized());
       }
     }

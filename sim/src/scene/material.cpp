@@ -40,6 +40,22 @@ int wrapIndex(int i, int n, Wrap wrap) {
   }
 }
 
+/// The texel indices of i and i + 1 under a wrap mode: inside the texture (the common case) they
+/// are i and i + 1 whatever the mode; a repeating texture wraps i + 1 from i's index without a
+/// second division; the others take wrapIndex.
+inline void texelPair(int i, int n, Wrap wrap, int out[2]) {
+  if (i >= 0 && i + 1 < n) {
+    out[0] = i;
+    out[1] = i + 1;
+  } else if (wrap == Wrap::kRepeat) {
+    out[0] = wrapIndex(i, n, wrap);
+    out[1] = out[0] + 1 == n ? 0 : out[0] + 1;
+  } else {
+    out[0] = wrapIndex(i, n, wrap);
+    out[1] = wrapIndex(i + 1, n, wrap);
+  }
+}
+
 /// Rec. 709 luminance of linear RGB (the LiDAR sees brightness, not hue).
 float luminance(const Eigen::Vector3f& rgb) { return 0.2126f * rgb.x() + 0.7152f * rgb.y() + 0.0722f * rgb.z(); }
 
@@ -69,8 +85,9 @@ Eigen::Vector3f sampleTexture(const Texture& tex, const Eigen::Vector2f& uv) {
   const float fx0 = std::floor(x), fy0 = std::floor(y);
   const float ax = x - fx0, ay = y - fy0;
   const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0);
-  const int xs[2] = {wrapIndex(x0, tex.width, tex.wrap_s), wrapIndex(x0 + 1, tex.width, tex.wrap_s)};
-  const int ys[2] = {wrapIndex(y0, tex.height, tex.wrap_t), wrapIndex(y0 + 1, tex.height, tex.wrap_t)};
+  int xs[2], ys[2];
+  texelPair(x0, tex.width, tex.wrap_s, xs);
+  texelPair(y0, tex.height, tex.wrap_t, ys);
   const float wx[2] = {1.0f - ax, ax}, wy[2] = {1.0f - ay, ay};
   Eigen::Vector3f c = Eigen::Vector3f::Zero();
   for (int j = 0; j < 2; ++j) {
