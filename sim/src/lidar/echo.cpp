@@ -17,31 +17,29 @@
 #include <cstdint>
 #include <cstring>
 
+#include "lidar/echo_math.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::sim {
 namespace {
 
+using detail::expNeg;
+using detail::expNeg2;
+using detail::expNegPoly;
+using detail::expNegPoly2;
+using detail::highOf;
+using detail::kMaxDegree;
+using detail::kTaylor;
+using detail::loadPair;
+using detail::lowOf;
+using detail::makePair;
+using detail::mulPair;
+using detail::Pair;
+using detail::storePair;
+using detail::subPair;
+
 constexpr double kSpeedOfLight = 299792458.0;
 constexpr double kFwhmToSigma = 2.3548200450309493;
-constexpr double kLog2e = 1.4426950408889634;
-constexpr double kLn2Hi = 0.6931471803691238;      // ln 2 split in two parts, so that a - k ln 2
-constexpr double kLn2Lo = 1.9082149292705877e-10;  // is exact for the k that occur here
-constexpr int kMaxDegree = 20;
-
-/// (-1)^j / j!, the Taylor coefficients of exp(-a).
-struct Coefficients {
-  double c[kMaxDegree + 1];
-  constexpr Coefficients() : c() {
-    double f = 1.0;
-    for (int j = 0; j <= kMaxDegree; ++j) {
-      if (j > 0) f /= j;
-      c[j] = (j % 2 == 0) ? f : -f;
-    }
-  }
-};
-constexpr Coefficients kTaylor;
-
 /// The lowest degree d whose Taylor polynomial of exp(-a) is exact to 1e-17 relative for |a| <=
 /// a_max (the remainder a^(d+1) / (d+1)! over exp(-a_max)); kMaxDegree (exact to 1e-17 up to
 /// a_max = 1.1) at most.
@@ -55,45 +53,27 @@ int degreeFor(double a_max) {
   return kMaxDegree;
 }
 
-/// exp(-a) for 0 <= a <= a_max with the degree from degreeFor(a_max) (Horner).
-inline double expNegPoly(double a, int degree) {
-  double p = kTaylor.c[degree];
-  for (int j = degree - 1; j >= 0; --j) p = p * a + kTaylor.c[j];
-  return p;
-}
-
-/// exp(-a) for a >= 0 (and rounding errors below it): a = k ln 2 + r with |r| <= ln 2 / 2, exp(-r) by its degree-13 Taylor
-/// polynomial (remainder 4e-18), then 2^-k put into the exponent. 0 beyond a = 700 (exp(-700) is
-/// 1e-304: no echo hangs on it), NaN gives 0 too.
-inline double expNeg(double a) {
-  if (!(a < 700.0)) return 0.0;
-  const int k = static_cast<int>(a * kLog2e + 0.5);
-  const double r = (a - k * kLn2Hi) - k * kLn2Lo;
-  double p = kTaylor.c[13];
-  for (int j = 12; j >= 0; --j) p = p * r + kTaylor.c[j];
-  const std::uint64_t bits = static_cast<std::uint64_t>(1023 - k) << 52;
-  double scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return p * scale;
-}
-
-/// Samples of the waveform at lo + i step, i in [-1, m] (index i + 1 in w), by the recurrence of
-/// each return's Gaussian from its nearest sample outwards, over the samples within 8.5 sigma of it
-/// (beyond, a return adds less than 3e-16 of its peak). Every return lies in [lo, lo + (m - 1)
-/// step], so the recurrence's factors are exp of arguments >= 0. Four returns at a time: their
-/// recurrences are independent chains of products, which the processor overlaps.
-void sampleWaveform(const SubRayReturn* r, int n, double lo, double step, int m, double sigma,
-                    std::vector<double>* w) {
-  w->assign(static_cast<std::size_t>(m) + 2, 0.0);
-  double* out = w->data() + 1;  // out[i] for i in [-1, m]
+/// Samples of the waveform at lo + i step, i in [-1, m] (the returned pointer's index i), by the
+/// recurrence of each return's Gaussian from its nearest sample outwards, over the samples within
+/// 8.5 sigma of it (beyond, a return adds less than 3e-16 of its peak). Every return lies in [lo,
+/// lo + (m - 1) step], so the recurrence's factors are exp of arguments >= 0. Four returns at a
+/// time: their recurrences are independent chains of products, which the processor overlaps (two
+/// lanes a product). w has a margin of `reach` samples on each side, so that the four lanes run as
+/// far as the longest of them without a test per sample: what a lane adds beyond [-1, m] falls in
+/// the margin, and every sample inside receives the same terms in the same order.
+const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double step, int m, double sigma,
+                             std::vector<double>* w) {
   const double inv_two_s2 = 0.5 / (sigma * sigma);
   const double c = expNeg(2.0 * step * step * inv_two_s2);  // exp(-h^2 / sigma^2)
   const int reach = static_cast<int>(std::ceil(8.5 * sigma / step));
+  w->assign(static_cast<std::size_t>(m) + 2 + 2 * static_cast<std::size_t>(reach), 0.0);
+  double* out = w->data() + 1 + reach;  // out[i] for i in [-1 - reach, m + reach]
   constexpr int kLanes = 4;
+  const Pair cc = makePair(c, c);
   for (int k0 = 0; k0 < n; k0 += kLanes) {
     const int lanes = std::min(kLanes, n - k0);
-    int i0[kLanes], right[kLanes], left[kLanes];
-    double g0[kLanes], qr[kLanes], ql[kLanes];
+    int i0[kLanes] = {};
+    double g0[kLanes] = {}, qr[kLanes] = {}, ql[kLanes] = {};
     int steps = 0;
     for (int l = 0; l < lanes; ++l) {
       const SubRayReturn& ret = r[k0 + l];
@@ -104,24 +84,35 @@ void sampleWaveform(const SubRayReturn* r, int n, double lo, double step, int m,
       // the same with -h.
       qr[l] = expNeg((2.0 * u0 * step + step * step) * inv_two_s2);
       ql[l] = expNeg((-2.0 * u0 * step + step * step) * inv_two_s2);
-      right[l] = std::min(m, i0[l] + reach) - i0[l];
-      left[l] = i0[l] - std::max(-1, i0[l] - reach);
-      steps = std::max({steps, right[l], left[l]});
+      const int right = std::min(m, i0[l] + reach) - i0[l];
+      const int left = i0[l] - std::max(-1, i0[l] - reach);
+      steps = std::max({steps, right, left});
       out[i0[l]] += g0[l];
     }
+    // Unused lanes are zeros: their products stay 0 and are never added.
+    Pair gr01 = loadPair(g0), gr23 = loadPair(g0 + 2), gl01 = gr01, gl23 = gr23;
+    Pair qr01 = loadPair(qr), qr23 = loadPair(qr + 2), ql01 = loadPair(ql), ql23 = loadPair(ql + 2);
     double gr[kLanes], gl[kLanes];
-    for (int l = 0; l < lanes; ++l) gr[l] = gl[l] = g0[l];
     for (int j = 1; j <= steps; ++j) {
+      gr01 = mulPair(gr01, qr01);
+      gr23 = mulPair(gr23, qr23);
+      qr01 = mulPair(qr01, cc);
+      qr23 = mulPair(qr23, cc);
+      gl01 = mulPair(gl01, ql01);
+      gl23 = mulPair(gl23, ql23);
+      ql01 = mulPair(ql01, cc);
+      ql23 = mulPair(ql23, cc);
+      storePair(gr, gr01);
+      storePair(gr + 2, gr23);
+      storePair(gl, gl01);
+      storePair(gl + 2, gl23);
       for (int l = 0; l < lanes; ++l) {
-        gr[l] *= qr[l];
-        qr[l] *= c;
-        gl[l] *= ql[l];
-        ql[l] *= c;
-        if (j <= right[l]) out[i0[l] + j] += gr[l];
-        if (j <= left[l]) out[i0[l] - j] += gl[l];
+        out[i0[l] + j] += gr[l];
+        out[i0[l] - j] += gl[l];
       }
     }
   }
+  return out;
 }
 
 /// The waveform's peak in [lo, hi] around `anchor` (or its value at the anchor when `at_anchor`),
@@ -150,17 +141,36 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   }
   const double a_max = u_max * u_max * inv_two_s2;
   const int degree = a_max <= 1.1 ? degreeFor(a_max) : -1;
-  for (int j = 0; j < m; ++j) {
-    const double a = u[j] * u[j] * inv_two_s2;
-    G[j] = r[index[j]].energy * (degree >= 0 ? expNegPoly(a, degree) : expNeg(a));
+  const Pair inv2 = makePair(inv_two_s2, inv_two_s2);
+  int j2 = 0;
+  for (; j2 + 1 < m; j2 += 2) {
+    const Pair uj = loadPair(u + j2);
+    const Pair a = mulPair(mulPair(uj, uj), inv2);
+    const Pair g = degree >= 0 ? expNegPoly2(a, degree) : expNeg2(a);
+    storePair(G + j2, mulPair(makePair(r[index[j2]].energy, r[index[j2 + 1]].energy), g));
+  }
+  for (; j2 < m; ++j2) {
+    const double a = u[j2] * u[j2] * inv_two_s2;
+    G[j2] = r[index[j2]].energy * (degree >= 0 ? expNegPoly(a, degree) : expNeg(a));
   }
   double t = 0.0;
   const double t_lo = (lo - anchor) / s2, t_hi = (hi - anchor) / s2;
   const double x = u_max * std::max(std::abs(t_lo), std::abs(t_hi));  // bound on |u_k t|
   const int terms = std::max(2, degreeFor(x));
   if (!at_anchor && m > 0) {
+    // M_q = sum_j G_j u_j^q, summed in j's order; the powers of two returns at a time.
     double M[kMaxDegree + 3] = {};
-    for (int j = 0; j < m; ++j) {
+    int j = 0;
+    for (; j + 1 < m; j += 2) {
+      Pair p = loadPair(G + j);
+      const Pair uj = loadPair(u + j);
+      for (int q = 0; q <= terms + 1; ++q) {
+        M[q] += lowOf(p);
+        M[q] += highOf(p);
+        p = mulPair(p, uj);
+      }
+    }
+    for (; j < m; ++j) {
       double p = G[j];
       for (int q = 0; q <= terms + 1; ++q) {
         M[q] += p;
@@ -191,14 +201,23 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   double w = 0.0, best = -1.0;
   int dominant = 0;
   const int edegree = std::min(kMaxDegree, degreeFor(x));
-  for (int j = 0; j < m; ++j) {
-    const double c = t == 0.0 ? G[j] : G[j] * expNegPoly(-u[j] * t, edegree);
+  const auto add = [&](double c, int j) {
     w += c;
     if (c > best) {
       best = c;
       dominant = index[j];
     }
+  };
+  int j = 0;
+  if (t != 0.0) {
+    const Pair minus_t = makePair(-t, -t);  // -u t = u (-t), exactly
+    for (; j + 1 < m; j += 2) {
+      const Pair c = mulPair(loadPair(G + j), expNegPoly2(mulPair(loadPair(u + j), minus_t), edegree));
+      add(lowOf(c), j);
+      add(highOf(c), j + 1);
+    }
   }
+  for (; j < m; ++j) add(t == 0.0 ? G[j] : G[j] * expNegPoly(-u[j] * t, edegree), j);
   const double d = s2 * t;
   return {anchor + d, w * expNeg(d * d * inv_two_s2), r[dominant].object_id, r[dominant].sub_ray};
 }
@@ -210,10 +229,24 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
 /// (s^2 - Var_p r), from the shares at x (n exponentials a step).
 Echo logConcavePeak(const SubRayReturn* r, int n, double mean, double lo, double hi, double sigma) {
   const double s2 = sigma * sigma, inv_two_s2 = 0.5 / s2;
+  const Pair inv2 = makePair(inv_two_s2, inv_two_s2);
   double x = mean;
   for (int it = 0; it < 30; ++it) {
     double S0 = 0.0, S1 = 0.0, S2 = 0.0;
-    for (int k = 0; k < n; ++k) {
+    const Pair xx = makePair(x, x);
+    int k = 0;
+    for (; k + 1 < n; k += 2) {
+      const Pair u = subPair(makePair(r[k].range, r[k + 1].range), xx);
+      const Pair p = mulPair(makePair(r[k].energy, r[k + 1].energy), expNeg2(mulPair(mulPair(u, u), inv2)));
+      const Pair pu = mulPair(p, u), puu = mulPair(pu, u);
+      S0 += lowOf(p);
+      S1 += lowOf(pu);
+      S2 += lowOf(puu);
+      S0 += highOf(p);
+      S1 += highOf(pu);
+      S2 += highOf(puu);
+    }
+    for (; k < n; ++k) {
       const double u = r[k].range - x;
       const double p = r[k].energy * expNeg(u * u * inv_two_s2);
       S0 += p;
@@ -230,14 +263,24 @@ Echo logConcavePeak(const SubRayReturn* r, int n, double mean, double lo, double
   }
   double w = 0.0, best = -1.0;
   int dominant = 0;
-  for (int k = 0; k < n; ++k) {
-    const double u = r[k].range - x;
-    const double c = r[k].energy * expNeg(u * u * inv_two_s2);
+  const auto add = [&](double c, int k) {
     w += c;
     if (c > best) {
       best = c;
       dominant = k;
     }
+  };
+  const Pair xx = makePair(x, x);
+  int k = 0;
+  for (; k + 1 < n; k += 2) {
+    const Pair u = subPair(makePair(r[k].range, r[k + 1].range), xx);
+    const Pair c = mulPair(makePair(r[k].energy, r[k + 1].energy), expNeg2(mulPair(mulPair(u, u), inv2)));
+    add(lowOf(c), k);
+    add(highOf(c), k + 1);
+  }
+  for (; k < n; ++k) {
+    const double u = r[k].range - x;
+    add(r[k].energy * expNeg(u * u * inv_two_s2), k);
   }
   return {x, w, r[dominant].object_id, r[dominant].sub_ray};
 }
@@ -277,8 +320,7 @@ void clusterEchoes(const SubRayReturn* r, int n, double lo, double hi, double si
   const double h = o.grid_step_sigmas * sigma;
   const int m = static_cast<int>(std::ceil(span / h)) + 1;
   const double step = span / (m - 1);
-  sampleWaveform(r, n, lo, step, m, sigma, grid);
-  const double* w = grid->data() + 1;
+  const double* w = sampleWaveform(r, n, lo, step, m, sigma, grid);
   for (int i = 0; i < m; ++i) {
     const double prev = w[i - 1], cur = w[i], next = w[i + 1];
     if (!(cur >= prev && cur > next)) continue;
