@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mfcalib/sim/beam.hpp"
@@ -73,6 +74,8 @@ struct LidarScratch {
   std::vector<Hit> edge_hits;
   std::vector<Eigen::Vector3d> edge_dirs;
   std::vector<double> edge_weights;
+  std::vector<float> rho;             // one pulse's reflectivities, per sub-ray
+  std::unique_ptr<bool[]> retro;      // and whether each is retroreflective
   std::vector<SubRayReturn> returns;
   std::vector<Echo> echoes;
   std::vector<int> selected;

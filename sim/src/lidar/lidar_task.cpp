@@ -39,16 +39,23 @@ void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirecti
                   const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub, LidarScratch& s,
                   TaskOutput& out) {
   s.returns.clear();
+  c.caster.reflectivities(sub_hits, static_cast<std::size_t>(n_sub), s.rho.data(), s.retro.get());
   for (int k = 0; k < n_sub; ++k) {
     const Hit& h = sub_hits[k];
     if (!h.hit || !(h.distance > 0.0f)) continue;
-    bool retro = false;
-    const double rho = c.caster.reflectivity(h, &retro);
+    const bool retro = s.retro[static_cast<std::size_t>(k)];
+    const double rho = s.rho[static_cast<std::size_t>(k)];
     const double r = h.distance;
     const double cos_i = std::abs(h.normal.dot(sub_rays[k].direction));
     // Equal-weight sampling (beam.hpp): every pulse has the same weights, 1 / N.
     const double e = weights[k] * (retro ? rho * c.options.retro_gain : rho * cos_i) / (r * r);
-    if (e > 0.0) s.returns.push_back({r, e, h.object_id, k});
+    if (e > 0.0) {
+      SubRayReturn& ret = s.returns.emplace_back();
+      ret.range = r;
+      ret.energy = e;
+      ret.object_id = h.object_id;
+      ret.sub_ray = k;
+    }
   }
   detectEchoes(s.returns, c.echo, &s.echoes);
   selectReturns(s.echoes, c.options.return_mode, &s.selected);
@@ -131,6 +138,10 @@ void prepareScratch(const LidarContext& c, LidarScratch& s) {
   s.edge_hits.resize(n_edge);
   s.edge_dirs.resize(n_edge);
   s.edge_weights.resize(n_edge);
+  const std::size_t most = std::max(static_cast<std::size_t>(n_sub), n_edge);
+  s.rho.resize(most);
+  s.retro = std::make_unique<bool[]>(most);
+  s.returns.reserve(most);
 }
 
 int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, PulseDirection* pulses,

@@ -116,12 +116,10 @@ bool Scene::textured(const Hit& hit) const {
   return hit.hit && impl_->data.materials[hit.material_id].texture >= 0;
 }
 
-float Scene::reflectivity(const Hit& hit, bool* retro) const {
-  if (retro != nullptr) *retro = false;
-  if (!hit.hit) return 0.0f;
-  const detail::SceneData& d = impl_->data;
-  const detail::Material& m = d.materials[hit.material_id];
-  if (retro != nullptr) *retro = m.retroreflective;
+namespace {
+
+/// The reflectivity of material m at uv (Scene::reflectivity's definition).
+inline float materialReflectivity(const detail::SceneData& d, const detail::Material& m, const Eigen::Vector2f& uv) {
   const bool use_texture = m.texture >= 0 && m.reflectivity_from_texture;
   float r;
   if (m.lidar_reflectivity >= 0.0f) {
@@ -130,14 +128,51 @@ float Scene::reflectivity(const Hit& hit, bool* retro) const {
     r = m.lidar_reflectivity;
     if (use_texture) {
       const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
-      if (t.mean_luminance > 1e-6f) r *= detail::luminance(detail::sampleTexture(t, hit.uv)) / t.mean_luminance;
+      if (t.mean_luminance > 1e-6f) r *= detail::luminance(detail::sampleTexture(t, uv)) / t.mean_luminance;
     }
   } else {
     Eigen::Vector3f c = m.base_color.head<3>();
-    if (use_texture) c = c.cwiseProduct(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], hit.uv));
+    if (use_texture) c = c.cwiseProduct(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], uv));
     r = detail::luminance(c);
   }
   return std::clamp(r, 0.0f, 1.0f);
+}
+
+}  // namespace
+
+float Scene::reflectivity(const Hit& hit, bool* retro) const {
+  if (retro != nullptr) *retro = false;
+  if (!hit.hit) return 0.0f;
+  const detail::SceneData& d = impl_->data;
+  const detail::Material& m = d.materials[hit.material_id];
+  if (retro != nullptr) *retro = m.retroreflective;
+  return materialReflectivity(d, m, hit.uv);
+}
+
+void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool* retro) const {
+  const detail::SceneData& d = impl_->data;
+  // The last untextured material seen and its reflectivity: a pulse's sub-rays mostly end on one.
+  std::uint32_t last = 0;
+  float last_rho = -1.0f;
+  for (std::size_t k = 0; k < count; ++k) {
+    const Hit& h = hits[k];
+    if (!h.hit) {
+      rho[k] = 0.0f;
+      retro[k] = false;
+      continue;
+    }
+    const detail::Material& m = d.materials[h.material_id];
+    retro[k] = m.retroreflective;
+    if (m.texture >= 0 && m.reflectivity_from_texture) {
+      rho[k] = materialReflectivity(d, m, h.uv);
+      continue;
+    }
+    if (!(last_rho >= 0.0f) || h.material_id != last) {
+      last = h.material_id;
+      last_rho = materialReflectivity(d, m, h.uv);
+    }
+    rho[k] = last_rho;
+  }
 }
 
 }  // namespace mfcalib::sim

@@ -15,6 +15,10 @@ class RayCaster {
   virtual void intersect(const Ray* rays, Hit* hits, std::size_t count) const = 0;
   /// Diffuse reflectivity in [0, 1] at a hit; *retro set for retroreflective materials.
   virtual float reflectivity(const Hit& hit, bool* retro) const = 0;
+  /// reflectivity() of `count` hits into rho[k] and retro[k] (one call per pulse, not per sub-ray).
+  virtual void reflectivities(const Hit* hits, std::size_t count, float* rho, bool* retro) const {
+    for (std::size_t k = 0; k < count; ++k) rho[k] = reflectivity(hits[k], &retro[k]);
+  }
 };
 
 /// The Embree scene as a RayCaster.
@@ -25,6 +29,9 @@ class SceneRayCaster : public RayCaster {
     scene_.intersect(rays, hits, count);
   }
   float reflectivity(const Hit& hit, bool* retro) const override { return scene_.reflectivity(hit, retro); }
+  void reflectivities(const Hit* hits, std::size_t count, float* rho, bool* retro) const override {
+    scene_.reflectivities(hits, count, rho, retro);
+  }
 
  private:
   const Scene& scene_;

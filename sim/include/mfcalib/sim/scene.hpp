@@ -99,6 +99,9 @@ class Scene {
   bool textured(const Hit& hit) const;
   /// Diffuse LiDAR reflectivity in [0,1] at a hit; *retro set for retroreflective materials.
   float reflectivity(const Hit& hit, bool* retro = nullptr) const;
+  /// reflectivity() of `count` hits into rho[k] and retro[k] (the same values; a material without a
+  /// reflectivity texture is looked up once per run of hits on it).
+  void reflectivities(const Hit* hits, std::size_t count, float* rho, bool* retro) const;
 
   const Rig& rig() const;
   const SceneStats& stats() const;
