@@ -178,17 +178,21 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
       }
     }
     // A, B and their derivatives at t as truncated series (the factorials by recurrence).
-    auto series = [&](int first, int count) {
-      double sum = 0.0, f = 1.0;
-      for (int q = 0; q < count; ++q) {
-        sum += M[first + q] * f;
-        f *= t / (q + 1);
-      }
-      return sum;
-    };
+    // The four series share their factors f_q = t^q / q! (by the recurrence f_{q+1} = f_q (t / (q +
+    // 1))), and dA is B's partial sum before its last term.
+    double f[kMaxDegree + 1];
     for (int it = 0; it < 20; ++it) {
-      const double A = series(0, terms + 1), B = series(1, terms + 1);
-      const double dA = series(1, terms), dB = series(2, terms);
+      f[0] = 1.0;
+      for (int q = 0; q < terms; ++q) f[q + 1] = f[q] * (t / (q + 1));
+      double A = 0.0, B = 0.0, dB = 0.0;
+      for (int q = 0; q < terms; ++q) {
+        A += M[q] * f[q];
+        B += M[q + 1] * f[q];
+        dB += M[q + 2] * f[q];
+      }
+      const double dA = B;
+      A += M[terms] * f[terms];
+      B += M[terms + 1] * f[terms];
       const double F = B - s2 * t * A, dF = dB - s2 * A - s2 * t * dA;
       if (!(dF < 0.0)) break;
       const double nt = std::clamp(t - F / dF, t_lo, t_hi);
