@@ -75,21 +75,32 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
     int i0[kLanes] = {};
     double g0[kLanes] = {}, qr[kLanes] = {}, ql[kLanes] = {};
     int steps = 0;
+    // The exponents of each lane's Gaussian at its nearest sample and of its first ratios (unused
+    // lanes: 0), then their exponentials two at a time.
+    double ag[kLanes] = {}, ar[kLanes] = {}, al[kLanes] = {};
     for (int l = 0; l < lanes; ++l) {
       const SubRayReturn& ret = r[k0 + l];
       i0[l] = std::clamp(static_cast<int>(std::lround((ret.range - lo) / step)), -1, m);
       const double u0 = (lo + i0[l] * step) - ret.range;  // sample minus return
-      g0[l] = ret.energy * expNeg(u0 * u0 * inv_two_s2);
+      ag[l] = u0 * u0 * inv_two_s2;
       // g(i + 1) = g(i) exp(-((u + h)^2 - u^2) / 2 s^2) = g(i) q(i), q(i + 1) = q(i) c; to the left
       // the same with -h.
-      qr[l] = expNeg((2.0 * u0 * step + step * step) * inv_two_s2);
-      ql[l] = expNeg((-2.0 * u0 * step + step * step) * inv_two_s2);
+      ar[l] = (2.0 * u0 * step + step * step) * inv_two_s2;
+      al[l] = (-2.0 * u0 * step + step * step) * inv_two_s2;
       const int right = std::min(m, i0[l] + reach) - i0[l];
       const int left = i0[l] - std::max(-1, i0[l] - reach);
       steps = std::max({steps, right, left});
-      out[i0[l]] += g0[l];
     }
-    // Unused lanes are zeros: their products stay 0 and are never added.
+    for (int l = 0; l < kLanes; l += 2) {
+      storePair(g0 + l, expNeg2(loadPair(ag + l)));
+      storePair(qr + l, expNeg2(loadPair(ar + l)));
+      storePair(ql + l, expNeg2(loadPair(al + l)));
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      g0[l] = l < lanes ? r[k0 + l].energy * g0[l] : 0.0;
+      if (l < lanes) out[i0[l]] += g0[l];
+    }
+    // Unused lanes start at 0: their products stay 0 and are never added.
     Pair gr01 = loadPair(g0), gr23 = loadPair(g0 + 2), gl01 = gr01, gl23 = gr23;
     Pair qr01 = loadPair(qr), qr23 = loadPair(qr + 2), ql01 = loadPair(ql), ql23 = loadPair(ql + 2);
     double gr[kLanes], gl[kLanes];
