@@ -4,6 +4,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/sim/random.hpp"
 
@@ -95,7 +99,42 @@ void BeamSampler::directions(const Eigen::Vector3d& d, std::uint64_t seed, std::
   thread_local std::vector<SubRayOffset> offs;
   offs.resize(unit_.size());
   offsets(seed, pulse_index, offs.data());
-  for (std::size_t i = 0; i < unit_.size(); ++i) {
+  std::size_t i = 0;
+#if defined(__SSE2__)
+  // Two sub-rays at a time, with the operations of the scalar expression below in its order (Eigen
+  // sums a Vector3d's squares as (x^2 + y^2) + z^2): the same bits, half the divisions.
+  const __m128d limit = _mm_set1_pd(0.05), sign = _mm_set1_pd(-0.0);
+  const __m128d third = _mm_set1_pd(1.0 / 3.0), two_15th = _mm_set1_pd(2.0 / 15.0), one = _mm_set1_pd(1.0);
+  for (; i + 1 < unit_.size(); i += 2) {
+    const __m128d av = _mm_set_pd(offs[i + 1].along_vertical, offs[i].along_vertical);
+    const __m128d ah = _mm_set_pd(offs[i + 1].along_horizontal, offs[i].along_horizontal);
+    const __m128d big = _mm_or_pd(_mm_cmpgt_pd(_mm_andnot_pd(sign, av), limit),
+                                  _mm_cmpgt_pd(_mm_andnot_pd(sign, ah), limit));
+    if (_mm_movemask_pd(big) != 0) break;  // an offset beyond smallTan's polynomial: the scalar loop
+    const auto tan2 = [&](__m128d x) {
+      const __m128d x2 = _mm_mul_pd(x, x);
+      return _mm_mul_pd(x, _mm_add_pd(one, _mm_mul_pd(x2, _mm_add_pd(third, _mm_mul_pd(x2, two_15th)))));
+    };
+    const __m128d tv = tan2(av), th = tan2(ah);
+    const auto component = [&](double dk, double vk, double hk) {
+      return _mm_add_pd(_mm_add_pd(_mm_set1_pd(dk), _mm_mul_pd(tv, _mm_set1_pd(vk))), _mm_mul_pd(th, _mm_set1_pd(hk)));
+    };
+    const __m128d x = component(d.x(), v.x(), h.x()), y = component(d.y(), v.y(), h.y());
+    const __m128d z = component(d.z(), v.z(), h.z());
+    const __m128d n2 = _mm_add_pd(_mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y)), _mm_mul_pd(z, z));
+    if (_mm_movemask_pd(_mm_cmpgt_pd(n2, _mm_setzero_pd())) != 3) break;
+    const __m128d len = _mm_sqrt_pd(n2);
+    alignas(16) double xs[2], ys[2], zs[2];
+    _mm_store_pd(xs, _mm_div_pd(x, len));
+    _mm_store_pd(ys, _mm_div_pd(y, len));
+    _mm_store_pd(zs, _mm_div_pd(z, len));
+    dirs[i] = Eigen::Vector3d(xs[0], ys[0], zs[0]);
+    dirs[i + 1] = Eigen::Vector3d(xs[1], ys[1], zs[1]);
+    weights[i] = offs[i].weight;
+    weights[i + 1] = offs[i + 1].weight;
+  }
+#endif
+  for (; i < unit_.size(); ++i) {
     dirs[i] = (d + smallTan(offs[i].along_vertical) * v + smallTan(offs[i].along_horizontal) * h).normalized();
     weights[i] = offs[i].weight;
   }
