@@ -7,6 +7,10 @@
 #include <cmath>
 #include <string>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/text_limits.hpp"
 #include "scene/internal.hpp"
@@ -92,6 +96,40 @@ inline void deactivateLane(RTCRay16& r, size_t k) {
   r.flags[k] = 0;
 }
 
+/// The unit directions of rays[0, n) into the packet's dir_x/y/z lanes and their squared lengths
+/// into n2 (lanes from n on: (0, 0, 1)), as traceableDirection computes them: four lanes at a time
+/// with SSE (the same operations in the same order: Eigen sums a Vector3f's squares as x^2 + (y^2 +
+/// z^2)). Lanes whose n2 is not positive and finite hold garbage; the caller deactivates them.
+inline void packDirections(const Ray* rays, size_t n, RTCRay16& r, float* n2) {
+#if defined(__SSE2__)
+  for (size_t k0 = 0; k0 < kPacket; k0 += 4) {
+    alignas(16) float x[4], y[4], z[4];
+    for (size_t l = 0; l < 4; ++l) {
+      const bool real = k0 + l < n;
+      x[l] = real ? rays[k0 + l].direction.x() : 0.0f;
+      y[l] = real ? rays[k0 + l].direction.y() : 0.0f;
+      z[l] = real ? rays[k0 + l].direction.z() : 1.0f;
+    }
+    const __m128 X = _mm_load_ps(x), Y = _mm_load_ps(y), Z = _mm_load_ps(z);
+    const __m128 N2 = _mm_add_ps(_mm_mul_ps(X, X), _mm_add_ps(_mm_mul_ps(Y, Y), _mm_mul_ps(Z, Z)));
+    const __m128 S = _mm_sqrt_ps(N2);
+    _mm_store_ps(&r.dir_x[k0], _mm_div_ps(X, S));
+    _mm_store_ps(&r.dir_y[k0], _mm_div_ps(Y, S));
+    _mm_store_ps(&r.dir_z[k0], _mm_div_ps(Z, S));
+    _mm_storeu_ps(n2 + k0, N2);
+  }
+#else
+  for (size_t k = 0; k < kPacket; ++k) {
+    const Eigen::Vector3f d = k < n ? rays[k].direction : Eigen::Vector3f::UnitZ();
+    n2[k] = d.squaredNorm();
+    const Eigen::Vector3f u = d / std::sqrt(n2[k]);
+    r.dir_x[k] = u.x();
+    r.dir_y[k] = u.y();
+    r.dir_z[k] = u.z();
+  }
+#endif
+}
+
 inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
                       float ngy, float ngz, float u, float v, unsigned prim, Hit* h) {
   h->hit = true;
@@ -164,13 +202,16 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
   size_t i = 0;
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[kPacket];
-  Eigen::Vector3f dirs[kPacket];
+  float n2[kPacket];
   while (i + kMinPacket <= count) {
     const size_t n = std::min(kPacket, count - i);
+    packDirections(rays + i, n, rh.ray, n2);
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
-      if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
+      // traceableDirection's tests, on the squared length packDirections computed.
+      if (k >= n || !(n2[k] > 0.0f) || !std::isfinite(n2[k]) || !rays[i + k].origin.allFinite() ||
+          !(rays[i + k].tnear >= 0.0f) || !(rays[i + k].tnear <= rays[i + k].tfar)) {
         deactivateLane(rh.ray, k);
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         continue;
@@ -180,9 +221,6 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
       rh.ray.org_x[k] = r.origin.x();
       rh.ray.org_y[k] = r.origin.y();
       rh.ray.org_z[k] = r.origin.z();
-      rh.ray.dir_x[k] = dirs[k].x();
-      rh.ray.dir_y[k] = dirs[k].y();
-      rh.ray.dir_z[k] = dirs[k].z();
       rh.ray.tnear[k] = r.tnear;
       rh.ray.tfar[k] = r.tfar;
       rh.ray.time[k] = 0.0f;
@@ -195,7 +233,7 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     rtcIntersect16(valid, impl_->scene, &ctx, &rh);
     for (size_t k = 0; k < n; ++k) {
       if (valid[k] == 0 || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-      finishHit(d, dirs[k], rh.ray.tfar[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], rh.hit.u[k],
+      finishHit(d, Eigen::Vector3f(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]), rh.ray.tfar[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], rh.hit.u[k],
                 rh.hit.v[k], rh.hit.primID[k], &hits[i + k]);
     }
     i += n;
