@@ -7,10 +7,6 @@
 #include <cmath>
 #include <string>
 
-#if defined(__SSE2__)
-#include <xmmintrin.h>
-#endif
-
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/text_limits.hpp"
 #include "scene/internal.hpp"
@@ -96,87 +92,15 @@ inline void deactivateLane(RTCRay16& r, size_t k) {
   r.flags[k] = 0;
 }
 
-/// The unit directions of rays[0, n) into the packet's dir_x/y/z lanes and their squared lengths
-/// into n2 (lanes from n on: (0, 0, 1)), as traceableDirection computes them: four lanes at a time
-/// with SSE (the same operations in the same order: Eigen sums a Vector3f's squares as x^2 + (y^2 +
-/// z^2)). Lanes whose n2 is not positive and finite hold garbage; the caller deactivates them.
-inline void packDirections(const Ray* rays, size_t n, RTCRay16& r, float* n2) {
-#if defined(__SSE2__)
-  for (size_t k0 = 0; k0 < kPacket; k0 += 4) {
-    alignas(16) float x[4], y[4], z[4];
-    for (size_t l = 0; l < 4; ++l) {
-      const bool real = k0 + l < n;
-      x[l] = real ? rays[k0 + l].direction.x() : 0.0f;
-      y[l] = real ? rays[k0 + l].direction.y() : 0.0f;
-      z[l] = real ? rays[k0 + l].direction.z() : 1.0f;
-    }
-    const __m128 X = _mm_load_ps(x), Y = _mm_load_ps(y), Z = _mm_load_ps(z);
-    const __m128 N2 = _mm_add_ps(_mm_mul_ps(X, X), _mm_add_ps(_mm_mul_ps(Y, Y), _mm_mul_ps(Z, Z)));
-    const __m128 S = _mm_sqrt_ps(N2);
-    _mm_store_ps(&r.dir_x[k0], _mm_div_ps(X, S));
-    _mm_store_ps(&r.dir_y[k0], _mm_div_ps(Y, S));
-    _mm_store_ps(&r.dir_z[k0], _mm_div_ps(Z, S));
-    _mm_storeu_ps(n2 + k0, N2);
-  }
-#else
-  for (size_t k = 0; k < kPacket; ++k) {
-    const Eigen::Vector3f d = k < n ? rays[k].direction : Eigen::Vector3f::UnitZ();
-    n2[k] = d.squaredNorm();
-    const Eigen::Vector3f u = d / std::sqrt(n2[k]);
-    r.dir_x[k] = u.x();
-    r.dir_y[k] = u.y();
-    r.dir_z[k] = u.z();
-  }
-#endif
-}
-
-/// The unit geometric normal facing the ray (-dir for a degenerate one).
-inline Eigen::Vector3f facingNormal(const Eigen::Vector3f& dir, float ngx, float ngy, float ngz) {
+inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
+                      float ngy, float ngz, float u, float v, unsigned prim, Hit* h) {
+  h->hit = true;
+  h->distance = tfar;
   Eigen::Vector3f n(ngx, ngy, ngz);
   const float len = n.norm();
   n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(-dir);
   if (n.dot(dir) > 0.0f) n = -n;
-  return n;
-}
-
-/// facingNormal of the packet's 16 lanes into nx/ny/nz: four lanes at a time with SSE, the same
-/// operations in the same order (Eigen sums a Vector3f's products as x + (y + z)).
-inline void facingNormals(const RTCRayHit16& rh, float* nx, float* ny, float* nz) {
-#if defined(__SSE2__)
-  const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
-  for (size_t k0 = 0; k0 < kPacket; k0 += 4) {
-    const __m128 X = _mm_load_ps(&rh.hit.Ng_x[k0]), Y = _mm_load_ps(&rh.hit.Ng_y[k0]);
-    const __m128 Z = _mm_load_ps(&rh.hit.Ng_z[k0]);
-    const __m128 DX = _mm_load_ps(&rh.ray.dir_x[k0]), DY = _mm_load_ps(&rh.ray.dir_y[k0]);
-    const __m128 DZ = _mm_load_ps(&rh.ray.dir_z[k0]);
-    const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(X, X), _mm_add_ps(_mm_mul_ps(Y, Y), _mm_mul_ps(Z, Z))));
-    const __m128 pos = _mm_cmpgt_ps(len, zero);
-    const auto pick = [&](__m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(pos, a), _mm_andnot_ps(pos, b)); };
-    __m128 NX = pick(_mm_div_ps(X, len), _mm_xor_ps(DX, sign));
-    __m128 NY = pick(_mm_div_ps(Y, len), _mm_xor_ps(DY, sign));
-    __m128 NZ = pick(_mm_div_ps(Z, len), _mm_xor_ps(DZ, sign));
-    const __m128 dot = _mm_add_ps(_mm_mul_ps(NX, DX), _mm_add_ps(_mm_mul_ps(NY, DY), _mm_mul_ps(NZ, DZ)));
-    const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(dot, zero), sign);
-    _mm_storeu_ps(nx + k0, _mm_xor_ps(NX, flip));
-    _mm_storeu_ps(ny + k0, _mm_xor_ps(NY, flip));
-    _mm_storeu_ps(nz + k0, _mm_xor_ps(NZ, flip));
-  }
-#else
-  for (size_t k = 0; k < kPacket; ++k) {
-    const Eigen::Vector3f dir(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-    const Eigen::Vector3f n = facingNormal(dir, rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
-    nx[k] = n.x();
-    ny[k] = n.y();
-    nz[k] = n.z();
-  }
-#endif
-}
-
-inline void finishHit(const detail::SceneData& d, float tfar, const Eigen::Vector3f& normal, float u, float v,
-                      unsigned prim, Hit* h) {
-  h->hit = true;
-  h->distance = tfar;
-  h->normal = normal;
+  h->normal = n;
   const unsigned* t = &d.indices[3 * static_cast<size_t>(prim)];
   h->uv = (1.0f - u - v) * d.uvs[t[0]] + u * d.uvs[t[1]] + v * d.uvs[t[2]];
   h->object_id = d.tri_object[prim];
@@ -238,18 +162,15 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   size_t i = 0;
-  alignas(64) RTCRayHit16 rh{};  // zeroed once: facingNormals reads the lanes Embree did not hit
+  alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[kPacket];
-  float n2[kPacket], nx[kPacket], ny[kPacket], nz[kPacket];
+  Eigen::Vector3f dirs[kPacket];
   while (i + kMinPacket <= count) {
     const size_t n = std::min(kPacket, count - i);
-    packDirections(rays + i, n, rh.ray, n2);
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
-      // traceableDirection's tests, on the squared length packDirections computed.
-      if (k >= n || !(n2[k] > 0.0f) || !std::isfinite(n2[k]) || !rays[i + k].origin.allFinite() ||
-          !(rays[i + k].tnear >= 0.0f) || !(rays[i + k].tnear <= rays[i + k].tfar)) {
+      if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
         deactivateLane(rh.ray, k);
         rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
         continue;
@@ -259,6 +180,9 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
       rh.ray.org_x[k] = r.origin.x();
       rh.ray.org_y[k] = r.origin.y();
       rh.ray.org_z[k] = r.origin.z();
+      rh.ray.dir_x[k] = dirs[k].x();
+      rh.ray.dir_y[k] = dirs[k].y();
+      rh.ray.dir_z[k] = dirs[k].z();
       rh.ray.tnear[k] = r.tnear;
       rh.ray.tfar[k] = r.tfar;
       rh.ray.time[k] = 0.0f;
@@ -269,11 +193,10 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
     rtcIntersect16(valid, impl_->scene, &ctx, &rh);
-    facingNormals(rh, nx, ny, nz);
     for (size_t k = 0; k < n; ++k) {
       if (valid[k] == 0 || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-      finishHit(d, rh.ray.tfar[k], Eigen::Vector3f(nx[k], ny[k], nz[k]), rh.hit.u[k], rh.hit.v[k], rh.hit.primID[k],
-                &hits[i + k]);
+      finishHit(d, dirs[k], rh.ray.tfar[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], rh.hit.u[k],
+                rh.hit.v[k], rh.hit.primID[k], &hits[i + k]);
     }
     i += n;
   }
@@ -298,8 +221,8 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     r1.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &ctx, &r1);
     if (r1.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-    finishHit(d, r1.ray.tfar, facingNormal(dir, r1.hit.Ng_x, r1.hit.Ng_y, r1.hit.Ng_z), r1.hit.u, r1.hit.v,
-              r1.hit.primID, &hits[i]);
+    finishHit(d, dir, r1.ray.tfar, r1.hit.Ng_x, r1.hit.Ng_y, r1.hit.Ng_z, r1.hit.u, r1.hit.v, r1.hit.primID,
+              &hits[i]);
   }
 }
 
