@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "mfcalib/sim/beam.hpp"
@@ -32,6 +33,9 @@ struct LidarContext {
   double sigma_v = 0.0, sigma_h = 0.0;  // footprint 1-sigma angles (radians)
   double straddle_range_m = 0.0;        // a sub-ray hit farther off the central hit's plane: it straddles an edge
   float tfar = 0.0f;
+  /// tan of the probes' offsets along the vertical and horizontal axes (the same for every pulse:
+  /// the probes sit at fixed angles on the clip ellipse), set when refinement is on.
+  double probe_tan_v[kProbes] = {}, probe_tan_h[kProbes] = {};
   /// A ray from the LiDAR along LiDAR-frame direction d.
   Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
 };
@@ -70,6 +74,8 @@ struct LidarScratch {
   std::vector<Hit> edge_hits;
   std::vector<Eigen::Vector3d> edge_dirs;
   std::vector<double> edge_weights;
+  std::vector<float> rho;             // one pulse's reflectivities, per sub-ray
+  std::unique_ptr<bool[]> retro;      // and whether each is retroreflective
   std::vector<SubRayReturn> returns;
   std::vector<Echo> echoes;
   std::vector<int> selected;
