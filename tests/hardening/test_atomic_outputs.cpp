@@ -2,8 +2,10 @@
 // or an atomic exchange): `mfcalib simulate` and `mfcalib calibrate` killed with SIGKILL at several
 // moments, into a fresh folder and into one holding an earlier output, leave a folder that the
 // readers either accept as one consistent output (all of the old run or all of the new) or that is
-// absent, which the readers refuse by name. Then a run that completes removes what the killed ones
-// left beside it.
+// absent, which the readers refuse by name. `calibrate` writes its result before its pictures, in
+// two whole-folder steps: killed between them it leaves the new result without pictures (what
+// --no-pictures writes), never some of the pictures. Then a run that completes removes what the
+// killed ones left beside it.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -11,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -100,6 +103,16 @@ std::vector<Moment> moments(const std::string& first_file, const std::string& la
              const ino_t now = inode(out);
              return now != 0 && now != start.folder;
            }}};
+}
+
+/// The moment a writer in two steps (calibrate: the result, then the pictures) is between them: the
+/// folder swapped in and the next temporary folder filling beside it.
+Moment secondStepMoment() {
+  return {"folder swapped in, second being written", [](const fs::path& out, const Start& start) {
+            const ino_t now = inode(out);
+            const fs::path p = partialBeside(out);
+            return now != 0 && now != start.folder && !p.empty() && !fs::is_empty(p);
+          }};
 }
 
 /// Starts mfcalib with `args`; kills it with SIGKILL when `moment` is reached (or, for the first
@@ -200,14 +213,17 @@ SimRun referenceSimulation(const fs::path& work, const std::string& time_s, int 
 
 // ---- calibrate ----------------------------------------------------------------------------------
 
-std::vector<std::string> calibrateArgs(const fs::path& capture, const fs::path& out, const fs::path* config) {
+std::vector<std::string> calibrateArgs(const fs::path& capture, const fs::path& out, const fs::path* config,
+                                       bool pictures = true) {
   std::vector<std::string> a = {"calibrate", capture.string(), "-o", out.string(), "--perturb-deg", "5",
                                 "--perturb-cm", "10", "--seed", "1", "-q"};
   if (config) a.insert(a.end(), {"--config", config->string()});
+  if (!pictures) a.push_back("--no-pictures");
   return a;
 }
 
 // A result folder must be one run's: result.json, and the extrinsic exactly when it converged.
+// file_sets: the earlier run's files, the new run's, the new run's result without its pictures.
 void expectWholeResult(const fs::path& out, const std::vector<std::set<std::string>>& file_sets, const std::string& when) {
   SCOPED_TRACE(when);
   if (!fs::exists(out)) {
@@ -222,10 +238,13 @@ void expectWholeResult(const fs::path& out, const std::vector<std::set<std::stri
   }
   try {
     const auto files = fileNames(out);
-    EXPECT_TRUE(files == file_sets[0] || files == file_sets[1]) << "the files of two runs";
+    EXPECT_TRUE(std::find(file_sets.begin(), file_sets.end(), files) != file_sets.end()) << "the files of two runs";
     const nlohmann::json j = nlohmann::json::parse(readText(out / "result.json"));
     const bool converged = j.at("converged").get<bool>();
-    std::printf("  found: a result, %s\n", converged ? "converged (the earlier run)" : "not converged (the new run)");
+    const bool bare = files == file_sets[2];
+    std::printf("  found: a result, %s%s\n", converged ? "converged (the earlier run)" : "not converged (the new run)",
+                bare ? ", without pictures" : "");
+    if (bare) EXPECT_FALSE(converged) << "the new run's files with the earlier run's result";
     EXPECT_EQ(fs::exists(out / "extrinsic.yaml"), converged);
     EXPECT_EQ(fs::exists(out / "extrinsic_exports.txt"), converged);
     if (converged) {
@@ -282,11 +301,17 @@ TEST(AtomicOutputs, CalibrateKilledAtAnyMomentLeavesOneWholeResultOrNone) {
   const fs::path ref_old = work / "reference_old", ref_new = work / "reference_new";
   ASSERT_EQ(test::runMfcalib(calibrateArgs(capture, ref_old, nullptr), work / "ref_old").code, 0);
   ASSERT_EQ(test::runMfcalib(calibrateArgs(capture, ref_new, &config), work / "ref_new").code, 3);
-  const std::vector<std::set<std::string>> sets = {fileNames(ref_old), fileNames(ref_new)};
+  const fs::path ref_bare = work / "reference_new_without_pictures";
+  ASSERT_EQ(test::runMfcalib(calibrateArgs(capture, ref_bare, &config, false), work / "ref_bare").code, 3);
+  const std::vector<std::set<std::string>> sets = {fileNames(ref_old), fileNames(ref_new), fileNames(ref_bare)};
   ASSERT_TRUE(sets[0].count("extrinsic.yaml"));
-  int landed = 0;
+  ASSERT_TRUE(sets[1].count("overlay_edges_final.png"));
+  ASSERT_FALSE(sets[2].count("overlay_edges_final.png"));
+  int landed = 0, between = 0;
+  std::vector<Moment> at = moments("result.json", "overlay_edges_final.png");
+  at.push_back(secondStepMoment());
   for (const bool existing : {false, true}) {
-    for (const Moment& m : moments("result.json", "overlay_edges_final.png")) {
+    for (const Moment& m : at) {
       const fs::path out = work / (existing ? "existing" : "fresh");
       fs::remove_all(out);
       if (existing) fs::copy(ref_old, out, fs::copy_options::recursive);
@@ -294,12 +319,14 @@ TEST(AtomicOutputs, CalibrateKilledAtAnyMomentLeavesOneWholeResultOrNone) {
                                ", killed: " + m.name;
       const bool hit = runAndKill(calibrateArgs(capture, out, &config), out, m, 300, work / "kill.log");
       landed += hit;
+      between += hit && m.name == at.back().name && fileNames(out) == sets[2];
       std::printf("KILL calibrate %-26s %-26s %s\n", existing ? "into an earlier result" : "into a fresh folder",
                   m.name.c_str(), hit ? "killed" : "had finished");
       expectWholeResult(out, sets, when);
     }
   }
   EXPECT_GE(landed, 5) << "most kills must land before the process ends, or the test proved little";
+  EXPECT_GE(between, 1) << "no kill landed between the result and its pictures";
   const fs::path out = work / "existing";
   ASSERT_EQ(test::runMfcalib(calibrateArgs(capture, out, &config), work / "final").code, 3);
   expectWholeResult(out, sets, "after a complete run");

@@ -1,6 +1,7 @@
 // mfcalib calibrate: CAPTURE... -> extrinsic. Thin: flags -> PipelineOptions -> runPipeline() -> files.
 // Exit codes: 0 converged, 3 ran but not converged (result.json says why; no extrinsic is written),
 // 1 bad input, 2 bad command line.
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <iomanip>
@@ -109,29 +110,39 @@ mfcalib::Isometry3d startPose(const CalibrateFlags& f, const mfcalib::Capture& f
   return applyPerturbation(*base, makePerturbation(f.perturb_deg, f.perturb_cm / 100.0, f.seed));
 }
 
-/// The output folder, written whole (core/atomic_file.hpp): killed at any moment, it holds the
-/// previous result or this one, never this result.json beside the last run's extrinsic. The
-/// paths returned are the final ones.
-mfcalib::calib::WrittenOutputs writeOutputs(const CalibrateFlags& f, const mfcalib::calib::PipelineRun& run,
-                                            const std::vector<mfcalib::Capture>& captures, const mfcalib::Isometry3d& T0) {
-  using namespace mfcalib;
-  namespace fs = std::filesystem;
-  const fs::path out(f.output);
-  const calib::CalibrationResult& r = run.result;
-  calib::WrittenOutputs written;
-  writeFolderAtomic(out, "result.json", [&](const fs::path& tmp) {
-    written = calib::writeCalibrationOutputs(tmp, r);
-    if (f.no_pictures) return;
-    for (std::size_t i = 0; i < run.views.size(); ++i) {
-      const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
-      calib::writePictures(tmp, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
-                           r.T_camera_lidar);
-    }
+/// The result files (result.json, and the extrinsic files when converged), written as a whole
+/// folder (core/atomic_file.hpp): killed at any moment, `-o` holds the previous output or this
+/// result, never this result.json beside the last run's extrinsic or pictures. Returns the paths
+/// as named by `out`; `*final_dir` is the folder with symbolic links resolved.
+mfcalib::calib::WrittenOutputs writeResult(const std::filesystem::path& out, const mfcalib::calib::CalibrationResult& r,
+                                           std::filesystem::path* final_dir) {
+  mfcalib::calib::WrittenOutputs written;
+  *final_dir = mfcalib::writeFolderAtomic(out, "result.json", [&](const std::filesystem::path& tmp) {
+    written = mfcalib::calib::writeCalibrationOutputs(tmp, r);
   });
   written.result_json = out / written.result_json.filename();
   if (written.extrinsic) written.extrinsic = out / written.extrinsic->filename();
   if (written.exports) written.exports = out / written.exports->filename();
   return written;
+}
+
+/// The pictures, after the result: a second whole-folder write holds copies of the result files
+/// and the pictures, and takes the place of the result-only folder in one step. So `-o` passes from
+/// the previous output to this result without pictures (what --no-pictures writes) to this result
+/// with all its pictures, and a run killed while drawing leaves the middle state, never a part of
+/// the pictures or another run's.
+void addPictures(const std::filesystem::path& result_dir, const mfcalib::calib::PipelineRun& run,
+                 const std::vector<mfcalib::Capture>& captures, const mfcalib::Isometry3d& T0) {
+  namespace fs = std::filesystem;
+  mfcalib::writeFolderAtomic(result_dir, "result.json", [&](const fs::path& tmp) {
+    for (const fs::directory_entry& e : fs::directory_iterator(result_dir))
+      if (e.is_regular_file()) fs::copy_file(e.path(), tmp / e.path().filename());
+    for (std::size_t i = 0; i < run.views.size(); ++i) {
+      const std::string prefix = run.views.size() > 1 ? "capture" + std::to_string(i) + "_" : "";
+      mfcalib::calib::writePictures(tmp, prefix, run.images[i], run.views[i], run.diagnostics[i], &captures[i].cloud, T0,
+                                    run.result.T_camera_lidar);
+    }
+  });
 }
 
 /// The verdict, the pose and its uncertainty, as the user reads them.
@@ -206,8 +217,18 @@ int runCalibrate(const CalibrateFlags& f, const mfcalib::cli::CommonFlags& commo
   const calib::PipelineRun run = calib::runPipeline(captures, T0, options, calib::progressLines(say));
   const calib::CalibrationResult& r = run.result;
   for (const auto& w : r.warnings) std::cerr << "mfcalib: warning: " << w << "\n";
-  const calib::WrittenOutputs written = writeOutputs(f, run, captures, T0);
+  // The result is written and reported before the pictures are drawn (addPictures).
+  std::filesystem::path result_dir;
+  const calib::WrittenOutputs written = writeResult(f.output, r, &result_dir);
   (r.converged ? std::cout : std::cerr) << verdictText(r) << writtenText(written, r.total_seconds) << std::flush;
+  if (!f.no_pictures) {
+    const auto t = std::chrono::steady_clock::now();
+    addPictures(result_dir, run, captures, T0);
+    std::ostringstream s;
+    s << "pictures written in " << std::fixed << std::setprecision(2)
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count() << " s";
+    say(s.str());
+  }
   return static_cast<int>(r.converged ? ExitCode::kOk : ExitCode::kNotConverged);
 }
 

@@ -7,11 +7,13 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_group.h>
 
 #include <array>
 #include <functional>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/image_io.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
 
 namespace mfcalib::calib {
@@ -154,19 +156,29 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
                                                  const Image8& image, const CalibrationView& view,
                                                  const ViewDiagnostics& diag, const PointCloud* cloud,
                                                  const Isometry3d& T_initial, const Isometry3d& T_final) {
+  // The files are independent: drawn and written concurrently (most of their time is zlib and the
+  // cloud's projection). zlib at level 1: files about 5 % larger than at the default, written
+  // several times faster; they are pictures for a person, not data.
+  constexpr int kPngLevel = 1;
   std::vector<std::filesystem::path> written;
-  auto put = [&](const std::string& name, const Image8& im) {
-    written.push_back(dir / (prefix + name));
-    writeImage8(written.back(), im);
-  };
-  put("overlay_edges_initial.png", drawEdgeOverlay(image, diag.points, view.camera, T_initial));
-  put("overlay_edges_final.png", drawEdgeOverlay(image, diag.points, view.camera, T_final));
-  if (cloud) {
-    put("overlay_depth_initial.png", drawDepthOverlay(image, *cloud, view.camera, T_initial));
-    put("overlay_depth_final.png", drawDepthOverlay(image, *cloud, view.camera, T_final));
+  for (const char* name : {"overlay_edges_initial.png", "overlay_edges_final.png", "overlay_depth_initial.png",
+                           "overlay_depth_final.png", "matches.png", "lidar_edges.pcd", "colored_cloud.ply"}) {
+    const std::string n = name;
+    if (!cloud && (n.rfind("overlay_depth", 0) == 0 || n == "colored_cloud.ply")) continue;
+    written.push_back(dir / (prefix + n));
   }
-  put("matches.png", drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final));
-  {
+  auto path = [&](const char* name) { return dir / (prefix + name); };
+  tbb::task_group tasks;
+  tasks.run([&] { writeImage8(path("overlay_edges_initial.png"), drawEdgeOverlay(image, diag.points, view.camera, T_initial), kPngLevel); });
+  tasks.run([&] { writeImage8(path("overlay_edges_final.png"), drawEdgeOverlay(image, diag.points, view.camera, T_final), kPngLevel); });
+  if (cloud) {
+    tasks.run([&] { writeImage8(path("overlay_depth_initial.png"), drawDepthOverlay(image, *cloud, view.camera, T_initial), kPngLevel); });
+    tasks.run([&] { writeImage8(path("overlay_depth_final.png"), drawDepthOverlay(image, *cloud, view.camera, T_final), kPngLevel); });
+  }
+  tasks.run([&] {
+    writeImage8(path("matches.png"), drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final), kPngLevel);
+  });
+  tasks.run([&] {
     // The LiDAR edge points as matched (bias-corrected, LiDAR frame), for checks outside the
     // calibrator: projected with any extrinsic, they can be compared with the image (docs/real-data.md).
     PointCloud edges;
@@ -178,29 +190,30 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
       type.values.push_back(static_cast<double>(static_cast<int>(p.type)));
     }
     edges.fields.push_back(std::move(type));
-    written.push_back(dir / (prefix + "lidar_edges.pcd"));
-    writePcd(written.back(), edges, PcdEncoding::kAscii);
-  }
+    writePcd(path("lidar_edges.pcd"), edges, PcdEncoding::kAscii);
+  });
   if (cloud) {
-    // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
-    const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
-    std::vector<std::uint8_t> in_view(cloud->size(), 0);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
-        in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
-      }
+    tasks.run([&] {
+      // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
+      const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
+      std::vector<std::uint8_t> in_view(cloud->size(), 0);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
+          in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
+        }
+      });
+      std::vector<std::size_t> seen;
+      std::vector<std::array<std::uint8_t, 3>> seen_rgb;
+      for (std::size_t i = 0; i < cloud->size(); ++i)
+        if (in_view[i]) {
+          seen.push_back(i);
+          seen_rgb.push_back(colours[i]);
+        }
+      writePly(path("colored_cloud.ply"), cloud->select(seen), seen_rgb);
     });
-    std::vector<std::size_t> seen;
-    std::vector<std::array<std::uint8_t, 3>> seen_rgb;
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      if (in_view[i]) {
-        seen.push_back(i);
-        seen_rgb.push_back(colours[i]);
-      }
-    written.push_back(dir / (prefix + "colored_cloud.ply"));
-    writePly(written.back(), cloud->select(seen), seen_rgb);
   }
+  tasks.wait();
   return written;
 }
 

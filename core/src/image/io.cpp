@@ -95,12 +95,13 @@ void verifyWritten(const fs::path& file, const fs::path& tmp, int width, int hei
 }
 
 void writeWithOiio(const fs::path& file, int width, int height, int channels, OIIO::TypeDesc type,
-                   const void* data) {
+                   const void* data, int png_compression_level = -1) {
   writeFileAtomic(file, [&](const fs::path& tmp) {
     // By file name: OIIO looks the writer up by extension without the dot (".png" is not found).
     auto out = OIIO::ImageOutput::create(file.filename().string());
     if (!out) throw Error(file, "no image writer for extension '" + file.extension().string() + "'");
     OIIO::ImageSpec spec(width, height, channels, type);
+    if (png_compression_level >= 0) spec.attribute("png:compressionLevel", png_compression_level);
     if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close())
       throw Error(file, "cannot write image (" + firstLine(out->geterror()) + ")");
     out.reset();
@@ -154,10 +155,12 @@ ImageF readImageF(const fs::path& file) {
   return withFileErrors(file, [&] { return readAsF(file); });
 }
 
-void writeImage8(const fs::path& file, const Image8& image) {
+void writeImage8(const fs::path& file, const Image8& image, int png_compression_level) {
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
     throw Error(file, "image buffer size does not match its dimensions");
-  writeWithOiio(file, image.width, image.height, image.channels, OIIO::TypeDesc::UINT8, image.data.data());
+  if (png_compression_level > 9) throw Error(file, "PNG compression level must be at most 9");
+  writeWithOiio(file, image.width, image.height, image.channels, OIIO::TypeDesc::UINT8, image.data.data(),
+                png_compression_level);
 }
 
 void writeImage16(const fs::path& file, int width, int height, int channels, const std::vector<std::uint16_t>& data) {

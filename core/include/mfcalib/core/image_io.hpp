@@ -40,7 +40,9 @@ Image8 readImage8(const std::filesystem::path& file);
 ImageF readImageF(const std::filesystem::path& file);
 
 /// Writers (atomic: temporary name, then rename). The format follows the extension.
-void writeImage8(const std::filesystem::path& file, const Image8& image);
+/// `png_compression_level` 0-9 sets a PNG's zlib level (1: about 5 % larger files, written several
+/// times faster than at the writer's default); below 0 keeps the default. Other formats ignore it.
+void writeImage8(const std::filesystem::path& file, const Image8& image, int png_compression_level = -1);
 /// 16-bit PNG/TIFF from `data` (width*height*channels values).
 void writeImage16(const std::filesystem::path& file, int width, int height, int channels,
                   const std::vector<std::uint16_t>& data);
