@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <deque>
 
 #include "calib/synthetic_scan.hpp"
 #include "mfcalib/calib/lidar_edges/ground_plane.hpp"
@@ -22,7 +23,10 @@ SphericalImage image(const std::vector<Rect>& scene, double el_min, double el_ma
   s.el_min_deg = el_min;
   s.el_max_deg = el_max;
   s.step_deg = step;
-  return buildSphericalImage(test::scan(scene, s), SphericalImageOptions{}, 0.1, 0.0, 0.15, 0.01);
+  // The image reads its points from the cloud: the clouds live as long as the test.
+  static std::deque<PointCloud> clouds;
+  clouds.push_back(test::scan(scene, s));
+  return buildSphericalImage(clouds.back(), SphericalImageOptions{}, 0.1, 0.0, 0.15, 0.01);
 }
 
 }  // namespace

@@ -210,7 +210,7 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
           seen.push_back(i);
           seen_rgb.push_back(colours[i]);
         }
-      writePly(path("colored_cloud.ply"), cloud->select(seen), seen_rgb);
+      writePlyRows(path("colored_cloud.ply"), *cloud, seen, seen_rgb);
     });
   }
   tasks.wait();

@@ -119,7 +119,7 @@ std::optional<Outermost> outermostForeground(const EdgeImage& x, int p, const Ei
   const float lim = static_cast<float>(d + 0.5 * x.thr(d));
   b.proj.clear();
   for (std::uint32_t q = img.offsets[p]; q < img.offsets[p + 1]; ++q)
-    if (img.slot_range[q] <= lim) b.proj.push_back({img.slot_point[q].cast<double>().dot(out), q});
+    if (img.slot_range[q] <= lim) b.proj.push_back({img.slotPoint(q).cast<double>().dot(out), q});
   if (b.proj.empty()) return std::nullopt;
   const std::size_t m = std::min<std::size_t>(b.proj.size(), x.opt.depth.outermost_points);
   std::partial_sort(b.proj.begin(), b.proj.begin() + static_cast<std::ptrdiff_t>(m), b.proj.end(),
@@ -129,11 +129,11 @@ std::optional<Outermost> outermostForeground(const EdgeImage& x, int p, const Ei
   Eigen::Vector3d pos = Eigen::Vector3d::Zero();
   double isum = 0.0;
   for (std::size_t j = 0; j < m; ++j) {
-    pos += img.slot_point[b.proj[j].second].cast<double>();
-    isum += img.slot_intensity[b.proj[j].second];
+    pos += img.slotPoint(b.proj[j].second).cast<double>();
+    isum += img.slotIntensity(b.proj[j].second);
   }
   pos /= double(m);
-  const Eigen::Vector3d outer = img.slot_point[b.proj[0].second].cast<double>();
+  const Eigen::Vector3d outer = img.slotPoint(b.proj[0].second).cast<double>();
   return Outermost{pos, isum / double(m), outer.normalized().dot(out)};
 }
 
@@ -161,7 +161,7 @@ Beyond backgroundBeyond(const EdgeImage& x, int col, int row, const Eigen::Vecto
       for (std::uint32_t s = img.offsets[q]; s < img.offsets[q + 1]; ++s) {
         const bool fg = std::abs(img.slot_range[s] - d) <= 0.5 * x.thr(d);
         if (!fg && img.slot_range[s] <= bg_lim) continue;
-        const double a = img.slot_point[s].cast<double>().normalized().dot(out);
+        const double a = img.slotPoint(s).cast<double>().normalized().dot(out);
         if (x.opt.depth.overlap_boundary) b.side.push_back({a, fg ? 1 : -1});
         if (!fg && a > a_fg) bg.angle = std::min(bg.angle, a);
       }
@@ -216,7 +216,7 @@ ForegroundSurface foregroundSurface(const EdgeImage& x, int col, int row, const 
         b.pts.push_back(x.fg(q));
         if (q != p && !depth_mask.data[q])
           for (std::uint32_t sl = img.offsets[q]; sl < img.offsets[q + 1]; ++sl)
-            if (std::abs(img.slot_range[sl] - d) < x.thr(d)) b.fg_int.push_back(img.slot_intensity[sl]);
+            if (std::abs(img.slot_range[sl] - d) < x.thr(d)) b.fg_int.push_back(img.slotIntensity(sl));
       }
     }
   ForegroundSurface s;

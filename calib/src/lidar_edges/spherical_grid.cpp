@@ -2,10 +2,10 @@
 #include "lidar_edges/spherical_grid.hpp"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <utility>
 
 #include "mfcalib/core/error.hpp"
@@ -70,11 +70,13 @@ Rings ringsOf(const PointField* ring, const SphericalImageOptions& opt, const st
   const std::size_t n = el.size();
   Rings rings;
   if (ring) {
-    rings.id.assign(n, -1);
-    for (std::size_t i = 0; i < n; ++i) {
-      const double v = ring->values[i];
-      if (std::isfinite(v) && v >= 0 && v < 65536) rings.id[i] = static_cast<std::int32_t>(v);
-    }
+    rings.id.resize(n);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 16), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const double v = ring->values[i];
+        rings.id[i] = std::isfinite(v) && v >= 0 && v < 65536 ? static_cast<std::int32_t>(v) : -1;
+      }
+    });
   } else if (opt.grid != ImageGrid::kSpherical && opt.estimate_rings) {
     if (auto est = estimateRings(el)) {
       rings.id = std::move(*est);
@@ -92,17 +94,29 @@ struct Extent {
   std::size_t mapped = 0;  // points with a range
 };
 
+// Minima, maxima and a count: exact in any order, so the parallel reduction is deterministic.
 Extent extentOf(const Bearings& b) {
-  Extent x;
-  for (std::size_t i = 0; i < b.rho.size(); ++i) {
-    if (std::isnan(b.rho[i])) continue;
-    ++x.mapped;
-    x.az_min = std::min(x.az_min, b.az[i]);
-    x.az_max = std::max(x.az_max, b.az[i]);
-    x.el_min = std::min(x.el_min, b.el[i]);
-    x.el_max = std::max(x.el_max, b.el[i]);
-  }
-  return x;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, b.rho.size(), 1 << 16), Extent{},
+      [&](const tbb::blocked_range<std::size_t>& r, Extent x) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          if (std::isnan(b.rho[i])) continue;
+          ++x.mapped;
+          x.az_min = std::min(x.az_min, b.az[i]);
+          x.az_max = std::max(x.az_max, b.az[i]);
+          x.el_min = std::min(x.el_min, b.el[i]);
+          x.el_max = std::max(x.el_max, b.el[i]);
+        }
+        return x;
+      },
+      [](Extent a, const Extent& c) {
+        a.mapped += c.mapped;
+        a.az_min = std::min(a.az_min, c.az_min);
+        a.az_max = std::max(a.az_max, c.az_max);
+        a.el_min = std::min(a.el_min, c.el_min);
+        a.el_max = std::max(a.el_max, c.el_max);
+        return a;
+      });
 }
 
 // Step 2. The grid: an image without pixels yet (grid, size, angles, ring rows).
@@ -119,18 +133,22 @@ SphericalImage layOutGrid(const SphericalImageOptions& opt, const Bearings& b, c
     img.width = static_cast<int>(std::floor((x.az_max - x.az_min) / img.res_az)) + 1;
     img.height = static_cast<int>(std::floor((x.el_max - x.el_min) / img.res_el)) + 1;
   } else {
-    // Rows: the rings sorted by their mean elevation, highest first.
-    std::map<int, std::pair<double, std::size_t>> ring_el;  // ring -> (sum el, count)
+    // Rows: the rings sorted by their mean elevation, highest first. Summed in point order (one
+    // pass, a table indexed by ring: ids are below 65536).
+    std::vector<std::pair<double, std::size_t>> ring_el;  // ring -> (sum el, count)
     for (std::size_t i = 0; i < b.rho.size(); ++i) {
       if (std::isnan(b.rho[i])) continue;
-      auto& e = ring_el[rings.id[i]];
+      const auto r = static_cast<std::size_t>(rings.id[i]);
+      if (r >= ring_el.size()) ring_el.resize(r + 1, {0.0, 0});
+      auto& e = ring_el[r];
       e.first += b.el[i];
       ++e.second;
     }
     std::vector<std::pair<double, int>> order;
-    for (const auto& [r, e] : ring_el) order.push_back({-e.first / double(e.second), r});
+    for (std::size_t r = 0; r < ring_el.size(); ++r)
+      if (ring_el[r].second > 0) order.push_back({-ring_el[r].first / double(ring_el[r].second), static_cast<int>(r)});
     std::sort(order.begin(), order.end());
-    img.ring_row.assign(static_cast<std::size_t>(ring_el.rbegin()->first) + 1, -1);
+    img.ring_row.assign(ring_el.size(), -1);
     for (std::size_t k = 0; k < order.size(); ++k) img.ring_row[order[k].second] = static_cast<int>(k);
     img.res_az = opt.ring_azimuth_resolution_deg * d2r;
     img.res_el = 0.0;

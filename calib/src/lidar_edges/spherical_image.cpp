@@ -44,14 +44,12 @@ namespace {
 
 struct Slots {
   std::vector<std::uint32_t> offsets, indices;
-  std::vector<Eigen::Vector3f> point;
-  std::vector<float> range, intensity;
+  std::vector<float> range;
 };
 
 // Step 3b. The points grouped by pixel: a counting sort in a fixed number of chunks (parallel, yet
 // stable: indices ascend within a pixel whatever the thread count).
-Slots groupByPixel(const PointCloud& cloud, const std::vector<std::int32_t>& pix, const std::vector<float>& rho,
-                   int npix, std::size_t mapped) {
+Slots groupByPixel(const std::vector<std::int32_t>& pix, const std::vector<float>& rho, int npix, std::size_t mapped) {
   const std::size_t n = pix.size();
   constexpr std::size_t kChunks = 8;
   const std::size_t chunk = (n + kChunks - 1) / kChunks;
@@ -74,19 +72,14 @@ Slots groupByPixel(const PointCloud& cloud, const std::vector<std::int32_t>& pix
   }
   s.offsets[npix] = run;
   s.indices.resize(mapped);
-  s.point.resize(mapped);
   s.range.resize(mapped);
-  s.intensity.assign(mapped, 0.f);
-  const bool has_i = cloud.hasIntensity();
   tbb::parallel_for(std::size_t{0}, kChunks, [&](std::size_t c) {
     auto& cur = hist[c];
     for (std::size_t i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
       if (pix[i] < 0) continue;
       const std::uint32_t k = cur[static_cast<std::size_t>(pix[i])]++;
       s.indices[k] = static_cast<std::uint32_t>(i);
-      s.point[k] = cloud.points[i];
       s.range[k] = rho[i];
-      if (has_i) s.intensity[k] = cloud.intensity[i];
     }
   });
   return s;
@@ -119,7 +112,7 @@ PixelStats pixelStatistics(const SphericalImage& img, double fg_abs, double fg_r
         float mn = INFINITY;
         for (std::uint32_t k = b; k < e; ++k) {
           mn = std::min(mn, img.slot_range[k]);
-          isum += img.slot_intensity[k];
+          isum += img.slotIntensity(k);
         }
         buf.assign(img.slot_range.begin() + b, img.slot_range.begin() + e);
         st.intensity[p] = static_cast<float>(isum / double(e - b));
@@ -132,7 +125,7 @@ PixelStats pixelStatistics(const SphericalImage& img, double fg_abs, double fg_r
         std::uint32_t fc = 0;
         for (std::uint32_t k = b; k < e; ++k) {
           if (img.slot_range[k] <= lim) {
-            c += img.slot_point[k].cast<double>();
+            c += img.slotPoint(k).cast<double>();
             ++fc;
           }
         }
@@ -156,13 +149,12 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   SphericalImage img = std::move(mapped.grid);
   const int npix = img.width * img.height;
 
-  Slots slots = groupByPixel(cloud, mapped.pixel, mapped.range, npix, img.points_mapped);
+  Slots slots = groupByPixel(mapped.pixel, mapped.range, npix, img.points_mapped);
   mapped = {};  // released before the per-pixel work: a 30 s cloud has millions of points
   img.offsets = std::move(slots.offsets);
   img.indices = std::move(slots.indices);
-  img.slot_point = std::move(slots.point);
   img.slot_range = std::move(slots.range);
-  img.slot_intensity = std::move(slots.intensity);
+  img.cloud = &cloud;
 
   PixelStats stats = pixelStatistics(img, fg_abs, fg_rel);
   img.intensity = std::move(stats.intensity);

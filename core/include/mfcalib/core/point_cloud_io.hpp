@@ -52,5 +52,9 @@ void writePcd(const std::filesystem::path& file, const PointCloud& cloud,
 /// Binary little-endian PLY; `rgb` empty or one colour per point.
 void writePly(const std::filesystem::path& file, const PointCloud& cloud,
               const std::vector<std::array<std::uint8_t, 3>>& rgb = {});
+/// The same file as writePly(file, cloud.select(rows), rgb), without the copy: the rows are
+/// gathered a block at a time. `rgb` empty or one colour per row.
+void writePlyRows(const std::filesystem::path& file, const PointCloud& cloud, const std::vector<std::size_t>& rows,
+                  const std::vector<std::array<std::uint8_t, 3>>& rgb = {});
 
 }  // namespace mfcalib

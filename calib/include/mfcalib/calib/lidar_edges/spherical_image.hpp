@@ -52,11 +52,11 @@ struct SphericalImage {
   bool rings_estimated = false;            ///< ring grid from elevation bands (no ring field)
 
   std::vector<std::uint32_t> offsets;      ///< width*height + 1; pixel p owns indices[offsets[p]..offsets[p+1])
-  // Per slot (the points grouped by pixel, so that per-pixel work reads memory in order):
+  // Per slot (the points grouped by pixel). The points and intensities are read from the cloud
+  // through `indices` rather than copied: a copy would be 16 bytes of fresh memory per point.
   std::vector<std::uint32_t> indices;      ///< cloud point index, ascending within a pixel
-  std::vector<Eigen::Vector3f> slot_point; ///< the point (m)
   std::vector<float> slot_range;           ///< |point| (m)
-  std::vector<float> slot_intensity;       ///< its intensity (0 when the cloud has none)
+  const PointCloud* cloud = nullptr;       ///< the cloud the image was built from: must outlive slotPoint/slotIntensity
   std::vector<float> intensity;            ///< per pixel: mean intensity (0 if empty)
   std::vector<float> min_range;            ///< per pixel (m), 0 if empty
   std::vector<float> median_range;         ///< per pixel (m), 0 if empty
@@ -64,6 +64,8 @@ struct SphericalImage {
   std::vector<std::uint32_t> fg_count;     ///< per pixel: number of foreground points
   std::size_t points_mapped = 0, filled_pixels = 0;
 
+  const Eigen::Vector3f& slotPoint(std::uint32_t k) const { return cloud->points[indices[k]]; }  ///< m
+  float slotIntensity(std::uint32_t k) const { return cloud->hasIntensity() ? cloud->intensity[indices[k]] : 0.f; }  ///< 0 without intensity
   int pixel(int col, int row) const { return row * width + col; }
   std::uint32_t count(int p) const { return offsets[p + 1] - offsets[p]; }
   bool filled(int p) const { return offsets[p + 1] > offsets[p]; }
