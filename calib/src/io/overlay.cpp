@@ -67,6 +67,43 @@ bool projectInto(const CameraModel& cam, const Isometry3d& T, const Eigen::Vecto
 
 cv::Scalar rgb(const std::array<std::uint8_t, 3>& c) { return cv::Scalar(c[0], c[1], c[2]); }
 
+// The points in the camera's valid region, in cloud order, with their colour as colourFromImage
+// gives it (grey where they project outside the image). Counted per fixed block, then filled:
+// no per-point array of the whole cloud, the same lists for any thread count.
+void seenColours(const PointCloud& cloud, const Image8& image, const CameraModel& cam, const Isometry3d& T,
+                 std::vector<std::size_t>* seen, std::vector<std::array<std::uint8_t, 3>>* rgb) {
+  constexpr std::size_t kBlock = 1 << 16;
+  const std::size_t n = cloud.size(), blocks = (n + kBlock - 1) / kBlock;
+  auto inView = [&](std::size_t i, Eigen::Vector3d* Pc) {
+    *Pc = T * cloud.points[i].cast<double>();
+    return Pc->allFinite() && cam.inValidRegion(*Pc);
+  };
+  std::vector<std::size_t> start(blocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    Eigen::Vector3d Pc;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) start[b + 1] += inView(i, &Pc) ? 1 : 0;
+  });
+  for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
+  seen->resize(start[blocks]);
+  rgb->resize(start[blocks]);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t k = start[b];
+    Eigen::Vector3d Pc;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (!inView(i, &Pc)) continue;
+      std::array<std::uint8_t, 3> c = {90, 90, 90};
+      const Eigen::Vector2d uv = cam.project(Pc);
+      const long x = std::lround(uv.x()), y = std::lround(uv.y());
+      if (x >= 0 && y >= 0 && x < image.width && y < image.height)
+        for (int ch = 0; ch < 3; ++ch)
+          c[static_cast<std::size_t>(ch)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? ch : 0);
+      (*seen)[k] = i;
+      (*rgb)[k] = c;
+      ++k;
+    }
+  });
+}
+
 }  // namespace
 
 Image8 drawEdgeOverlay(const Image8& image, const std::vector<MatchPoint>& points, const CameraModel& cam,
@@ -195,21 +232,9 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
   if (cloud) {
     tasks.run([&] {
       // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
-      const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
-      std::vector<std::uint8_t> in_view(cloud->size(), 0);
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
-          in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
-        }
-      });
       std::vector<std::size_t> seen;
       std::vector<std::array<std::uint8_t, 3>> seen_rgb;
-      for (std::size_t i = 0; i < cloud->size(); ++i)
-        if (in_view[i]) {
-          seen.push_back(i);
-          seen_rgb.push_back(colours[i]);
-        }
+      seenColours(*cloud, image, view.camera, T_final, &seen, &seen_rgb);
       writePlyRows(path("colored_cloud.ply"), *cloud, seen, seen_rgb);
     });
   }

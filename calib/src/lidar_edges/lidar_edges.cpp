@@ -64,14 +64,9 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   // The paper's two paths (Sec. III-A), concurrently; each is itself deterministic.
   DepthContinuousResult dc;
   SphericalEdgeResult se;
-  tbb::parallel_invoke(
-      [&] {
-        if (opt.depth_continuous.enabled)
-          dc = extractDepthContinuousEdges(cloud, opt.depth_continuous, opt.min_range, opt.max_range);
-      },
-      [&] {
-        if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);
-      });
+  if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);
+  if (opt.depth_continuous.enabled)
+    dc = extractDepthContinuousEdges(cloud, opt.depth_continuous, opt.min_range, opt.max_range);
 
   res.edges.points = std::move(dc.points);
   res.edges.points.insert(res.edges.points.end(), se.points.begin(), se.points.end());
