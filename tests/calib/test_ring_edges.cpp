@@ -1,6 +1,7 @@
 // Edges along the rings of a spinning LiDAR (ring_edges.hpp) and rings estimated from elevation
 // bands (clouds without a ring field), on ray-cast scenes with known geometry.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <map>
 #include <set>
@@ -266,6 +267,40 @@ TEST(RingEdges, OptionsAreChecked) {
   o = {};
   o.sky_gap_px = o.max_gap_px;  // a run that short is a dropout
   EXPECT_THROW(o.check(), Error);
+}
+
+// The ring grid's rows follow the rings' mean elevations, not their numbers, and the edges do not
+// depend on the thread count: the same edges, bit for bit, with the ring ids renumbered and with
+// one thread or two, both paths on.
+TEST(RingEdges, SameEdgesWhateverTheRingNumbersAndTheThreadCount) {
+  const PointCloud cloud = test::scan(roadScene(), spinning());
+  PointCloud renumbered = cloud;
+  for (double& r : renumbered.fields.front().values) r = static_cast<double>((static_cast<int>(r) * 7 + 3) % 40 + 100);
+  LidarEdgeResult one, two, other;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    one = extractLidarEdges(cloud, LidarEdgeOptions{});
+  }
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+    two = extractLidarEdges(cloud, LidarEdgeOptions{});
+    other = extractLidarEdges(renumbered, LidarEdgeOptions{});
+  }
+  EXPECT_EQ(one.spherical.grid, ImageGrid::kRing);
+  EXPECT_EQ(one.spherical.height, 40);
+  ASSERT_GT(one.count(EdgeType::kDepthDiscontinuous), 20u);
+  for (const LidarEdgeResult* r : {&two, &other}) {
+    EXPECT_EQ(r->spherical.width, one.spherical.width);
+    EXPECT_EQ(r->spherical.height, one.spherical.height);
+    ASSERT_EQ(r->edges.points.size(), one.edges.points.size());
+    for (std::size_t i = 0; i < one.edges.points.size(); ++i) {
+      EXPECT_EQ(r->edges.points[i].point, one.edges.points[i].point) << i;
+      EXPECT_EQ(r->edges.points[i].direction, one.edges.points[i].direction) << i;
+      EXPECT_EQ(r->edges.points[i].type, one.edges.points[i].type) << i;
+      EXPECT_EQ(r->edges.points[i].outward, one.edges.points[i].outward) << i;
+      EXPECT_EQ(r->edges.points[i].intensity, one.edges.points[i].intensity) << i;
+    }
+  }
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 // The three LiDAR edge kinds, run as the paper's two parallel paths (lidar_edges.hpp).
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 
-#include <tbb/parallel_invoke.h>
 
 #include <chrono>
 #include <cmath>
@@ -61,7 +60,9 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   res.intensity_used = sph.intensity.enabled;
   const bool run_sph = sph.depth.enabled || sph.intensity.enabled;
 
-  // The paper's two paths (Sec. III-A), concurrently; each is itself deterministic.
+  // The paper's two paths (Sec. III-A), one after the other: each is parallel inside, and run
+  // concurrently their scratch memory would add up (about 130 MB for the spherical image and 90 MB
+  // for the voxels of a 30 s capture). Each is deterministic.
   DepthContinuousResult dc;
   SphericalEdgeResult se;
   if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);

@@ -32,7 +32,7 @@ struct LidarEdgeOptions {
   }
 };
 
-/// Wall time per stage, seconds. The two paths run concurrently, so their sum exceeds total_s.
+/// Wall time per stage, seconds (the two paths run one after the other).
 struct LidarEdgeTimings {
   double total_s = 0.0;
   double depth_continuous_s = 0.0;  ///< = voxelize + planes + lines
