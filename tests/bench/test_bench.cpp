@@ -134,6 +134,8 @@ TEST(Bench, TheCalibrationOfTheCaptureStageByStage) {
   const nlohmann::json& c = r.json["calibrations"][0];
   expectPositive(c, "points");
   expectPositive(c, "wall_seconds");
+  expectPositive(c, "to_result_seconds");
+  EXPECT_LT(c["to_result_seconds"].get<double>(), c["wall_seconds"].get<double>());  // the pictures come after
   expectPositive(c, "peak_mb");
   std::set<std::string> stages;
   double sum = 0.0;

@@ -67,6 +67,7 @@ struct CalibrateBench {
   bool converged = false;
   double rotation_error_deg = -1.0, translation_error_cm = -1.0;  ///< < 0: no ground truth
   double wall_s = 0.0, peak_mb = -1.0;
+  double to_result_s = 0.0;  ///< wall from the start of reading to result.json written (before the pictures)
   std::vector<StageFigure> stages;  ///< read, the calibrator's timings, write, pictures
 };
 

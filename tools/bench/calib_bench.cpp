@@ -76,6 +76,7 @@ CalibrateBench benchCalibrate(const std::filesystem::path& dir, const BenchOptio
   t = Clock::now();
   calib::writeCalibrationOutputs(out, r);
   b.stages.push_back({"write result", since(t), false, memory.peakMb()});
+  b.to_result_s = since(t_all);
   memory.reset();
   t = Clock::now();
   for (std::size_t i = 0; i < run.views.size(); ++i)

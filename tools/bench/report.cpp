@@ -75,6 +75,7 @@ std::string reportJson(const BenchReport& r) {
                                  {"rotation_error_deg", c.rotation_error_deg},
                                  {"translation_error_cm", c.translation_error_cm},
                                  {"wall_seconds", c.wall_s},
+                                 {"to_result_seconds", c.to_result_s},
                                  {"peak_mb", c.peak_mb},
                                  {"stages", stagesJson(c.stages)}});
   }
@@ -115,7 +116,7 @@ std::string reportTable(const BenchReport& r) {
     t += "\ncalibration of " + c.capture.string() + ": " + format("%.0f", static_cast<double>(c.points)) +
          " points, " + (c.converged ? "converged" : "not converged");
     if (c.rotation_error_deg >= 0) t += format(", %.3f deg / %.2f cm from the truth", c.rotation_error_deg, c.translation_error_cm);
-    t += format(", %.2f s wall, peak ", c.wall_s) + mb(c.peak_mb) + " MB\n";
+    t += format(", %.2f s wall (result after %.2f s), peak ", c.wall_s, c.to_result_s) + mb(c.peak_mb) + " MB\n";
     for (const StageFigure& s : c.stages) {
       char line[256];
       std::snprintf(line, sizeof line, "  %-24s %8.3f s  peak %6s MB\n", s.stage.c_str(), s.seconds, mb(s.peak_mb).c_str());
