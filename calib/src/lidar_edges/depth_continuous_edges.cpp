@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
 #include "lidar_edges/plane_pair_lines.hpp"
 
 namespace mfcalib::calib {
@@ -93,6 +94,8 @@ SubsampledPoints subsample(const PointCloud& cloud, const DepthContinuousOptions
   });
   for (std::size_t b = 0; b < nblocks; ++b) block_start[b + 1] = block_start[b] + block_kept[b];
   SubsampledPoints out;
+  reserveHugePages(out.points, block_start[nblocks]);
+  reserveHugePages(out.intensity, block_start[nblocks]);
   out.points.resize(block_start[nblocks]);
   out.intensity.assign(block_start[nblocks], 0.f);
   tbb::parallel_for(std::size_t{0}, nblocks, [&](std::size_t b) {
@@ -140,7 +143,9 @@ VoxelGrid voxelize(const std::vector<Eigen::Vector3f>& pts, double v, double mar
     mstart[b + 1] = c;
   });
   for (std::size_t b = 0; b < mblocks; ++b) mstart[b + 1] += mstart[b];
-  std::vector<Membership> memb(mstart[mblocks]);
+  std::vector<Membership> memb;
+  reserveHugePages(memb, mstart[mblocks]);
+  memb.resize(mstart[mblocks]);
   tbb::parallel_for(std::size_t{0}, mblocks, [&](std::size_t b) {
     std::size_t m = mstart[b];
     for (std::size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock); ++k)
@@ -150,6 +155,7 @@ VoxelGrid voxelize(const std::vector<Eigen::Vector3f>& pts, double v, double mar
   });
   tbb::parallel_sort(memb.begin(), memb.end());
   VoxelGrid g;
+  reserveHugePages(g.members, memb.size());
   g.members.resize(memb.size());
   for (std::size_t m = 0; m < memb.size(); ++m) {
     g.members[m] = memb[m].point;

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
 #include "lidar_edges/ring_estimate.hpp"
 
 namespace mfcalib::calib {
@@ -42,6 +43,7 @@ Bearings bearingsOf(const PointCloud& cloud, double min_range, double max_range)
   const float rmin = static_cast<float>(min_range);
   const float rmax = max_range > 0.0 ? static_cast<float>(max_range) : INFINITY;
   Bearings b;
+  for (auto* v : {&b.rho, &b.az, &b.el}) reserveHugePages(*v, n);
   b.rho.assign(n, NAN);
   b.az.resize(n);
   b.el.assign(n, NAN);
@@ -70,6 +72,7 @@ Rings ringsOf(const PointField* ring, const SphericalImageOptions& opt, const st
   const std::size_t n = el.size();
   Rings rings;
   if (ring) {
+    reserveHugePages(rings.id, n);
     rings.id.resize(n);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 16), [&](const auto& r) {
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
@@ -165,7 +168,9 @@ SphericalImage layOutGrid(const SphericalImageOptions& opt, const Bearings& b, c
 // Step 3a. The pixel of every mapped point (-1: none).
 std::vector<std::int32_t> pixelOfPoints(const SphericalImage& img, const Bearings& b, const Rings& rings) {
   const std::size_t n = b.rho.size();
-  std::vector<std::int32_t> pix(n, -1);
+  std::vector<std::int32_t> pix;
+  reserveHugePages(pix, n);
+  pix.assign(n, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       if (std::isnan(b.rho[i])) continue;

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
 #include "lidar_edges/spherical_grid.hpp"
 
 namespace mfcalib::calib {
@@ -71,6 +72,8 @@ Slots groupByPixel(const std::vector<std::int32_t>& pix, const std::vector<float
     }
   }
   s.offsets[npix] = run;
+  reserveHugePages(s.indices, mapped);
+  reserveHugePages(s.range, mapped);
   s.indices.resize(mapped);
   s.range.resize(mapped);
   tbb::parallel_for(std::size_t{0}, kChunks, [&](std::size_t c) {

@@ -11,6 +11,7 @@
 #endif
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
 #include "mfcalib/core/text_limits.hpp"
 #include "point_cloud/internal.hpp"
 
@@ -62,24 +63,6 @@ void gatherTyped(const unsigned char* src, std::size_t stride, std::size_t n, Ou
       dst[i * dst_stride] = static_cast<Out>(v);
     }
   }
-}
-
-/// Asks for transparent huge pages on a large array about to be filled. A 7.2 M point cloud with all
-/// its fields is ~800 MB of fresh memory; in 4 KB pages that is 200 000 page faults, which on the
-/// virtual machines this project runs on cost ~25 us each (5 s), in 2 MB pages 400. Only advice:
-/// where THP is off, or on other systems, nothing changes. The values are the same either way.
-template <class T>
-void adviseHugePages(std::vector<T>& v) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  const std::size_t bytes = v.capacity() * sizeof(T);
-  if (bytes < 4 * kHuge) return;
-  const auto begin = reinterpret_cast<std::uintptr_t>(v.data());
-  const std::uintptr_t first = (begin + kHuge - 1) & ~(kHuge - 1), last = (begin + bytes) & ~(kHuge - 1);
-  if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // failure is harmless
-#else
-  (void)v;
-#endif
 }
 
 }  // namespace
