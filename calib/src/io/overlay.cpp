@@ -13,6 +13,7 @@
 #include <functional>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
 #include "mfcalib/core/image_io.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
 
@@ -84,6 +85,8 @@ void seenColours(const PointCloud& cloud, const Image8& image, const CameraModel
     for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) start[b + 1] += inView(i, &Pc) ? 1 : 0;
   });
   for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
+  reserveHugePages(*seen, start[blocks]);
+  reserveHugePages(*rgb, start[blocks]);
   seen->resize(start[blocks]);
   rgb->resize(start[blocks]);
   tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
