@@ -2,9 +2,6 @@
 #include "mfcalib/calib/pipeline.hpp"
 
 #include <chrono>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 #include <cmath>
 #include <sstream>
 
@@ -76,15 +73,6 @@ void chooseBeam(const Capture& c, const std::string& name, const BeamCorrectionO
   }
 }
 
-// The edge extraction's scratch (a few hundred MB on a 30 s capture) is free but still resident
-// in the allocator's arenas, where the later stages and the pictures, allocating from other
-// threads' arenas, would not reuse it: given back, the process's peak is the live data's.
-void releaseFreedMemory() {
-#ifdef __GLIBC__
-  ::malloc_trim(0);
-#endif
-}
-
 LidarEdgeResult lidarEdgesOf(const Capture& c, const std::string& name, const LidarEdgeOptions& options,
                              std::vector<std::string>* warnings) {
   // Every enabled type is extracted whatever calibrator.use_types selects: the types share the
@@ -125,7 +113,6 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
 
   auto t = std::chrono::steady_clock::now();
   LidarEdgeResult le = lidarEdgesOf(c, name, options.lidar_edges, warnings);
-  releaseFreedMemory();
   timings->push_back({"lidar_edges", secondsSince(t)});
   for (const auto& w : le.warnings) warnings->push_back(name + ": " + w);
   v.lidar_edges = std::move(le.edges);

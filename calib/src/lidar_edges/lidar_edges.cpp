@@ -3,11 +3,28 @@
 
 
 #include <chrono>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <cmath>
 
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
+
+namespace {
+
+// A path's scratch (on a 30 s capture about 130 MB for the spherical image, 90-140 MB for the
+// voxels), once freed, stays resident in the allocator's per-thread arenas, where the next path
+// and the later stages, allocating from other arenas, do not reuse it: given back, the process's
+// peak is the live data's plus one path's scratch.
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+  ::malloc_trim(0);
+#endif
+}
+
+}  // namespace
 
 void LidarEdgeOptions::check() const {
   const char* who = "LidarEdgeOptions";
@@ -66,8 +83,10 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   DepthContinuousResult dc;
   SphericalEdgeResult se;
   if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);
+  releaseFreedMemory();
   if (opt.depth_continuous.enabled)
     dc = extractDepthContinuousEdges(cloud, opt.depth_continuous, opt.min_range, opt.max_range);
+  releaseFreedMemory();
 
   res.edges.points = std::move(dc.points);
   res.edges.points.insert(res.edges.points.end(), se.points.begin(), se.points.end());
