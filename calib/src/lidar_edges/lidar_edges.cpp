@@ -1,4 +1,4 @@
-// The three LiDAR edge kinds, run as the paper's two parallel paths (lidar_edges.hpp).
+// The three LiDAR edge kinds, from the paper's two independent paths (lidar_edges.hpp).
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 
 

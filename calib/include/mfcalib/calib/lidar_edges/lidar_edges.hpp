@@ -2,7 +2,8 @@
 // The three kinds of LiDAR edges of MFCalib (Sec. III-C), in the LiDAR frame:
 //  - depth-continuous (planes meeting: depth_continuous_edges.hpp),
 //  - depth-discontinuous and intensity-discontinuous (the spherical image: spherical_edges.hpp),
-// run as the paper's two parallel paths and merged. Each kind can be switched off for ablation.
+// found by the paper's two independent paths (run one after the other) and merged. Each kind
+// can be switched off for ablation.
 #include <array>
 #include <cstddef>
 #include <string>
