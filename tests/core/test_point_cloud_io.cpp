@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "mfcalib/core/error.hpp"
@@ -123,6 +124,33 @@ TEST_F(PointCloudIo, PlyRoundTripWithColour) {
   without_colour.fields.resize(cloud.fields.size());
   expectSameCloud(cloud, without_colour, false);
   EXPECT_THROW(writePly(path("bad.ply"), cloud, {{1, 2, 3}}), Error);  // one colour for 300 points
+}
+
+// writePlyRows writes the file writePly writes for cloud.select(rows), across several of its
+// blocks of 65,536 rows, with rows repeated and out of order, with and without colour.
+TEST_F(PointCloudIo, PlyOfSomeRowsIsThePlyOfTheirSelection) {
+  const PointCloud cloud = makeRichCloud(90000);
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < 150000; ++i) rows.push_back((i * 7919) % cloud.size());
+  std::vector<std::array<std::uint8_t, 3>> rgb;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    rgb.push_back({static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(i >> 8), static_cast<std::uint8_t>(i >> 16)});
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  for (const bool colour : {false, true}) {
+    SCOPED_TRACE(colour ? "with colour" : "without colour");
+    const std::vector<std::array<std::uint8_t, 3>> c = colour ? rgb : std::vector<std::array<std::uint8_t, 3>>{};
+    writePly(path("selected.ply"), cloud.select(rows), c);
+    writePlyRows(path("rows.ply"), cloud, rows, c);
+    const std::string a = bytes(path("selected.ply")), b = bytes(path("rows.ply"));
+    ASSERT_GT(a.size(), 150000u * 20);
+    EXPECT_TRUE(a == b) << "the files differ";
+  }
+  EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, {cloud.size()}), Error);  // a row past the end
+  EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, rows, {{1, 2, 3}}), Error);  // one colour for many rows
+  EXPECT_FALSE(fs::exists(path("bad.ply")));
 }
 
 TEST_F(PointCloudIo, HandMadeAsciiPlySkipsOtherElements) {
