@@ -7,11 +7,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <tbb/task_group.h>
 
 #include <array>
 #include <functional>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/huge_pages.hpp"
+#include "mfcalib/core/image_io.hpp"
 #include "mfcalib/core/point_cloud_io.hpp"
 
 namespace mfcalib::calib {
@@ -64,6 +67,45 @@ bool projectInto(const CameraModel& cam, const Isometry3d& T, const Eigen::Vecto
 }
 
 cv::Scalar rgb(const std::array<std::uint8_t, 3>& c) { return cv::Scalar(c[0], c[1], c[2]); }
+
+// The points in the camera's valid region, in cloud order, with their colour as colourFromImage
+// gives it (grey where they project outside the image). Counted per fixed block, then filled:
+// no per-point array of the whole cloud, the same lists for any thread count.
+void seenColours(const PointCloud& cloud, const Image8& image, const CameraModel& cam, const Isometry3d& T,
+                 std::vector<std::size_t>* seen, std::vector<std::array<std::uint8_t, 3>>* rgb) {
+  constexpr std::size_t kBlock = 1 << 16;
+  const std::size_t n = cloud.size(), blocks = (n + kBlock - 1) / kBlock;
+  auto inView = [&](std::size_t i, Eigen::Vector3d* Pc) {
+    *Pc = T * cloud.points[i].cast<double>();
+    return Pc->allFinite() && cam.inValidRegion(*Pc);
+  };
+  std::vector<std::size_t> start(blocks + 1, 0);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    Eigen::Vector3d Pc;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) start[b + 1] += inView(i, &Pc) ? 1 : 0;
+  });
+  for (std::size_t b = 0; b < blocks; ++b) start[b + 1] += start[b];
+  reserveHugePages(*seen, start[blocks]);
+  reserveHugePages(*rgb, start[blocks]);
+  seen->resize(start[blocks]);
+  rgb->resize(start[blocks]);
+  tbb::parallel_for(std::size_t{0}, blocks, [&](std::size_t b) {
+    std::size_t k = start[b];
+    Eigen::Vector3d Pc;
+    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
+      if (!inView(i, &Pc)) continue;
+      std::array<std::uint8_t, 3> c = {90, 90, 90};
+      const Eigen::Vector2d uv = cam.project(Pc);
+      const long x = std::lround(uv.x()), y = std::lround(uv.y());
+      if (x >= 0 && y >= 0 && x < image.width && y < image.height)
+        for (int ch = 0; ch < 3; ++ch)
+          c[static_cast<std::size_t>(ch)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? ch : 0);
+      (*seen)[k] = i;
+      (*rgb)[k] = c;
+      ++k;
+    }
+  });
+}
 
 }  // namespace
 
@@ -154,19 +196,29 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
                                                  const Image8& image, const CalibrationView& view,
                                                  const ViewDiagnostics& diag, const PointCloud* cloud,
                                                  const Isometry3d& T_initial, const Isometry3d& T_final) {
+  // The files are independent: drawn and written concurrently (most of their time is zlib and the
+  // cloud's projection). zlib at level 1: files about 5 % larger than at the default, written
+  // several times faster; they are pictures for a person, not data.
+  constexpr int kPngLevel = 1;
   std::vector<std::filesystem::path> written;
-  auto put = [&](const std::string& name, const Image8& im) {
-    written.push_back(dir / (prefix + name));
-    writeImage8(written.back(), im);
-  };
-  put("overlay_edges_initial.png", drawEdgeOverlay(image, diag.points, view.camera, T_initial));
-  put("overlay_edges_final.png", drawEdgeOverlay(image, diag.points, view.camera, T_final));
-  if (cloud) {
-    put("overlay_depth_initial.png", drawDepthOverlay(image, *cloud, view.camera, T_initial));
-    put("overlay_depth_final.png", drawDepthOverlay(image, *cloud, view.camera, T_final));
+  for (const char* name : {"overlay_edges_initial.png", "overlay_edges_final.png", "overlay_depth_initial.png",
+                           "overlay_depth_final.png", "matches.png", "lidar_edges.pcd", "colored_cloud.ply"}) {
+    const std::string n = name;
+    if (!cloud && (n.rfind("overlay_depth", 0) == 0 || n == "colored_cloud.ply")) continue;
+    written.push_back(dir / (prefix + n));
   }
-  put("matches.png", drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final));
-  {
+  auto path = [&](const char* name) { return dir / (prefix + name); };
+  tbb::task_group tasks;
+  tasks.run([&] { writeImage8(path("overlay_edges_initial.png"), drawEdgeOverlay(image, diag.points, view.camera, T_initial), kPngLevel); });
+  tasks.run([&] { writeImage8(path("overlay_edges_final.png"), drawEdgeOverlay(image, diag.points, view.camera, T_final), kPngLevel); });
+  if (cloud) {
+    tasks.run([&] { writeImage8(path("overlay_depth_initial.png"), drawDepthOverlay(image, *cloud, view.camera, T_initial), kPngLevel); });
+    tasks.run([&] { writeImage8(path("overlay_depth_final.png"), drawDepthOverlay(image, *cloud, view.camera, T_final), kPngLevel); });
+  }
+  tasks.run([&] {
+    writeImage8(path("matches.png"), drawMatches(view.image_edges, diag.points, diag.matches, view.camera, T_final), kPngLevel);
+  });
+  tasks.run([&] {
     // The LiDAR edge points as matched (bias-corrected, LiDAR frame), for checks outside the
     // calibrator: projected with any extrinsic, they can be compared with the image (docs/real-data.md).
     PointCloud edges;
@@ -178,29 +230,18 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
       type.values.push_back(static_cast<double>(static_cast<int>(p.type)));
     }
     edges.fields.push_back(std::move(type));
-    written.push_back(dir / (prefix + "lidar_edges.pcd"));
-    writePcd(written.back(), edges, PcdEncoding::kAscii);
-  }
+    writePcd(path("lidar_edges.pcd"), edges, PcdEncoding::kAscii);
+  });
   if (cloud) {
-    // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
-    const auto colours = colourFromImage(*cloud, image, view.camera, T_final);
-    std::vector<std::uint8_t> in_view(cloud->size(), 0);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cloud->size(), 1 << 16), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const Eigen::Vector3d Pc = T_final * cloud->points[i].cast<double>();
-        in_view[i] = Pc.allFinite() && view.camera.inValidRegion(Pc);
-      }
+    tasks.run([&] {
+      // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
+      std::vector<std::size_t> seen;
+      std::vector<std::array<std::uint8_t, 3>> seen_rgb;
+      seenColours(*cloud, image, view.camera, T_final, &seen, &seen_rgb);
+      writePlyRows(path("colored_cloud.ply"), *cloud, seen, seen_rgb);
     });
-    std::vector<std::size_t> seen;
-    std::vector<std::array<std::uint8_t, 3>> seen_rgb;
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      if (in_view[i]) {
-        seen.push_back(i);
-        seen_rgb.push_back(colours[i]);
-      }
-    written.push_back(dir / (prefix + "colored_cloud.ply"));
-    writePly(written.back(), cloud->select(seen), seen_rgb);
   }
+  tasks.wait();
   return written;
 }
 

@@ -1,14 +1,30 @@
-// The three LiDAR edge kinds, run as the paper's two parallel paths (lidar_edges.hpp).
+// The three LiDAR edge kinds, from the paper's two independent paths (lidar_edges.hpp).
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 
-#include <tbb/parallel_invoke.h>
 
 #include <chrono>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <cmath>
 
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
+
+namespace {
+
+// A path's scratch (on a 30 s capture about 130 MB for the spherical image, 90-140 MB for the
+// voxels), once freed, stays resident in the allocator's per-thread arenas, where the next path
+// and the later stages, allocating from other arenas, do not reuse it: given back, the process's
+// peak is the live data's plus one path's scratch.
+void releaseFreedMemory() {
+#ifdef __GLIBC__
+  ::malloc_trim(0);
+#endif
+}
+
+}  // namespace
 
 void LidarEdgeOptions::check() const {
   const char* who = "LidarEdgeOptions";
@@ -61,17 +77,16 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   res.intensity_used = sph.intensity.enabled;
   const bool run_sph = sph.depth.enabled || sph.intensity.enabled;
 
-  // The paper's two paths (Sec. III-A), concurrently; each is itself deterministic.
+  // The paper's two paths (Sec. III-A), one after the other: each is parallel inside, and run
+  // concurrently their scratch memory would add up (about 130 MB for the spherical image and 90 MB
+  // for the voxels of a 30 s capture). Each is deterministic.
   DepthContinuousResult dc;
   SphericalEdgeResult se;
-  tbb::parallel_invoke(
-      [&] {
-        if (opt.depth_continuous.enabled)
-          dc = extractDepthContinuousEdges(cloud, opt.depth_continuous, opt.min_range, opt.max_range);
-      },
-      [&] {
-        if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);
-      });
+  if (run_sph) se = extractSphericalEdges(cloud, sph, opt.min_range, opt.max_range);
+  releaseFreedMemory();
+  if (opt.depth_continuous.enabled)
+    dc = extractDepthContinuousEdges(cloud, opt.depth_continuous, opt.min_range, opt.max_range);
+  releaseFreedMemory();
 
   res.edges.points = std::move(dc.points);
   res.edges.points.insert(res.edges.points.end(), se.points.begin(), se.points.end());
