@@ -206,7 +206,7 @@ TEST_F(CalibrateCli, TheVerdictProfileIsChosenFromTheCaptureAndCanBeForced) {
   const nlohmann::json j = nlohmann::json::parse(readText(r.out / "result.json"));
   EXPECT_EQ(j["verdict_profile"]["profile"], "single_sweep");
   EXPECT_EQ(j["verdict_profile"]["chosen"], "from the captures");
-  EXPECT_EQ(j["options"]["verdict"]["min_match_fraction"].get<double>(), 0.2);
+  EXPECT_EQ(j["options"]["fine"]["min_matches"].get<int>(), 40);
   EXPECT_EQ(j["options"]["verdict"]["weak_sigma_translation_cm"].get<double>(), 2.0);
 
   writeTextAtomic(kWork / "strict.yaml", "verdict_profile: {choice: accumulated}\nverdict: {max_rms_residual_px: 3.5}\n");
@@ -215,6 +215,6 @@ TEST_F(CalibrateCli, TheVerdictProfileIsChosenFromTheCaptureAndCanBeForced) {
   const nlohmann::json k = nlohmann::json::parse(readText(s.out / "result.json"));
   EXPECT_EQ(k["verdict_profile"]["profile"], "accumulated");
   EXPECT_EQ(k["verdict_profile"]["chosen"], "by verdict_profile.choice");
-  EXPECT_EQ(k["options"]["verdict"]["min_match_fraction"].get<double>(), 0.6);
+  EXPECT_EQ(k["options"]["fine"]["min_matches"].get<int>(), 100);
   EXPECT_EQ(k["options"]["verdict"]["max_rms_residual_px"].get<double>(), 3.5);
 }

@@ -92,7 +92,6 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   CalibratorOptions o;
   applySingleSweepProfile(&o);
   EXPECT_EQ(o.fine.min_matches, 40u);
-  EXPECT_EQ(o.verdict.min_match_fraction, 0.2);
   EXPECT_EQ(o.verdict.weak_sigma_translation_cm, 2.0);
   EXPECT_EQ(o.choice.ambiguity_rotation_deg, 0.5);
   EXPECT_EQ(o.choice.ambiguity_translation_cm, 10.0);

@@ -127,7 +127,6 @@ VerdictProfileChoice chooseVerdictProfile(const std::vector<Capture>& captures, 
 void applySingleSweepProfile(CalibratorOptions* o) {
   const CalibratorOptions d;
   if (o->fine.min_matches == d.fine.min_matches) o->fine.min_matches = 40;
-  if (o->verdict.min_match_fraction == d.verdict.min_match_fraction) o->verdict.min_match_fraction = 0.2;
   if (o->verdict.weak_sigma_translation_cm == d.verdict.weak_sigma_translation_cm) o->verdict.weak_sigma_translation_cm = 2.0;
   if (o->choice.ambiguity_rotation_deg == d.choice.ambiguity_rotation_deg) o->choice.ambiguity_rotation_deg = 0.5;
   if (o->choice.ambiguity_translation_cm == d.choice.ambiguity_translation_cm) o->choice.ambiguity_translation_cm = 10.0;

@@ -14,11 +14,13 @@
 namespace mfcalib::calib {
 
 struct ProbeOptions {
-  /// A beam-scene start whose coarse stage left it 0.41 deg / 16.8 cm off (the forward
-  /// translation, weak) came back to that basin from probes 15 and 17 cm away and reached the
-  /// truth from 25 cm.
-  double translation_cm = 25.0;
-  double rotation_deg = 2.0;
+  /// Off by default: on the scene populations and the bundled scenes, from 5 deg / 10 cm and
+  /// 10 deg / 30 cm, no run converges with the probe that does not without it, and it made one
+  /// false accept (docs/validation.md, rules on and off). 25 cm / 2 deg is the length it was
+  /// built with (a beam-scene start left 16.8 cm off along its weak forward translation reached
+  /// the truth from a 25 cm probe).
+  double translation_cm = 0.0;
+  double rotation_deg = 0.0;
   void check() const;
   template <class V>
   void visit(V& v) {

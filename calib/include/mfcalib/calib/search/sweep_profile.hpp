@@ -7,7 +7,7 @@
 // determines the pose to about 0.5 deg / 10 cm, its forward or vertical translation more weakly
 // than the rest (docs/real-data.md). The single-sweep profile changes the verdict and the run
 // choice only, never the search:
-//   fine.min_matches 40, verdict.min_match_fraction 0.2   (few points match in a sweep)
+//   fine.min_matches 40                                   (few points match in a sweep)
 //   verdict.weak_sigma_translation_cm 2                   (a weak translation passes, with its 1-sigma printed)
 //   choice.ambiguity_rotation_deg 0.5, choice.ambiguity_translation_cm 10
 //                                                         (runs that close are the spread, not rivals)

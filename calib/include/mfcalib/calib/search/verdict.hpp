@@ -22,7 +22,12 @@ struct VerdictOptions {
   /// (the single_sweep verdict profile sets 2: search/sweep_profile.hpp).
   double weak_sigma_translation_cm = 0.0;
   double max_rms_residual_px = 3.0;
-  double min_match_fraction = 0.6;
+  /// Off by default: on the scene populations it refused correct results (vegetation: LiDAR edges of
+  /// leaves the image does not resolve, 37-39 % matched at 0.03 deg / 0.3 cm) and no false accept
+  /// anywhere measured (populations, bundled scenes from 10 deg / 30 cm, real captures) needed it:
+  /// the 1-sigma bounds, the jackknife and the ambiguity rule refuse those poses
+  /// (docs/validation.md, rules on and off).
+  double min_match_fraction = 0.0;
   double independence_cell_px = 4.0;
   /// The search around a pose near the bounds was cut off by them (its probes and other starts
   /// cross them and stop), so nothing checked that a better pose lies beyond (basin sweep: a
