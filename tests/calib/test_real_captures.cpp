@@ -96,15 +96,19 @@ TEST(RealCaptures, KittiFromAPerturbedStartIsHonest) {
 }
 
 TEST(RealCaptures, RoadBShowsWhatOneSweepDoesNotDetermine) {
-  // Started at the reference, road-b's fine-stage runs (starts, probes, global-step restarts) end at
-  // poses that match about as many edge points up to 0.21 deg and 6.9 cm (along y) away, where the
-  // Hessian claims 0.3-0.6 cm and 0.02 deg (before the edges across rings, 23 cm along y). The
-  // result must say so (equally_good_runs), not only give the Hessian's 1-sigma.
+  // Started at the reference, road-b's fine-stage runs with the probe on (starts, probes,
+  // global-step restarts) end at poses that match about as many edge points up to 0.21 deg and
+  // 6.9 cm (along y) away, where the Hessian claims 0.3-0.6 cm and 0.02 deg (before the edges
+  // across rings, 23 cm along y). The result must say so (equally_good_runs), not only give the
+  // Hessian's 1-sigma. The probe is off by default (it paid nowhere on the populations,
+  // docs/validation.md); without it the starts and restarts end within 0.6 cm of each other.
   const fs::path dir = fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/road-b";
   const fs::path data = fs::path(MFCALIB_SHARED_DIR) / "data/real";
   if (!fs::exists(data)) GTEST_SKIP() << "shared real captures not found in " << data;
   calib::PipelineOptions o;
   calib::applyConfigFile(fs::path(MFCALIB_SOURCE_DIR) / "scenes/real/config.yaml", &o);
+  o.calibrator.probe.translation_cm = 25.0;
+  o.calibrator.probe.rotation_deg = 2.0;
   const Capture c = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o));
   ASSERT_TRUE(c.ground_truth.has_value());
   const calib::CalibrationResult r = calib::runPipeline({c}, c.ground_truth->T_camera_lidar, o).result;
