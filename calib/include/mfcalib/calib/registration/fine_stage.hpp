@@ -34,14 +34,15 @@ struct FineStageOptions {
   double converge_cycle_sigma = 0.5;
   int converge_cycle_rounds = 6;
   std::size_t min_matches = 100;
-  /// The divergence bounds stop a run that wanders off; they are twice the largest guess error the
-  /// calibrator is validated from (10 deg / 30 cm), so that with verdict.search_margin_fraction the
-  /// pose the data prefers is not refused for lying as far from the guess as the guess is from the
-  /// truth (from 10 deg / 30 cm, 15 deg / 30 cm let no bundled-scene run converge, 62 of 80 with
-  /// these; docs/validation.md, convergence basin). A drift along a weak direction is the verdict's
-  /// to refuse (its 1-sigma), not these bounds'.
-  double max_jump_rotation_deg = 30.0;
-  double max_jump_translation_cm = 60.0;
+  /// The divergence bounds stop a run that wanders off. With verdict.search_margin_fraction they
+  /// also refuse the truth from a start 10 deg / 30 cm off (it lies at the bound): 30 deg / 60 cm
+  /// converged 63 of 80 such bundled-scene starts, but on a fresh evaluation population let a
+  /// single sweep's run wander to a pose 3.8 deg / 26 cm off and be accepted (a 15 deg / 30 cm
+  /// bound cut it off), so they stay here (docs/validation.md, convergence basin). A CAD guess is
+  /// rarely more than 10-20 cm off; corridor runs drifted 40-55 cm along the corridor while
+  /// reporting small 1-sigma.
+  double max_jump_rotation_deg = 15.0;
+  double max_jump_translation_cm = 30.0;
   void check() const;
   template <class V>
   void visit(V& v) {
