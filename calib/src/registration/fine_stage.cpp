@@ -142,8 +142,10 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     f.iterations = it;
     if (f.residuals.size() < o.min_matches) {
       f.failure = FailureReason::kTooFewMatches;
-      f.reason = "too few matches: " + std::to_string(f.residuals.size()) + " at " + std::to_string(max_dist) +
-                 " px (need " + std::to_string(o.min_matches) + ")";
+      std::ostringstream s;
+      s.precision(3);
+      s << "too few matches: " << f.residuals.size() << " at " << max_dist << " px (need " << o.min_matches << ")";
+      f.reason = s.str();
       return f;
     }
     t = std::chrono::steady_clock::now();
