@@ -136,6 +136,16 @@ inline CliResult runMfcalib(const std::string& args, const std::filesystem::path
   return runMfcalib(splitArgs(args), log_stem, limits);
 }
 
+/// A long run (a population's simulations and calibrations: 600 s wall, 1200 CPU-s at most), its
+/// log under `dir`, which it creates.
+inline CliResult runLongMfcalib(const std::string& args, const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  RunLimits limits;
+  limits.timeout_s = 600;
+  limits.cpu_limit_s = 1200;
+  return runMfcalib(splitArgs(args), dir / "run", limits);
+}
+
 /// Every regular file under `dir` (recursively); empty when `dir` does not exist.
 inline std::vector<std::filesystem::path> filesUnder(const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> files;

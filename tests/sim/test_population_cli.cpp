@@ -19,21 +19,10 @@ using namespace mfcalib::sim;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 using CliRun = mfcalib::test::CliResult;
 
-// The shared runner (tests/hardening/cli_run.hpp), with bounds a population run fits in.
-CliRun runCli(const std::string& args, const fs::path& dir) {
-  fs::create_directories(dir);
-  mfcalib::test::RunLimits limits;
-  limits.timeout_s = 600;
-  limits.cpu_limit_s = 1200;
-  return mfcalib::test::runMfcalib(mfcalib::test::splitArgs(args), dir / "run", limits);
-}
+// The shared runner for long runs (tests/hardening/cli_run.hpp).
+CliRun runCli(const std::string& args, const fs::path& dir) { return mfcalib::test::runLongMfcalib(args, dir); }
 
 }  // namespace
 
@@ -43,7 +32,7 @@ TEST(PopulationCli, SceneWritesTheMembersParametersAndScene) {
   const CliRun r = runCli("scene --population-seed 5 -o '" + (dir / "m.glb").string() + "'", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, m.toJson());  // stdout is the JSON alone (the file line goes to stderr)
-  const std::string glb = readAll(dir / "m.glb");
+  const std::string glb = mfcalib::readText(dir / "m.glb");
   const std::vector<std::uint8_t> expected = encodeGlb(generateMember(m));
   EXPECT_TRUE(std::vector<std::uint8_t>(glb.begin(), glb.end()) == expected);
   // The JSON back in: the same member.
@@ -73,15 +62,15 @@ TEST(PopulationCli, SimulateWritesTheMembersCapture) {
   o.lidar_models = {"spin16"};
   o.image_scale = 0.25;
   const PopulationMember m = drawMember(o, 11);
-  EXPECT_EQ(readAll(dir / "cap" / "member.json"), m.toJson());
-  const std::string glb = readAll(dir / "cap" / "scene.glb");
+  EXPECT_EQ(mfcalib::readText(dir / "cap" / "member.json"), m.toJson());
+  const std::string glb = mfcalib::readText(dir / "cap" / "scene.glb");
   const std::vector<std::uint8_t> expected = encodeGlb(generateMember(m));
   EXPECT_TRUE(std::vector<std::uint8_t>(glb.begin(), glb.end()) == expected);
   const CameraModel cam = readCameraFile(dir / "cap" / "camera.yaml").camera;
   EXPECT_EQ(cam.width, m.scene.rig.image_width);
   EXPECT_NEAR(cam.fx, m.focal_px, 1e-9 * m.focal_px);
   EXPECT_EQ(distortionModelName(cam.model), m.distortion);
-  EXPECT_NE(readAll(dir / "cap" / "capture.yaml").find("spin16"), std::string::npos);
+  EXPECT_NE(mfcalib::readText(dir / "cap" / "capture.yaml").find("spin16"), std::string::npos);
   const CliRun bad = runCli("simulate --population-seed 11 --lidar avia -o '" + (dir / "bad").string() + "'", dir / "b");
   EXPECT_EQ(bad.code, 2);
   fs::remove_all(dir);

@@ -17,21 +17,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 using CliRun = mfcalib::test::CliResult;
 
-// The shared runner (tests/hardening/cli_run.hpp), with bounds a population run fits in.
-CliRun runCli(const std::string& args, const fs::path& dir) {
-  fs::create_directories(dir);
-  mfcalib::test::RunLimits limits;
-  limits.timeout_s = 600;
-  limits.cpu_limit_s = 1200;
-  return mfcalib::test::runMfcalib(mfcalib::test::splitArgs(args), dir / "run", limits);
-}
+// The shared runner for long runs (tests/hardening/cli_run.hpp).
+CliRun runCli(const std::string& args, const fs::path& dir) { return mfcalib::test::runLongMfcalib(args, dir); }
 
 fs::path tempDir(const std::string& name) {
   return fs::temp_directory_path() / ("mfcalib_" + name + "_" + std::to_string(::getpid()));
@@ -74,17 +63,17 @@ TEST(PopulationCli, ReportShardsAndAMemberAlone) {
   const std::string from = " --population 2 --population-seed-from gate-test" + pop;
   const CliRun whole = runCli("-q validate" + from + " -o '" + (dir / "whole").string() + "'", dir);
   ASSERT_EQ(whole.code, 0) << whole.err;
-  const nlohmann::json j = nlohmann::json::parse(readAll(dir / "whole" / "population.json"));
+  const nlohmann::json j = nlohmann::json::parse(mfcalib::readText(dir / "whole" / "population.json"));
   EXPECT_EQ(j.at("seed_set"), "evaluation");
   EXPECT_EQ(j.at("seed_source"), "seeds drawn from 'gate-test'");
   EXPECT_EQ(j.at("all").at("runs"), 4);
   EXPECT_EQ(j.at("all").at("members"), 2);
   EXPECT_EQ(j.at("by_model").size(), 1u);
   EXPECT_EQ(j.at("by_model")[0].at("name"), "spin16");
-  const std::string md = readAll(dir / "whole" / "report.md");
+  const std::string md = mfcalib::readText(dir / "whole" / "report.md");
   EXPECT_NE(md.find("## Population (evaluation seeds)"), std::string::npos) << md;
-  EXPECT_NE(readAll(dir / "whole" / "population.csv").find("model,spin16,2,4,"), std::string::npos);
-  EXPECT_TRUE(nlohmann::json::parse(readAll(dir / "whole" / "plan.json")).contains("population"));
+  EXPECT_NE(mfcalib::readText(dir / "whole" / "population.csv").find("model,spin16,2,4,"), std::string::npos);
+  EXPECT_TRUE(nlohmann::json::parse(mfcalib::readText(dir / "whole" / "plan.json")).contains("population"));
   const auto records = mfcalib::validate::readJsonLines(dir / "whole" / "trials.jsonl");
   ASSERT_EQ(records.size(), 4u);
   for (const auto& r : records) {
@@ -107,7 +96,7 @@ TEST(PopulationCli, ReportShardsAndAMemberAlone) {
                                dir);
   ASSERT_EQ(merged.code, 0) << merged.err;
   for (const char* f : {"population.md", "population.json", "population.csv"})  // (trials.csv holds times)
-    EXPECT_EQ(readAll(dir / "merged" / f), readAll(dir / "whole" / f)) << f;
+    EXPECT_EQ(mfcalib::readText(dir / "merged" / f), mfcalib::readText(dir / "whole" / f)) << f;
 
   // The second member alone, as its reproduction command runs it: the same records.
   const std::uint64_t seed = records[2].spec.member_seed;
@@ -130,7 +119,7 @@ TEST(PopulationCli, ReportShardsAndAMemberAlone) {
                                    (dir / "tuning").string() + "'",
                                dir);
   ASSERT_EQ(tuning.code, 0) << tuning.err;
-  EXPECT_EQ(nlohmann::json::parse(readAll(dir / "tuning" / "population.json")).at("seed_set"), "tuning");
-  EXPECT_NE(readAll(dir / "tuning" / "report.md").find("## Population (tuning seeds)"), std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(mfcalib::readText(dir / "tuning" / "population.json")).at("seed_set"), "tuning");
+  EXPECT_NE(mfcalib::readText(dir / "tuning" / "report.md").find("## Population (tuning seeds)"), std::string::npos);
   fs::remove_all(dir);
 }
