@@ -123,21 +123,6 @@ struct Attempt {
   double coarse_s = 0.0;
 };
 
-// The 1-sigma of the rotation and of t - t_true per camera axis. The tangent is a left perturbation
-// (se3Exp(xi) T, Eq. 7): t' = t + rho + w x t for small xi, so t - t_true = rho - [t]x w.
-void reportedSigma(const Matrix6d& covariance, const Isometry3d& T, CalibrationResult* r) {
-  Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Identity();
-  const Eigen::Vector3d t = T.translation();
-  Eigen::Matrix3d tx;
-  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
-  J.block<3, 3>(3, 0) = -tx;
-  const Matrix6d C = J * covariance * J.transpose();
-  for (int a = 0; a < 3; ++a) {
-    r->reported_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, C(a, a))) * 180.0 / M_PI;
-    r->reported_sigma_translation_cm[a] = std::sqrt(std::max(0.0, C(3 + a, 3 + a))) * 100.0;
-  }
-}
-
 // The result, assembled once from the stages' values. `attempt` is null when the run ended before
 // the search (too few edges, nothing visible); `coarse` is then the coarse stage if it ran.
 CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isometry3d& T_initial, const CalibratorOptions& o,
@@ -196,7 +181,9 @@ CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isom
       r.covariance = v.covariance;
       r.sigma_rotation_deg = v.sigma_rotation_deg;
       r.sigma_translation_cm = v.sigma_translation_cm;
-      reportedSigma(r.covariance + r.covariance_jackknife, r.T_camera_lidar, &r);
+      r.covariance_edge_bias = v.covariance_edge_bias;
+      r.reported_sigma_rotation_deg = v.reported_sigma_rotation_deg;
+      r.reported_sigma_translation_cm = v.reported_sigma_translation_cm;
       r.worst_direction_ratio = v.worst_direction_ratio;
       r.worst_direction = v.worst_direction;
       r.weakly_determined = v.weakly_determined;

@@ -169,15 +169,25 @@ TEST(Calibrator, DivergenceIsReported) {
   EXPECT_EQ(r.failure, FailureReason::kDiverged) << r.reason;
 }
 
-// The reported 1-sigma is the Hessian's and the jackknife's together, and the translation's
-// includes the lever arm of the rotation (t - t_true = rho - [t]x w for the left perturbation).
-TEST(Calibrator, ReportedSigmaAddsTheJackknifeAndTheLeverArm) {
+// The reported 1-sigma is the Hessian's, the jackknife's and the edge bias's together, and the
+// translation's includes the lever arm of the rotation (t - t_true = rho - [t]x w for the left
+// perturbation). The bounds judge the first two only: the edge bias changes no verdict.
+TEST(Calibrator, ReportedSigmaAddsTheJackknifeTheEdgeBiasAndTheLeverArm) {
   const Isometry3d T_true = synth::testExtrinsic();
   const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
   const CalibrationResult r = calibrate(views, applyPerturbation(T_true, makePerturbation(5.0, 0.10, 2)), fastOptions());
   ASSERT_TRUE(r.converged) << r.reason;
-  const Matrix6d C = r.covariance + r.covariance_jackknife;
+  EXPECT_GT(r.covariance_edge_bias.trace(), 0.0);
+  const Matrix6d C = r.covariance + r.covariance_jackknife + r.covariance_edge_bias;
+  CalibratorOptions no_bias = fastOptions();
+  no_bias.verdict.edge_bias.type_shift_px = no_bias.verdict.edge_bias.region_shift_px = 0.0;
+  const CalibrationResult r0 = calibrate(views, applyPerturbation(T_true, makePerturbation(5.0, 0.10, 2)), no_bias);
+  EXPECT_EQ(r0.covariance_edge_bias, Matrix6d::Zero());
+  EXPECT_EQ(r0.converged, r.converged);
+  EXPECT_EQ(r0.worst_direction_ratio, r.worst_direction_ratio);
+  EXPECT_TRUE(r0.T_camera_lidar.isApprox(r.T_camera_lidar, 0.0));
   for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(r.reported_sigma_rotation_deg[a], r0.reported_sigma_rotation_deg[a]);
     EXPECT_NEAR(r.reported_sigma_rotation_deg[a], std::sqrt(C(a, a)) * 180.0 / M_PI, 1e-12);
     EXPECT_GE(r.reported_sigma_rotation_deg[a], r.sigma_rotation_deg[a]);
   }

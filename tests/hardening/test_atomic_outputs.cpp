@@ -244,7 +244,9 @@ void expectWholeResult(const fs::path& out, const std::vector<std::set<std::stri
     const bool bare = files == file_sets[2];
     std::printf("  found: a result, %s%s\n", converged ? "converged (the earlier run)" : "not converged (the new run)",
                 bare ? ", without pictures" : "");
-    if (bare) EXPECT_FALSE(converged) << "the new run's files with the earlier run's result";
+    if (bare) {
+      EXPECT_FALSE(converged) << "the new run's files with the earlier run's result";
+    }
     EXPECT_EQ(fs::exists(out / "extrinsic.yaml"), converged);
     EXPECT_EQ(fs::exists(out / "extrinsic_exports.txt"), converged);
     if (converged) {

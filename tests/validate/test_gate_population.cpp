@@ -3,8 +3,9 @@
 // for every commit: no rule can be fitted to it. Outside a git checkout the members are drawn from
 // a fixed string, and the test says so.
 //
-// It asserts what must hold on any scene: every member runs, and no run is a false accept (accepted
-// beyond the LiDAR's bound: Livox 0.5 deg / 3 cm, spinning single sweeps 1 deg / 20 cm). And the
+// It asserts what must hold on any scene: every member runs, no run is a false accept (accepted
+// beyond the LiDAR's bound: Livox 0.5 deg / 3 cm, spinning single sweeps 1 deg / 20 cm), and no
+// accepted run lies more than 5 of its reported 1-sigma off on any axis. And the
 // converged count must not reject a convergence rate of kClaimedRate at significance kAlpha
 // (stats.hpp, minimumPasses). A failure names each member's seed and the command that reproduces it.
 //
@@ -25,6 +26,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "validate/population_report.hpp"
 #include "validate/runner.hpp"
@@ -40,6 +42,14 @@ constexpr int kMembers = 6;
 constexpr double kClaimedRate = 0.2;  // converged fraction claimed on the gate's short captures
 constexpr double kAlpha = 0.01;
 constexpr const char* kFallbackString = "mfcalib-population-gate";
+constexpr double kMaxSigmas = 5.0;  // a converged run's error on any axis, in its reported 1-sigma
+
+std::string axes(const std::array<double, 6>& v) {
+  std::ostringstream s;
+  s.precision(3);
+  for (double x : v) s << x << ' ';
+  return s.str();
+}
 
 // The commit being tested, or the fallback string when the sources are not a git checkout.
 std::string seedString(bool* from_git) {
@@ -104,6 +114,11 @@ TEST(PopulationGate, NoFalseAcceptAndEnoughConvergeOnAFreshPopulation) {
                                r.spec.lidar_model + ", start " + std::to_string(r.spec.trial) + ")";
     EXPECT_TRUE(r.ran) << member << " did not run: " << r.reason << "\nreproduce: "
                        << reproduceCommand(plan.population, r.spec.member_seed, flags);
+    // A converged run's reported 1-sigma must describe its error: a run kMaxSigmas off on some
+    // axis is a defect even within the false-accept bound (at a true 1-sigma, about 6e-7 per axis).
+    EXPECT_TRUE(!r.calibrator_converged || withinSigma(r, kMaxSigmas))
+        << member << " accepted " << kMaxSigmas << "+ reported sigma off: error (deg, deg, deg, cm, cm, cm) " << axes(r.delta)
+        << ", 1-sigma " << axes(r.sigma) << "\nreproduce: " << reproduceCommand(plan.population, r.spec.member_seed, flags);
     EXPECT_FALSE(r.calibrator_converged && !r.converged)
         << "false accept: " << member << " accepted " << r.rotation_deg << " deg / " << r.translation_cm
         << " cm from the truth (bound " << falseAcceptBounds(plan.population, r.spec.lidar_model).rotation_deg << " deg / "

@@ -154,8 +154,8 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
   return result;
 }
 
-Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
-                        const Isometry3d& T, const SolverOptions& options) {
+std::vector<TangentRow> tangentRows(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                                    const Isometry3d& T, const SolverOptions& options) {
   const double h = 1e-6;  // rad / m: well inside the linear range, well above rounding
   std::array<Isometry3d, 12> Ts;
   for (int c = 0; c < 6; ++c) {
@@ -165,28 +165,36 @@ Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::v
     Ts[static_cast<std::size_t>(2 * c + 1)] = boxplus(T, -d);
   }
   const std::vector<double> z0 = lineResiduals(residuals, cameras, T);
-  Matrix6d H = Matrix6d::Zero();
+  std::vector<TangentRow> rows(residuals.size());
   for (std::size_t i = 0; i < residuals.size(); ++i) {
     const LineResidual& r = residuals[i];
     const CameraModel& cam = cameras[static_cast<std::size_t>(r.camera)];
     if (!std::isfinite(z0[i])) continue;
-    Vector6d g;
+    TangentRow& row = rows[i];
     bool ok = true;
     for (int c = 0; c < 6 && ok; ++c) {
       bool okp = false, okm = false;
       const Eigen::Vector2d up = cam.project(Ts[static_cast<std::size_t>(2 * c)] * r.P, &okp);
       const Eigen::Vector2d um = cam.project(Ts[static_cast<std::size_t>(2 * c + 1)] * r.P, &okm);
       ok = okp && okm;
-      g[c] = r.n.dot(up - um) / (2.0 * h) / r.sigma_px;
+      row.g[c] = r.n.dot(up - um) / (2.0 * h) / r.sigma_px;
     }
     if (!ok) continue;
     // IRLS weight of the robust loss at this residual (rho'(s) for s = (z / sigma)^2).
     const double s = (z0[i] / r.sigma_px) * (z0[i] / r.sigma_px), a2 = options.loss_scale * options.loss_scale;
-    double w = 1.0;
-    if (options.loss == RobustLoss::kHuber && s > a2) w = std::sqrt(a2 / s);
-    if (options.loss == RobustLoss::kCauchy) w = 1.0 / (1.0 + s / a2);
-    H += w * g * g.transpose();
+    row.weight = 1.0;
+    if (options.loss == RobustLoss::kHuber && s > a2) row.weight = std::sqrt(a2 / s);
+    if (options.loss == RobustLoss::kCauchy) row.weight = 1.0 / (1.0 + s / a2);
+    row.valid = true;
   }
+  return rows;
+}
+
+Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                        const Isometry3d& T, const SolverOptions& options) {
+  Matrix6d H = Matrix6d::Zero();
+  for (const TangentRow& row : tangentRows(residuals, cameras, T, options))
+    if (row.valid) H += row.weight * row.g * row.g.transpose();
   return H;
 }
 

@@ -21,6 +21,21 @@ void VerdictOptions::check() const {
   if (!(max_rms_residual_px > 0.0)) throw Error("verdict: max_rms_residual_px must be > 0");
   if (!(min_match_fraction >= 0.0 && min_match_fraction <= 1.0)) throw Error("verdict: min_match_fraction must be in [0, 1]");
   if (!(independence_cell_px >= 0.0)) throw Error("verdict: independence_cell_px must be >= 0");
+  edge_bias.check();
+}
+
+void perAxisSigma(const Matrix6d& covariance, const Isometry3d& T, Eigen::Vector3d* rotation_deg,
+                  Eigen::Vector3d* translation_cm) {
+  Matrix6d J = Matrix6d::Identity();
+  const Eigen::Vector3d t = T.translation();
+  Eigen::Matrix3d tx;
+  tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+  J.block<3, 3>(3, 0) = -tx;
+  const Matrix6d C = J * covariance * J.transpose();
+  for (int a = 0; a < 3; ++a) {
+    (*rotation_deg)[a] = std::sqrt(std::max(0.0, C(a, a))) * 180.0 / M_PI;
+    (*translation_cm)[a] = std::sqrt(std::max(0.0, C(3 + a, 3 + a))) * 100.0;
+  }
 }
 
 Matrix6d covarianceFromHessian(const Matrix6d& JtJ, double scale) {
@@ -116,8 +131,8 @@ ResidualSummary summarizeResiduals(const VerdictInput& in, const VerdictOptions&
 
 // Step 2: the covariance (J^T W J)^-1 scaled by the residual variance, inflated because
 // neighbouring edge points share their kappa image pixels (not independent).
-void poseCovariance(const VerdictInput& in, const SolverOptions& solver, const std::vector<CameraModel>& cameras,
-                    std::size_t cells, VerdictResult& v) {
+void poseCovariance(const VerdictInput& in, const VerdictOptions& o, const SolverOptions& solver,
+                    const std::vector<CameraModel>& cameras, std::size_t cells, VerdictResult& v) {
   const FineOutcome& run = in.run;
   const double m = static_cast<double>(run.residuals.size());
   v.residual_variance = m > 6.0 ? run.last.sum_sq_whitened / (m - 6.0) : 1e12;
@@ -126,9 +141,11 @@ void poseCovariance(const VerdictInput& in, const SolverOptions& solver, const s
   // where it is known: the fitted image normals are quantised by the pixel grid, and that quantisation
   // would otherwise "constrain" motion along a line (e.g. translation along parallel edges).
   std::vector<LineResidual> geometric = run.residuals;
+  std::vector<EdgeType> types(geometric.size(), EdgeType::kDepthContinuous);
   std::size_t g = 0;
   for (std::size_t i = 0; i < run.matches.size(); ++i)
     for (const auto& mt : run.matches[i].matches) {
+      types[g] = in.points[i][static_cast<std::size_t>(mt.point)].type;
       LineResidual& lr = geometric[g++];
       const Eigen::Vector3d& dir = in.points[i][static_cast<std::size_t>(mt.point)].direction;
       Eigen::Matrix<double, 2, 3> J;
@@ -137,8 +154,12 @@ void poseCovariance(const VerdictInput& in, const SolverOptions& solver, const s
       if (d_img.norm() < 0.05 * J.norm()) continue;
       lr.n = Eigen::Vector2d(-d_img.y(), d_img.x()).normalized();
     }
-  v.covariance = covarianceFromHessian(tangentHessian(geometric, cameras, run.T, solver),
-                                       v.residual_variance * v.covariance_inflation);
+  const std::vector<TangentRow> rows = tangentRows(geometric, cameras, run.T, solver);
+  Matrix6d H = Matrix6d::Zero();
+  for (const TangentRow& row : rows)
+    if (row.valid) H += row.weight * row.g * row.g.transpose();
+  v.covariance = covarianceFromHessian(H, v.residual_variance * v.covariance_inflation);
+  v.covariance_edge_bias = edgeBiasCovariance(geometric, rows, types, H, o.edge_bias);
   for (int a = 0; a < 3; ++a) {
     v.sigma_rotation_deg[a] = std::sqrt(std::max(0.0, v.covariance(a, a))) * 180.0 / M_PI;
     v.sigma_translation_cm[a] = std::sqrt(std::max(0.0, v.covariance(3 + a, 3 + a))) * 100.0;
@@ -196,9 +217,11 @@ VerdictResult judge(const VerdictInput& in, const VerdictOptions& o, const Solve
   for (const auto& view : in.views) cameras.push_back(view.camera);
   VerdictResult v;
   const ResidualSummary res = summarizeResiduals(in, o, cameras, v);
-  poseCovariance(in, solver, cameras, res.cells, v);
+  poseCovariance(in, o, solver, cameras, res.cells, v);
   std::vector<WeakDirection> weak;
   const bool all_weak = worstDirections(in, o, v, &weak);
+  perAxisSigma(v.covariance + in.covariance_jackknife + v.covariance_edge_bias, in.run.T, &v.reported_sigma_rotation_deg,
+               &v.reported_sigma_translation_cm);
 
   // Step 4: the decision, the strictest refusal first.
   const FineOutcome& run = in.run;

@@ -79,4 +79,16 @@ std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, co
 Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
                         const Isometry3d& T, const SolverOptions& options);
 
+/// One residual's row of the whitened Jacobian, d(z/sigma)/d(xi) in the Eq. (7) tangent, and the
+/// robust loss's IRLS weight at it; `valid` is false where the point does not project.
+struct TangentRow {
+  Vector6d g = Vector6d::Zero();
+  double weight = 0.0;
+  bool valid = false;
+};
+
+/// The rows tangentHessian sums (sum weight * g g^T), one per residual, in residual order.
+std::vector<TangentRow> tangentRows(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                                    const Isometry3d& T, const SolverOptions& options);
+
 }  // namespace mfcalib::calib

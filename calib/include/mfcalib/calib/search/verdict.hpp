@@ -11,6 +11,7 @@
 #include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/registration/calibration_view.hpp"
 #include "mfcalib/calib/registration/fine_stage.hpp"
+#include "mfcalib/calib/search/edge_bias.hpp"
 #include "mfcalib/calib/search/sigma_bounds.hpp"
 
 namespace mfcalib::calib {
@@ -34,6 +35,11 @@ struct VerdictOptions {
   /// corridor start 15 deg / 30 cm off was accepted 0.41 deg / 6.9 cm from the truth, 14.6 deg
   /// from the guess, with all four probes and two starts stopped at the bounds).
   double search_margin_fraction = 0.8;
+  /// The systematic part of the uncertainty (edge_bias.hpp): added to the Hessian's and the
+  /// jackknife's covariance in the 1-sigma the result reports. The bounds above judge what the data
+  /// determine (Hessian + jackknife): a shift every edge of a scene may share is no reason to call
+  /// the data unable to hold the pose, it is a limit on how close the answer can be.
+  EdgeBiasOptions edge_bias;
   void check() const;
   SigmaBounds sigmaBounds() const { return {max_sigma_rotation_deg, max_sigma_translation_cm}; }
   template <class V>
@@ -49,6 +55,7 @@ struct VerdictOptions {
              "matches in one image cell share their kappa neighbours: counted once for the covariance (0: every match)");
     v.option("search_margin_fraction", search_margin_fraction, "",
              "a result farther from the guess than this fraction of fine.max_jump_* is refused as diverged (1: off)");
+    v.group("edge_bias", edge_bias, "systematic edge shifts: the part of the pose's uncertainty the Hessian cannot see");
   }
 };
 
@@ -75,6 +82,10 @@ struct VerdictResult {
   double residual_variance = 0.0;     ///< sum (z/sigma)^2 / (m - 6), the covariance's scale
   double covariance_inflation = 1.0;  ///< matches / independent image cells
   Matrix6d covariance = Matrix6d::Zero();
+  Matrix6d covariance_edge_bias = Matrix6d::Zero();  ///< edge_bias.hpp, same tangent
+  /// The 1-sigma a result reports (perAxisSigma of all three covariances).
+  Eigen::Vector3d reported_sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d reported_sigma_translation_cm = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_cm = Eigen::Vector3d::Zero();
   double worst_direction_ratio = 0.0;
@@ -84,6 +95,12 @@ struct VerdictResult {
 };
 
 VerdictResult judge(const VerdictInput& input, const VerdictOptions& options, const SolverOptions& solver);
+
+/// 1-sigma per camera axis of the rotation (deg) and of t - t_true (cm) for a tangent covariance at
+/// T. The tangent is a left perturbation (se3Exp(xi) T, Eq. 7): t' = t + rho + w x t for small xi,
+/// so t - t_true = rho - [t]x w.
+void perAxisSigma(const Matrix6d& covariance, const Isometry3d& T, Eigen::Vector3d* rotation_deg,
+                  Eigen::Vector3d* translation_cm);
 
 /// Covariance = s^2 (J^T W J)^-1 * inflation, via an eigen-decomposition (a null direction gives an
 /// effectively infinite variance instead of a failed inverse).
