@@ -1,5 +1,6 @@
 // Depth-continuous edges against analytic ground truth: planes meeting along known lines.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -220,6 +221,28 @@ TEST(DepthContinuousEdges, DeterministicAndSubsampled) {
   ASSERT_EQ(a.points.size(), b.points.size());
   ASSERT_GT(a.points.size(), 300u);
   for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_EQ(a.points[i].point, b.points[i].point);
+}
+
+// The voxel grid is filled block by block in parallel (points of several blocks share a voxel
+// here: the cloud has ~800 k points); its order, and so the RANSAC picks, must not follow threads.
+TEST(DepthContinuousEdges, SameEdgesForAnyThreadCount) {
+  const PointCloud cloud = cornerCloud();
+  DepthContinuousOptions opt;
+  opt.max_points = 0;  // every point: many blocks per voxel
+  DepthContinuousResult one;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    one = extractDepthContinuousEdges(cloud, opt, 0.1, 0.0);
+  }
+  const auto many = extractDepthContinuousEdges(cloud, opt, 0.1, 0.0);
+  EXPECT_EQ(one.stats.voxels, many.stats.voxels);
+  EXPECT_EQ(one.stats.planes, many.stats.planes);
+  ASSERT_GT(one.points.size(), 500u);
+  ASSERT_EQ(one.points.size(), many.points.size());
+  for (std::size_t i = 0; i < one.points.size(); ++i) {
+    EXPECT_EQ(one.points[i].point, many.points[i].point);
+    EXPECT_EQ(one.points[i].intensity, many.points[i].intensity);
+  }
 }
 
 TEST(DepthContinuousEdges, OptionsChecked) {

@@ -3,7 +3,6 @@
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -110,64 +109,6 @@ SubsampledPoints subsample(const PointCloud& cloud, const DepthContinuousOptions
   return out;
 }
 
-struct Membership {
-  std::uint64_t key;
-  std::uint32_t point;  // index into the compact point array
-  bool operator<(const Membership& o) const {
-    return key != o.key ? key < o.key : point < o.point;
-  }
-};
-
-// Step 2. Voxel memberships (a point within `margin` of a face also belongs to the neighbour),
-// sorted by key.
-VoxelGrid voxelize(const std::vector<Eigen::Vector3f>& pts, double v, double margin) {
-  auto memberships = [&](std::uint32_t k, auto&& emit) {
-    std::int64_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      const double x = pts[k][a];
-      const auto c = static_cast<std::int64_t>(std::floor(x / v));
-      const double f = x - static_cast<double>(c) * v;  // in [0, v)
-      lo[a] = f < margin ? c - 1 : c;
-      hi[a] = v - f <= margin ? c + 1 : c;
-    }
-    for (auto x = lo[0]; x <= hi[0]; ++x)
-      for (auto y = lo[1]; y <= hi[1]; ++y)
-        for (auto z = lo[2]; z <= hi[2]; ++z) emit(packVoxelKey(x, y, z));
-  };
-  const std::size_t np = pts.size(), mblocks = (np + kBlock - 1) / kBlock;
-  std::vector<std::size_t> mstart(mblocks + 1, 0);
-  tbb::parallel_for(std::size_t{0}, mblocks, [&](std::size_t b) {
-    std::size_t c = 0;
-    for (std::size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock); ++k)
-      memberships(static_cast<std::uint32_t>(k), [&](std::uint64_t) { ++c; });
-    mstart[b + 1] = c;
-  });
-  for (std::size_t b = 0; b < mblocks; ++b) mstart[b + 1] += mstart[b];
-  std::vector<Membership> memb;
-  reserveHugePages(memb, mstart[mblocks]);
-  memb.resize(mstart[mblocks]);
-  tbb::parallel_for(std::size_t{0}, mblocks, [&](std::size_t b) {
-    std::size_t m = mstart[b];
-    for (std::size_t k = b * kBlock; k < std::min(np, (b + 1) * kBlock); ++k)
-      memberships(static_cast<std::uint32_t>(k), [&](std::uint64_t key) {
-        memb[m++] = {key, static_cast<std::uint32_t>(k)};
-      });
-  });
-  tbb::parallel_sort(memb.begin(), memb.end());
-  VoxelGrid g;
-  reserveHugePages(g.members, memb.size());
-  g.members.resize(memb.size());
-  for (std::size_t m = 0; m < memb.size(); ++m) {
-    g.members[m] = memb[m].point;
-    if (m == 0 || memb[m].key != memb[m - 1].key) {
-      g.begin.push_back(m);
-      g.keys.push_back(memb[m].key);
-    }
-  }
-  g.begin.push_back(memb.size());
-  return g;
-}
-
 struct VoxelPlanes {
   std::vector<std::vector<VoxelPlane>> per_voxel;
   std::size_t voxels_fitted = 0;  // voxels with enough points for two planes
@@ -235,7 +176,8 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
   const auto t0 = Clock::now();
   const SubsampledPoints pts = subsample(cloud, opt, min_range, max_range);
   st.points_used = pts.points.size();
-  const VoxelGrid grid = voxelize(pts.points, opt.voxel_size, opt.voxel_margin);
+  // Step 2 (voxel_grid.hpp).
+  const VoxelGrid grid = buildVoxelGrid(pts.points, opt.voxel_size, opt.voxel_margin);
   st.voxels = grid.size();
   st.voxelize_s = since(t0);
 

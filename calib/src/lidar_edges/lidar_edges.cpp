@@ -14,7 +14,7 @@ namespace mfcalib::calib {
 
 namespace {
 
-// A path's scratch (on a 30 s capture about 130 MB for the spherical image, 90-140 MB for the
+// A path's scratch (on a 30 s capture about 120 MB for the spherical image, 50-60 MB for the
 // voxels), once freed, stays resident in the allocator's per-thread arenas, where the next path
 // and the later stages, allocating from other arenas, do not reuse it: given back, the process's
 // peak is the live data's plus one path's scratch.
@@ -78,7 +78,7 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   const bool run_sph = sph.depth.enabled || sph.intensity.enabled;
 
   // The paper's two paths (Sec. III-A), one after the other: each is parallel inside, and run
-  // concurrently their scratch memory would add up (about 130 MB for the spherical image and 90 MB
+  // concurrently their scratch memory would add up (about 120 MB for the spherical image and 55 MB
   // for the voxels of a 30 s capture). Each is deterministic.
   DepthContinuousResult dc;
   SphericalEdgeResult se;
