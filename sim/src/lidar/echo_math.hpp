@@ -1,5 +1,5 @@
 #pragma once
-// The exponentials of the echo's waveform (echo.cpp), one at a time and two at a time. The pair
+// The exponentials of the echo's waveform (echo_peaks.cpp), one at a time and two at a time. The pair
 // versions do, lane by lane, the very operations of the single ones in the same order (SSE2
 // multiplies and adds round as the scalar ones; no fused multiply-add is used), so they return
 // the same bits: evaluating a pulse's returns in pairs halves the instructions without changing
