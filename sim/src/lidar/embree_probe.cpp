@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lidar/lidar_internal.hpp"
+#include "scene/embree_rays.hpp"
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::sim {
@@ -36,36 +37,16 @@ double passesPerSecond(double min_seconds, Pass pass) {
   return passes / elapsed;
 }
 
-/// A ray that Embree skips (tnear > tfar), for the unused lanes of a packet.
-void setInactive(RTCRayHitNt<16>& p, int k) {
-  p.ray.org_x[k] = p.ray.org_y[k] = p.ray.org_z[k] = 0.0f;
-  p.ray.dir_x[k] = p.ray.dir_y[k] = 0.0f;
-  p.ray.dir_z[k] = 1.0f;
-  p.ray.tnear[k] = 1.0f;
-  p.ray.tfar[k] = 0.0f;
-  p.ray.time[k] = 0.0f;
-  p.ray.mask[k] = 0u;
-  p.ray.id[k] = static_cast<unsigned>(k);
-  p.ray.flags[k] = 0;
-  p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+/// Lane k of a packet as Scene::intersect packs it (scene/embree_rays.hpp).
+void setRay(RTCRayHitNt<16>& p, int k, const Ray& r) {
+  detail::packRay(p.ray, static_cast<std::size_t>(k), r, r.direction.normalized());
+  detail::clearHit(p.hit, static_cast<std::size_t>(k));
 }
 
-void setRay(RTCRayHitNt<16>& p, int k, const Ray& r) {
-  const Eigen::Vector3f d = r.direction.normalized();
-  p.ray.org_x[k] = r.origin.x();
-  p.ray.org_y[k] = r.origin.y();
-  p.ray.org_z[k] = r.origin.z();
-  p.ray.dir_x[k] = d.x();
-  p.ray.dir_y[k] = d.y();
-  p.ray.dir_z[k] = d.z();
-  p.ray.tnear[k] = r.tnear;
-  p.ray.tfar[k] = r.tfar;
-  p.ray.time[k] = 0.0f;
-  p.ray.mask[k] = 0xFFFFFFFFu;
-  p.ray.id[k] = static_cast<unsigned>(k);
-  p.ray.flags[k] = 0;
-  p.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-  p.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+/// A lane that Embree skips (tnear > tfar), for the unused lanes of a packet.
+void setInactive(RTCRayHitNt<16>& p, int k) {
+  detail::deactivateLane(p.ray, static_cast<std::size_t>(k));
+  detail::clearHit(p.hit, static_cast<std::size_t>(k));
 }
 
 /// A packet's valid mask: Embree reads it with aligned vector loads.
@@ -206,22 +187,8 @@ EmbreeProbeResult probeEmbree(const Scene& scene, const LidarModel& model, const
 
   std::vector<RTCRayHit> singles(rays.size());
   for (std::size_t i = 0; i < rays.size(); ++i) {
-    const Eigen::Vector3f d = rays[i].direction.normalized();
-    RTCRayHit& q = singles[i];
-    q.ray.org_x = rays[i].origin.x();
-    q.ray.org_y = rays[i].origin.y();
-    q.ray.org_z = rays[i].origin.z();
-    q.ray.dir_x = d.x();
-    q.ray.dir_y = d.y();
-    q.ray.dir_z = d.z();
-    q.ray.tnear = rays[i].tnear;
-    q.ray.tfar = rays[i].tfar;
-    q.ray.time = 0.0f;
-    q.ray.mask = 0xFFFFFFFFu;
-    q.ray.id = 0;
-    q.ray.flags = 0;
-    q.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    q.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    detail::packRay(singles[i].ray, rays[i], rays[i].direction.normalized());
+    detail::clearHit(singles[i].hit);
   }
   r.single_rays_per_second = n * passesPerSecond(options.min_seconds, [&] {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, singles.size(), 1024), [&](const tbb::blocked_range<std::size_t>& br) {

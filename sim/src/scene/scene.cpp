@@ -9,6 +9,7 @@
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/text_limits.hpp"
+#include "scene/embree_rays.hpp"
 #include "scene/internal.hpp"
 
 namespace mfcalib::sim {
@@ -73,23 +74,6 @@ inline bool traceableDirection(const Ray& r, Eigen::Vector3f* d) {
   if (!r.origin.allFinite() || !(r.tnear >= 0.0f) || !(r.tnear <= r.tfar)) return false;
   *d = r.direction / std::sqrt(n2);
   return true;
-}
-
-/// Marks lane k of a packet inactive in the ray itself, not only in the valid mask. Where the CPU
-/// has no native 16-wide kernels (AVX2: measured on an AMD EPYC), Embree 3.13 traces rtcIntersect16
-/// and rtcOccluded16 through its ray-stream filter, which ignores the mask and takes a lane as
-/// active when tnear <= tfar; a stale or uninitialised lane then reaches the kernels (and Debian's
-/// build asserts on it). A finite ray with tnear > tfar is skipped on every path.
-inline void deactivateLane(RTCRay16& r, size_t k) {
-  r.org_x[k] = r.org_y[k] = r.org_z[k] = 0.0f;
-  r.dir_x[k] = r.dir_y[k] = 0.0f;
-  r.dir_z[k] = 1.0f;
-  r.tnear[k] = 1.0f;
-  r.tfar[k] = 0.0f;
-  r.time[k] = 0.0f;
-  r.mask[k] = 0u;
-  r.id[k] = static_cast<unsigned>(k);
-  r.flags[k] = 0;
 }
 
 inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
@@ -170,27 +154,13 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
+      detail::clearHit(rh.hit, k);
       if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
-        deactivateLane(rh.ray, k);
-        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        detail::deactivateLane(rh.ray, k);
         continue;
       }
-      const Ray& r = rays[i + k];
       valid[k] = -1;
-      rh.ray.org_x[k] = r.origin.x();
-      rh.ray.org_y[k] = r.origin.y();
-      rh.ray.org_z[k] = r.origin.z();
-      rh.ray.dir_x[k] = dirs[k].x();
-      rh.ray.dir_y[k] = dirs[k].y();
-      rh.ray.dir_z[k] = dirs[k].z();
-      rh.ray.tnear[k] = r.tnear;
-      rh.ray.tfar[k] = r.tfar;
-      rh.ray.time[k] = 0.0f;
-      rh.ray.mask[k] = 0xFFFFFFFFu;
-      rh.ray.id[k] = static_cast<unsigned>(k);
-      rh.ray.flags[k] = 0;
-      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      detail::packRay(rh.ray, k, rays[i + k], dirs[k]);
     }
     rtcIntersect16(valid, impl_->scene, &ctx, &rh);
     for (size_t k = 0; k < n; ++k) {
@@ -205,20 +175,8 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
     Eigen::Vector3f dir;
     if (!traceableDirection(rays[i], &dir)) continue;
     RTCRayHit r1;
-    r1.ray.org_x = rays[i].origin.x();
-    r1.ray.org_y = rays[i].origin.y();
-    r1.ray.org_z = rays[i].origin.z();
-    r1.ray.dir_x = dir.x();
-    r1.ray.dir_y = dir.y();
-    r1.ray.dir_z = dir.z();
-    r1.ray.tnear = rays[i].tnear;
-    r1.ray.tfar = rays[i].tfar;
-    r1.ray.time = 0.0f;
-    r1.ray.mask = 0xFFFFFFFFu;
-    r1.ray.id = 0;
-    r1.ray.flags = 0;
-    r1.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    r1.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    detail::packRay(r1.ray, rays[i], dir);
+    detail::clearHit(r1.hit);
     rtcIntersect1(impl_->scene, &ctx, &r1);
     if (r1.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
     finishHit(d, dir, r1.ray.tfar, r1.hit.Ng_x, r1.hit.Ng_y, r1.hit.Ng_z, r1.hit.u, r1.hit.v, r1.hit.primID,
@@ -240,23 +198,11 @@ void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
       Eigen::Vector3f dir;
       if (k < n) blocked[i + k] = false;
       if (k >= n || !traceableDirection(rays[i + k], &dir)) {
-        deactivateLane(r, k);
+        detail::deactivateLane(r, k);
         continue;
       }
-      const Ray& ray = rays[i + k];
       valid[k] = -1;
-      r.org_x[k] = ray.origin.x();
-      r.org_y[k] = ray.origin.y();
-      r.org_z[k] = ray.origin.z();
-      r.dir_x[k] = dir.x();
-      r.dir_y[k] = dir.y();
-      r.dir_z[k] = dir.z();
-      r.tnear[k] = ray.tnear;
-      r.tfar[k] = ray.tfar;
-      r.time[k] = 0.0f;
-      r.mask[k] = 0xFFFFFFFFu;
-      r.id[k] = static_cast<unsigned>(k);
-      r.flags[k] = 0;
+      detail::packRay(r, k, rays[i + k], dir);
     }
     rtcOccluded16(valid, impl_->scene, &ctx, &r);
     for (size_t k = 0; k < n; ++k) {
@@ -269,18 +215,7 @@ void Scene::occluded(const Ray* rays, bool* blocked, std::size_t count) const {
     Eigen::Vector3f dir;
     if (!traceableDirection(rays[i], &dir)) continue;
     RTCRay r1;
-    r1.org_x = rays[i].origin.x();
-    r1.org_y = rays[i].origin.y();
-    r1.org_z = rays[i].origin.z();
-    r1.dir_x = dir.x();
-    r1.dir_y = dir.y();
-    r1.dir_z = dir.z();
-    r1.tnear = rays[i].tnear;
-    r1.tfar = rays[i].tfar;
-    r1.time = 0.0f;
-    r1.mask = 0xFFFFFFFFu;
-    r1.id = 0;
-    r1.flags = 0;
+    detail::packRay(r1, rays[i], dir);
     rtcOccluded1(impl_->scene, &ctx, &r1);
     blocked[i] = r1.tfar < 0.0f;
   }
