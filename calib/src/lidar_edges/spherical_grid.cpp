@@ -34,17 +34,18 @@ const PointField* ringField(const PointCloud& cloud, const SphericalImageOptions
 }
 
 struct Bearings {
-  std::vector<float> rho, az, el;  // per point: range (NaN: not mapped), azimuth, elevation (rad)
+  std::vector<float> az, el;  // per point: azimuth, elevation (rad); el NaN: not mapped
 };
 
-// Step 1. Bearing and range of every valid point (NaN range: not mapped).
+// Step 1. Bearing of every valid point (NaN elevation: not mapped). The range is not kept: the
+// grouping by pixel (spherical_image.cpp) takes it from the point again, which is the same value
+// for 29 MB less of fresh memory on a 30 s capture.
 Bearings bearingsOf(const PointCloud& cloud, double min_range, double max_range) {
   const std::size_t n = cloud.size();
   const float rmin = static_cast<float>(min_range);
   const float rmax = max_range > 0.0 ? static_cast<float>(max_range) : INFINITY;
   Bearings b;
-  for (auto* v : {&b.rho, &b.az, &b.el}) reserveHugePages(*v, n);
-  b.rho.assign(n, NAN);
+  for (auto* v : {&b.az, &b.el}) reserveHugePages(*v, n);
   b.az.resize(n);
   b.el.assign(n, NAN);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
@@ -53,7 +54,6 @@ Bearings bearingsOf(const PointCloud& cloud, double min_range, double max_range)
       if (!p.allFinite()) continue;
       const float d = p.norm();
       if (!(d >= rmin && d <= rmax)) continue;
-      b.rho[i] = d;
       b.az[i] = std::atan2(p.y(), p.x());
       b.el[i] = std::atan2(p.z(), std::hypot(p.x(), p.y()));
     }
@@ -100,10 +100,10 @@ struct Extent {
 // Minima, maxima and a count: exact in any order, so the parallel reduction is deterministic.
 Extent extentOf(const Bearings& b) {
   return tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, b.rho.size(), 1 << 16), Extent{},
+      tbb::blocked_range<std::size_t>(0, b.el.size(), 1 << 16), Extent{},
       [&](const tbb::blocked_range<std::size_t>& r, Extent x) {
         for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          if (std::isnan(b.rho[i])) continue;
+          if (std::isnan(b.el[i])) continue;
           ++x.mapped;
           x.az_min = std::min(x.az_min, b.az[i]);
           x.az_max = std::max(x.az_max, b.az[i]);
@@ -139,8 +139,8 @@ SphericalImage layOutGrid(const SphericalImageOptions& opt, const Bearings& b, c
     // Rows: the rings sorted by their mean elevation, highest first. Summed in point order (one
     // pass, a table indexed by ring: ids are below 65536).
     std::vector<std::pair<double, std::size_t>> ring_el;  // ring -> (sum el, count)
-    for (std::size_t i = 0; i < b.rho.size(); ++i) {
-      if (std::isnan(b.rho[i])) continue;
+    for (std::size_t i = 0; i < b.el.size(); ++i) {
+      if (std::isnan(b.el[i])) continue;
       const auto r = static_cast<std::size_t>(rings.id[i]);
       if (r >= ring_el.size()) ring_el.resize(r + 1, {0.0, 0});
       auto& e = ring_el[r];
@@ -167,13 +167,13 @@ SphericalImage layOutGrid(const SphericalImageOptions& opt, const Bearings& b, c
 
 // Step 3a. The pixel of every mapped point (-1: none).
 std::vector<std::int32_t> pixelOfPoints(const SphericalImage& img, const Bearings& b, const Rings& rings) {
-  const std::size_t n = b.rho.size();
+  const std::size_t n = b.el.size();
   std::vector<std::int32_t> pix;
   reserveHugePages(pix, n);
   pix.assign(n, -1);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      if (std::isnan(b.rho[i])) continue;
+      if (std::isnan(b.el[i])) continue;
       const int col = std::min(img.width - 1, static_cast<int>((b.az[i] - img.az0) / img.res_az));
       const int row = img.grid == ImageGrid::kSpherical
                           ? std::min(img.height - 1, static_cast<int>((img.el_top - b.el[i]) / img.res_el))
@@ -193,13 +193,12 @@ PointPixels mapPointsToGrid(const PointCloud& cloud, const SphericalImageOptions
   const Rings rings = ringsOf(ring, opt, bearings.el);
   if (!rings.id.empty())
     for (std::size_t i = 0; i < rings.id.size(); ++i)
-      if (rings.id[i] < 0) bearings.rho[i] = NAN;
+      if (rings.id[i] < 0) bearings.el[i] = NAN;
   const Extent extent = extentOf(bearings);
   if (extent.mapped == 0) throw Error("point cloud", "no point within the range limits for the spherical image");
   PointPixels out;
   out.grid = layOutGrid(opt, bearings, rings, extent);
   out.pixel = pixelOfPoints(out.grid, bearings, rings);
-  out.range = std::move(bearings.rho);
   return out;
 }
 

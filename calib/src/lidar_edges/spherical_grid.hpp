@@ -1,6 +1,6 @@
 #pragma once
-// Private: the first steps of buildSphericalImage (spherical_image.hpp): the bearing and range of
-// every point, its ring (the ring field, or estimated from elevation bands), the grid those span,
+// Private: the first steps of buildSphericalImage (spherical_image.hpp): the bearing of every
+// point, its ring (the ring field, or estimated from elevation bands), the grid those span,
 // and the pixel of every point.
 #include <cstdint>
 #include <vector>
@@ -15,7 +15,6 @@ struct PointPixels {
   /// rings_estimated and points_mapped set.
   SphericalImage grid;
   std::vector<std::int32_t> pixel;  ///< per cloud point, -1: not mapped
-  std::vector<float> range;         ///< per cloud point (m), NaN: not mapped
 };
 
 /// Throws mfcalib::Error as buildSphericalImage documents (ring grid without rings, no point in

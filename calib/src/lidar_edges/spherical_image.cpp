@@ -48,9 +48,10 @@ struct Slots {
   std::vector<float> range;
 };
 
-// Step 3b. The points grouped by pixel: a counting sort in a fixed number of chunks (parallel, yet
-// stable: indices ascend within a pixel whatever the thread count).
-Slots groupByPixel(const std::vector<std::int32_t>& pix, const std::vector<float>& rho, int npix, std::size_t mapped) {
+// Step 3b. The points grouped by pixel, with their ranges (|point|, as spherical_grid.cpp measured
+// them): a counting sort in a fixed number of chunks (parallel, yet stable: indices ascend within
+// a pixel whatever the thread count).
+Slots groupByPixel(const std::vector<std::int32_t>& pix, const PointCloud& cloud, int npix, std::size_t mapped) {
   const std::size_t n = pix.size();
   constexpr std::size_t kChunks = 8;
   const std::size_t chunk = (n + kChunks - 1) / kChunks;
@@ -82,7 +83,7 @@ Slots groupByPixel(const std::vector<std::int32_t>& pix, const std::vector<float
       if (pix[i] < 0) continue;
       const std::uint32_t k = cur[static_cast<std::size_t>(pix[i])]++;
       s.indices[k] = static_cast<std::uint32_t>(i);
-      s.range[k] = rho[i];
+      s.range[k] = cloud.points[i].norm();
     }
   });
   return s;
@@ -152,7 +153,7 @@ SphericalImage buildSphericalImage(const PointCloud& cloud, const SphericalImage
   SphericalImage img = std::move(mapped.grid);
   const int npix = img.width * img.height;
 
-  Slots slots = groupByPixel(mapped.pixel, mapped.range, npix, img.points_mapped);
+  Slots slots = groupByPixel(mapped.pixel, cloud, npix, img.points_mapped);
   mapped = {};  // released before the per-pixel work: a 30 s cloud has millions of points
   img.offsets = std::move(slots.offsets);
   img.indices = std::move(slots.indices);
