@@ -144,11 +144,15 @@ TEST_F(PointCloudIo, PlyOfSomeRowsIsThePlyOfTheirSelection) {
     const std::vector<std::array<std::uint8_t, 3>> c = colour ? rgb : std::vector<std::array<std::uint8_t, 3>>{};
     writePly(path("selected.ply"), cloud.select(rows), c);
     writePlyRows(path("rows.ply"), cloud, rows, c);
-    const std::string a = bytes(path("selected.ply")), b = bytes(path("rows.ply"));
+    writePlyRows(path("rows32.ply"), cloud, std::vector<std::uint32_t>(rows.begin(), rows.end()), c);
+    const std::string a = bytes(path("selected.ply")), b = bytes(path("rows.ply")), b32 = bytes(path("rows32.ply"));
     ASSERT_GT(a.size(), 150000u * 20);
     EXPECT_TRUE(a == b) << "the files differ";
+    EXPECT_TRUE(a == b32) << "the files differ (32-bit rows)";
   }
-  EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, {cloud.size()}), Error);  // a row past the end
+  EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, std::vector<std::size_t>{cloud.size()}), Error);  // a row past the end
+  EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, std::vector<std::uint32_t>{static_cast<std::uint32_t>(cloud.size())}),
+               Error);
   EXPECT_THROW(writePlyRows(path("bad.ply"), cloud, rows, {{1, 2, 3}}), Error);  // one colour for many rows
   EXPECT_FALSE(fs::exists(path("bad.ply")));
 }

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/huge_pages.hpp"
@@ -72,9 +73,10 @@ cv::Scalar rgb(const std::array<std::uint8_t, 3>& c) { return cv::Scalar(c[0], c
 // gives it (grey where they project outside the image). Counted per fixed block, then filled:
 // no per-point array of the whole cloud, the same lists for any thread count.
 void seenColours(const PointCloud& cloud, const Image8& image, const CameraModel& cam, const Isometry3d& T,
-                 std::vector<std::size_t>* seen, std::vector<std::array<std::uint8_t, 3>>* rgb) {
+                 std::vector<std::uint32_t>* seen, std::vector<std::array<std::uint8_t, 3>>* rgb) {
   constexpr std::size_t kBlock = 1 << 16;
   const std::size_t n = cloud.size(), blocks = (n + kBlock - 1) / kBlock;
+  if (n > std::numeric_limits<std::uint32_t>::max()) throw Error("colored_cloud.ply", "more than 4e9 points are not supported");
   auto inView = [&](std::size_t i, Eigen::Vector3d* Pc) {
     *Pc = T * cloud.points[i].cast<double>();
     return Pc->allFinite() && cam.inValidRegion(*Pc);
@@ -100,7 +102,7 @@ void seenColours(const PointCloud& cloud, const Image8& image, const CameraModel
       if (x >= 0 && y >= 0 && x < image.width && y < image.height)
         for (int ch = 0; ch < 3; ++ch)
           c[static_cast<std::size_t>(ch)] = image.at(static_cast<int>(x), static_cast<int>(y), image.channels >= 3 ? ch : 0);
-      (*seen)[k] = i;
+      (*seen)[k] = static_cast<std::uint32_t>(i);
       (*rgb)[k] = c;
       ++k;
     }
@@ -235,7 +237,7 @@ std::vector<std::filesystem::path> writePictures(const std::filesystem::path& di
   if (cloud) {
     tasks.run([&] {
       // Only the points the camera sees: the rest would all be grey, and the file 10x larger.
-      std::vector<std::size_t> seen;
+      std::vector<std::uint32_t> seen;  // 32-bit: 22 MB less than 64-bit rows for 5.5 M seen points
       std::vector<std::array<std::uint8_t, 3>> seen_rgb;
       seenColours(*cloud, image, view.camera, T_final, &seen, &seen_rgb);
       writePlyRows(path("colored_cloud.ply"), *cloud, seen, seen_rgb);

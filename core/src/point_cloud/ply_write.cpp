@@ -100,10 +100,13 @@ void writePly(const fs::path& file, const PointCloud& cloud, const std::vector<s
   });
 }
 
-void writePlyRows(const fs::path& file, const PointCloud& cloud, const std::vector<std::size_t>& rows,
-                  const std::vector<std::array<std::uint8_t, 3>>& rgb) {
+namespace {
+
+template <class Row>
+void writeRows(const fs::path& file, const PointCloud& cloud, const std::vector<Row>& rows,
+               const std::vector<std::array<std::uint8_t, 3>>& rgb) {
   checkColours(file, rgb.size(), rows.size());
-  for (std::size_t r : rows)
+  for (const Row r : rows)
     if (r >= cloud.size()) throw Error(file, "cannot write: row " + std::to_string(r) + " of a cloud of " + std::to_string(cloud.size()));
   const std::uint8_t* colours = rgb.empty() ? nullptr : rgb.front().data();
   const std::vector<detail::OutColumn> layout = plyColumns(file, cloud, colours);
@@ -114,6 +117,18 @@ void writePlyRows(const fs::path& file, const PointCloud& cloud, const std::vect
     *at = 0;
     return plyColumns(file, part, colours ? colours + 3 * begin : nullptr);
   });
+}
+
+}  // namespace
+
+void writePlyRows(const fs::path& file, const PointCloud& cloud, const std::vector<std::size_t>& rows,
+                  const std::vector<std::array<std::uint8_t, 3>>& rgb) {
+  writeRows(file, cloud, rows, rgb);
+}
+
+void writePlyRows(const fs::path& file, const PointCloud& cloud, const std::vector<std::uint32_t>& rows,
+                  const std::vector<std::array<std::uint8_t, 3>>& rgb) {
+  writeRows(file, cloud, rows, rgb);
 }
 
 }  // namespace mfcalib

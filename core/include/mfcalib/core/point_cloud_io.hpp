@@ -56,5 +56,8 @@ void writePly(const std::filesystem::path& file, const PointCloud& cloud,
 /// gathered a block at a time. `rgb` empty or one colour per row.
 void writePlyRows(const std::filesystem::path& file, const PointCloud& cloud, const std::vector<std::size_t>& rows,
                   const std::vector<std::array<std::uint8_t, 3>>& rgb = {});
+/// The same with 32-bit rows: half the memory for the rows of a large cloud.
+void writePlyRows(const std::filesystem::path& file, const PointCloud& cloud, const std::vector<std::uint32_t>& rows,
+                  const std::vector<std::array<std::uint8_t, 3>>& rgb = {});
 
 }  // namespace mfcalib
