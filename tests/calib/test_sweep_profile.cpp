@@ -96,6 +96,8 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   EXPECT_EQ(o.choice.ambiguity_rotation_deg, 0.5);
   EXPECT_EQ(o.choice.ambiguity_translation_cm, 10.0);
   EXPECT_EQ(o.verdict.max_sigma_translation_cm, CalibratorOptions{}.verdict.max_sigma_translation_cm);
+  EXPECT_EQ(o.verdict.edge_bias.region_shift_px, 1.5);
+  EXPECT_EQ(o.verdict.edge_bias.type_shift_px, CalibratorOptions{}.verdict.edge_bias.type_shift_px);
 
   CalibratorOptions set;
   applyConfigText("verdict: {min_match_fraction: 0.35, weak_sigma_translation_cm: 1.5}", "t.yaml", &set);

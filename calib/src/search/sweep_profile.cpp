@@ -128,6 +128,10 @@ void applySingleSweepProfile(CalibratorOptions* o) {
   const CalibratorOptions d;
   if (o->fine.min_matches == d.fine.min_matches) o->fine.min_matches = 40;
   if (o->verdict.weak_sigma_translation_cm == d.verdict.weak_sigma_translation_cm) o->verdict.weak_sigma_translation_cm = 2.0;
+  // One sweep samples an edge only where a ring crosses it: a structure's edge points share the
+  // rings' coarse vertical steps (development populations: within 2 sigma on every axis 6 of 10
+  // accepted sweeps at 0.8 px, 10 of 10 at 1 px with the largest at 2.0 sigma, at 1.5 px 1.6).
+  if (o->verdict.edge_bias.region_shift_px == d.verdict.edge_bias.region_shift_px) o->verdict.edge_bias.region_shift_px = 1.5;
   if (o->choice.ambiguity_rotation_deg == d.choice.ambiguity_rotation_deg) o->choice.ambiguity_rotation_deg = 0.5;
   if (o->choice.ambiguity_translation_cm == d.choice.ambiguity_translation_cm) o->choice.ambiguity_translation_cm = 10.0;
 }
