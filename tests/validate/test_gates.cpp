@@ -58,6 +58,7 @@ void expectConverged(const std::string& scene, double max_rotation_deg, double m
     EXPECT_NEAR(r.initial_rotation_deg, 5.0, 1e-9);
     EXPECT_NEAR(r.initial_translation_cm, 10.0, 1e-9);
     EXPECT_TRUE(r.calibrator_converged) << scene << ": " << r.reason;
+    EXPECT_EQ(r.verdict_profile, "accumulated");
     EXPECT_LT(r.rotation_deg, max_rotation_deg) << scene << ": " << r.reason;
     EXPECT_LT(r.translation_cm, max_translation_cm) << scene << ": " << r.reason;
   }

@@ -81,6 +81,8 @@ TEST(PopulationCli, ReportShardsAndAMemberAlone) {
     EXPECT_EQ(r.spec.study, "population");
     EXPECT_EQ(r.spec.lidar_model, "spin16");
     EXPECT_NEAR(r.spec.integration_s, 0.1, 1e-12);  // one sweep at 10 Hz
+    // Judged as `mfcalib calibrate` judges one sweep of a spinning LiDAR.
+    EXPECT_EQ(r.verdict_profile, "single_sweep");
     EXPECT_EQ(r.spec.scene, r.spec.kind + "-" + std::to_string(r.spec.member_seed));
   }
 

@@ -12,6 +12,7 @@
 #include <mutex>
 
 #include "mfcalib/calib/io/progress_text.hpp"
+#include "mfcalib/calib/search/sweep_profile.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
@@ -185,6 +186,7 @@ namespace {
 // A capture prepared once for all trials that use it.
 struct Prepared {
   std::vector<calib::CalibrationView> views;
+  calib::VerdictProfileChoice profile;  ///< chosen from the capture, as the pipeline chooses it
   Isometry3d T_gt = Isometry3d::Identity();
   std::string error;  ///< non-empty when the capture could not be prepared
 };
@@ -218,7 +220,7 @@ std::vector<std::string> prepareCaptures(const std::vector<TrialSpec>& trials, c
     if (prepared.count(dir)) continue;
     Prepared& p = prepared[dir];
     try {
-      const Capture capture = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o.pipeline));
+      Capture capture = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o.pipeline));
       if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
       p.T_gt = capture.ground_truth->T_camera_lidar;
       const Image8 image = readImage8(capture.manifest.resolve(capture.manifest.image));
@@ -226,6 +228,9 @@ std::vector<std::string> prepareCaptures(const std::vector<TrialSpec>& trials, c
       std::vector<calib::StageTiming> timings;
       if (o.progress) o.progress("extracting edges of " + dir);
       p.views.push_back(calib::prepareView(capture, image, o.pipeline, &warnings, &timings));
+      std::vector<Capture> one;
+      one.push_back(std::move(capture));
+      p.profile = calib::chooseVerdictProfile(one, o.pipeline.verdict_profile, o.pipeline.lidar_edges.spherical.image.ring_field);
     } catch (const Error& e) {
       p.error = e.what();
     }
@@ -273,7 +278,10 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       try {
         const Isometry3d T0 = applyPerturbation(p.T_gt, makePerturbation(r.spec.perturb_deg, r.spec.perturb_cm / 100.0,
                                                                           r.spec.seed));
-        const calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
+        // The options `mfcalib calibrate` would use on this capture: the verdict profile included.
+        calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
+        if (p.profile.profile == calib::VerdictProfile::kSingleSweep) calib::applySingleSweepProfile(&po.calibrator);
+        r.verdict_profile = calib::verdictProfileName(p.profile.profile);
         std::string log;
         const calib::ProgressFn narrate =
             o.trial_log_dir.empty() ? calib::ProgressFn() : calib::progressLines([&log](const std::string& m) { log += m + "\n"; });

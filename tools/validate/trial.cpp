@@ -80,6 +80,7 @@ std::string toJsonLine(const TrialRecord& r) {
             {"calibrator_converged", r.calibrator_converged},
             {"converged", r.converged},
             {"reason", r.reason},
+            {"verdict_profile", r.verdict_profile},
             {"initial_rotation_deg", r.initial_rotation_deg},
             {"initial_translation_cm", r.initial_translation_cm},
             {"rotation_deg", r.rotation_deg},
@@ -115,6 +116,7 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.calibrator_converged = j.at("calibrator_converged").get<bool>();
     r.converged = j.at("converged").get<bool>();
     r.reason = j.at("reason").get<std::string>();
+    if (j.contains("verdict_profile")) r.verdict_profile = j.at("verdict_profile").get<std::string>();
     r.initial_rotation_deg = j.at("initial_rotation_deg").get<double>();
     r.initial_translation_cm = j.at("initial_translation_cm").get<double>();
     r.rotation_deg = j.at("rotation_deg").get<double>();

@@ -38,6 +38,9 @@ struct TrialRecord {
   bool calibrator_converged = false;
   bool converged = false;           ///< calibrator_converged AND errors under the plan's bounds
   std::string reason;               ///< calibrator's verdict or the error message
+  /// The verdict profile chosen from the capture, as `mfcalib calibrate` chooses it
+  /// (calib/search/sweep_profile.hpp): "accumulated" or "single_sweep"; empty when it did not run.
+  std::string verdict_profile;
   double initial_rotation_deg = 0, initial_translation_cm = 0;
   double rotation_deg = 0, translation_cm = 0;  ///< final error against ground truth
   /// Final minus ground truth in the camera frame: rx ry rz (deg, small-angle tangent), tx ty tz (cm).
