@@ -69,8 +69,9 @@ int runDemo(const DemoFlags& f, const mfcalib::cli::CommonFlags& common) {
     return static_cast<int>(ExitCode::kNotConverged);
   }
   std::cout << std::setprecision(3) << "final error:   " << e1.rotation_deg << " deg / " << std::setprecision(2)
-            << e1.translation_cm << " cm (1-sigma " << std::setprecision(3) << run.result.sigma_rotation_deg.norm()
-            << " deg / " << std::setprecision(2) << run.result.sigma_translation_cm.norm() << " cm)\n";
+            << e1.translation_cm << " cm (reported 1-sigma per camera axis: " << std::setprecision(3)
+            << run.result.reported_sigma_rotation_deg.transpose() << " deg, " << std::setprecision(2)
+            << run.result.reported_sigma_translation_cm.transpose() << " cm)\n";
   std::cout << "result: " << (out / "result.json").string() << "; overlays in " << out.string() << "\n";
   return 0;
 }
