@@ -23,6 +23,9 @@ void PipelineOptions::check() const {
 CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options) {
   CaptureLoadOptions load;
   load.cloud_fields = std::vector<std::string>{"intensity", options.lidar_edges.spherical.image.ring_field};
+  // runPipeline decodes the whole image (readImage8) before anything is calibrated, and refuses a
+  // damaged one there with the same message: decoding it here too would only do it twice.
+  load.decode_image = false;
   return load;
 }
 

@@ -1,12 +1,15 @@
 // The three LiDAR edge kinds, from the paper's two independent paths (lidar_edges.hpp).
 #include "mfcalib/calib/lidar_edges/lidar_edges.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 #include <chrono>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
 #include <cmath>
+#include <utility>
 
 #include "mfcalib/core/error.hpp"
 
@@ -50,14 +53,25 @@ LidarEdgeResult extractLidarEdges(const PointCloud& cloud, const LidarEdgeOption
   LidarEdgeResult res;
   res.input_points = cloud.size();
   const double rmin = opt.min_range, rmax = opt.max_range > 0.0 ? opt.max_range : INFINITY;
-  for (const auto& p : cloud.points) {
-    if (!p.allFinite()) {
-      ++res.nonfinite_points;
-      continue;
-    }
-    const double r = p.cast<double>().norm();
-    if (!(r >= rmin && r <= rmax)) ++res.out_of_range_points;
-  }
+  // Two counts: exact in any order, so the parallel reduction is deterministic.
+  using Counts = std::pair<std::size_t, std::size_t>;  // (not finite, out of range)
+  const Counts counts = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 16), Counts{0, 0},
+      [&](const tbb::blocked_range<std::size_t>& r, Counts c) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i) {
+          const auto& p = cloud.points[i];
+          if (!p.allFinite()) {
+            ++c.first;
+            continue;
+          }
+          const double d = p.cast<double>().norm();
+          if (!(d >= rmin && d <= rmax)) ++c.second;
+        }
+        return c;
+      },
+      [](Counts a, const Counts& b) { return Counts{a.first + b.first, a.second + b.second}; });
+  res.nonfinite_points = counts.first;
+  res.out_of_range_points = counts.second;
   const std::size_t valid = res.input_points - res.nonfinite_points - res.out_of_range_points;
   if (valid < opt.min_points)
     throw Error("point cloud", "only " + std::to_string(valid) + " valid points (" +

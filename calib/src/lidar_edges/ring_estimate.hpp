@@ -9,6 +9,8 @@
 #include <optional>
 #include <vector>
 
+#include "mfcalib/core/uninit_vector.hpp"
+
 namespace mfcalib::calib {
 
 struct RingEstimateOptions {
@@ -21,7 +23,7 @@ struct RingEstimateOptions {
 /// Per point: the band index, 0 = highest elevation, or -1 (not mapped: NaN elevation, or a point
 /// between bands). std::nullopt when the elevations do not form laser bands.
 /// `elevation_rad` holds NaN for the points to skip.
-std::optional<std::vector<std::int32_t>> estimateRings(const std::vector<float>& elevation_rad,
+std::optional<std::vector<std::int32_t>> estimateRings(const UninitVector<float>& elevation_rad,
                                                        const RingEstimateOptions& options = {});
 
 }  // namespace mfcalib::calib

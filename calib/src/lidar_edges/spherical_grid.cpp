@@ -34,7 +34,7 @@ const PointField* ringField(const PointCloud& cloud, const SphericalImageOptions
 }
 
 struct Bearings {
-  std::vector<float> az, el;  // per point: azimuth, elevation (rad); el NaN: not mapped
+  UninitVector<float> az, el;  // per point: azimuth, elevation (rad); el NaN: not mapped (az then unset)
 };
 
 // Step 1. Bearing of every valid point (NaN elevation: not mapped). The range is not kept: the
@@ -46,11 +46,14 @@ Bearings bearingsOf(const PointCloud& cloud, double min_range, double max_range)
   const float rmax = max_range > 0.0 ? static_cast<float>(max_range) : INFINITY;
   Bearings b;
   for (auto* v : {&b.az, &b.el}) reserveHugePages(*v, n);
+  // Unwritten until the loop below: its threads touch the pages first, not a serial fill.
   b.az.resize(n);
-  b.el.assign(n, NAN);
+  b.el.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
+      b.az[i] = 0.0f;
+      b.el[i] = NAN;
       if (!p.allFinite()) continue;
       const float d = p.norm();
       if (!(d >= rmin && d <= rmax)) continue;
@@ -68,7 +71,7 @@ struct Rings {
 
 // The ring of every point: the ring field, else (spinning sensors written without one) the
 // elevation bands of ring_estimate.hpp; neither: the spherical grid.
-Rings ringsOf(const PointField* ring, const SphericalImageOptions& opt, const std::vector<float>& el) {
+Rings ringsOf(const PointField* ring, const SphericalImageOptions& opt, const UninitVector<float>& el) {
   const std::size_t n = el.size();
   Rings rings;
   if (ring) {
@@ -166,13 +169,14 @@ SphericalImage layOutGrid(const SphericalImageOptions& opt, const Bearings& b, c
 }
 
 // Step 3a. The pixel of every mapped point (-1: none).
-std::vector<std::int32_t> pixelOfPoints(const SphericalImage& img, const Bearings& b, const Rings& rings) {
+UninitVector<std::int32_t> pixelOfPoints(const SphericalImage& img, const Bearings& b, const Rings& rings) {
   const std::size_t n = b.el.size();
-  std::vector<std::int32_t> pix;
+  UninitVector<std::int32_t> pix;
   reserveHugePages(pix, n);
-  pix.assign(n, -1);
+  pix.resize(n);  // every element written below
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const auto& r) {
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      pix[i] = -1;
       if (std::isnan(b.el[i])) continue;
       const int col = std::min(img.width - 1, static_cast<int>((b.az[i] - img.az0) / img.res_az));
       const int row = img.grid == ImageGrid::kSpherical
@@ -192,8 +196,10 @@ PointPixels mapPointsToGrid(const PointCloud& cloud, const SphericalImageOptions
   Bearings bearings = bearingsOf(cloud, min_range, max_range);
   const Rings rings = ringsOf(ring, opt, bearings.el);
   if (!rings.id.empty())
-    for (std::size_t i = 0; i < rings.id.size(); ++i)
-      if (rings.id[i] < 0) bearings.el[i] = NAN;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rings.id.size(), 1 << 16), [&](const auto& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i)
+        if (rings.id[i] < 0) bearings.el[i] = NAN;
+    });
   const Extent extent = extentOf(bearings);
   if (extent.mapped == 0) throw Error("point cloud", "no point within the range limits for the spherical image");
   PointPixels out;

@@ -7,6 +7,7 @@
 
 #include "mfcalib/calib/lidar_edges/spherical_image.hpp"
 #include "mfcalib/core/point_cloud.hpp"
+#include "mfcalib/core/uninit_vector.hpp"
 
 namespace mfcalib::calib {
 
@@ -14,7 +15,7 @@ struct PointPixels {
   /// The image without its pixels' contents: grid, width, height, angles, ring rows,
   /// rings_estimated and points_mapped set.
   SphericalImage grid;
-  std::vector<std::int32_t> pixel;  ///< per cloud point, -1: not mapped
+  UninitVector<std::int32_t> pixel;  ///< per cloud point, -1: not mapped
 };
 
 /// Throws mfcalib::Error as buildSphericalImage documents (ring grid without rings, no point in

@@ -51,7 +51,7 @@ struct Slots {
 // Step 3b. The points grouped by pixel, with their ranges (|point|, as spherical_grid.cpp measured
 // them): a counting sort in a fixed number of chunks (parallel, yet stable: indices ascend within
 // a pixel whatever the thread count).
-Slots groupByPixel(const std::vector<std::int32_t>& pix, const PointCloud& cloud, int npix, std::size_t mapped) {
+Slots groupByPixel(const UninitVector<std::int32_t>& pix, const PointCloud& cloud, int npix, std::size_t mapped) {
   const std::size_t n = pix.size();
   constexpr std::size_t kChunks = 8;
   const std::size_t chunk = (n + kChunks - 1) / kChunks;

@@ -3,7 +3,11 @@
 // here, in plain words, before anything is calibrated.
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <sstream>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 #include "capture/kitti_rings.hpp"
 #include "io/file_format_util.hpp"
@@ -67,11 +71,17 @@ void reconcileImageSize(Capture& c, const fs::path& camera_file) {
                          " image: the intrinsics probably belong to another camera or resolution");
 }
 
+// A count, so the sum is the same however the blocks fall on threads.
 std::size_t pointsInImage(const PointCloud& cloud, const CameraModel& cam, const Isometry3d& T_camera_lidar) {
-  std::size_t n = 0;
-  for (const auto& p : cloud.points)
-    if (cam.inValidRegion(T_camera_lidar * p.cast<double>())) ++n;
-  return n;
+  const auto& pts = cloud.points;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, pts.size(), 1 << 16), std::size_t{0},
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
+        for (std::size_t i = r.begin(); i != r.end(); ++i)
+          if (cam.inValidRegion(T_camera_lidar * pts[i].cast<double>())) ++n;
+        return n;
+      },
+      std::plus<>());
 }
 
 std::string percent(std::size_t part, std::size_t whole) {

@@ -7,7 +7,6 @@
 #include <zlib.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -22,24 +21,11 @@ namespace mfcalib::detail {
 
 namespace {
 
-const std::array<std::uint32_t, 256>& crcTable() {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t n = 0; n < 256; ++n) {
-      std::uint32_t c = n;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[n] = c;
-    }
-    return t;
-  }();
-  return table;
-}
-
-// PNG's CRC-32 (ISO 3309, the one zlib computes) over the chunk type and data.
-std::uint32_t crc32(const unsigned char* p, std::size_t n) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) c = crcTable()[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+// PNG's CRC-32 (ISO 3309) over the chunk type and data: zlib's, which works a word at a time
+// (a byte-wise table took about 70 ms for a 1280 x 1024 image). A chunk is at most 2^31 - 1 bytes,
+// so its length fits zlib's unsigned int.
+std::uint32_t chunkCrc(const unsigned char* p, std::size_t n) {
+  return static_cast<std::uint32_t>(::crc32(::crc32(0L, Z_NULL, 0), p, static_cast<uInt>(n)));
 }
 
 std::uint32_t be32(const unsigned char* p) {
@@ -170,7 +156,7 @@ void checkPngStructure(const std::filesystem::path& file, double max_pixels) {
     if (length > 0x7FFFFFFFu || pos + 12 + length > size)
       throw Error(file, "truncated PNG: chunk " + name + " declares " + std::to_string(length) +
                             " bytes, the file ends first");
-    if (crc32(type, 4 + std::size_t(length)) != be32(&b[pos + 8 + length]))
+    if (chunkCrc(type, 4 + std::size_t(length)) != be32(&b[pos + 8 + length]))
       throw Error(file, "corrupt PNG: CRC mismatch in chunk " + name);
     const unsigned char* data = &b[pos + 8];
     if (index == 0) {

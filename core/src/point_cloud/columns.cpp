@@ -1,8 +1,12 @@
 // Typed columns of packed records and the builder shared by the PCD, PLY and KITTI readers.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <charconv>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <system_error>
 
@@ -212,13 +216,15 @@ void CloudBuilder::gatherInto(std::size_t c, const unsigned char* src, std::size
   });
 }
 
-void CloudBuilder::appendPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
-                                std::size_t m) {
-  const std::size_t begin = cloud_.points.size();
+void CloudBuilder::grow(std::size_t n) {
   // Vector3f's default constructor leaves it uninitialised: only the other arrays are zeroed first.
-  cloud_.points.resize(begin + m);
-  if (intensity_) cloud_.intensity.resize(begin + m);
-  for (PointField& f : cloud_.fields) f.values.resize(begin + m);
+  cloud_.points.resize(n);
+  if (intensity_) cloud_.intensity.resize(n);
+  for (PointField& f : cloud_.fields) f.values.resize(n);
+}
+
+void CloudBuilder::fillPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
+                              std::size_t begin, std::size_t m) {
   for (std::size_t c = 0; c < targets_.size(); ++c)
     if (targets_[c].kind != Kind::kSkip) gatherInto(c, src + offsets[c], stride, begin, m, false);
 }
@@ -263,10 +269,16 @@ void appendNumber(std::string& out, FieldType t, double v) {
 
 PointCloud finishRead(PointCloud cloud, const std::string& format, std::size_t points_in_file,
                       std::vector<std::string> field_names, PointCloudReadReport* report) {
-  std::size_t bad_intensity = 0;  // finite x y z but NaN or infinite intensity: said apart
+  std::size_t bad_intensity = 0;  // finite x y z but NaN or infinite intensity: said apart (a count, any order)
   if (cloud.hasIntensity())
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      bad_intensity += cloud.points[i].allFinite() && !std::isfinite(cloud.intensity[i]);
+    bad_intensity = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, cloud.size(), 1 << 16), std::size_t{0},
+        [&](const tbb::blocked_range<std::size_t>& r, std::size_t bad) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i)
+            bad += cloud.points[i].allFinite() && !std::isfinite(cloud.intensity[i]);
+          return bad;
+        },
+        std::plus<>());
   const std::size_t dropped = cloud.removeNonFinite();
   if (report) {
     report->format = format;

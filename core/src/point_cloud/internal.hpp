@@ -60,8 +60,8 @@ struct ColumnSpec {
 class CloudBuilder {
  public:
   /// Throws Error(file, ...) when x, y or z is missing or a name appears twice. `sized`: every array
-  /// gets n values now (for set() and gather()); otherwise n are only reserved and appendPacked()
-  /// grows them chunk by chunk, so that each page is zeroed and filled while it is in the cache.
+  /// gets n values now (for set() and gather()); otherwise n are only reserved until grow(), and fillPacked()
+  /// writes the points' pages for the first time (the binary PCD reader, from several threads).
   CloudBuilder(const fs::path& file, const std::vector<ColumnSpec>& columns, std::size_t n,
                const PointCloudReadOptions& options = {}, bool sized = true);
 
@@ -85,10 +85,12 @@ class CloudBuilder {
   void gather(std::size_t c, const unsigned char* src, std::size_t stride, bool swap) {
     gatherInto(c, src, stride, 0, cloud_.points.size(), swap);
   }
-  /// Appends m points of packed records (not `sized`): column c of point k at
-  /// src + k * stride + offsets[c], in host byte order.
-  void appendPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
-                    std::size_t m);
+  /// Gives every array n values (not `sized`): the points left uninitialised, the other arrays zeroed.
+  void grow(std::size_t n);
+  /// Points [begin, begin + m) from packed records, after grow(): column c of point k at
+  /// src + k * stride + offsets[c], in host byte order. Disjoint ranges may be filled concurrently.
+  void fillPacked(const unsigned char* src, std::size_t stride, const std::vector<std::size_t>& offsets,
+                  std::size_t begin, std::size_t m);
 
   std::size_t columns() const { return targets_.size(); }
   FieldType type(std::size_t c) const { return targets_[c].type; }

@@ -1,5 +1,9 @@
 #include "mfcalib/core/point_cloud.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -139,10 +143,22 @@ std::size_t PointCloud::removeNonFinite() {
   checkConsistent();
   const std::size_t n = size();
   const bool with_intensity = hasIntensity();
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool ok = points[i].allFinite() && (!with_intensity || std::isfinite(intensity[i]));
-    if (!ok) continue;
+  // The first point to drop, found in parallel (the least index: the same whatever the thread
+  // count); a cloud without any, the usual case, is then left as it is, and one with some is
+  // compacted from there on, in order.
+  auto ok = [&](std::size_t i) { return points[i].allFinite() && (!with_intensity || std::isfinite(intensity[i])); };
+  const std::size_t first_bad = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, n, 1 << 16), n,
+      [&](const tbb::blocked_range<std::size_t>& r, std::size_t first) {
+        for (std::size_t i = r.begin(); i != r.end() && i < first; ++i)
+          if (!ok(i)) return i;
+        return first;
+      },
+      [](std::size_t a, std::size_t b) { return std::min(a, b); });
+  if (first_bad == n) return 0;
+  std::size_t kept = first_bad;
+  for (std::size_t i = first_bad; i < n; ++i) {
+    if (!ok(i)) continue;
     if (kept != i) {
       points[kept] = points[i];
       if (with_intensity) intensity[kept] = intensity[i];

@@ -43,7 +43,8 @@ struct PipelineRun {
 
 /// How to load a capture for the pipeline: only the cloud fields it reads (intensity and the ring
 /// field besides x y z). Loading a 30 s simulated capture with all its ground-truth fields costs
-/// three times the memory and several seconds (docs/performance.md).
+/// three times the memory and several seconds (docs/performance.md). The image's header only:
+/// runPipeline decodes its pixels, and refuses damaged ones, before calibrating.
 CaptureLoadOptions pipelineLoadOptions(const PipelineOptions& options);
 
 /// Runs the pipeline. The verdict profile is chosen from the captures first (search/sweep_profile.hpp),

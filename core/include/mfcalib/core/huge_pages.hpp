@@ -15,8 +15,8 @@ namespace mfcalib {
 
 /// Asks for huge pages on the capacity of `v` (only 8 MB and more: smaller arrays gain nothing).
 /// Call it after reserve() and before the elements are written.
-template <class T>
-void adviseHugePages(std::vector<T>& v) {
+template <class T, class A>
+void adviseHugePages(std::vector<T, A>& v) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
   const std::size_t bytes = v.capacity() * sizeof(T);
@@ -30,8 +30,8 @@ void adviseHugePages(std::vector<T>& v) {
 }
 
 /// An empty `v` with room for n elements on huge pages: fill it with resize/assign/push_back.
-template <class T>
-void reserveHugePages(std::vector<T>& v, std::size_t n) {
+template <class T, class A>
+void reserveHugePages(std::vector<T, A>& v, std::size_t n) {
   v.clear();
   v.shrink_to_fit();
   v.reserve(n);
