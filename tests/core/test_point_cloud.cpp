@@ -1,8 +1,10 @@
 // The point cloud container: fields, selection, appending, dropping non-finite points.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/point_cloud.hpp"
@@ -112,6 +114,32 @@ TEST(PointCloud, RemoveNonFiniteCompactsAllFields) {
   EXPECT_EQ(c.field("ring")->values[2], 1.0);
   EXPECT_EQ(c.field("time")->values.size(), 3u);
   EXPECT_EQ(c.removeNonFinite(), 0u);
+}
+
+// The first point to drop is searched for in parallel blocks: points to drop in several blocks,
+// the first far from the start, must leave the kept points in their order with their values.
+TEST(PointCloud, RemoveNonFiniteAcrossManyBlocks) {
+  const std::size_t n = 400000;
+  PointCloud c = makeCloud(n, true);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<std::size_t> bad = {130001, 130002, 200000, 262143, 399999};
+  for (std::size_t k = 0; k < bad.size(); ++k) {
+    if (k % 2 == 0) c.points[bad[k]].x() = nan;
+    else c.intensity[bad[k]] = std::numeric_limits<float>::infinity();
+  }
+  EXPECT_EQ(c.removeNonFinite(), bad.size());
+  ASSERT_EQ(c.size(), n - bad.size());
+  ASSERT_EQ(c.intensity.size(), c.size());
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::find(bad.begin(), bad.end(), i) != bad.end()) continue;
+    ASSERT_EQ(c.points[j].x(), static_cast<float>(i)) << "kept point " << j;
+    ASSERT_EQ(c.intensity[j], 10.0f + static_cast<float>(i));
+    ASSERT_EQ(c.field("ring")->values[j], static_cast<double>(i % 4));
+    ++j;
+  }
+  EXPECT_EQ(c.removeNonFinite(), 0u);
+  EXPECT_EQ(c.size(), n - bad.size());
 }
 
 TEST(PointCloud, CheckConsistentCatchesSizeMismatch) {
