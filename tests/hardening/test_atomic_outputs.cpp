@@ -43,6 +43,13 @@ fs::path partialBeside(const fs::path& out) {
   return {};
 }
 
+/// Whether the folder `p` holds something. The writer being watched may rename or remove it at any
+/// moment: a folder gone meanwhile counts as not (yet) filling.
+bool filling(const fs::path& p) {
+  std::error_code ec;
+  return !p.empty() && !fs::is_empty(p, ec) && !ec;
+}
+
 ino_t inode(const fs::path& p) {
   struct stat st {};
   return ::stat(p.c_str(), &st) == 0 ? st.st_ino : 0;
@@ -87,8 +94,7 @@ std::vector<Moment> moments(const std::string& first_file, const std::string& la
   return {{"while computing", [](const fs::path&, const Start&) { return false; }},  // killed by the delay below
           {"first file being written",
            [](const fs::path& out, const Start& start) {
-             const fs::path p = partialBeside(out);
-             if (!p.empty() && !fs::is_empty(p)) return true;
+             if (filling(partialBeside(out))) return true;
              for (const auto& f : test::filesUnder(out)) {
                const auto was = start.files.find(f.filename().string());
                if (was == start.files.end() || was->second != inode(f)) return true;
@@ -110,8 +116,7 @@ std::vector<Moment> moments(const std::string& first_file, const std::string& la
 Moment secondStepMoment() {
   return {"folder swapped in, second being written", [](const fs::path& out, const Start& start) {
             const ino_t now = inode(out);
-            const fs::path p = partialBeside(out);
-            return now != 0 && now != start.folder && !p.empty() && !fs::is_empty(p);
+            return now != 0 && now != start.folder && filling(partialBeside(out));
           }};
 }
 
