@@ -1,6 +1,8 @@
 // Ceres point-to-line optimisation on SE(3) (see solver.hpp; paper Eqs. 7 and 9).
 #include "mfcalib/calib/registration/solver.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <ceres/ceres.h>
 
 #include <array>
@@ -152,6 +154,17 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
     if (std::isfinite(z[i])) result.sum_sq_whitened += (z[i] / residuals[i].sigma_px) * (z[i] / residuals[i].sigma_px);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+Matrix6d inverseTangentHessian(const Matrix6d& H, double null_inverse, double scale) {
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (H + H.transpose()));
+  const double lmax = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  Vector6d inv;
+  for (int i = 0; i < 6; ++i) {
+    const double l = es.eigenvalues()(i);
+    inv(i) = l > 1e-14 * lmax ? 1.0 / l : null_inverse;
+  }
+  return scale * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
 }
 
 std::vector<TangentRow> tangentRows(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,

@@ -1,7 +1,6 @@
 // Covariance of the pose from systematic edge shifts (edge_bias.hpp).
 #include "mfcalib/calib/search/edge_bias.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -18,19 +17,6 @@ void EdgeBiasOptions::check() const {
 namespace {
 
 using Matrix62 = Eigen::Matrix<double, 6, 2>;
-
-// H^+ with null directions left out: a direction the data do not hold is already refused as
-// unconstrained, and 1/0 there would leak rounding into the others.
-Matrix6d pseudoInverse(const Matrix6d& H) {
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (H + H.transpose()));
-  const double lmax = std::max(es.eigenvalues().maxCoeff(), 1e-300);
-  Vector6d inv;
-  for (int i = 0; i < 6; ++i) {
-    const double l = es.eigenvalues()(i);
-    inv(i) = l > 1e-14 * lmax ? 1.0 / l : 0.0;
-  }
-  return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
-}
 
 }  // namespace
 
@@ -60,7 +46,9 @@ Matrix6d edgeBiasCovariance(const std::vector<LineResidual>& residuals, const st
   const double bt2 = o.type_shift_px * o.type_shift_px, br2 = o.region_shift_px * o.region_shift_px;
   for (const auto& [key, a] : by_type) M += bt2 * a * a.transpose();
   for (const auto& [key, a] : by_region) M += br2 * a * a.transpose();
-  const Matrix6d Hi = pseudoInverse(H);
+  // Null directions left out: a direction the data do not hold is already refused as
+  // unconstrained, and 1/0 there would leak rounding into the others.
+  const Matrix6d Hi = inverseTangentHessian(H, 0.0);
   return Hi * M * Hi.transpose();
 }
 

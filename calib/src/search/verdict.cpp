@@ -39,15 +39,8 @@ void perAxisSigma(const Matrix6d& covariance, const Isometry3d& T, Eigen::Vector
 }
 
 Matrix6d covarianceFromHessian(const Matrix6d& JtJ, double scale) {
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (JtJ + JtJ.transpose()));
-  const double lmax = std::max(es.eigenvalues().maxCoeff(), 1e-300);
-  Vector6d inv;
-  for (int i = 0; i < 6; ++i) {
-    const double l = es.eigenvalues()(i);
-    // Numerically null: a variance far beyond any bound (1e12 rad^2 / m^2), not a division by ~0.
-    inv(i) = l > 1e-14 * lmax ? 1.0 / l : 1e12;
-  }
-  return scale * es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+  // Numerically null: a variance far beyond any bound (1e12 rad^2 / m^2), not a division by ~0.
+  return inverseTangentHessian(JtJ, 1e12, scale);
 }
 
 namespace {

@@ -79,6 +79,10 @@ std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, co
 Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
                         const Isometry3d& T, const SolverOptions& options);
 
+/// scale * H^-1 by eigen-decomposition of a tangent Hessian; a numerically null direction
+/// (eigenvalue under 1e-14 of the largest) gets `null_inverse` instead of 1/0.
+Matrix6d inverseTangentHessian(const Matrix6d& H, double null_inverse, double scale = 1.0);
+
 /// One residual's row of the whitened Jacobian, d(z/sigma)/d(xi) in the Eq. (7) tangent, and the
 /// robust loss's IRLS weight at it; `valid` is false where the point does not project.
 struct TangentRow {
