@@ -201,7 +201,7 @@ std::string populationMarkdown(const PopulationSummary& s) {
   os << "### Per kind\n\n" << groupTable("kind", s.by_kind, s.all) << "\n";
   os << "### Per LiDAR model\n\n" << groupTable("model", s.by_model, s.all) << "\n";
   os << "### Coverage of the reported 1-sigma\n\nAccepted runs whose error is within 2 reported sigma on every axis "
-     << "(a 1-sigma that describes the error covers about 90 % or more).\n\n";
+     << "(the calibrator must reach 90 %; an exact Gaussian 1-sigma puts about 75 % within 2 sigma on all six axes at once).\n\n";
   os << "| kind | accepted | within 2 sigma [95 % CI] |\n|---|---|---|\n";
   std::vector<PopulationGroup> rows = s.by_kind;
   if (rows.size() > 1) rows.push_back(s.all);
