@@ -156,10 +156,7 @@ CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isom
     r.equally_good_translation_cm = s.spread.translation_cm;
     if (s.jackknife) {
       r.covariance_jackknife = s.jackknife->covariance;
-      for (int a = 0; a < 3; ++a) {
-        r.jackknife_sigma_rotation_deg[a] = std::sqrt(std::max(0.0, s.jackknife->covariance(a, a))) * 180.0 / M_PI;
-        r.jackknife_sigma_translation_cm[a] = std::sqrt(std::max(0.0, s.jackknife->covariance(3 + a, 3 + a))) * 100.0;
-      }
+      tangentSigma(r.covariance_jackknife, &r.jackknife_sigma_rotation_deg, &r.jackknife_sigma_translation_cm);
     }
     if (s.verdict) {
       const VerdictResult& v = *s.verdict;
@@ -182,6 +179,7 @@ CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isom
       r.sigma_rotation_deg = v.sigma_rotation_deg;
       r.sigma_translation_cm = v.sigma_translation_cm;
       r.covariance_edge_bias = v.covariance_edge_bias;
+      tangentSigma(r.covariance_edge_bias, &r.edge_bias_sigma_rotation_deg, &r.edge_bias_sigma_translation_cm);
       r.reported_sigma_rotation_deg = v.reported_sigma_rotation_deg;
       r.reported_sigma_translation_cm = v.reported_sigma_translation_cm;
       r.worst_direction_ratio = v.worst_direction_ratio;

@@ -188,6 +188,8 @@ TEST(Calibrator, ReportedSigmaAddsTheJackknifeTheEdgeBiasAndTheLeverArm) {
   EXPECT_TRUE(r0.T_camera_lidar.isApprox(r.T_camera_lidar, 0.0));
   for (int a = 0; a < 3; ++a) {
     EXPECT_GT(r.reported_sigma_rotation_deg[a], r0.reported_sigma_rotation_deg[a]);
+    EXPECT_NEAR(r.edge_bias_sigma_rotation_deg[a], std::sqrt(r.covariance_edge_bias(a, a)) * 180.0 / M_PI, 1e-12);
+    EXPECT_NEAR(r.edge_bias_sigma_translation_cm[a], std::sqrt(r.covariance_edge_bias(3 + a, 3 + a)) * 100.0, 1e-12);
     EXPECT_NEAR(r.reported_sigma_rotation_deg[a], std::sqrt(C(a, a)) * 180.0 / M_PI, 1e-12);
     EXPECT_GE(r.reported_sigma_rotation_deg[a], r.sigma_rotation_deg[a]);
   }

@@ -45,7 +45,7 @@ Problem boxProblem(const CameraModel& cam, const Isometry3d& T) {
 Matrix6d predicted(const Problem& p, const CameraModel& cam, const Isometry3d& T, const SolverOptions& so,
                    const EdgeBiasOptions& o) {
   const auto rows = tangentRows(p.residuals, {cam}, T, so);
-  return edgeBiasCovariance(p.residuals, rows, p.types, tangentHessian(p.residuals, {cam}, T, so), o);
+  return edgeBiasCovariance(p.residuals, rows, p.types, o);
 }
 
 }  // namespace
@@ -124,5 +124,5 @@ TEST(EdgeBias, RefusesNegativeShiftsAndMismatchedInputs) {
   o.region_cell_px = 0.0;
   EXPECT_THROW(o.check(), Error);
   o = EdgeBiasOptions{};
-  EXPECT_THROW(edgeBiasCovariance({LineResidual{}}, {}, {}, Matrix6d::Identity(), o), Error);
+  EXPECT_THROW(edgeBiasCovariance({LineResidual{}}, {}, {}, o), Error);
 }

@@ -152,16 +152,12 @@ std::string verdictText(const mfcalib::calib::CalibrationResult& r) {
   if (r.converged) {
     s << "converged: " << r.reason << "\n";
     s << "T_camera_lidar: " << poseLine(r.T_camera_lidar) << "\n";
-    Eigen::Vector3d bias_deg, bias_cm;
-    for (int a = 0; a < 3; ++a) {
-      bias_deg[a] = std::sqrt(std::max(0.0, r.covariance_edge_bias(a, a))) * 180.0 / M_PI;
-      bias_cm[a] = std::sqrt(std::max(0.0, r.covariance_edge_bias(3 + a, 3 + a))) * 100.0;
-    }
     s << "1-sigma: rotation " << r.reported_sigma_rotation_deg.transpose() << " deg, translation "
       << r.reported_sigma_translation_cm.transpose() << " cm (camera x right, y down, z forward), of which the Hessian "
       << r.sigma_rotation_deg.transpose() << " deg, " << r.sigma_translation_cm.transpose() << " cm; region jackknife "
       << r.jackknife_sigma_rotation_deg.transpose() << " deg, " << r.jackknife_sigma_translation_cm.transpose()
-      << " cm; systematic edge shifts " << bias_deg.transpose() << " deg, " << bias_cm.transpose() << " cm\n";
+      << " cm; systematic edge shifts " << r.edge_bias_sigma_rotation_deg.transpose() << " deg, "
+      << r.edge_bias_sigma_translation_cm.transpose() << " cm\n";
     for (const auto& w : r.weakly_determined) {
       static const char* axes[3] = {"x, right", "y, down", "z, forward"};
       int main_axis = 0;

@@ -28,13 +28,6 @@ json poseJson(const Isometry3d& T) {
 
 json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-// Square roots of three diagonal entries from `first`, times `unit` (a 1-sigma per axis).
-Eigen::Vector3d diagSqrt(const Matrix6d& C, int first, double unit) {
-  Eigen::Vector3d s;
-  for (int a = 0; a < 3; ++a) s[a] = std::sqrt(std::max(0.0, C(first + a, first + a))) * unit;
-  return s;
-}
-
 }  // namespace
 
 std::string resultToJson(const CalibrationResult& r) {
@@ -90,8 +83,8 @@ std::string resultToJson(const CalibrationResult& r) {
                      {"sigma_translation_cm", vec3(r.sigma_translation_cm)},
                      {"jackknife_sigma_rotation_deg", vec3(r.jackknife_sigma_rotation_deg)},
                      {"jackknife_sigma_translation_cm", vec3(r.jackknife_sigma_translation_cm)},
-                     {"edge_bias_sigma_rotation_deg", vec3(diagSqrt(r.covariance_edge_bias, 0, 180.0 / M_PI))},
-                     {"edge_bias_sigma_translation_cm", vec3(diagSqrt(r.covariance_edge_bias, 3, 100.0))},
+                     {"edge_bias_sigma_rotation_deg", vec3(r.edge_bias_sigma_rotation_deg)},
+                     {"edge_bias_sigma_translation_cm", vec3(r.edge_bias_sigma_translation_cm)},
                      {"reported_sigma_rotation_deg", vec3(r.reported_sigma_rotation_deg)},
                      {"reported_sigma_translation_cm", vec3(r.reported_sigma_translation_cm)},
                      {"worst_direction_ratio", r.worst_direction_ratio}};

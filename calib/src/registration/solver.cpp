@@ -203,12 +203,16 @@ std::vector<TangentRow> tangentRows(const std::vector<LineResidual>& residuals, 
   return rows;
 }
 
-Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
-                        const Isometry3d& T, const SolverOptions& options) {
+Matrix6d hessianOfRows(const std::vector<TangentRow>& rows) {
   Matrix6d H = Matrix6d::Zero();
-  for (const TangentRow& row : tangentRows(residuals, cameras, T, options))
+  for (const TangentRow& row : rows)
     if (row.valid) H += row.weight * row.g * row.g.transpose();
   return H;
+}
+
+Matrix6d tangentHessian(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                        const Isometry3d& T, const SolverOptions& options) {
+  return hessianOfRows(tangentRows(residuals, cameras, T, options));
 }
 
 }  // namespace mfcalib::calib

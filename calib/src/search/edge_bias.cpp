@@ -21,7 +21,7 @@ using Matrix62 = Eigen::Matrix<double, 6, 2>;
 }  // namespace
 
 Matrix6d edgeBiasCovariance(const std::vector<LineResidual>& residuals, const std::vector<TangentRow>& rows,
-                            const std::vector<EdgeType>& types, const Matrix6d& H, const EdgeBiasOptions& o) {
+                            const std::vector<EdgeType>& types, const EdgeBiasOptions& o) {
   if (rows.size() != residuals.size() || types.size() != residuals.size())
     throw Error("verdict.edge_bias: residuals, rows and types differ in length");
   if (o.type_shift_px == 0.0 && o.region_shift_px == 0.0) return Matrix6d::Zero();
@@ -48,7 +48,7 @@ Matrix6d edgeBiasCovariance(const std::vector<LineResidual>& residuals, const st
   for (const auto& [key, a] : by_region) M += br2 * a * a.transpose();
   // Null directions left out: a direction the data do not hold is already refused as
   // unconstrained, and 1/0 there would leak rounding into the others.
-  const Matrix6d Hi = inverseTangentHessian(H, 0.0);
+  const Matrix6d Hi = inverseTangentHessian(hessianOfRows(rows), 0.0);
   return Hi * M * Hi.transpose();
 }
 

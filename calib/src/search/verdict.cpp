@@ -24,6 +24,13 @@ void VerdictOptions::check() const {
   edge_bias.check();
 }
 
+void tangentSigma(const Matrix6d& covariance, Eigen::Vector3d* rotation_deg, Eigen::Vector3d* translation_cm) {
+  for (int a = 0; a < 3; ++a) {
+    (*rotation_deg)[a] = std::sqrt(std::max(0.0, covariance(a, a))) * 180.0 / M_PI;
+    (*translation_cm)[a] = std::sqrt(std::max(0.0, covariance(3 + a, 3 + a))) * 100.0;
+  }
+}
+
 void perAxisSigma(const Matrix6d& covariance, const Isometry3d& T, Eigen::Vector3d* rotation_deg,
                   Eigen::Vector3d* translation_cm) {
   Matrix6d J = Matrix6d::Identity();
@@ -31,11 +38,7 @@ void perAxisSigma(const Matrix6d& covariance, const Isometry3d& T, Eigen::Vector
   Eigen::Matrix3d tx;
   tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
   J.block<3, 3>(3, 0) = -tx;
-  const Matrix6d C = J * covariance * J.transpose();
-  for (int a = 0; a < 3; ++a) {
-    (*rotation_deg)[a] = std::sqrt(std::max(0.0, C(a, a))) * 180.0 / M_PI;
-    (*translation_cm)[a] = std::sqrt(std::max(0.0, C(3 + a, 3 + a))) * 100.0;
-  }
+  tangentSigma(J * covariance * J.transpose(), rotation_deg, translation_cm);
 }
 
 Matrix6d covarianceFromHessian(const Matrix6d& JtJ, double scale) {
@@ -148,15 +151,9 @@ void poseCovariance(const VerdictInput& in, const VerdictOptions& o, const Solve
       lr.n = Eigen::Vector2d(-d_img.y(), d_img.x()).normalized();
     }
   const std::vector<TangentRow> rows = tangentRows(geometric, cameras, run.T, solver);
-  Matrix6d H = Matrix6d::Zero();
-  for (const TangentRow& row : rows)
-    if (row.valid) H += row.weight * row.g * row.g.transpose();
-  v.covariance = covarianceFromHessian(H, v.residual_variance * v.covariance_inflation);
-  v.covariance_edge_bias = edgeBiasCovariance(geometric, rows, types, H, o.edge_bias);
-  for (int a = 0; a < 3; ++a) {
-    v.sigma_rotation_deg[a] = std::sqrt(std::max(0.0, v.covariance(a, a))) * 180.0 / M_PI;
-    v.sigma_translation_cm[a] = std::sqrt(std::max(0.0, v.covariance(3 + a, 3 + a))) * 100.0;
-  }
+  v.covariance = covarianceFromHessian(hessianOfRows(rows), v.residual_variance * v.covariance_inflation);
+  v.covariance_edge_bias = edgeBiasCovariance(geometric, rows, types, o.edge_bias);
+  tangentSigma(v.covariance, &v.sigma_rotation_deg, &v.sigma_translation_cm);
 }
 
 // Step 3: the direction least determined (Hessian + jackknife, scaled by the bounds so one

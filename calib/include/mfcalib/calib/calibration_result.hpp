@@ -53,8 +53,10 @@ struct CalibrationResult {
   Eigen::Vector3d jackknife_sigma_translation_cm = Eigen::Vector3d::Zero();
   /// Systematic edge shifts (search/edge_bias.hpp): the part neither the Hessian nor the jackknife sees.
   Matrix6d covariance_edge_bias = Matrix6d::Zero();
+  Eigen::Vector3d edge_bias_sigma_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d edge_bias_sigma_translation_cm = Eigen::Vector3d::Zero();
   /// The uncertainty the result reports, per camera axis: Hessian, jackknife and edge-bias covariance
-  /// (what the verdict bounds), of the rotation and of the translation's difference from the truth
+  /// (the verdict's bounds judge the first two only), of the rotation and of the translation's difference from the truth
   /// (t - t_true, which a rotation error also moves by w x t). A 1-sigma: about 95 % of results lie
   /// within twice it of the truth on each axis when the model holds (docs/validation.md measures it).
   Eigen::Vector3d reported_sigma_rotation_deg = Eigen::Vector3d::Zero();

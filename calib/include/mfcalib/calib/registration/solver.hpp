@@ -95,4 +95,7 @@ struct TangentRow {
 std::vector<TangentRow> tangentRows(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
                                     const Isometry3d& T, const SolverOptions& options);
 
+/// sum weight * g g^T over the valid rows: tangentHessian of the residuals the rows came from.
+Matrix6d hessianOfRows(const std::vector<TangentRow>& rows);
+
 }  // namespace mfcalib::calib

@@ -41,9 +41,9 @@ struct EdgeBiasOptions {
 };
 
 /// Cov of the tangent (rotation rad, translation m) that the shifts cause. `rows` are the
-/// residuals' whitened Jacobian rows (tangentRows), `types` their edge types, `H` the sum of the
-/// rows (tangentHessian). Zero when both shifts are 0.
+/// residuals' whitened Jacobian rows (tangentRows), `types` their edge types. Zero when both
+/// shifts are 0.
 Matrix6d edgeBiasCovariance(const std::vector<LineResidual>& residuals, const std::vector<TangentRow>& rows,
-                            const std::vector<EdgeType>& types, const Matrix6d& H, const EdgeBiasOptions& options);
+                            const std::vector<EdgeType>& types, const EdgeBiasOptions& options);
 
 }  // namespace mfcalib::calib

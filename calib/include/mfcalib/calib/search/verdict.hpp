@@ -96,6 +96,10 @@ struct VerdictResult {
 
 VerdictResult judge(const VerdictInput& input, const VerdictOptions& options, const SolverOptions& solver);
 
+/// Square roots of a tangent covariance's diagonal: rotation about (deg) and tangent translation
+/// along (cm) each camera axis.
+void tangentSigma(const Matrix6d& covariance, Eigen::Vector3d* rotation_deg, Eigen::Vector3d* translation_cm);
+
 /// 1-sigma per camera axis of the rotation (deg) and of t - t_true (cm) for a tangent covariance at
 /// T. The tangent is a left perturbation (se3Exp(xi) T, Eq. 7): t' = t + rho + w x t for small xi,
 /// so t - t_true = rho - [t]x w.
