@@ -154,7 +154,7 @@ PipelineRun runPipeline(const std::vector<Capture>& captures, const Isometry3d& 
   const VerdictProfileChoice profile =
       chooseVerdictProfile(captures, options.verdict_profile, options.lidar_edges.spherical.image.ring_field);
   PipelineOptions effective = options;
-  if (profile.profile == VerdictProfile::kSingleSweep) applySingleSweepProfile(&effective.calibrator);
+  applyVerdictProfile(profile.profile, &effective.calibrator);
   report(progress, progress::VerdictProfileChosen{verdictProfileName(profile.profile), profile.automatic, profile.reason});
   PipelineRun run;
   std::vector<std::string> warnings;

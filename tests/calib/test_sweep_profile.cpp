@@ -107,6 +107,21 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   EXPECT_EQ(set.fine.min_matches, 40u);
 }
 
+TEST(SweepProfile, ApplyingAProfileIsTheSingleSweepValuesOrNothing) {
+  CalibratorOptions accumulated, single, alone;
+  applyVerdictProfile(VerdictProfile::kAccumulated, &accumulated);
+  EXPECT_EQ(accumulated.fine.min_matches, CalibratorOptions{}.fine.min_matches);
+  EXPECT_EQ(accumulated.verdict.weak_sigma_translation_cm, CalibratorOptions{}.verdict.weak_sigma_translation_cm);
+  EXPECT_EQ(accumulated.verdict.edge_bias.region_shift_px, CalibratorOptions{}.verdict.edge_bias.region_shift_px);
+  applyVerdictProfile(VerdictProfile::kSingleSweep, &single);
+  applySingleSweepProfile(&alone);
+  EXPECT_EQ(single.fine.min_matches, alone.fine.min_matches);
+  EXPECT_EQ(single.verdict.weak_sigma_translation_cm, alone.verdict.weak_sigma_translation_cm);
+  EXPECT_EQ(single.verdict.edge_bias.region_shift_px, alone.verdict.edge_bias.region_shift_px);
+  EXPECT_EQ(single.choice.ambiguity_translation_cm, alone.choice.ambiguity_translation_cm);
+  EXPECT_EQ(single.fine.min_matches, 40u);
+}
+
 TEST(SweepProfile, ConfigurationKeys) {
   PipelineOptions o;
   applyConfigText("verdict_profile: {choice: single_sweep, single_sweep_max_revolutions: 2.5}", "t.yaml", &o);

@@ -228,9 +228,8 @@ std::vector<std::string> prepareCaptures(const std::vector<TrialSpec>& trials, c
       std::vector<calib::StageTiming> timings;
       if (o.progress) o.progress("extracting edges of " + dir);
       p.views.push_back(calib::prepareView(capture, image, o.pipeline, &warnings, &timings));
-      std::vector<Capture> one;
-      one.push_back(std::move(capture));
-      p.profile = calib::chooseVerdictProfile(one, o.pipeline.verdict_profile, o.pipeline.lidar_edges.spherical.image.ring_field);
+      p.profile = calib::chooseVerdictProfile(std::vector<const Capture*>{&capture}, o.pipeline.verdict_profile,
+                                              o.pipeline.lidar_edges.spherical.image.ring_field);
     } catch (const Error& e) {
       p.error = e.what();
     }
@@ -280,7 +279,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
                                                                           r.spec.seed));
         // The options `mfcalib calibrate` would use on this capture: the verdict profile included.
         calib::PipelineOptions po = optionsForConfig(r.spec.config, o.pipeline);
-        if (p.profile.profile == calib::VerdictProfile::kSingleSweep) calib::applySingleSweepProfile(&po.calibrator);
+        calib::applyVerdictProfile(p.profile.profile, &po.calibrator);
         r.verdict_profile = calib::verdictProfileName(p.profile.profile);
         std::string log;
         const calib::ProgressFn narrate =

@@ -79,12 +79,21 @@ void VerdictProfileOptions::check() const {
 
 VerdictProfileChoice chooseVerdictProfile(const std::vector<Capture>& captures, const VerdictProfileOptions& o,
                                           const std::string& ring_field) {
+  std::vector<const Capture*> of;
+  of.reserve(captures.size());
+  for (const Capture& c : captures) of.push_back(&c);
+  return chooseVerdictProfile(of, o, ring_field);
+}
+
+VerdictProfileChoice chooseVerdictProfile(const std::vector<const Capture*>& captures, const VerdictProfileOptions& o,
+                                          const std::string& ring_field) {
   o.check();
   VerdictProfileChoice out;
   double total = 0.0;
   bool known = true, all_spinning = true;
   std::string first_why, not_single;
-  for (const Capture& c : captures) {
+  for (const Capture* capture : captures) {
+    const Capture& c = *capture;
     const SweepOf s = judgeCapture(c, ring_field);
     const std::string who = c.manifest.dir.filename().empty() ? c.manifest.dir.parent_path().filename().string()
                                                               : c.manifest.dir.filename().string();
@@ -122,6 +131,10 @@ VerdictProfileChoice chooseVerdictProfile(const std::vector<Capture>& captures, 
                                             fmt("%.2f", total) + " revolutions together";
   }
   return out;
+}
+
+void applyVerdictProfile(VerdictProfile profile, CalibratorOptions* o) {
+  if (profile == VerdictProfile::kSingleSweep) applySingleSweepProfile(o);
 }
 
 void applySingleSweepProfile(CalibratorOptions* o) {

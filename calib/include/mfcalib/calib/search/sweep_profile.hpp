@@ -11,6 +11,7 @@
 //   verdict.weak_sigma_translation_cm 2                   (a weak translation passes, with its 1-sigma printed)
 //   choice.ambiguity_rotation_deg 0.5, choice.ambiguity_translation_cm 10
 //                                                         (runs that close are the spread, not rivals)
+//   verdict.edge_bias.region_shift_px 1.5                 (a sweep's edges share its rings' coarse steps)
 // It applies when every capture is a spinning LiDAR's (its LiDAR model is a spinning one, or its
 // cloud has a ring field) and all of them together span at most `single_sweep_max_revolutions`
 // revolutions: integration_time_s times the model's rotation rate, or, without an integration
@@ -56,10 +57,17 @@ struct VerdictProfileChoice {
 };
 
 /// `ring_field`: the name of the cloud's ring field (lidar_edges.spherical.image.ring_field).
+VerdictProfileChoice chooseVerdictProfile(const std::vector<const Capture*>& captures,
+                                          const VerdictProfileOptions& options, const std::string& ring_field);
 VerdictProfileChoice chooseVerdictProfile(const std::vector<Capture>& captures, const VerdictProfileOptions& options,
                                           const std::string& ring_field);
 
-/// Sets the single-sweep profile's values (above) in `options` where they still hold the defaults.
+/// The options a run under `profile` uses: the single-sweep profile's values (above) set in
+/// `options` where they still hold the defaults; the accumulated profile changes nothing. The one
+/// place `runPipeline` and the validation runner take a profile's options from.
+void applyVerdictProfile(VerdictProfile profile, CalibratorOptions* options);
+
+/// The single-sweep profile's values alone (applyVerdictProfile with kSingleSweep).
 void applySingleSweepProfile(CalibratorOptions* options);
 
 }  // namespace mfcalib::calib
