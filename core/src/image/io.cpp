@@ -102,6 +102,9 @@ void writeWithOiio(const fs::path& file, int width, int height, int channels, OI
     if (!out) throw Error(file, "no image writer for extension '" + file.extension().string() + "'");
     OIIO::ImageSpec spec(width, height, channels, type);
     if (png_compression_level >= 0) spec.attribute("png:compressionLevel", png_compression_level);
+    // OpenEXR's writer stamps the write time (capDate) when DateTime is not set: same inputs must
+    // give the same bytes, so it is set, empty.
+    spec.attribute("DateTime", "");
     if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close())
       throw Error(file, "cannot write image (" + firstLine(out->geterror()) + ")");
     out.reset();
