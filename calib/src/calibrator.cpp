@@ -149,6 +149,7 @@ CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isom
     r.iterations = s.run.iterations;
     r.solver_iterations = s.run.solver_iterations;
     r.final_cost = s.run.final_cost;
+    r.offset_share = s.run.offset_share;
     r.fine_starts = s.runs;
     r.chosen_start = s.chosen;
     r.equally_good_runs = s.spread.runs;

@@ -40,9 +40,10 @@ struct Tally {
     const bool false_accept = r.converged && !(answerable && right);
     if (false_accept) ++false_accepts;
     char line[512];
-    std::snprintf(line, sizeof line, "HOPELESS %s/%s converged=%d reason=%s error=%.3f deg %.2f cm%s", name.c_str(),
-                  trial.c_str(), r.converged ? 1 : 0, r.converged ? "-" : calib::failureReasonName(r.failure).c_str(),
-                  e.rotation_deg, e.translation_cm, false_accept ? " FALSE-ACCEPT" : "");
+    std::snprintf(line, sizeof line, "HOPELESS %s/%s converged=%d reason=%s error=%.3f deg %.2f cm offset_share=%.3f%s",
+                  name.c_str(), trial.c_str(), r.converged ? 1 : 0,
+                  r.converged ? "-" : calib::failureReasonName(r.failure).c_str(), e.rotation_deg, e.translation_cm,
+                  r.offset_share, false_accept ? " FALSE-ACCEPT" : "");
     std::cout << line << "\n" << std::flush;
     notes.push_back(std::string(line) + " (" + r.reason + ")");
     // "Not converged" must always come with a reason a user can act on.

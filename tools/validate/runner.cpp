@@ -293,6 +293,7 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         r.calibrator_converged = res.converged;
         r.reason = res.reason;
         r.iterations = res.iterations;
+        r.offset_share = res.offset_share;
         for (int k = 0; k < calib::kNumEdgeTypes; ++k) {
           r.edge_points[k] = static_cast<int>(res.per_type[k].edge_points);
           r.matches[k] = static_cast<int>(res.per_type[k].matches);

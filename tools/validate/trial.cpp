@@ -90,6 +90,7 @@ std::string toJsonLine(const TrialRecord& r) {
             {"edge_points", r.edge_points},
             {"matches", r.matches},
             {"iterations", r.iterations},
+            {"offset_share", r.offset_share},
             {"time_s", r.time_s}};
   if (!s.kind.empty()) {
     j["kind"] = s.kind;
@@ -126,6 +127,7 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.edge_points = j.at("edge_points").get<std::array<int, 3>>();
     r.matches = j.at("matches").get<std::array<int, 3>>();
     r.iterations = j.at("iterations").get<int>();
+    r.offset_share = j.value("offset_share", 0.0);
     r.time_s = j.at("time_s").get<double>();
     s.kind = j.value("kind", std::string());
     s.member_seed = j.value("member_seed", std::uint64_t{0});

@@ -51,6 +51,7 @@ struct TrialRecord {
   std::array<int, 3> edge_points{};  ///< per edge type: depth-continuous, depth-discontinuous, intensity
   std::array<int, 3> matches{};
   int iterations = 0;
+  double offset_share = 0;  ///< CalibrationResult::offset_share
   double time_s = 0;
 };
 

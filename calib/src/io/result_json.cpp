@@ -51,6 +51,7 @@ std::string resultToJson(const CalibrationResult& r) {
   j["final_cost"] = r.final_cost;
   j["matches"] = r.matches;
   j["match_fraction"] = r.match_fraction;
+  j["offset_share"] = r.offset_share;
   j["fine_starts"] = r.fine_starts;
   j["chosen_start"] = r.chosen_start;
   json types = json::object();

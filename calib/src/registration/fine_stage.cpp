@@ -26,13 +26,25 @@ void FineStageOptions::check() const {
   if (!(converge_cycle_sigma >= 0.0 && converge_cycle_sigma <= 3.0)) throw Error("fine: converge_cycle_sigma must be in [0, 3]");
   if (converge_cycle_rounds < 2 || converge_cycle_rounds > 20) throw Error("fine: converge_cycle_rounds must be in [2, 20]");
   if (!(max_jump_rotation_deg > 0.0) || !(max_jump_translation_cm > 0.0)) throw Error("fine: jump bounds must be > 0");
+  group_offsets.check();
 }
 
 namespace {
 
-// Residuals for Ceres from the matches, each weighted by the noise model at the matching pose.
+// The matches' groups (group_offsets.hpp), parallel to the residuals; empty when off.
+struct Groups {
+  std::vector<std::int64_t> keys;
+  std::vector<double> signs;
+  GroupWeights weights;  // from the previous round
+  std::size_t halved = 0;  // residuals of this round weighted under one half
+  std::vector<double> applied;  // per residual of this round
+};
+
+// Residuals for Ceres from the matches, each weighted by the noise model at the matching pose and
+// by its group's weight.
 void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
-                  const Isometry3d& T, const NoiseModelOptions& noise, std::vector<LineResidual>* out) {
+                  const Isometry3d& T, const NoiseModelOptions& noise, const GroupOffsetOptions& go, Groups* groups,
+                  std::vector<LineResidual>* out) {
   const double range_sigma = noise.range_sigma_m >= 0.0 ? noise.range_sigma_m : v.range_sigma_m;
   for (const auto& m : mr.matches) {
     LineResidual r;
@@ -41,6 +53,17 @@ void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, con
     r.q = m.q;
     r.n = m.n;
     r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, noise);
+    if (go.cell_px > 0.0) {
+      double sign = 1.0;
+      const std::int64_t key = groupKey(camera, m.type, m.q, m.n, go.cell_px, &sign);
+      groups->keys.push_back(key);
+      groups->signs.push_back(sign);
+      const auto w = groups->weights.find(key);
+      const double weight = w != groups->weights.end() ? w->second : 1.0;
+      r.sigma_px /= std::sqrt(weight);
+      groups->applied.push_back(weight);
+      if (weight < 0.5) ++groups->halved;
+    }
     out->push_back(r);
   }
 }
@@ -81,6 +104,18 @@ std::string settledAfter(const FineOutcome& f, const IterationRecord& rec, const
 }
 
 }  // namespace
+
+FineOutcome withoutGroupWeights(const FineOutcome& run, const std::vector<CameraModel>& cameras) {
+  FineOutcome out = run;
+  if (run.group_weights.size() != run.residuals.size()) return out;  // off: nothing was weighted
+  for (std::size_t i = 0; i < out.residuals.size(); ++i) out.residuals[i].sigma_px *= std::sqrt(run.group_weights[i]);
+  out.group_weights.assign(out.residuals.size(), 1.0);
+  const std::vector<double> z = lineResiduals(out.residuals, cameras, out.T);
+  out.last.sum_sq_whitened = 0.0;
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (std::isfinite(z[i])) out.last.sum_sq_whitened += (z[i] / out.residuals[i].sigma_px) * (z[i] / out.residuals[i].sigma_px);
+  return out;
+}
 
 double matchFraction(const std::vector<MatchResult>& matches) {
   std::size_t visible = 0, matched = 0;
@@ -130,16 +165,24 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
   double max_dist = o.initial_max_distance_px;
   const Eigen::Vector3d prior = T_initial.inverse().translation();  // the camera in the LiDAR frame
   std::vector<Isometry3d, Eigen::aligned_allocator<Isometry3d>> final_poses;  // after each round at the final distance
+  Groups groups;
   for (int it = 1; it <= o.max_iterations; ++it) {
     // Match at the current pose (Sec. III-D-1), then solve (Sec. III-D-3).
     auto t = std::chrono::steady_clock::now();
     f.residuals.clear();
+    groups.keys.clear();
+    groups.signs.clear();
+    groups.halved = 0;
+    groups.applied.clear();
     for (std::size_t i = 0; i < views.size(); ++i) {
       f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, parts.matcher);
-      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, parts.noise, &f.residuals);
+      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, parts.noise, o.group_offsets, &groups,
+                   &f.residuals);
     }
     f.match_s += secondsSince(t);
     f.iterations = it;
+    f.offset_share = f.residuals.empty() ? 0.0 : static_cast<double>(groups.halved) / static_cast<double>(f.residuals.size());
+    f.group_weights = groups.applied;
     if (f.residuals.size() < o.min_matches) {
       f.failure = FailureReason::kTooFewMatches;
       std::ostringstream s;
@@ -185,6 +228,10 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
       f.settle = settledAfter(f, rec, T_before, cameras, o, parts.solver, &final_poses);
       if (f.settled()) break;
     }
+    // Offsets the solved pose leaves in groups of matches weigh less next round: from the round
+    // before the final distance on, so that every round the run can settle in has them.
+    if (o.group_offsets.cell_px > 0.0 && max_dist * o.distance_shrink <= o.final_max_distance_px + 1e-9)
+      groups.weights = groupOffsetWeights(lineResiduals(f.residuals, cameras, f.T), groups.keys, groups.signs, o.group_offsets);
     max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
   }
   f.match_fraction = matchFraction(f.matches);

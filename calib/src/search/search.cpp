@@ -144,7 +144,7 @@ bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>
 void judgeChosen(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& judged, const std::string& ambiguity,
                  SearchOutcome& out) {
   const CalibratorOptions& o = ctx.options;
-  const FineOutcome& fo = out.run;
+  const FineOutcome fo = withoutGroupWeights(out.run, ctx.cameras);
   const auto t = std::chrono::steady_clock::now();
   Matrix6d covariance_jackknife = Matrix6d::Zero();
   if (fo.settled() && o.jackknife.groups >= 2) {

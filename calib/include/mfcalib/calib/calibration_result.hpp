@@ -36,6 +36,9 @@ struct CalibrationResult {
   double final_cost = 0.0;     ///< Ceres cost of the last round (1/2 sum rho(z^2/sigma^2))
   std::size_t matches = 0;     ///< final matches, all types
   double match_fraction = 0.0;  ///< matched / visible used points, all types
+  /// Of the final matches, the share in groups down-weighted under one half for an offset the pose
+  /// cannot explain (registration/group_offsets.hpp).
+  double offset_share = 0.0;
   int fine_starts = 1;          ///< fine stages run (distinct starts)
   int chosen_start = 0;         ///< which one gave the result (0: the coarse stage's best)
   std::array<EdgeTypeStats, kNumEdgeTypes> per_type{};

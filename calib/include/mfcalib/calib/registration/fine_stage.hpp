@@ -12,6 +12,7 @@
 #include "mfcalib/calib/common/options.hpp"
 #include "mfcalib/calib/common/progress.hpp"
 #include "mfcalib/calib/registration/calibration_view.hpp"
+#include "mfcalib/calib/registration/group_offsets.hpp"
 #include "mfcalib/calib/registration/matcher.hpp"
 #include "mfcalib/calib/registration/noise_model.hpp"
 #include "mfcalib/calib/registration/solver.hpp"
@@ -43,6 +44,7 @@ struct FineStageOptions {
   /// reporting small 1-sigma.
   double max_jump_rotation_deg = 15.0;
   double max_jump_translation_cm = 30.0;
+  GroupOffsetOptions group_offsets;
   void check() const;
   template <class V>
   void visit(V& v) {
@@ -61,6 +63,7 @@ struct FineStageOptions {
     v.option("min_matches", min_matches, "matches", "fewer matches in a round end the run (too_few_matches)");
     v.option("max_jump_rotation_deg", max_jump_rotation_deg, "deg", "a run whose pose moves farther from the initial guess diverged");
     v.option("max_jump_translation_cm", max_jump_translation_cm, "cm", "(with max_jump_rotation_deg)");
+    v.group("group_offsets", group_offsets, "down-weight groups of neighbouring matches that share an offset the pose cannot explain");
   }
 };
 
@@ -96,11 +99,22 @@ struct FineOutcome {
   double final_cost = 0.0;
   double match_s = 0.0, solve_s = 0.0;    ///< wall time
   double match_fraction = 0.0;            ///< matched / visible points of the last round
+  /// Of the last round's residuals, the share in groups weighted under one half (group_offsets.hpp).
+  double offset_share = 0.0;
+  /// Per residual of the last round, the group weight its sigma_px was divided by the root of (1: none).
+  std::vector<double> group_weights;
   /// A global-step run that did not match significantly more than the pose it started around
   /// (run_choice.hpp): it never becomes the result, but it still counts as a rival (ambiguity,
   /// equally_good_runs).
   bool rival_only = false;
 };
+
+/// The run as the verdict judges it: its residuals with the noise model's sigma_i, without the group
+/// weights (and sum_sq_whitened recomputed). The weights keep a few offset lines from pulling the
+/// pose; they must not also hide, from the jackknife and the covariance, that the edges disagree:
+/// a camera model without its distortion leaves offsets in many groups at once, and judged with its
+/// weights a run was accepted 0.21 deg / 5.5 cm off (Hopeless.WrongCameraModelIsNotConverged).
+FineOutcome withoutGroupWeights(const FineOutcome& run, const std::vector<CameraModel>& cameras);
 
 /// Matched / visible (projecting into the image) points over all views and types.
 double matchFraction(const std::vector<MatchResult>& matches);
