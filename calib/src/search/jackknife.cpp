@@ -30,7 +30,9 @@ JackknifeResult regionJackknife(const std::vector<LineResidual>& residuals, cons
   std::vector<Vector6d> x;
   std::vector<LineResidual> subset;
   for (int g = 0; g < G; ++g) {
-    if (count[static_cast<std::size_t>(g)] == 0) continue;
+    // A group that is empty leaves nothing out; one that holds (nearly) every match leaves too few
+    // to solve with (a mid40's matches all in one cell's diagonal threw "no residuals" here).
+    if (count[static_cast<std::size_t>(g)] == 0 || residuals.size() - count[static_cast<std::size_t>(g)] < 20) continue;
     subset.clear();
     for (std::size_t i = 0; i < residuals.size(); ++i)
       if (group[i] != g) subset.push_back(residuals[i]);
