@@ -62,6 +62,7 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                 {"sub_rays", l.sub_rays},
                 {"edge_sub_rays", l.edge_sub_rays},
                 {"edge_rim_share", l.edge_rim_share},
+                {"edge_settle_tolerance", l.edge_settle_tolerance},
                 {"rotate_beam_per_pulse", l.rotate_beam_per_pulse},
                 {"return_mode", returnModeName(l.return_mode)},
                 {"range_sigma_m", lidar.range_sigma_m},
@@ -169,6 +170,7 @@ std::string SimulateResult::toJson() const {
   j["pulses_no_echo"] = pulses_no_echo;
   j["rays_traced"] = rays_traced;
   j["pulses_refined"] = pulses_refined;
+  j["pulses_refined_settled"] = pulses_refined_settled;
   j["lidar_seconds"] = lidar_seconds;
   j["lidar_stage_thread_seconds"] = {{"pattern", lidar_stages.pattern}, {"beam", lidar_stages.beam},
                                      {"trace", lidar_stages.trace},     {"echo", lidar_stages.echo},
@@ -240,6 +242,7 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
     res.pulses_no_echo = lidar.pulses_no_echo;
     res.rays_traced = lidar.rays_traced;
     res.pulses_refined = lidar.pulses_refined;
+    res.pulses_refined_settled = lidar.pulses_refined_settled;
     res.lidar_seconds = lidar.wall_s;
     res.lidar_rays_per_second = lidar.rays_per_second;
     res.lidar_pulses_per_second = lidar.pulses_per_second;

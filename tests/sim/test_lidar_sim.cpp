@@ -257,6 +257,7 @@ TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
   const LidarSimResult a = planeRun(caster, 1, 5), b = planeRun(caster, 2, 5), c = planeRun(caster, 2, 6);
   ASSERT_EQ(a.cloud.size(), b.cloud.size());
   ASSERT_GT(a.label_counts[kLabelBleeding] + a.label_counts[kLabelInflation], 0u);
+  ASSERT_GT(a.pulses_refined_settled, 0u);  // refined pulses stop when settled, alike on any thread count
   EXPECT_EQ(a.label_counts, b.label_counts);
   for (std::size_t i = 0; i < a.cloud.size(); ++i) {
     ASSERT_EQ(a.cloud.points[i], b.cloud.points[i]) << i;

@@ -12,6 +12,7 @@
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/lidar_sim.hpp"
+#include "mfcalib/sim/scan_pattern.hpp"
 
 using namespace mfcalib;
 using namespace mfcalib::sim;
@@ -151,6 +152,75 @@ TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
   }
 }
 
+namespace {
+
+/// 0.25 s of the Avia's own pattern (60,000 pulses) with the given settling tolerance.
+LidarSimResult scan(const AnalyticCaster& caster, double settle_tolerance) {
+  const LidarModel& m = lidarModel("avia");
+  const auto pattern = ScanPattern::create(m);
+  LidarSimOptions o;
+  o.integration_time_s = 0.25;
+  o.edge_settle_tolerance = settle_tolerance;
+  o.pulses_per_task = 512;
+  return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
+}
+
+}  // namespace
+
+TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
+  // A bright board before a dark wall 0.3 m behind it (bleeding) and a grey panel at 4 m (inflation).
+  AnalyticCaster caster;
+  caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
+  const LidarSimResult full = scan(caster, 0.0);
+  const LidarSimResult adaptive = scan(caster, LidarSimOptions{}.edge_settle_tolerance);
+  // Off: every refined pulse traces all 256 (central ray, 32 sub-rays and 8 probes first).
+  ASSERT_GT(full.pulses_refined, full.pulses / 100);
+  EXPECT_EQ(full.pulses_refined_settled, 0u);
+  EXPECT_EQ(full.rays_traced, full.pulses * 41 + full.pulses_refined * 256);
+  // On: the same pulses refined, most of them settled after 64 or 128 sub-rays.
+  EXPECT_EQ(adaptive.pulses_refined, full.pulses_refined);
+  EXPECT_GT(adaptive.pulses_refined_settled, adaptive.pulses_refined / 2);
+  EXPECT_LT(adaptive.rays_traced, full.rays_traced - adaptive.pulses_refined_settled * 128);
+  EXPECT_GE(adaptive.rays_traced, full.rays_traced - adaptive.pulses_refined_settled * 192);
+  // Pulse by pulse (one point each: strongest return, every pulse hits a surface): the pulses that
+  // did not settle are the full refinement's bit for bit; the settled ones report the same surface
+  // at nearly the same range.
+  ASSERT_EQ(adaptive.cloud.size(), full.pulses);
+  ASSERT_EQ(full.cloud.size(), full.pulses);
+  std::size_t identical = 0, same_object = 0;
+  double worst = 0.0, sum = 0.0;
+  const auto* obj_a = adaptive.cloud.field("object");
+  const auto* obj_f = full.cloud.field("object");
+  for (std::size_t i = 0; i < full.cloud.size(); ++i) {
+    const double d = (adaptive.cloud.points[i] - full.cloud.points[i]).norm();
+    identical += d == 0.0 && adaptive.cloud.intensity[i] == full.cloud.intensity[i];
+    same_object += obj_a->values[i] == obj_f->values[i];
+    worst = std::max(worst, d);
+    sum += d;
+  }
+  std::printf("settling: %llu of %llu refined pulses settled early, rays %llu -> %llu; %zu of %zu points identical, "
+              "%zu the same object, range change mean %.2f mm, worst %.1f mm; labels (true, inflation, bleeding, "
+              "erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
+              static_cast<unsigned long long>(adaptive.pulses_refined_settled),
+              static_cast<unsigned long long>(adaptive.pulses_refined),
+              static_cast<unsigned long long>(full.rays_traced), static_cast<unsigned long long>(adaptive.rays_traced),
+              identical, full.cloud.size(), same_object, 1e3 * sum / full.cloud.size(), 1e3 * worst,
+              static_cast<unsigned long long>(full.label_counts[0]), static_cast<unsigned long long>(full.label_counts[1]),
+              static_cast<unsigned long long>(full.label_counts[2]), static_cast<unsigned long long>(full.label_counts[3]),
+              static_cast<unsigned long long>(adaptive.label_counts[0]),
+              static_cast<unsigned long long>(adaptive.label_counts[1]),
+              static_cast<unsigned long long>(adaptive.label_counts[2]),
+              static_cast<unsigned long long>(adaptive.label_counts[3]));
+  EXPECT_GE(identical, full.cloud.size() - adaptive.pulses_refined_settled);
+  EXPECT_GE(same_object, full.cloud.size() - full.pulses_refined / 50);
+  EXPECT_LT(sum / full.cloud.size(), 1e-3);
+  EXPECT_LT(worst, 0.1);
+  for (int l = 0; l < 4; ++l)
+    EXPECT_NEAR(static_cast<double>(adaptive.label_counts[l]), static_cast<double>(full.label_counts[l]),
+                5.0 + 0.05 * static_cast<double>(full.label_counts[l]))
+        << pointLabelName(l);
+}
+
 TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
   LidarSimOptions o;
   o.edge_sub_rays = -1;
@@ -158,5 +228,11 @@ TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
   o.edge_sub_rays = 5000;
   EXPECT_THROW(o.check(), Error);
   o.edge_sub_rays = 0;
+  EXPECT_NO_THROW(o.check());
+  o.edge_settle_tolerance = -0.01;
+  EXPECT_THROW(o.check(), Error);
+  o.edge_settle_tolerance = 1.5;
+  EXPECT_THROW(o.check(), Error);
+  o.edge_settle_tolerance = 0.0;
   EXPECT_NO_THROW(o.check());
 }

@@ -49,6 +49,9 @@ mfcalib::cli::RunFn setupBench(CLI::App& sub, const mfcalib::cli::CommonFlags& c
   sub.add_option("--sub-rays", o.lidar.sub_rays, "Sub-rays per pulse")->capture_default_str();
   sub.add_option("--edge-sub-rays", o.lidar.edge_sub_rays, "Sub-rays of a pulse across an edge (0: no refinement)")
       ->capture_default_str();
+  sub.add_option("--edge-settle-tolerance", o.lidar.edge_settle_tolerance,
+                 "Refinement stops when the echoes change less than this (0: all edge sub-rays)")
+      ->capture_default_str();
   sub.add_flag("--no-camera", f->no_camera, "LiDAR only: no camera image");
   sub.add_option("--width", o.width, "Image width, pixels")->capture_default_str();
   sub.add_option("--height", o.height, "Image height, pixels")->capture_default_str();

@@ -43,6 +43,7 @@ BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& optio
   if (n == 1) {
     unit_.push_back(Eigen::Vector2d::Zero());
     weight_.push_back(1.0);
+    rim_begin_ = 1;
     return;
   }
   // The footprint is the Gaussian clipped at tail_sigmas (core/lidar_model.hpp): the strata cover the
@@ -54,6 +55,7 @@ BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& optio
   const bool rim = options_.rim_share > 0.0 && options_.rim_sigmas < beam.tail_sigmas;
   const int n_rim = rim ? std::max(1, static_cast<int>(std::lround(options_.rim_share * n))) : 0;
   const int n_core = n - n_rim;
+  rim_begin_ = n_core;
   const double split = rim ? mass(options_.rim_sigmas) : total;
   for (int i = 0; i < n; ++i) {
     const bool in_core = i < n_core;
@@ -67,14 +69,20 @@ BeamSampler::BeamSampler(const BeamModel& beam, const BeamSamplingOptions& optio
   }
 }
 
-void BeamSampler::offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayOffset* out) const {
-  double c = 1.0, s = 0.0;
+void BeamSampler::rotation(std::uint64_t seed, std::uint64_t pulse_index, double* c, double* s) const {
+  *c = 1.0;
+  *s = 0.0;
   if (options_.rotate_per_pulse && unit_.size() > 1) {
     RandomStream rng(seed, pulse_index, /*purpose=*/1);
     const double a = 2.0 * kPi * rng.uniform();
-    c = std::cos(a);
-    s = std::sin(a);
+    *c = std::cos(a);
+    *s = std::sin(a);
   }
+}
+
+void BeamSampler::offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayOffset* out) const {
+  double c = 1.0, s = 0.0;
+  rotation(seed, pulse_index, &c, &s);
   for (std::size_t i = 0; i < unit_.size(); ++i) {
     const Eigen::Vector2d& p = unit_[i];
     out[i].along_vertical = sigma_v_ * (c * p.x() - s * p.y());
@@ -99,13 +107,36 @@ void BeamSampler::directions(const Eigen::Vector3d& d, std::uint64_t seed, std::
   thread_local std::vector<SubRayOffset> offs;
   offs.resize(unit_.size());
   offsets(seed, pulse_index, offs.data());
+  directionsFromOffsets(d, v, h, offs.data(), offs.size(), dirs);
+  for (std::size_t i = 0; i < unit_.size(); ++i) weights[i] = offs[i].weight;
+}
+
+void BeamSampler::directionsOf(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index,
+                               const int* which, int count, Eigen::Vector3d* dirs) const {
+  Eigen::Vector3d v, h;
+  axes(d, &v, &h);
+  double c = 1.0, s = 0.0;
+  rotation(seed, pulse_index, &c, &s);
+  thread_local std::vector<SubRayOffset> offs;
+  offs.resize(static_cast<std::size_t>(count));
+  for (int j = 0; j < count; ++j) {
+    const Eigen::Vector2d& p = unit_[static_cast<std::size_t>(which[j])];
+    offs[static_cast<std::size_t>(j)].along_vertical = sigma_v_ * (c * p.x() - s * p.y());
+    offs[static_cast<std::size_t>(j)].along_horizontal = sigma_h_ * (s * p.x() + c * p.y());
+    offs[static_cast<std::size_t>(j)].weight = weight_[static_cast<std::size_t>(which[j])];
+  }
+  directionsFromOffsets(d, v, h, offs.data(), offs.size(), dirs);
+}
+
+void BeamSampler::directionsFromOffsets(const Eigen::Vector3d& d, const Eigen::Vector3d& v, const Eigen::Vector3d& h,
+                                        const SubRayOffset* offs, std::size_t count, Eigen::Vector3d* dirs) {
   std::size_t i = 0;
 #if defined(__SSE2__)
   // Two sub-rays at a time, with the operations of the scalar expression below in its order (Eigen
   // sums a Vector3d's squares as (x^2 + y^2) + z^2): the same bits, half the divisions.
   const __m128d limit = _mm_set1_pd(0.05), sign = _mm_set1_pd(-0.0);
   const __m128d third = _mm_set1_pd(1.0 / 3.0), two_15th = _mm_set1_pd(2.0 / 15.0), one = _mm_set1_pd(1.0);
-  for (; i + 1 < unit_.size(); i += 2) {
+  for (; i + 1 < count; i += 2) {
     const __m128d av = _mm_set_pd(offs[i + 1].along_vertical, offs[i].along_vertical);
     const __m128d ah = _mm_set_pd(offs[i + 1].along_horizontal, offs[i].along_horizontal);
     const __m128d big = _mm_or_pd(_mm_cmpgt_pd(_mm_andnot_pd(sign, av), limit),
@@ -130,14 +161,10 @@ void BeamSampler::directions(const Eigen::Vector3d& d, std::uint64_t seed, std::
     _mm_store_pd(zs, _mm_div_pd(z, len));
     dirs[i] = Eigen::Vector3d(xs[0], ys[0], zs[0]);
     dirs[i + 1] = Eigen::Vector3d(xs[1], ys[1], zs[1]);
-    weights[i] = offs[i].weight;
-    weights[i + 1] = offs[i + 1].weight;
   }
 #endif
-  for (; i < unit_.size(); ++i) {
+  for (; i < count; ++i)
     dirs[i] = (d + smallTan(offs[i].along_vertical) * v + smallTan(offs[i].along_horizontal) * h).normalized();
-    weights[i] = offs[i].weight;
-  }
 }
 
 }  // namespace mfcalib::sim

@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "lidar/edge_schedule.hpp"
 #include "mfcalib/sim/beam.hpp"
 #include "mfcalib/sim/echo.hpp"
 #include "mfcalib/sim/lidar_sim.hpp"
@@ -36,6 +37,11 @@ struct LidarContext {
   /// tan of the probes' offsets along the vertical and horizontal axes (the same for every pulse:
   /// the probes sit at fixed angles on the clip ellipse), set when refinement is on.
   double probe_tan_v[kProbes] = {}, probe_tan_h[kProbes] = {};
+  /// The edge sub-rays' progressive order and checkpoints, and the settling tolerances (adaptive:
+  /// refinement stops when settled; edge_settle_tolerance > 0).
+  EdgeSchedule edge_schedule{};
+  bool adaptive = false;
+  double settle_range_m = 0.0, settle_amplitude = 0.0;
   /// A ray from the LiDAR along LiDAR-frame direction d.
   Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
 };
@@ -74,21 +80,23 @@ struct LidarScratch {
   std::vector<Hit> edge_hits;
   std::vector<Eigen::Vector3d> edge_dirs;
   std::vector<double> edge_weights;
+  std::vector<double> edge_x;         // per edge slot: reflectivity x cos(incidence) (or x retro_gain)
+  std::vector<Echo> prev_echoes;      // the previous checkpoint's echoes
   std::vector<float> rho;             // one pulse's reflectivities, per sub-ray
   std::unique_ptr<bool[]> retro;      // and whether each is retroreflective
   std::vector<SubRayReturn> returns;
   std::vector<Echo> echoes;
-  std::vector<int> selected;
+  std::vector<int> selected, prev_selected;
   StageNanos nanos;
 };
 
 /// The points and counts of one task.
 struct TaskOutput {
   std::vector<LidarPoint> points;
-  std::uint64_t pulses = 0, blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0;
+  std::uint64_t pulses = 0, blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0, settled = 0;
   void clear() {
     points.clear();
-    pulses = blocked = no_echo = multi_echo = rays = refined = 0;
+    pulses = blocked = no_echo = multi_echo = rays = refined = settled = 0;
   }
 };
 
@@ -115,6 +123,15 @@ bool straddlesEdge(const LidarContext& c, const Ray& central_ray, const Hit& cen
 /// The refinement's rays of one pulse into s.edge_rays (directions and weights into s.edge_dirs,
 /// s.edge_weights). Returns how many.
 int edgeRays(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, LidarScratch& s);
+
+/// The points of a pulse from its echoes in s.echoes and its returns in s.returns (the labels').
+void emitPoints(const LidarContext& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
+                LidarScratch& s, TaskOutput& out);
+/// Edge refinement of one pulse whose first pass (central ray, then n_first sub-rays and probes)
+/// straddles an edge: traces its edge sub-rays checkpoint by checkpoint until its echoes are
+/// settled (or all of them), leaving the echoes in s.echoes and their returns in s.returns.
+void refinePulse(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, const Hit& central,
+                 const Hit* first_hits, int n_first, StageClock& clock, LidarScratch& s, TaskOutput& out);
 
 /// Pulses [begin, end): packets of 16 pulses, central rays first, then each pulse's sub-rays.
 void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out);

@@ -37,6 +37,8 @@ void LidarSimOptions::check() const {
   if (sub_rays < 1 || sub_rays > 4096) throw Error("lidar: sub_rays must be in [1, 4096]");
   if (edge_sub_rays < 0 || edge_sub_rays > 4096) throw Error("lidar: edge_sub_rays must be in [0, 4096]");
   if (!(edge_rim_share >= 0.0 && edge_rim_share <= 0.9)) throw Error("lidar: edge_rim_share must be in [0, 0.9]");
+  if (!(edge_settle_tolerance >= 0.0 && edge_settle_tolerance <= 1.0))
+    throw Error("lidar: edge_settle_tolerance must be in [0, 1]");
   if (!std::isfinite(range_sigma_m)) throw Error("lidar: range_sigma_m must be finite");
   if (!(retro_gain >= 1.0)) throw Error("lidar: retro_gain must be >= 1");
   if (!(label_tolerance_m > 0.0)) throw Error("lidar: label_tolerance_m must be positive");
@@ -107,6 +109,10 @@ LidarContext makeLidarContext(const RayCaster& caster, const LidarModel& model, 
   c.sigma_v = model.beam.sigmaVerticalRad();
   c.sigma_h = model.beam.sigmaHorizontalRad();
   if (refine) {
+    c.edge_schedule = detail::EdgeSchedule(c.edge_sampler);
+    c.adaptive = options.edge_settle_tolerance > 0.0 && c.edge_schedule.checkpoints() > 1;
+    c.settle_range_m = options.edge_settle_tolerance * c.echo.rangeSigmaM();
+    c.settle_amplitude = options.edge_settle_tolerance;
     const double probe_sigmas = model.beam.tail_sigmas;
     for (int j = 0; j < kProbes; ++j) {
       const double phi = 2.0 * M_PI * j / kProbes;
@@ -175,6 +181,7 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
             result.pulses_multi_echo += o->multi_echo;
             result.rays_traced += o->rays;
             result.pulses_refined += o->refined;
+            result.pulses_refined_settled += o->settled;
             for (const LidarPoint& p : o->points) ++result.label_counts[p.label];
             done += o->pulses;
             pool.release(o);

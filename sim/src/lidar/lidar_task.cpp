@@ -35,9 +35,9 @@ int labelFor(const LidarContext& c, double echo_range, const Hit& central, const
   return best_range < rc ? kLabelInflation : kLabelErosion;
 }
 
-void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
-                  const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub, LidarScratch& s,
-                  TaskOutput& out) {
+/// The returns of a pulse's n sub-rays into s.returns.
+void pulseReturns(const LidarContext& c, const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub,
+                  LidarScratch& s) {
   s.returns.clear();
   c.caster.reflectivities(sub_hits, static_cast<std::size_t>(n_sub), s.rho.data(), s.retro.get());
   for (int k = 0; k < n_sub; ++k) {
@@ -57,7 +57,20 @@ void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirecti
       ret.sub_ray = k;
     }
   }
+}
+
+void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
+                  const Ray* sub_rays, const Hit* sub_hits, const double* weights, int n_sub, LidarScratch& s,
+                  TaskOutput& out) {
+  pulseReturns(c, sub_rays, sub_hits, weights, n_sub, s);
   detectEchoes(s.returns, c.echo, &s.echoes);
+  emitPoints(c, index, pulse, central, s, out);
+}
+
+}  // namespace
+
+void emitPoints(const LidarContext& c, std::uint64_t index, const PulseDirection& pulse, const Hit& central,
+                LidarScratch& s, TaskOutput& out) {
   selectReturns(s.echoes, c.options.return_mode, &s.selected);
   if (s.echoes.size() > 1) ++out.multi_echo;
   const Eigen::Vector3f d = pulse.direction.cast<float>();
@@ -86,8 +99,6 @@ void processPulse(const LidarContext& c, std::uint64_t index, const PulseDirecti
   }
   if (emitted == 0) ++out.no_echo;
 }
-
-}  // namespace
 
 /// Do the sub-rays (or probes) straddle an edge: some hit and some miss, more than one object, or a
 /// hit off the plane of the central ray's hit by more than the pulse's range resolution
@@ -138,6 +149,7 @@ void prepareScratch(const LidarContext& c, LidarScratch& s) {
   s.edge_hits.resize(n_edge);
   s.edge_dirs.resize(n_edge);
   s.edge_weights.resize(n_edge);
+  s.edge_x.resize(n_edge);
   const std::size_t most = std::max(static_cast<std::size_t>(n_sub), n_edge);
   s.rho.resize(most);
   s.retro = std::make_unique<bool[]>(most);
@@ -207,6 +219,11 @@ void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, Lida
       if (c.refine && straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], central, s.rays.data() + base,
                                     s.hits.data() + base, stride)) {
         clock.lap(&s.nanos.echo);
+        if (c.adaptive) {
+          refinePulse(c, pulses[k], indices[k], central, s.hits.data() + base, stride, clock, s, out);
+          emitPoints(c, indices[k], pulses[k], central, s, out);
+          continue;
+        }
         const int n_edge = edgeRays(c, pulses[k], indices[k], s);
         clock.lap(&s.nanos.beam);
         c.caster.intersect(s.edge_rays.data(), s.edge_hits.data(), static_cast<std::size_t>(n_edge));

@@ -40,6 +40,12 @@ class BeamSampler {
   BeamSampler(const BeamModel& beam, const BeamSamplingOptions& options);
   int size() const { return static_cast<int>(unit_.size()); }
   const BeamModel& beam() const { return beam_; }
+  /// Sub-ray i unrotated, in footprint sigmas (vertical, horizontal), and its share of the energy.
+  const Eigen::Vector2d& unitOffset(int i) const { return unit_[static_cast<std::size_t>(i)]; }
+  double weight(int i) const { return weight_[static_cast<std::size_t>(i)]; }
+  /// Index of the first rim sub-ray (size() when the sampler has no rim): [0, rimBegin()) are the
+  /// core's equal-probability strata, [rimBegin(), size()) the rim's.
+  int rimBegin() const { return rim_begin_; }
 
   /// The offsets of pulse `pulse_index` (size() of them) into `out`.
   void offsets(std::uint64_t seed, std::uint64_t pulse_index, SubRayOffset* out) const;
@@ -52,6 +58,10 @@ class BeamSampler {
   /// Sub-ray unit directions and weights for central direction d (LiDAR frame).
   void directions(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index,
                   Eigen::Vector3d* dirs, double* weights) const;
+  /// The same for the sub-rays which[0..count): dirs[j] is sub-ray which[j]'s direction, bit for
+  /// bit what directions() gives it (edge refinement traces them batch by batch).
+  void directionsOf(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index, const int* which,
+                    int count, Eigen::Vector3d* dirs) const;
 
  private:
   BeamModel beam_;
@@ -59,6 +69,13 @@ class BeamSampler {
   std::vector<Eigen::Vector2d> unit_;  // standard-normal samples (vertical, horizontal), unrotated
   std::vector<double> weight_;         // their shares of the pulse energy (sum 1)
   double sigma_v_ = 0.0, sigma_h_ = 0.0, cos_o_ = 1.0, sin_o_ = 0.0;
+  int rim_begin_ = 0;
+
+  /// The pulse's rotation of the spiral (cos, sin).
+  void rotation(std::uint64_t seed, std::uint64_t pulse_index, double* c, double* s) const;
+  /// Unit directions of the rotated, scaled offsets offs[0..count) about d (axes v, h).
+  static void directionsFromOffsets(const Eigen::Vector3d& d, const Eigen::Vector3d& v, const Eigen::Vector3d& h,
+                                    const SubRayOffset* offs, std::size_t count, Eigen::Vector3d* dirs);
 };
 
 }  // namespace mfcalib::sim

@@ -22,6 +22,12 @@
 // 2.13 footprint sigmas, 256 at the edge 2.68 and the calibrator's model predicts 2.72; on open's
 // crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.76 and 1.76
 // (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
+// A refined pulse traces its edge sub-rays in a progressive order (edge_schedule.hpp) and forms its
+// echoes at checkpoints of 32, 64, 128, ... sub-rays; it stops at the first checkpoint whose echoes
+// agree with the previous checkpoint's within edge_settle_tolerance, unless an echo or a surface is
+// near the detection threshold or a surface its first pass hit has not been hit yet (the echo
+// there hangs on sub-rays still to come); otherwise it traces them all, and is then exactly the
+// pulse refined with all edge_sub_rays at once.
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
 //                   footprint's range spread on that surface (r sigma_beam tan(incidence));
@@ -59,6 +65,11 @@ struct LidarSimOptions {
   int sub_rays = 32;                  ///< sub-rays per pulse (1 = ideal thin beam)
   int edge_sub_rays = 256;            ///< sub-rays of a pulse across an edge (see above); <= sub_rays: none
   double edge_rim_share = 0.5;        ///< of those, on the footprint's rim beyond 2 sigma (beam.hpp's rim_share)
+  /// A refined pulse stops tracing edge sub-rays once its echoes are settled (see above): at a
+  /// checkpoint (32, 64, 128, ... sub-rays) they agree with the previous one's in count and objects,
+  /// ranges within this fraction of the pulse's range sigma (echo.hpp; Avia 0.255 m) and amplitudes
+  /// within this fraction of their own. 0: every refined pulse traces all edge_sub_rays.
+  double edge_settle_tolerance = 0.03;
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
@@ -109,6 +120,7 @@ struct LidarSimResult {
   std::uint64_t pulses_multi_echo = 0;
   std::uint64_t rays_traced = 0;     ///< central rays + sub-rays
   std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays
+  std::uint64_t pulses_refined_settled = 0;  ///< of those, settled before tracing all of them
   std::array<std::uint64_t, 4> label_counts{};  ///< by PointLabel
   double detection_threshold = 0.0;  ///< the threshold used
   double range_sigma_m = 0.0;        ///< the noise used
