@@ -26,28 +26,26 @@ constexpr double kFwhmToSigma = 2.3548200450309493;
 void clusterEchoes(const SubRayReturn* r, int n, double lo, double hi, double sigma, const EchoOptions& o,
                    std::vector<double>* grid, std::vector<double>* moments, std::vector<Echo>* out) {
   const double span = hi - lo;
+  // The waveform never exceeds the cluster's energy (each return's Gaussian peaks at its energy):
+  // a cluster below the threshold has no echo, and its peaks need not be found.
+  double energy = 0.0;
+  for (int k = 0; k < n; ++k) energy += r[k].energy;
+  const double threshold = o.detection_threshold * (1.0 - 1e-9);
+  if (energy < threshold) return;
   if (span < sigma) {
     // Nearly coincident returns (span < 0.05 sigma): the peak is taken at the energy-weighted mean
     // (to O(span^2 / sigma)). Up to a sigma apart, equal-width Gaussians sum to a unimodal waveform
     // (two of them stay unimodal up to 2 sigma apart) whose peak is found by Newton from that mean.
-    double e = 0.0, er = 0.0;
-    for (int k = 0; k < n; ++k) {
-      e += r[k].energy;
-      er += r[k].energy * r[k].range;
-    }
-    if (!(e > 0.0)) return;
-    out->push_back(peakNear(r, n, er / e, lo, hi, sigma, span < 0.05 * sigma, moments));
+    double er = 0.0;
+    for (int k = 0; k < n; ++k) er += r[k].energy * r[k].range;
+    out->push_back(peakNear(r, n, er / energy, lo, hi, sigma, span < 0.05 * sigma, moments));
     return;
   }
   if (span <= 2.0 * sigma) {
     // One peak (logConcavePeak): the one local maximum the samples below would find.
-    double e = 0.0, er = 0.0;
-    for (int k = 0; k < n; ++k) {
-      e += r[k].energy;
-      er += r[k].energy * r[k].range;
-    }
-    if (!(e > 0.0)) return;
-    out->push_back(logConcavePeak(r, n, er / e, lo, hi, sigma));
+    double er = 0.0;
+    for (int k = 0; k < n; ++k) er += r[k].energy * r[k].range;
+    out->push_back(logConcavePeak(r, n, er / energy, lo, hi, sigma));
     return;
   }
   // Sample the waveform between the extreme returns (every peak lies there), find local maxima,
@@ -57,9 +55,13 @@ void clusterEchoes(const SubRayReturn* r, int n, double lo, double hi, double si
   const int m = static_cast<int>(std::ceil(span / h)) + 1;
   const double step = span / (m - 1);
   const double* w = sampleWaveform(r, n, lo, step, m, sigma, grid);
+  // A sample's local maximum lies within energy step^2 / (2 sigma^2) of the waveform's peak near it
+  // (|f''| <= energy / sigma^2 for a sum of Gaussians): one further below the threshold would give
+  // an echo dropped below, so it is not refined (most are the ripples of a wide, weak waveform).
+  const double skip_below = threshold - 0.5 * energy * (step / sigma) * (step / sigma);
   for (int i = 0; i < m; ++i) {
     const double prev = w[i - 1], cur = w[i], next = w[i + 1];
-    if (!(cur >= prev && cur > next)) continue;
+    if (!(cur >= prev && cur > next) || cur < skip_below) continue;
     const double x = lo + i * step;
     out->push_back(peakNear(r, n, x, x - step, x + step, sigma, false, moments));
   }
