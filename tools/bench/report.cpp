@@ -58,6 +58,7 @@ std::string reportJson(const BenchReport& r) {
            {"rays", s.rays},
            {"points", s.points},
            {"pulses_refined", s.pulses_refined},
+           {"pulses_refined_settled", s.pulses_refined_settled},
            {"lidar_wall_seconds", s.lidar_wall_s},
            {"pulses_per_second", s.pulses_per_second},
            {"rays_per_second", s.rays_per_second},
