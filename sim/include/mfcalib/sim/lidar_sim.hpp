@@ -63,7 +63,7 @@ struct LidarSimOptions {
   double integration_time_s = 10.0;   ///< seconds of scanning (pulses = floor(time x rate))
   std::uint64_t first_pulse = 0;      ///< index of the first pulse (continue a capture)
   int sub_rays = 32;                  ///< sub-rays per pulse (1 = ideal thin beam)
-  int edge_sub_rays = 256;            ///< sub-rays of a pulse across an edge (see above); <= sub_rays: none
+  int edge_sub_rays = 256;            ///< at most, for a pulse across an edge (see above); <= sub_rays: none
   double edge_rim_share = 0.5;        ///< of those, on the footprint's rim beyond 2 sigma (beam.hpp's rim_share)
   /// A refined pulse stops tracing edge sub-rays once its echoes are settled (see above): at a
   /// checkpoint (32, 64, 128, ... sub-rays) they agree with the previous one's in count and objects,
