@@ -17,6 +17,10 @@ namespace mfcalib::sim::detail {
 namespace {
 
 constexpr int kMaxObjects = 8;  // objects a pulse's first pass tracks (beyond: the first 8)
+// Two echoes whose amplitudes are within this fraction of each other are a near tie for the
+// strongest: 32-128 sub-rays estimate an amplitude ratio to 10-20 %, so which one is reported is left
+// to the whole set (on a board before a bright wall the inflation ends where that choice flips).
+constexpr double kTieMargin = 0.25;
 
 /// Distinct objects hit among hits[0..n) added to ids (at most kMaxObjects).
 void addObjects(const Hit* hits, int n, std::uint32_t* ids, int* count) {
@@ -70,8 +74,8 @@ void fullReturns(const LidarContext& c, LidarScratch& s) {
 /// Are the echoes settled against the previous checkpoint's: the same count and the same reported
 /// ones (the return mode's choice), each of those with the same object, a range within
 /// settle_range_m and an amplitude within settle_amplitude of its own; no echo below twice the
-/// detection threshold, no other echo within twice the tolerance of the strongest (which one is
-/// reported may yet change), and no object's energy near the threshold apart from the echoes (an
+/// detection threshold, no other echo within kTieMargin of the strongest (which one is reported
+/// may yet change), and no object's energy near the threshold apart from the echoes (an
 /// echo of its own may come or go)? Unreported echoes only count: their amplitudes rest on a few
 /// sub-rays.
 bool settled(const LidarContext& c, const std::vector<Echo>& prev, const std::vector<Echo>& cur,
@@ -88,7 +92,7 @@ bool settled(const LidarContext& c, const std::vector<Echo>& prev, const std::ve
     double strongest = 0.0;
     for (const Echo& e : cur) strongest = std::max(strongest, e.amplitude);
     int close = 0;
-    for (const Echo& e : cur) close += e.amplitude >= (1.0 - 2.0 * c.settle_amplitude) * strongest;
+    for (const Echo& e : cur) close += e.amplitude >= (1.0 - kTieMargin) * strongest;
     if (close > 1) return false;
   }
   for (int i : *cur_sel) {
