@@ -198,7 +198,7 @@ TEST(Bleeding, AbsentWhenTheSurfacesAreFarApart) {
 
 namespace {
 
-LidarSimResult planeRun(const RayCaster& caster, int threads, std::uint64_t seed) {
+LidarSimResult planeRun(const RayCaster& caster, int threads, std::uint64_t seed, double settle_tolerance = 0.0) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const LidarModel& m = lidarModel("avia");
   const auto pattern = ScanPattern::create(m);
@@ -206,6 +206,7 @@ LidarSimResult planeRun(const RayCaster& caster, int threads, std::uint64_t seed
   o.integration_time_s = 0.05;  // 12,000 pulses
   o.seed = seed;
   o.pulses_per_task = 512;
+  o.edge_settle_tolerance = settle_tolerance;
   return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
 }
 
@@ -254,7 +255,8 @@ TEST(Plane, MeanRangeErrorWithinNoiseAndSpreadAsConfigured) {
 TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
   AnalyticCaster caster;
   caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
-  const LidarSimResult a = planeRun(caster, 1, 5), b = planeRun(caster, 2, 5), c = planeRun(caster, 2, 6);
+  // With the settling refinement on: a refined pulse's stopping point depends on (seed, pulse) only.
+  const LidarSimResult a = planeRun(caster, 1, 5, 0.03), b = planeRun(caster, 2, 5, 0.03), c = planeRun(caster, 2, 6, 0.03);
   ASSERT_EQ(a.cloud.size(), b.cloud.size());
   ASSERT_GT(a.label_counts[kLabelBleeding] + a.label_counts[kLabelInflation], 0u);
   ASSERT_GT(a.pulses_refined_settled, 0u);  // refined pulses stop when settled, alike on any thread count

@@ -172,7 +172,7 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
   AnalyticCaster caster;
   caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
   const LidarSimResult full = scan(caster, 0.0);
-  const LidarSimResult adaptive = scan(caster, LidarSimOptions{}.edge_settle_tolerance);
+  const LidarSimResult adaptive = scan(caster, 0.03);
   // Off: every refined pulse traces all 256 (central ray, 32 sub-rays and 8 probes first).
   ASSERT_GT(full.pulses_refined, full.pulses / 100);
   EXPECT_EQ(full.pulses_refined_settled, 0u);

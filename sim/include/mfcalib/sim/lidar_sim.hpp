@@ -22,8 +22,8 @@
 // 2.13 footprint sigmas, 256 at the edge 2.68 and the calibrator's model predicts 2.72; on open's
 // crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.76 and 1.76
 // (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
-// A refined pulse traces its edge sub-rays in a progressive order (edge_schedule.hpp) and forms its
-// echoes at checkpoints of 32, 64, 128, ... sub-rays; it stops at the first checkpoint whose echoes
+// With edge_settle_tolerance > 0, a refined pulse traces its edge sub-rays in a progressive order
+// (edge_schedule.hpp) and forms its echoes at checkpoints of 32, 64, 128, ... sub-rays; it stops at the first checkpoint whose echoes
 // agree with the previous checkpoint's within edge_settle_tolerance, unless an echo or a surface is
 // near the detection threshold or a surface its first pass hit has not been hit yet (the echo
 // there hangs on sub-rays still to come); otherwise it traces them all, and is then exactly the
@@ -68,8 +68,10 @@ struct LidarSimOptions {
   /// A refined pulse stops tracing edge sub-rays once its echoes are settled (see above): at a
   /// checkpoint (32, 64, 128, ... sub-rays) they agree with the previous one's in count and objects,
   /// ranges within this fraction of the pulse's range sigma (echo.hpp; Avia 0.255 m) and amplitudes
-  /// within this fraction of their own. 0: every refined pulse traces all edge_sub_rays.
-  double edge_settle_tolerance = 0.03;
+  /// within this fraction of their own. 0 (default): every refined pulse traces all edge_sub_rays,
+  /// the captures of the full refinement; 0.03 is the setting measured (docs/simulator.md), off by
+  /// default because it moves Table 1's corridor and facade cells by more than 10 %.
+  double edge_settle_tolerance = 0.0;
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
