@@ -23,11 +23,12 @@
 // crate, whose silhouette is a dim lid seen at grazing incidence, 1.60, 1.76 and 1.76
 // (tools/bench/bench_pulse_sweep, docs/validation.md). Pulses wholly on one surface keep N.
 // With edge_settle_tolerance > 0, a refined pulse traces its edge sub-rays in a progressive order
-// (edge_schedule.hpp) and forms its echoes at checkpoints of 32, 64, 128, ... sub-rays; it stops at the first checkpoint whose echoes
-// agree with the previous checkpoint's within edge_settle_tolerance, unless an echo or a surface is
-// near the detection threshold or a surface its first pass hit has not been hit yet (the echo
-// there hangs on sub-rays still to come); otherwise it traces them all, and is then exactly the
-// pulse refined with all edge_sub_rays at once.
+// (edge_schedule.hpp) and forms its echoes at checkpoints of 32, 64, 128, ... sub-rays; it stops at
+// the first checkpoint whose echoes agree with the previous checkpoint's within the tolerance,
+// unless an echo or a surface is near the detection threshold, the strongest echo is nearly tied
+// with another, or a surface its first pass hit has not been hit yet (the echo there hangs on
+// sub-rays still to come); otherwise it traces them all, and is then exactly the pulse refined with
+// all edge_sub_rays at once.
 // Labels (field "label", see docs/simulator.md), with tol = label_tolerance_m:
 //   0 true surface  the echo's range is within tol_c of the central ray's hit, tol_c = tol + 3 x the
 //                   footprint's range spread on that surface (r sigma_beam tan(incidence));
