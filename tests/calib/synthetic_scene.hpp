@@ -69,6 +69,30 @@ inline std::vector<Segment> boxScene() {
   return s;
 }
 
+/// Exact point-to-line residuals (sigma 0.5 px) of 41 points along each segment seen through
+/// (camera, T): q on the projected line, `along_px` from the point's own projection along it, n the
+/// line's normal; `segment` gets each residual's segment index.
+inline std::vector<LineResidual> exactResiduals(const std::vector<Segment>& segs, const CameraModel& cam,
+                                                const Isometry3d& T, std::vector<std::size_t>* segment = nullptr,
+                                                double along_px = 0.0) {
+  std::vector<LineResidual> out;
+  for (std::size_t s = 0; s < segs.size(); ++s)
+    for (int i = 0; i <= 40; ++i) {
+      const Eigen::Vector3d P = segs[s].a + (segs[s].b - segs[s].a) * (i / 40.0);
+      const Eigen::Vector3d P2 = P + (segs[s].b - segs[s].a).normalized() * 1e-3;
+      if (!cam.inValidRegion(T * P, 5.0)) continue;
+      const Eigen::Vector2d u = cam.project(T * P), d = (cam.project(T * P2) - u).normalized();
+      LineResidual r;
+      r.P = P;
+      r.q = u + along_px * d;
+      r.n = Eigen::Vector2d(-d.y(), d.x());
+      r.sigma_px = 0.5;
+      out.push_back(r);
+      if (segment) segment->push_back(s);
+    }
+  return out;
+}
+
 /// Horizontal segments only, all along the LiDAR y axis: translation along y is unconstrained.
 inline std::vector<Segment> parallelScene() {
   std::vector<Segment> s;

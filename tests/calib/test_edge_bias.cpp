@@ -24,21 +24,9 @@ struct Problem {
 // Exact point-to-line residuals of the box scene, the segments dealt to the three edge types.
 Problem boxProblem(const CameraModel& cam, const Isometry3d& T) {
   Problem p;
-  const auto segs = synth::boxScene();
-  for (std::size_t s = 0; s < segs.size(); ++s)
-    for (int i = 0; i <= 40; ++i) {
-      const Eigen::Vector3d P = segs[s].a + (segs[s].b - segs[s].a) * (i / 40.0);
-      const Eigen::Vector3d P2 = P + (segs[s].b - segs[s].a).normalized() * 1e-3;
-      if (!cam.inValidRegion(T * P, 5.0)) continue;
-      const Eigen::Vector2d u = cam.project(T * P), d = (cam.project(T * P2) - u).normalized();
-      LineResidual r;
-      r.P = P;
-      r.q = u;
-      r.n = Eigen::Vector2d(-d.y(), d.x());
-      r.sigma_px = 0.5;
-      p.residuals.push_back(r);
-      p.types.push_back(static_cast<EdgeType>(s % 3));
-    }
+  std::vector<std::size_t> segment;
+  p.residuals = synth::exactResiduals(synth::boxScene(), cam, T, &segment);
+  for (std::size_t s : segment) p.types.push_back(static_cast<EdgeType>(s % 3));
   return p;
 }
 

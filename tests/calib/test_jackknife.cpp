@@ -9,33 +9,11 @@
 using namespace mfcalib;
 using namespace mfcalib::calib;
 
-namespace {
-
-// Exact residuals of the box scene at T, every `stride`-th sample point.
-std::vector<LineResidual> boxResiduals(const CameraModel& cam, const Isometry3d& T) {
-  std::vector<LineResidual> out;
-  for (const auto& s : synth::boxScene())
-    for (int i = 0; i <= 40; ++i) {
-      const Eigen::Vector3d P = s.a + (s.b - s.a) * (i / 40.0);
-      const Eigen::Vector3d P2 = P + (s.b - s.a).normalized() * 1e-3;
-      if (!cam.inValidRegion(T * P, 5.0)) continue;
-      const Eigen::Vector2d u = cam.project(T * P), d = (cam.project(T * P2) - u).normalized();
-      LineResidual r;
-      r.P = P;
-      r.q = u;
-      r.n = Eigen::Vector2d(-d.y(), d.x());
-      r.sigma_px = 0.5;
-      out.push_back(r);
-    }
-  return out;
-}
-
-}  // namespace
 
 TEST(Jackknife, RegionsThatAgreeGiveNoSpreadAndOnesThatDisagreeDo) {
   const CameraModel cam = synth::testCamera();
   const Isometry3d T = synth::testExtrinsic();
-  std::vector<LineResidual> r = boxResiduals(cam, T);
+  std::vector<LineResidual> r = synth::exactResiduals(synth::boxScene(), cam, T);
   ASSERT_GT(r.size(), 300u);
   SolverOptions so;
   so.loss = RobustLoss::kNone;
@@ -55,7 +33,7 @@ TEST(Jackknife, RegionsThatAgreeGiveNoSpreadAndOnesThatDisagreeDo) {
 TEST(Jackknife, OneGroupHoldingEveryMatchIsNoJackknife) {
   const CameraModel cam = synth::testCamera();
   const Isometry3d T = synth::testExtrinsic();
-  std::vector<LineResidual> r = boxResiduals(cam, T);
+  std::vector<LineResidual> r = synth::exactResiduals(synth::boxScene(), cam, T);
   // Every match in one 160 px cell: every group but one is empty, and leaving that one out leaves
   // nothing to solve with.
   for (auto& x : r) x.q = Eigen::Vector2d(100.0, 100.0) + 0.01 * x.q;

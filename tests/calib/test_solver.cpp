@@ -13,32 +13,8 @@
 using namespace mfcalib;
 using namespace mfcalib::calib;
 
-namespace {
-
-// Exact residuals: q on the true projected line, n its normal, from points on the true segments.
-std::vector<LineResidual> exactResiduals(const std::vector<synth::Segment>& segs, const CameraModel& cam,
-                                         const Isometry3d& T) {
-  std::vector<LineResidual> out;
-  for (const auto& s : segs) {
-    for (int i = 0; i <= 40; ++i) {
-      const Eigen::Vector3d P = s.a + (s.b - s.a) * (i / 40.0);
-      const Eigen::Vector3d P2 = P + (s.b - s.a).normalized() * 1e-3;
-      if (!cam.inValidRegion(T * P, 5.0)) continue;
-      const Eigen::Vector2d p = cam.project(T * P), p2 = cam.project(T * P2);
-      const Eigen::Vector2d d = (p2 - p).normalized();
-      LineResidual r;
-      r.P = P;
-      // Slide q along the line so it is not the projection of P itself.
-      r.q = p + 3.0 * d;
-      r.n = Eigen::Vector2d(-d.y(), d.x());
-      r.sigma_px = 0.5;
-      out.push_back(r);
-    }
-  }
-  return out;
-}
-
-}  // namespace
+// Residuals: synth::exactResiduals with q slid 3 px along the line, so that it is not the
+// projection of P itself.
 
 TEST(Se3Manifold, PlusJacobianMatchesFiniteDifferences) {
   Se3LeftManifold m;
@@ -79,7 +55,7 @@ TEST(Se3Manifold, MinusInvertsPlusAndItsJacobianIsALeftInverse) {
 TEST(Solver, RecoversPoseFromExactResiduals) {
   const CameraModel cam = synth::testCamera();
   const Isometry3d T_true = synth::testExtrinsic();
-  const auto res = exactResiduals(synth::boxScene(), cam, T_true);
+  const auto res = synth::exactResiduals(synth::boxScene(), cam, T_true, nullptr, 3.0);
   ASSERT_GT(res.size(), 300u);
   const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(1.0, 0.03, 7));
   SolverOptions o;
@@ -98,7 +74,7 @@ TEST(Solver, HessianIsInTheBoxplusTangent) {
   // J^T J from Ceres must equal the one from finite differences of z_i(Exp(d) * T) / sigma_i.
   const CameraModel cam = synth::testCamera();
   const Isometry3d T = synth::testExtrinsic();
-  const auto res = exactResiduals(synth::boxScene(), cam, T);
+  const auto res = synth::exactResiduals(synth::boxScene(), cam, T, nullptr, 3.0);
   SolverOptions o;
   o.loss = RobustLoss::kNone;
   o.max_iterations = 1;
@@ -123,7 +99,7 @@ TEST(Solver, HessianIsInTheBoxplusTangent) {
 TEST(Solver, RobustLossResistsOutliers) {
   const CameraModel cam = synth::testCamera();
   const Isometry3d T_true = synth::testExtrinsic();
-  auto res = exactResiduals(synth::boxScene(), cam, T_true);
+  auto res = synth::exactResiduals(synth::boxScene(), cam, T_true, nullptr, 3.0);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-40.0, 40.0);
   const std::size_t n = res.size();
@@ -156,14 +132,14 @@ TEST(Solver, TranslationPriorHoldsAnUnobservedPositionAndYieldsToData) {
   o.loss = RobustLoss::kNone;
   ASSERT_DOUBLE_EQ(o.translation_prior_m, 0.10);
   // Data that determine everything: a 10 cm prior 3 cm off does not pull the result measurably.
-  const auto res = exactResiduals(synth::boxScene(), cam, T_true);
+  const auto res = synth::exactResiduals(synth::boxScene(), cam, T_true, nullptr, 3.0);
   const SolverResult r = solvePose(res, {cam}, T0, o, &centre);
   ASSERT_TRUE(r.usable) << r.message;
   EXPECT_LT(poseError(r.T_camera_lidar, T_true).translation_cm, 0.01);
   // The same scene 2 km away determines the rotation only: the position stays at the prior.
   std::vector<synth::Segment> far = synth::boxScene();
   for (auto& s : far) s.a *= 2000.0, s.b *= 2000.0;
-  const auto res_far = exactResiduals(far, cam, T_true);
+  const auto res_far = synth::exactResiduals(far, cam, T_true, nullptr, 3.0);
   ASSERT_GT(res_far.size(), 100u);
   const SolverResult f = solvePose(res_far, {cam}, T0, o, &centre);
   ASSERT_TRUE(f.usable) << f.message;
