@@ -7,7 +7,9 @@
 //  - all types: the mean image-plane shift sum(z_i n_i)/N (px), which a registration absorbs as a
 //    pose error, and the RMS distance.
 // A calibrator started at the truth drifts by about these shifts; a type with a large mean shift is
-// the one that biases the result.
+// the one that biases the result. With the correction on it also prints the pull: one unweighted
+// Gauss-Newton step from the truth with the residuals there, -H^-1 sum g_i z_i, of all matches and
+// of each type's alone (the pose error those residuals would cause, camera axes).
 //   bench_edge_bias CAPTURE_DIR [max_distance_px=4]
 // Environment: EDGE_BIAS_CSV=FILE writes every match at the truth; IMAGE_EDGES_CSV=FILE every image edge.
 #include <cmath>
@@ -16,6 +18,7 @@
 #include <iostream>
 
 #include "mfcalib/calib/registration/beam_correction.hpp"
+#include "mfcalib/calib/registration/solver.hpp"
 #include "mfcalib/calib/pipeline.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"
@@ -120,6 +123,33 @@ int main(int argc, char** argv) {
                     std::sqrt(sq / n), shift.x() / n, shift.y() / n);
         if (n_out > 0) std::printf("  outward %+.3f px (%.0f%% beyond)", out_sum / n_out, 100.0 * beyond / n_out);
         std::printf("\n");
+      }
+      if (corrected == 1) {
+        std::vector<LineResidual> res;
+        std::vector<EdgeType> types;
+        for (const EdgeMatch& m : mr.matches) {
+          LineResidual r;
+          r.P = pts[static_cast<std::size_t>(m.point)].P;
+          r.q = m.q;
+          r.n = m.n;
+          res.push_back(r);
+          types.push_back(m.type);
+        }
+        SolverOptions so;
+        so.loss = RobustLoss::kNone;
+        const std::vector<TangentRow> rows = tangentRows(res, {v.camera}, T, so);
+        const std::vector<double> z = lineResiduals(res, {v.camera}, T);
+        const Matrix6d Hi = inverseTangentHessian(hessianOfRows(rows), 0.0);
+        std::printf("pull at the ground truth (one Gauss-Newton step, rotation deg / translation cm, camera x y z):\n");
+        for (int t = -1; t < kNumEdgeTypes; ++t) {
+          Vector6d g = Vector6d::Zero();
+          for (std::size_t i = 0; i < rows.size(); ++i)
+            if (rows[i].valid && std::isfinite(z[i]) && (t < 0 || static_cast<int>(types[i]) == t)) g += rows[i].g * z[i];
+          const Vector6d x = -Hi * g;
+          std::printf("  %-20s rotation %+.3f %+.3f %+.3f  translation %+.2f %+.2f %+.2f\n",
+                      t < 0 ? "all" : edgeTypeName(EdgeType(t)).c_str(), x[0] * 180.0 / M_PI, x[1] * 180.0 / M_PI,
+                      x[2] * 180.0 / M_PI, x[3] * 100.0, x[4] * 100.0, x[5] * 100.0);
+        }
       }
     }
     return 0;

@@ -36,7 +36,6 @@ struct Groups {
   std::vector<std::int64_t> keys;
   std::vector<double> signs;
   GroupWeights weights;  // from the previous round
-  std::size_t halved = 0;  // residuals of this round weighted under one half
   std::vector<double> applied;  // per residual of this round
 };
 
@@ -62,7 +61,6 @@ void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, con
       const double weight = w != groups->weights.end() ? w->second : 1.0;
       r.sigma_px /= std::sqrt(weight);
       groups->applied.push_back(weight);
-      if (weight < 0.5) ++groups->halved;
     }
     out->push_back(r);
   }
@@ -172,7 +170,6 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     f.residuals.clear();
     groups.keys.clear();
     groups.signs.clear();
-    groups.halved = 0;
     groups.applied.clear();
     for (std::size_t i = 0; i < views.size(); ++i) {
       f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, parts.matcher);
@@ -181,8 +178,9 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     }
     f.match_s += secondsSince(t);
     f.iterations = it;
-    f.offset_share = f.residuals.empty() ? 0.0 : static_cast<double>(groups.halved) / static_cast<double>(f.residuals.size());
     f.group_weights = groups.applied;
+    const auto halved = std::count_if(f.group_weights.begin(), f.group_weights.end(), [](double w) { return w < 0.5; });
+    f.offset_share = f.residuals.empty() ? 0.0 : static_cast<double>(halved) / static_cast<double>(f.residuals.size());
     if (f.residuals.size() < o.min_matches) {
       f.failure = FailureReason::kTooFewMatches;
       std::ostringstream s;
