@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <tbb/parallel_for.h>
+
 #include "common/timing.hpp"
 #include "mfcalib/calib/search/global_step.hpp"
 #include "mfcalib/calib/search/probe.hpp"
@@ -17,7 +19,9 @@ namespace {
 
 using progress::RunFinished;
 
-// The runs of one search, with the time they took.
+FineStageParts partsOf(const CalibratorOptions& o) { return {o.matcher, o.solver, o.noise}; }
+
+// The runs of one search, with the time they took (thread-seconds: runs overlap).
 struct Runs {
   std::vector<FineOutcome> list;
   double match_s = 0.0, solve_s = 0.0;
@@ -28,7 +32,19 @@ struct Runs {
   }
 };
 
-FineStageParts partsOf(const CalibratorOptions& o) { return {o.matcher, o.solver, o.noise}; }
+// The fine stage from each of `starts`, several at a time: the runs are independent and each is
+// deterministic, and they come back in the starts' order, so the search does not depend on the
+// thread count. Only the first run narrates its rounds (`progress`), as before.
+std::vector<FineOutcome> fineRuns(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& pts,
+                                  const std::vector<Isometry3d>& starts, const std::vector<std::string>& labels,
+                                  const ProgressFn& progress) {
+  std::vector<FineOutcome> out(starts.size());
+  tbb::parallel_for(std::size_t{0}, starts.size(), [&](std::size_t k) {
+    out[k] = fineStage(ctx.views, pts, ctx.cameras, starts[k], ctx.T_initial, ctx.options.fine, partsOf(ctx.options),
+                       k < labels.size() ? labels[k] : std::string(), k == 0 ? progress : ProgressFn());
+  });
+  return out;
+}
 
 RunFinished finished(RunFinished::Kind kind, int index, const FineOutcome& f) {
   RunFinished e;
@@ -58,11 +74,12 @@ void runStarts(const SearchContext& ctx, const CoarseResult& coarse, const std::
   for (const auto& c : coarse.candidates)
     if (static_cast<int>(starts.size()) < o.fine_starts && distinct(c)) starts.push_back(c);
   if (static_cast<int>(starts.size()) < o.fine_starts && distinct(ctx.T_initial)) starts.push_back(ctx.T_initial);
-  for (std::size_t k = 0; k < starts.size(); ++k) {
-    // Rounds are narrated for the coarse stage's start only; the other starts end in one event.
-    const std::string label = starts.size() > 1 ? "start " + std::to_string(k + 1) : "";
-    runs.add(fineStage(ctx.views, pts, ctx.cameras, starts[k], ctx.T_initial, o.fine, partsOf(o), label,
-                       k == 0 ? ctx.progress : ProgressFn()));
+  // Rounds are narrated for the coarse stage's start only; the other starts end in one event.
+  std::vector<std::string> labels;
+  for (std::size_t k = 0; k < starts.size() && starts.size() > 1; ++k) labels.push_back("start " + std::to_string(k + 1));
+  std::vector<FineOutcome> done = fineRuns(ctx, pts, starts, labels, ctx.progress);
+  for (std::size_t k = 0; k < done.size(); ++k) {
+    runs.add(std::move(done[k]));
     if (starts.size() > 1) report(ctx.progress, finished(RunFinished::Kind::kStart, static_cast<int>(k + 1), runs.list.back()));
   }
 }
@@ -75,8 +92,9 @@ void runProbes(const SearchContext& ctx, const std::vector<std::vector<MatchPoin
   const Isometry3d T_best = runs.list[first_best].T;
   const std::vector<Isometry3d> probes =
       probeStarts(runs.list[first_best], ctx.cameras, o.probe, o.verdict.sigmaBounds(), o.solver);
+  std::vector<FineOutcome> done = fineRuns(ctx, pts, probes, {}, ProgressFn());
   for (std::size_t k = 0; k < probes.size(); ++k) {
-    runs.add(fineStage(ctx.views, pts, ctx.cameras, probes[k], ctx.T_initial, o.fine, partsOf(o)));
+    runs.add(std::move(done[k]));
     RunFinished e = finished(RunFinished::Kind::kProbe, static_cast<int>(k + 1), runs.list.back());
     e.start_offset_deg = rotationErrorDeg(probes[k], T_best);
     e.start_offset_cm = translationErrorCm(probes[k], T_best);
@@ -95,8 +113,9 @@ void runGlobalStep(const SearchContext& ctx, const std::vector<std::vector<Match
     const Isometry3d T_centre = runs.list[centre].T;
     const std::vector<Isometry3d> hyps = rotationHypotheses(T_centre, o.global_step);
     bool better = false;
+    std::vector<FineOutcome> done = fineRuns(ctx, pts, hyps, {}, ProgressFn());
     for (std::size_t k = 0; k < hyps.size(); ++k) {
-      runs.add(fineStage(ctx.views, pts, ctx.cameras, hyps[k], ctx.T_initial, o.fine, partsOf(o)));
+      runs.add(std::move(done[k]));
       FineOutcome& h = runs.list.back();
       const double z = h.failure == FailureReason::kNone ? pairedMatchZ(runs.list[centre], h) : 0.0;
       h.rival_only = !(z >= o.global_step.min_z);
@@ -177,6 +196,7 @@ void judgeChosen(const SearchContext& ctx, const std::vector<std::vector<MatchPo
 
 SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, const std::vector<std::vector<MatchPoint>>& pts,
                          const std::vector<std::vector<MatchPoint>>* refine_with) {
+  const auto t = std::chrono::steady_clock::now();
   Runs runs;
   runStarts(ctx, coarse, pts, runs);
   runProbes(ctx, pts, runs);
@@ -190,8 +210,10 @@ SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, c
   out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice);
   out.runs = static_cast<int>(runs.list.size());
   out.chosen = static_cast<int>(choice.best);
-  out.match_s = runs.match_s;
-  out.solve_s = runs.solve_s;
+  // The runs overlap: their thread-seconds of matching and solving share the search's wall time.
+  const double wall_s = secondsSince(t), busy_s = runs.match_s + runs.solve_s;
+  out.match_s = busy_s > 0.0 ? wall_s * runs.match_s / busy_s : 0.0;
+  out.solve_s = busy_s > 0.0 ? wall_s * runs.solve_s / busy_s : 0.0;
   out.run = std::move(runs.list[choice.best]);
   if (out.run.failure != FailureReason::kNone) {
     out.failure = {out.run.failure, out.run.reason};

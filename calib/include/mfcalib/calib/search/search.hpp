@@ -41,7 +41,8 @@ struct SearchOutcome {
   std::optional<JackknifeResult> jackknife;  ///< when it ran and computed
   std::optional<VerdictResult> verdict;      ///< when the chosen run ended without a hard failure
   Failure failure;            ///< kNone: converged
-  double match_s = 0.0, solve_s = 0.0, covariance_s = 0.0;  ///< wall time
+  /// Wall time; the search's runs overlap, so matching and solving split it by their thread-seconds.
+  double match_s = 0.0, solve_s = 0.0, covariance_s = 0.0;
 };
 
 /// Searches on the points `pts`, refined with `refine_with` when given (null: no refinement),
