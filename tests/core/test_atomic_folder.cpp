@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fstream>
+
 #include "mfcalib/core/atomic_file.hpp"
 #include "temp_dir_fixture.hpp"
 
@@ -106,4 +108,17 @@ TEST_F(AtomicFolderTest, AFileIsNotWrittenInAFoldersPlace) {
   fs::create_directories(dir_ / "scene.glb");
   expectOneLineError(dir_ / "scene.glb", "is a folder", [](const fs::path& f) { writeTextAtomic(f, "x"); return 0; });
   EXPECT_TRUE(fs::is_directory(dir_ / "scene.glb"));
+}
+
+// A bare file name (`mfcalib bench --json bench.json`) has no parent folder to create: the file
+// lands in the working directory.
+TEST_F(AtomicFolderTest, AFileNamedWithoutAFolderIsWrittenInTheWorkingDirectory) {
+  const fs::path before = fs::current_path();
+  fs::current_path(dir_);
+  EXPECT_NO_THROW(writeTextAtomic("bench.json", "{}"));
+  fs::current_path(before);
+  std::ifstream in(dir_ / "bench.json");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "{}");
 }

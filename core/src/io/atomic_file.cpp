@@ -54,6 +54,7 @@ void writeFileAtomic(const fs::path& file, const std::function<void(const fs::pa
   std::error_code ec;
   if (fs::is_directory(fs::status(file, ec)))
     throw Error(file, "is a folder: cannot write a file in its place");
+  ec.clear();  // a file that does not exist yet is the usual case
   if (file.has_parent_path()) fs::create_directories(file.parent_path(), ec);
   if (ec) throw Error(file, "cannot create folder: " + ec.message());
   // Keep the extension last: some writers (OIIO) pick the format from it.
