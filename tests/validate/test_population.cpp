@@ -167,9 +167,15 @@ TEST(PopulationPlanTest, MemberFieldsSurviveTheRecordFormats) {
   r.spec.scene = "lot-123456789012";
   r.spec.kind = "lot";
   r.spec.member_seed = 18446744073709551557ull;
+  r.equally_good_runs = 2;
+  r.equally_good_rotation_deg = 0.516;
+  r.equally_good_translation_cm = {0.074, 6.299, 0.777};
   const TrialRecord back = fromJsonLine(toJsonLine(r), "x", 1);
   EXPECT_EQ(back.spec.kind, "lot");
   EXPECT_EQ(back.spec.member_seed, r.spec.member_seed);
+  EXPECT_EQ(back.equally_good_runs, 2);
+  EXPECT_EQ(back.equally_good_rotation_deg, 0.516);
+  EXPECT_EQ(back.equally_good_translation_cm, r.equally_good_translation_cm);
   EXPECT_NE(toCsvRow(r).find(",lot,18446744073709551557,"), std::string::npos) << toCsvRow(r);
 }
 

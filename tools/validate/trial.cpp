@@ -91,6 +91,9 @@ std::string toJsonLine(const TrialRecord& r) {
             {"matches", r.matches},
             {"iterations", r.iterations},
             {"offset_share", r.offset_share},
+            {"equally_good_runs", r.equally_good_runs},
+            {"equally_good_rotation_deg", r.equally_good_rotation_deg},
+            {"equally_good_translation_cm", r.equally_good_translation_cm},
             {"time_s", r.time_s}};
   if (!s.kind.empty()) {
     j["kind"] = s.kind;
@@ -128,6 +131,10 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.matches = j.at("matches").get<std::array<int, 3>>();
     r.iterations = j.at("iterations").get<int>();
     r.offset_share = j.value("offset_share", 0.0);
+    r.equally_good_runs = j.value("equally_good_runs", 0);
+    r.equally_good_rotation_deg = j.value("equally_good_rotation_deg", 0.0);
+    if (j.contains("equally_good_translation_cm"))
+      r.equally_good_translation_cm = j.at("equally_good_translation_cm").get<std::array<double, 3>>();
     r.time_s = j.at("time_s").get<double>();
     s.kind = j.value("kind", std::string());
     s.member_seed = j.value("member_seed", std::uint64_t{0});

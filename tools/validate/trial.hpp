@@ -52,6 +52,11 @@ struct TrialRecord {
   std::array<int, 3> matches{};
   int iterations = 0;
   double offset_share = 0;  ///< CalibrationResult::offset_share
+  /// Other runs that fit about as well and how far they lie (CalibrationResult::equally_good_*:
+  /// rotation deg, translation cm per camera axis).
+  int equally_good_runs = 0;
+  double equally_good_rotation_deg = 0;
+  std::array<double, 3> equally_good_translation_cm{};
   double time_s = 0;
 };
 
