@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "mfcalib/calib/calibrator.hpp"
+#include "mfcalib/calib/search/sweep_profile.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
 #include "synthetic_scene.hpp"
@@ -157,6 +158,25 @@ TEST(Calibrator, APoseAtTheEdgeOfTheSearchRegionIsNotReturned) {
   EXPECT_LT(poseError(accepted.T_camera_lidar, T_true).rotation_deg, 0.05);
   o.verdict.search_margin_fraction = 0.0;
   EXPECT_THROW(calibrate(views, T0, o), Error);
+}
+
+// A guess 10 deg / 30 cm off: the truth lies 30 cm from it, inside the accumulated profile's
+// divergence bounds (30 deg / 60 cm) and beyond 0.8 of the single-sweep profile's (15 deg / 30 cm),
+// which refuses it as not verified.
+TEST(Calibrator, AStartTenDegreesAndThirtyCentimetresOffConverges) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(10.0, 0.30, 4));
+  const CalibrationResult r = calibrate(views, T0, fastOptions());
+  EXPECT_TRUE(r.converged) << r.reason;
+  const PoseError e = poseError(r.T_camera_lidar, T_true);
+  EXPECT_LT(e.rotation_deg, 0.05);
+  EXPECT_LT(e.translation_cm, 0.5);
+  CalibratorOptions sweep = fastOptions();
+  applySingleSweepProfile(&sweep);
+  const CalibrationResult refused = calibrate(views, T0, sweep);
+  EXPECT_FALSE(refused.converged);
+  EXPECT_EQ(refused.failure, FailureReason::kDiverged) << refused.reason;
 }
 
 TEST(Calibrator, DivergenceIsReported) {

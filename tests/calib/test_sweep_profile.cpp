@@ -98,12 +98,20 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   EXPECT_EQ(o.verdict.max_sigma_translation_cm, CalibratorOptions{}.verdict.max_sigma_translation_cm);
   EXPECT_EQ(o.verdict.edge_bias.region_shift_px, 1.5);
   EXPECT_EQ(o.verdict.edge_bias.type_shift_px, CalibratorOptions{}.verdict.edge_bias.type_shift_px);
+  // A sweep's search stays within half the accumulated profile's divergence bounds.
+  EXPECT_EQ(o.fine.max_jump_rotation_deg, 15.0);
+  EXPECT_EQ(o.fine.max_jump_translation_cm, 30.0);
+  EXPECT_EQ(CalibratorOptions{}.fine.max_jump_rotation_deg, 30.0);
+  EXPECT_EQ(CalibratorOptions{}.fine.max_jump_translation_cm, 60.0);
 
   CalibratorOptions set;
-  applyConfigText("verdict: {min_match_fraction: 0.35, weak_sigma_translation_cm: 1.5}", "t.yaml", &set);
+  applyConfigText("verdict: {min_match_fraction: 0.35, weak_sigma_translation_cm: 1.5}\nfine: {max_jump_translation_cm: 45}",
+                  "t.yaml", &set);
   applySingleSweepProfile(&set);
   EXPECT_EQ(set.verdict.min_match_fraction, 0.35);
   EXPECT_EQ(set.verdict.weak_sigma_translation_cm, 1.5);
+  EXPECT_EQ(set.fine.max_jump_translation_cm, 45.0);
+  EXPECT_EQ(set.fine.max_jump_rotation_deg, 15.0);
   EXPECT_EQ(set.fine.min_matches, 40u);
 }
 

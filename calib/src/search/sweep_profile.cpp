@@ -140,6 +140,11 @@ void applyVerdictProfile(VerdictProfile profile, CalibratorOptions* o) {
 void applySingleSweepProfile(CalibratorOptions* o) {
   const CalibratorOptions d;
   if (o->fine.min_matches == d.fine.min_matches) o->fine.min_matches = 40;
+  // A sweep's weak constraints let a run wander far and still report a small 1-sigma (a fresh
+  // evaluation population: a 64-ring office sweep accepted 3.75 deg / 26.1 cm off under 30 deg /
+  // 60 cm bounds, cut off under these).
+  if (o->fine.max_jump_rotation_deg == d.fine.max_jump_rotation_deg) o->fine.max_jump_rotation_deg = 15.0;
+  if (o->fine.max_jump_translation_cm == d.fine.max_jump_translation_cm) o->fine.max_jump_translation_cm = 30.0;
   if (o->verdict.weak_sigma_translation_cm == d.verdict.weak_sigma_translation_cm) o->verdict.weak_sigma_translation_cm = 2.0;
   // One sweep samples an edge only where a ring crosses it: a structure's edge points share the
   // rings' coarse vertical steps (development populations: within 2 sigma on every axis 6 of 10

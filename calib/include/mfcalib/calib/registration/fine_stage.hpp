@@ -36,14 +36,14 @@ struct FineStageOptions {
   int converge_cycle_rounds = 6;
   std::size_t min_matches = 100;
   /// The divergence bounds stop a run that wanders off. With verdict.search_margin_fraction they
-  /// also refuse the truth from a start 10 deg / 30 cm off (it lies at the bound): 30 deg / 60 cm
-  /// converged 63 of 80 such bundled-scene starts, but on a fresh evaluation population let a
-  /// single sweep's run wander to a pose 3.8 deg / 26 cm off and be accepted (a 15 deg / 30 cm
-  /// bound cut it off), so they stay here (docs/validation.md, convergence basin). A CAD guess is
-  /// rarely more than 10-20 cm off; corridor runs drifted 40-55 cm along the corridor while
-  /// reporting small 1-sigma.
-  double max_jump_rotation_deg = 15.0;
-  double max_jump_translation_cm = 30.0;
+  /// decide how far a start may be from the truth: at 15 deg / 30 cm a start 10 deg / 30 cm off
+  /// is refused at the truth (it lies at the bound; 0 of 80 bundled-scene starts), at 30 deg /
+  /// 60 cm 62 of those 80 converged. The one false accept these bounds made on the populations was
+  /// a single spinning sweep wandering to a pose 3.8 deg / 26 cm off, so the single-sweep verdict
+  /// profile keeps 15 deg / 30 cm (sweep_profile.hpp). Corridor runs drifting 40-55 cm along a
+  /// corridor with small 1-sigma are refused by the verdict's rival and jackknife checks, not by these.
+  double max_jump_rotation_deg = 30.0;
+  double max_jump_translation_cm = 60.0;
   GroupOffsetOptions group_offsets;
   void check() const;
   template <class V>

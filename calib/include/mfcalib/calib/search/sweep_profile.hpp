@@ -5,9 +5,12 @@
 // hundredths of a degree and millimetres: the default bounds. One 0.1 s sweep of a spinning LiDAR
 // has a few hundred, most of them in trees and fences with nothing to match in the image, and
 // determines the pose to about 0.5 deg / 10 cm, its forward or vertical translation more weakly
-// than the rest (docs/real-data.md). The single-sweep profile changes the verdict and the run
-// choice only, never the search:
+// than the rest (docs/real-data.md). The single-sweep profile changes the verdict, the run choice
+// and how far the search may go:
 //   fine.min_matches 40                                   (few points match in a sweep)
+//   fine.max_jump_rotation_deg 15, fine.max_jump_translation_cm 30
+//                                                         (a sweep's run wandered 3.8 deg / 26 cm
+//                                                          to a pose it accepted under 30 / 60)
 //   verdict.weak_sigma_translation_cm 2                   (a weak translation passes, with its 1-sigma printed)
 //   choice.ambiguity_rotation_deg 0.5, choice.ambiguity_translation_cm 10
 //                                                         (runs that close are the spread, not rivals)
