@@ -155,6 +155,8 @@ CalibrationResult assemble(const std::vector<CalibrationView>& views, const Isom
     r.equally_good_runs = s.spread.runs;
     r.equally_good_rotation_deg = s.spread.rotation_deg;
     r.equally_good_translation_cm = s.spread.translation_cm;
+    r.refine_shift_rotation_deg = s.refine_shift_rotation_deg;
+    r.refine_shift_translation_cm = s.refine_shift_translation_cm;
     if (s.jackknife) {
       r.covariance_jackknife = s.jackknife->covariance;
       tangentSigma(r.covariance_jackknife, &r.jackknife_sigma_rotation_deg, &r.jackknife_sigma_translation_cm);

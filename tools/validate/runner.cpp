@@ -296,7 +296,12 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         r.offset_share = res.offset_share;
         r.equally_good_runs = res.equally_good_runs;
         r.equally_good_rotation_deg = res.equally_good_rotation_deg;
-        for (int k = 0; k < 3; ++k) r.equally_good_translation_cm[static_cast<std::size_t>(k)] = res.equally_good_translation_cm[k];
+        for (int k = 0; k < 3; ++k) {
+          const auto u = static_cast<std::size_t>(k);
+          r.equally_good_translation_cm[u] = res.equally_good_translation_cm[k];
+          r.refine_shift[u] = res.refine_shift_rotation_deg[k];
+          r.refine_shift[u + 3] = res.refine_shift_translation_cm[k];
+        }
         for (int k = 0; k < calib::kNumEdgeTypes; ++k) {
           r.edge_points[k] = static_cast<int>(res.per_type[k].edge_points);
           r.matches[k] = static_cast<int>(res.per_type[k].matches);

@@ -94,6 +94,7 @@ std::string toJsonLine(const TrialRecord& r) {
             {"equally_good_runs", r.equally_good_runs},
             {"equally_good_rotation_deg", r.equally_good_rotation_deg},
             {"equally_good_translation_cm", r.equally_good_translation_cm},
+            {"refine_shift", r.refine_shift},
             {"time_s", r.time_s}};
   if (!s.kind.empty()) {
     j["kind"] = s.kind;
@@ -135,6 +136,7 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.equally_good_rotation_deg = j.value("equally_good_rotation_deg", 0.0);
     if (j.contains("equally_good_translation_cm"))
       r.equally_good_translation_cm = j.at("equally_good_translation_cm").get<std::array<double, 3>>();
+    if (j.contains("refine_shift")) r.refine_shift = j.at("refine_shift").get<std::array<double, 6>>();
     r.time_s = j.at("time_s").get<double>();
     s.kind = j.value("kind", std::string());
     s.member_seed = j.value("member_seed", std::uint64_t{0});

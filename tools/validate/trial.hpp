@@ -57,6 +57,8 @@ struct TrialRecord {
   int equally_good_runs = 0;
   double equally_good_rotation_deg = 0;
   std::array<double, 3> equally_good_translation_cm{};
+  /// CalibrationResult::refine_shift_*: rx ry rz (deg), tx ty tz (cm); zero without a refinement.
+  std::array<double, 6> refine_shift{};
   double time_s = 0;
 };
 

@@ -98,6 +98,8 @@ std::string resultToJson(const CalibrationResult& r) {
   j["equally_good_runs"] = {{"count", r.equally_good_runs},
                             {"max_rotation_deg", r.equally_good_rotation_deg},
                             {"max_translation_cm_camera", vec3(r.equally_good_translation_cm)}};
+  j["refine_shift"] = {{"rotation_deg_camera", vec3(r.refine_shift_rotation_deg)},
+                       {"translation_cm_camera", vec3(r.refine_shift_translation_cm)}};
   json tm = json::object();
   for (const auto& s : r.timings) tm[s.stage] = tm.contains(s.stage) ? tm[s.stage].get<double>() + s.seconds : s.seconds;
   tm["total"] = r.total_seconds;

@@ -12,6 +12,7 @@
 #include "mfcalib/calib/search/global_step.hpp"
 #include "mfcalib/calib/search/probe.hpp"
 #include "mfcalib/core/metrics.hpp"
+#include "mfcalib/core/se3.hpp"
 
 namespace mfcalib::calib {
 
@@ -136,7 +137,8 @@ void runGlobalStep(const SearchContext& ctx, const std::vector<std::vector<Match
 
 // Step 4: the refinement with the held-back points, from the chosen pose at the final match
 // distance. Returns whether the refined run replaced the chosen one.
-bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& all, Runs& runs, std::size_t best) {
+bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& all, Runs& runs, std::size_t best,
+            SearchOutcome* out) {
   const CalibratorOptions& o = ctx.options;
   FineStageOptions fine = o.fine;
   fine.initial_max_distance_px = o.fine.final_max_distance_px;
@@ -150,6 +152,8 @@ bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>
     return false;
   }
   FineOutcome& chosen = runs.list[best];
+  out->refine_shift_rotation_deg = so3Log(refined.T.linear() * chosen.T.linear().transpose()) * 180.0 / M_PI;
+  out->refine_shift_translation_cm = (refined.T.translation() - chosen.T.translation()) * 100.0;
   refined.start = chosen.start;
   refined.iterations += chosen.iterations;
   refined.solver_iterations += chosen.solver_iterations;
@@ -206,7 +210,7 @@ SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, c
   const RunChoice choice = chooseRun(runs.list, ctx.options.choice);
   SearchOutcome out;
   if (refine_with && runs.list[choice.best].failure == FailureReason::kNone && runs.list[choice.best].settled())
-    out.judged_with_all = refine(ctx, *refine_with, runs, choice.best);
+    out.judged_with_all = refine(ctx, *refine_with, runs, choice.best, &out);
   out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice);
   out.runs = static_cast<int>(runs.list.size());
   out.chosen = static_cast<int>(choice.best);

@@ -74,6 +74,11 @@ struct CalibrationResult {
   int equally_good_runs = 0;
   double equally_good_rotation_deg = 0.0;
   Eigen::Vector3d equally_good_translation_cm = Eigen::Vector3d::Zero();
+  /// How far the refinement with the held-back points (the ground compensation's intensity edges)
+  /// moved the chosen run, per camera axis (refined minus chosen; rotation deg, translation cm);
+  /// zero when there was none. Many sigma would mean the two sets of edges disagree.
+  Eigen::Vector3d refine_shift_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d refine_shift_translation_cm = Eigen::Vector3d::Zero();
 
   std::vector<StageTiming> timings;  ///< wall time per stage
   double total_seconds = 0.0;

@@ -35,6 +35,10 @@ struct SearchContext {
 struct SearchOutcome {
   FineOutcome run;            ///< the chosen run (refined with the held-back points when that worked)
   bool judged_with_all = false;  ///< the refinement replaced it: it was judged on every point
+  /// How far the refinement with the held-back points moved the chosen run (refined minus chosen,
+  /// camera frame: rotation deg, translation cm); zero without a refinement.
+  Eigen::Vector3d refine_shift_rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d refine_shift_translation_cm = Eigen::Vector3d::Zero();
   int runs = 0;               ///< fine-stage runs made (starts, probes, hypotheses)
   int chosen = 0;             ///< index of the chosen one (0: the coarse stage's best)
   RivalSpread spread;         ///< the other runs that fit about as well
