@@ -108,10 +108,7 @@ FineOutcome withoutGroupWeights(const FineOutcome& run, const std::vector<Camera
   if (run.group_weights.size() != run.residuals.size()) return out;  // off: nothing was weighted
   for (std::size_t i = 0; i < out.residuals.size(); ++i) out.residuals[i].sigma_px *= std::sqrt(run.group_weights[i]);
   out.group_weights.assign(out.residuals.size(), 1.0);
-  const std::vector<double> z = lineResiduals(out.residuals, cameras, out.T);
-  out.last.sum_sq_whitened = 0.0;
-  for (std::size_t i = 0; i < z.size(); ++i)
-    if (std::isfinite(z[i])) out.last.sum_sq_whitened += (z[i] / out.residuals[i].sigma_px) * (z[i] / out.residuals[i].sigma_px);
+  out.last.sum_sq_whitened = sumSquaredWhitened(out.residuals, cameras, out.T);
   return out;
 }
 

@@ -149,11 +149,18 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
     H += g * g.transpose();
   }
   result.JtJ = H;
-  const std::vector<double> z = lineResiduals(residuals, cameras, result.T_camera_lidar);
-  for (std::size_t i = 0; i < z.size(); ++i)
-    if (std::isfinite(z[i])) result.sum_sq_whitened += (z[i] / residuals[i].sigma_px) * (z[i] / residuals[i].sigma_px);
+  result.sum_sq_whitened = sumSquaredWhitened(residuals, cameras, result.T_camera_lidar);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+double sumSquaredWhitened(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                          const Isometry3d& T) {
+  const std::vector<double> z = lineResiduals(residuals, cameras, T);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (std::isfinite(z[i])) sum += (z[i] / residuals[i].sigma_px) * (z[i] / residuals[i].sigma_px);
+  return sum;
 }
 
 Matrix6d inverseTangentHessian(const Matrix6d& H, double null_inverse, double scale) {

@@ -73,6 +73,10 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
 std::vector<double> lineResiduals(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
                                   const Isometry3d& T);
 
+/// sum (z_i / sigma_i)^2 over the residuals that project at T (SolverResult::sum_sq_whitened).
+double sumSquaredWhitened(const std::vector<LineResidual>& residuals, const std::vector<CameraModel>& cameras,
+                          const Isometry3d& T);
+
 /// Gauss-Newton Hessian sum_i w_i g_i g_i^T of the whitened residuals at T in the boxplus tangent
 /// (central differences of z_i(Exp(d) * T) / sigma_i), with the robust loss's IRLS weights w_i at T.
 /// Used for the covariance with residuals whose normals come from the geometry (see verdict).
