@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 #include "common/option_json.hpp"
 #include "common/timing.hpp"
@@ -238,45 +239,88 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   };
   if (const Failure f = inputCheck(views, sel, o); !f.ok()) return finish(nullptr, nullptr, f);
 
-  // The coarse stage, on the primary points.
-  t = std::chrono::steady_clock::now();
-  Attempt first;
-  first.coarse = coarseStage(views, sel.primary, T_initial, o);
-  first.coarse_s = secondsSince(t);
-  timings.push_back({"coarse", first.coarse_s});
-  if (first.coarse.visible_initial < 10)
-    return finish(&first.coarse, nullptr,
-                  {FailureReason::kNotVisible, "with the initial guess only " + std::to_string(first.coarse.visible_initial) + " of " +
-                                                   std::to_string(first.coarse.points_used) +
-                                                   " sampled LiDAR edge points project into the image: check the initial extrinsic"});
-  report(progress, progress::CoarseFinished{first.coarse.initial_score, first.coarse.final_score, first.coarse.evaluations,
-                                            first.coarse.points_used, rotationErrorDeg(first.coarse.T_camera_lidar, T_initial),
-                                            translationErrorCm(first.coarse.T_camera_lidar, T_initial)});
-
+  // One search from the guess with the coarse stage of `oc` (the search's own options are o's):
+  // on the primary points, then, held-back points and a failed verdict (a plaza whose only
+  // intensity edges are the paint the compensation reveals), again with every point, coarse stage
+  // included (with the paint a plaza's coarse stage lands in the right basin where its primary
+  // edges alone, a few poles, do not); the second is taken only if it passes.
+  struct Tried {
+    Attempt attempt;
+    bool searched = false;  // false: nothing projected at the guess (attempt.coarse says how little)
+    std::string warning;
+  };
   const SearchContext ctx{views, cameras, T_initial, o, progress, sel.held_back};
-  first.search = searchPose(ctx, first.coarse, sel.primary, sel.held_back > 0 ? &sel.all : nullptr);
-  addSearchTimings(first, &timings);
-  if (first.search.failure.ok() || sel.held_back == 0) return finish(nullptr, &first, first.search.failure);
+  const auto tryFromGuess = [&](const CalibratorOptions& oc) {
+    Tried out;
+    auto tc = std::chrono::steady_clock::now();
+    Attempt first;
+    first.coarse = coarseStage(views, sel.primary, T_initial, oc);
+    first.coarse_s = secondsSince(tc);
+    timings.push_back({"coarse", first.coarse_s});
+    if (first.coarse.visible_initial < 10) {
+      out.attempt = std::move(first);
+      return out;
+    }
+    out.searched = true;
+    report(progress, progress::CoarseFinished{first.coarse.initial_score, first.coarse.final_score, first.coarse.evaluations,
+                                              first.coarse.points_used, rotationErrorDeg(first.coarse.T_camera_lidar, T_initial),
+                                              translationErrorCm(first.coarse.T_camera_lidar, T_initial)});
+    first.search = searchPose(ctx, first.coarse, sel.primary, sel.held_back > 0 ? &sel.all : nullptr);
+    addSearchTimings(first, &timings);
+    if (first.search.failure.ok() || sel.held_back == 0) {
+      out.attempt = std::move(first);
+      return out;
+    }
+    report(progress, progress::SearchRepeated{sel.held_back, failureReasonName(first.search.failure.reason)});
+    tc = std::chrono::steady_clock::now();
+    Attempt second;
+    second.coarse = coarseStage(views, sel.all, T_initial, oc);
+    second.coarse_s = secondsSince(tc);
+    timings.push_back({"coarse", second.coarse_s});
+    second.search = searchPose(ctx, second.coarse, sel.all, nullptr);
+    addSearchTimings(second, &timings);
+    if (second.search.failure.ok()) {
+      out.warning = "the pose was found only with the " + std::to_string(sel.held_back) +
+                    " intensity edges the ground compensation revealed (without them: " + first.search.failure.why + ")";
+      out.attempt = std::move(second);
+      return out;
+    }
+    report(progress, progress::SecondSearchFailed{second.search.failure.why});
+    out.attempt = std::move(first);
+    return out;
+  };
 
-  // Held-back points and a failed verdict (a plaza whose only intensity edges are the paint the
-  // compensation reveals): the search again with every point, coarse stage included (with the
-  // paint a plaza's coarse stage lands in the right basin where its primary edges alone, a few
-  // poles, do not). It is taken only if it passes.
-  report(progress, progress::SearchRepeated{sel.held_back, failureReasonName(first.search.failure.reason)});
-  t = std::chrono::steady_clock::now();
-  Attempt second;
-  second.coarse = coarseStage(views, sel.all, T_initial, o);
-  second.coarse_s = secondsSince(t);
-  timings.push_back({"coarse", second.coarse_s});
-  second.search = searchPose(ctx, second.coarse, sel.all, nullptr);
-  addSearchTimings(second, &timings);
-  if (second.search.failure.ok()) {
-    warnings.push_back("the pose was found only with the " + std::to_string(sel.held_back) +
-                       " intensity edges the ground compensation revealed (without them: " + first.search.failure.why + ")");
-    return finish(nullptr, &second, second.search.failure);
+  Tried tried = tryFromGuess(o);
+  if (!tried.searched)
+    return finish(&tried.attempt.coarse, nullptr,
+                  {FailureReason::kNotVisible, "with the initial guess only " + std::to_string(tried.attempt.coarse.visible_initial) +
+                                                   " of " + std::to_string(tried.attempt.coarse.points_used) +
+                                                   " sampled LiDAR edge points project into the image: check the initial extrinsic"});
+  // A refused search once more with the coarse stage widened (coarse.fallback_*): a guess 10 deg /
+  // 30 cm off lies beyond the grid and the translation cap. Taken only if it passes the same
+  // verdict; the first refusal stands otherwise.
+  const double wide_deg = o.coarse.fallback_rotation_range_deg, wide_m = o.coarse.fallback_max_translation_m;
+  if (!tried.attempt.search.failure.ok() && o.coarse.enabled && wide_deg > 0.0 &&
+      (wide_deg > o.coarse.rotation_range_deg || wide_m > o.coarse.max_translation_m)) {
+    CalibratorOptions wide = o;
+    wide.coarse.rotation_range_deg = std::max(wide_deg, o.coarse.rotation_range_deg);
+    wide.coarse.max_translation_m = std::max(wide_m, o.coarse.max_translation_m);
+    report(progress, progress::WideSearchStarted{failureReasonName(tried.attempt.search.failure.reason),
+                                                 wide.coarse.rotation_range_deg, wide.coarse.max_translation_m});
+    Tried w = tryFromGuess(wide);
+    if (w.searched && w.attempt.search.failure.ok()) {
+      if (!w.warning.empty()) warnings.push_back(w.warning);
+      std::ostringstream s;
+      s << "the pose was found only with the coarse stage widened to +-" << wide.coarse.rotation_range_deg << " deg / "
+        << 100.0 * wide.coarse.max_translation_m << " cm (from the guess: " << tried.attempt.search.failure.why << ")";
+      warnings.push_back(s.str());
+      return finish(nullptr, &w.attempt, w.attempt.search.failure);
+    }
+    report(progress, progress::WideSearchFailed{w.searched ? w.attempt.search.failure.why
+                                                           : std::string("no LiDAR edge point projects into the image")});
   }
-  report(progress, progress::SecondSearchFailed{second.search.failure.why});
-  return finish(nullptr, &first, first.search.failure);
+  if (!tried.warning.empty()) warnings.push_back(tried.warning);
+  return finish(nullptr, &tried.attempt, tried.attempt.search.failure);
 }
 
 }  // namespace mfcalib::calib

@@ -85,6 +85,45 @@ TEST(Calibrator, ParallelLinesLeaveADirectionUnconstrained) {
   EXPECT_GT(r.worst_direction_ratio, 1.0);
 }
 
+// A refused search runs once more with the coarse stage widened (coarse.fallback_*); when that is
+// refused too, the first refusal stands. Off (0), there is no second try.
+TEST(Calibrator, ARefusedSearchTriesOnceMoreWithAWiderCoarseStage) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::parallelScene(), 14)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(0.5, 0.02, 6));
+  const auto run = [&](const CalibratorOptions& o, int* widened) {
+    *widened = 0;
+    return calibrate(views, T0, o, [&](const ProgressEvent& e) {
+      if (const auto* w = std::get_if<progress::WideSearchStarted>(&e)) {
+        ++*widened;
+        EXPECT_EQ(w->rotation_range_deg, 12.0);
+        EXPECT_EQ(w->max_translation_m, 0.4);
+      }
+    });
+  };
+  int widened = 0;
+  const CalibrationResult on = run(fastOptions(), &widened);
+  EXPECT_EQ(widened, 1);
+  EXPECT_FALSE(on.converged);
+  EXPECT_EQ(on.failure, FailureReason::kUnconstrained) << on.reason;
+  CalibratorOptions off = fastOptions();
+  off.coarse.fallback_rotation_range_deg = 0.0;
+  const CalibrationResult first = run(off, &widened);
+  EXPECT_EQ(widened, 0);
+  EXPECT_EQ(first.failure, on.failure);
+  EXPECT_EQ(first.reason, on.reason);
+  EXPECT_TRUE(first.T_camera_lidar.matrix() == on.T_camera_lidar.matrix());
+  // A run that converges never tries again.
+  int widened_good = 0;
+  const CalibrationResult good =
+      calibrate({synth::makeView(synth::boxScene(), 11)}, applyPerturbation(T_true, makePerturbation(5.0, 0.10, 1)),
+                fastOptions(), [&](const ProgressEvent& e) {
+                  if (std::holds_alternative<progress::WideSearchStarted>(e)) ++widened_good;
+                });
+  EXPECT_TRUE(good.converged) << good.reason;
+  EXPECT_EQ(widened_good, 0);
+}
+
 TEST(Calibrator, JointCalibrationOfTwoCaptures) {
   const Isometry3d T_true = synth::testExtrinsic();
   // Each capture alone is degenerate (parallel lines), the two orientations together are not.

@@ -92,6 +92,11 @@ struct Describe {
       << "): searching again with them";
   }
   void operator()(const SecondSearchFailed& e) { s << "with them: " << e.why; }
+  void operator()(const WideSearchStarted& e) {
+    s << "refused (" << e.failure << "): searching again with the coarse stage widened to +-" << e.rotation_range_deg
+      << " deg / " << 100.0 * e.max_translation_m << " cm";
+  }
+  void operator()(const WideSearchFailed& e) { s << "widened: " << e.why; }
 };
 
 }  // namespace

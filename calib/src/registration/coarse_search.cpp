@@ -20,6 +20,12 @@ void CoarseOptions::check() const {
   if (!(translation_step_m >= 0.0 && translation_step_m <= 1.0)) throw Error("coarse: translation_step_m must be in [0, 1]");
   if (!(min_rotation_step_deg > 0.0)) throw Error("coarse: min_rotation_step_deg must be > 0");
   if (!(max_translation_m >= 0.0)) throw Error("coarse: max_translation_m must be >= 0");
+  if (!(fallback_rotation_range_deg >= 0.0 && fallback_rotation_range_deg <= 45.0))
+    throw Error("coarse: fallback_rotation_range_deg must be in [0, 45]");
+  if (fallback_rotation_range_deg / rotation_step_deg > 12.0)
+    throw Error("coarse: fallback rotation grid too fine (fallback_rotation_range_deg / rotation_step_deg > 12)");
+  if (!(fallback_max_translation_m >= 0.0 && std::isfinite(fallback_max_translation_m)))
+    throw Error("coarse: fallback_max_translation_m must be >= 0");
   if (!(tau_px > 0.0) || !(min_tau_px > 0.0) || min_tau_px > tau_px) throw Error("coarse: need 0 < min_tau_px <= tau_px");
   if (max_points < 10) throw Error("coarse: max_points must be >= 10");
   if (max_evaluations < 1) throw Error("coarse: max_evaluations must be >= 1");

@@ -145,6 +145,8 @@ void applySingleSweepProfile(CalibratorOptions* o) {
   // 60 cm bounds, cut off under these).
   if (o->fine.max_jump_rotation_deg == d.fine.max_jump_rotation_deg) o->fine.max_jump_rotation_deg = 15.0;
   if (o->fine.max_jump_translation_cm == d.fine.max_jump_translation_cm) o->fine.max_jump_translation_cm = 30.0;
+  // Nor a second, widened coarse search (its translation cap would pass the bounds above).
+  if (o->coarse.fallback_rotation_range_deg == d.coarse.fallback_rotation_range_deg) o->coarse.fallback_rotation_range_deg = 0.0;
   if (o->verdict.weak_sigma_translation_cm == d.verdict.weak_sigma_translation_cm) o->verdict.weak_sigma_translation_cm = 2.0;
   // One sweep samples an edge only where a ring crosses it: a structure's edge points share the
   // rings' coarse vertical steps (development populations: within 2 sigma on every axis 6 of 10

@@ -104,6 +104,15 @@ struct SearchRepeated {
 struct SecondSearchFailed {
   std::string why;
 };
+/// The search was refused (`failure`: its name): once more with the coarse stage widened.
+struct WideSearchStarted {
+  std::string failure;
+  double rotation_range_deg = 0.0, max_translation_m = 0.0;
+};
+/// The widened search was refused too (`why`): the first result stands.
+struct WideSearchFailed {
+  std::string why;
+};
 
 }  // namespace progress
 
@@ -111,7 +120,7 @@ using ProgressEvent =
     std::variant<progress::VerdictProfileChosen, progress::CaptureStarted, progress::LidarEdgesFound, progress::LidarImageBuilt, progress::PlanePairsJudged,
                  progress::ImageEdgesFound, progress::PointsSelected, progress::CoarseFinished, progress::RoundFinished,
                  progress::RunFinished, progress::RefineStarted, progress::RefineKept, progress::SearchRepeated,
-                 progress::SecondSearchFailed>;
+                 progress::SecondSearchFailed, progress::WideSearchStarted, progress::WideSearchFailed>;
 
 /// Receives the events of a run (may be empty: nobody listens).
 using ProgressFn = std::function<void(const ProgressEvent&)>;

@@ -42,6 +42,12 @@ struct CoarseOptions {
   int max_evaluations = 20000;
   /// On sparse or cluttered scenes a flat score would otherwise move a good guess by noise.
   double min_improvement = 0.05;
+  /// A guess 10 deg / 30 cm off lies beyond the grid and the translation cap: when the search is
+  /// refused, it runs once more with the coarse stage widened to these (0: no second try). Widened
+  /// always, wrong basins won from 5 deg / 10 cm starts (docs/validation.md); as a second try it
+  /// changes only runs that were refused.
+  double fallback_rotation_range_deg = 12.0;
+  double fallback_max_translation_m = 0.4;
   void check() const;
   template <class V>
   void visit(V& v) {
@@ -64,6 +70,9 @@ struct CoarseOptions {
     v.option("max_points", max_points, "points", "LiDAR edge points used for the score (evenly subsampled)");
     v.option("max_evaluations", max_evaluations, "evaluations", "hard budget on score evaluations");
     v.option("min_improvement", min_improvement, "", "leave the initial guess only for a score at least this much (relative) better");
+    v.option("fallback_rotation_range_deg", fallback_rotation_range_deg, "deg",
+             "a refused search runs once more with the rotation grid this wide (0: no second try)");
+    v.option("fallback_max_translation_m", fallback_max_translation_m, "m", "and the translation cap this far");
   }
 };
 

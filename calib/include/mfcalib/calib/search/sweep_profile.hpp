@@ -11,6 +11,7 @@
 //   fine.max_jump_rotation_deg 15, fine.max_jump_translation_cm 30
 //                                                         (a sweep's run wandered 3.8 deg / 26 cm
 //                                                          to a pose it accepted under 30 / 60)
+//   coarse.fallback_rotation_range_deg 0                  (no second, widened coarse search)
 //   verdict.weak_sigma_translation_cm 2                   (a weak translation passes, with its 1-sigma printed)
 //   choice.ambiguity_rotation_deg 0.5, choice.ambiguity_translation_cm 10
 //                                                         (runs that close are the spread, not rivals)
