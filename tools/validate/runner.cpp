@@ -176,9 +176,9 @@ void fillErrors(const Isometry3d& T_initial, const Isometry3d& T_final, const Is
   r->initial_translation_cm = e0.translation_cm;
   r->rotation_deg = e1.rotation_deg;
   r->translation_cm = e1.translation_cm;
-  const Eigen::Vector3d dr = so3Log(T_final.linear() * T_gt.linear().transpose()) * 180.0 / M_PI;
-  const Eigen::Vector3d dt = (T_final.translation() - T_gt.translation()) * 100.0;
-  r->delta = {dr.x(), dr.y(), dr.z(), dt.x(), dt.y(), dt.z()};
+  const PoseDelta d = poseDelta(T_final, T_gt);
+  r->delta = {d.rotation_deg.x(), d.rotation_deg.y(),    d.rotation_deg.z(),
+              d.translation_cm.x(), d.translation_cm.y(), d.translation_cm.z()};
 }
 
 namespace {

@@ -41,6 +41,8 @@ struct Groups {
 
 // Residuals for Ceres from the matches, each weighted by the noise model at the matching pose and
 // by its group's weight.
+// `groups` null: a round whose groups nothing uses (before the round the weights are first
+// computed after), every weight 1.
 void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, const CalibrationView& v, int camera,
                   const Isometry3d& T, const NoiseModelOptions& noise, const GroupOffsetOptions& go, Groups* groups,
                   std::vector<LineResidual>* out) {
@@ -52,7 +54,7 @@ void addResiduals(const std::vector<MatchPoint>& pts, const MatchResult& mr, con
     r.q = m.q;
     r.n = m.n;
     r.sigma_px = residualSigma(v.camera, T, r.P, m.n, range_sigma, noise);
-    if (go.cell_px > 0.0) {
+    if (groups) {
       double sign = 1.0;
       const std::int64_t key = groupKey(camera, m.type, m.q, m.n, go.cell_px, &sign);
       groups->keys.push_back(key);
@@ -168,10 +170,12 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     groups.keys.clear();
     groups.signs.clear();
     groups.applied.clear();
+    // Group keys only from the round the weights are first computed after (below) on.
+    const bool grouped = o.group_offsets.cell_px > 0.0 && max_dist * o.distance_shrink <= o.final_max_distance_px + 1e-9;
     for (std::size_t i = 0; i < views.size(); ++i) {
       f.matches[i] = matchEdges(points[i], views[i].camera, views[i].image_edges, f.T, max_dist, parts.matcher);
-      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, parts.noise, o.group_offsets, &groups,
-                   &f.residuals);
+      addResiduals(points[i], f.matches[i], views[i], static_cast<int>(i), f.T, parts.noise, o.group_offsets,
+                   grouped ? &groups : nullptr, &f.residuals);
     }
     f.match_s += secondsSince(t);
     f.iterations = it;
@@ -225,7 +229,7 @@ FineOutcome fineStage(const std::vector<CalibrationView>& views, const std::vect
     }
     // Offsets the solved pose leaves in groups of matches weigh less next round: from the round
     // before the final distance on, so that every round the run can settle in has them.
-    if (o.group_offsets.cell_px > 0.0 && max_dist * o.distance_shrink <= o.final_max_distance_px + 1e-9)
+    if (grouped)
       groups.weights = groupOffsetWeights(lineResiduals(f.residuals, cameras, f.T), groups.keys, groups.signs, o.group_offsets);
     max_dist = std::max(o.final_max_distance_px, max_dist * o.distance_shrink);
   }

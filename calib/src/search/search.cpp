@@ -12,7 +12,6 @@
 #include "mfcalib/calib/search/global_step.hpp"
 #include "mfcalib/calib/search/probe.hpp"
 #include "mfcalib/core/metrics.hpp"
-#include "mfcalib/core/se3.hpp"
 
 namespace mfcalib::calib {
 
@@ -152,8 +151,9 @@ bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>
     return false;
   }
   FineOutcome& chosen = runs.list[best];
-  out->refine_shift_rotation_deg = so3Log(refined.T.linear() * chosen.T.linear().transpose()) * 180.0 / M_PI;
-  out->refine_shift_translation_cm = (refined.T.translation() - chosen.T.translation()) * 100.0;
+  const PoseDelta shift = poseDelta(refined.T, chosen.T);
+  out->refine_shift_rotation_deg = shift.rotation_deg;
+  out->refine_shift_translation_cm = shift.translation_cm;
   refined.start = chosen.start;
   refined.iterations += chosen.iterations;
   refined.solver_iterations += chosen.solver_iterations;

@@ -25,6 +25,10 @@ PoseError poseError(const Isometry3d& T, const Isometry3d& T_gt) {
   return {rotationErrorDeg(T, T_gt), translationErrorCm(T, T_gt)};
 }
 
+PoseDelta poseDelta(const Isometry3d& T, const Isometry3d& T_ref) {
+  return {so3Log(T.linear() * T_ref.linear().transpose()) * 180.0 / M_PI, (T.translation() - T_ref.translation()) * 100.0};
+}
+
 namespace {
 // Uniform direction on S^2 from two uniform numbers (Archimedes: z uniform in [-1, 1]).
 Eigen::Vector3d uniformDirection(std::mt19937_64& rng) {

@@ -17,6 +17,14 @@ struct PoseError {
 };
 PoseError poseError(const Isometry3d& T, const Isometry3d& T_gt);
 
+/// T minus T_ref per axis of the frame the transforms map into (for T_camera_lidar, the camera's):
+/// rotation so3Log(R R_ref^T) in degrees (small-angle tangent), translation t - t_ref in centimetres.
+struct PoseDelta {
+  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();
+};
+PoseDelta poseDelta(const Isometry3d& T, const Isometry3d& T_ref);
+
 /// A perturbation of exactly `angle_deg` about a uniformly random axis and exactly `distance_m` in a
 /// uniformly random direction, drawn from `seed` (std::mt19937_64; same seed, same draw everywhere).
 struct Perturbation {
