@@ -310,7 +310,15 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         for (int a = 0; a < 3; ++a) {
           r.sigma[static_cast<std::size_t>(a)] = res.reported_sigma_rotation_deg[a];
           r.sigma[static_cast<std::size_t>(3 + a)] = res.reported_sigma_translation_cm[a];
+          const auto u = static_cast<std::size_t>(a);
+          r.sigma_hessian[u] = res.sigma_rotation_deg[a];
+          r.sigma_hessian[u + 3] = res.sigma_translation_cm[a];
+          r.sigma_jackknife[u] = res.jackknife_sigma_rotation_deg[a];
+          r.sigma_jackknife[u + 3] = res.jackknife_sigma_translation_cm[a];
+          r.sigma_edge_bias[u] = res.edge_bias_sigma_rotation_deg[a];
+          r.sigma_edge_bias[u + 3] = res.edge_bias_sigma_translation_cm[a];
         }
+        r.worst_direction_ratio = res.worst_direction_ratio;
         const ErrorBounds bounds = convergedBounds(plan, r.spec);
         r.converged = res.converged && r.rotation_deg <= bounds.rotation_deg && r.translation_cm <= bounds.translation_cm;
       } catch (const Error& e) {

@@ -87,6 +87,10 @@ std::string toJsonLine(const TrialRecord& r) {
             {"translation_cm", r.translation_cm},
             {"delta", r.delta},
             {"sigma", r.sigma},
+            {"sigma_hessian", r.sigma_hessian},
+            {"sigma_jackknife", r.sigma_jackknife},
+            {"sigma_edge_bias", r.sigma_edge_bias},
+            {"worst_direction_ratio", r.worst_direction_ratio},
             {"edge_points", r.edge_points},
             {"matches", r.matches},
             {"iterations", r.iterations},
@@ -128,6 +132,10 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     r.translation_cm = j.at("translation_cm").get<double>();
     r.delta = j.at("delta").get<std::array<double, 6>>();
     if (j.contains("sigma")) r.sigma = j.at("sigma").get<std::array<double, 6>>();
+    if (j.contains("sigma_hessian")) r.sigma_hessian = j.at("sigma_hessian").get<std::array<double, 6>>();
+    if (j.contains("sigma_jackknife")) r.sigma_jackknife = j.at("sigma_jackknife").get<std::array<double, 6>>();
+    if (j.contains("sigma_edge_bias")) r.sigma_edge_bias = j.at("sigma_edge_bias").get<std::array<double, 6>>();
+    r.worst_direction_ratio = j.value("worst_direction_ratio", 0.0);
     r.edge_points = j.at("edge_points").get<std::array<int, 3>>();
     r.matches = j.at("matches").get<std::array<int, 3>>();
     r.iterations = j.at("iterations").get<int>();

@@ -48,6 +48,11 @@ struct TrialRecord {
   /// The calibrator's reported 1-sigma on the same axes (CalibrationResult::reported_sigma_*); zero
   /// when it reported none (a run that stopped before its verdict).
   std::array<double, 6> sigma{};
+  /// The parts of the covariance in the pose's tangent (rx ry rz deg, tx ty tz cm): the Hessian's,
+  /// the region jackknife's and the edge-bias term's 1-sigma (CalibrationResult::sigma_*,
+  /// jackknife_sigma_*, edge_bias_sigma_*), and the verdict's largest 1-sigma over its bounds.
+  std::array<double, 6> sigma_hessian{}, sigma_jackknife{}, sigma_edge_bias{};
+  double worst_direction_ratio = 0;
   std::array<int, 3> edge_points{};  ///< per edge type: depth-continuous, depth-discontinuous, intensity
   std::array<int, 3> matches{};
   int iterations = 0;
