@@ -40,22 +40,54 @@ void SolverOptions::check() const {
 
 namespace {
 
-// z_i / sigma_i with z_i of Eq. (9); P is already bias-corrected (P_i - E_i).
-struct LineCost {
-  LineCost(const LineResidual& r, const CameraModel* cam) : res(r), camera(cam) {}
+// z_i / sigma_i with z_i of Eq. (9); P is already bias-corrected (P_i - E_i). The Jacobian is
+// written out rather than differentiated by Ceres' Jets over all 7 parameters: the projection's
+// 2x3 Jacobian comes from Jets of 3 (projectionJacobian), the rest is the chain rule through
+// Eigen's q * P = P + 2w (v x P) + 2 v x (v x P), which is what the automatic derivative of the same
+// expression computed (same values up to rounding, a fifth of the arithmetic). The residual
+// itself is computed exactly as before.
+class LineCost final : public ceres::SizedCostFunction<1, 7> {
+ public:
+  LineCost(const LineResidual& r, const CameraModel* cam) : res_(r), camera_(cam) {}
 
-  template <typename T>
-  bool operator()(const T* x, T* residual) const {
-    const Eigen::Quaternion<T> q(x[3], x[0], x[1], x[2]);
-    const Eigen::Matrix<T, 3, 1> Pc = q * res.P.cast<T>() + Eigen::Matrix<T, 3, 1>(x[4], x[5], x[6]);
-    T uv[2];
-    if (!camera->project(Pc.data(), uv)) return false;  // behind the camera: Ceres rejects the step
-    residual[0] = (T(res.n.x()) * (uv[0] - T(res.q.x())) + T(res.n.y()) * (uv[1] - T(res.q.y()))) / T(res.sigma_px);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+    const Eigen::Vector3d Pc = q * res_.P + Eigen::Vector3d(x[4], x[5], x[6]);
+    const double inv_sigma = 1.0 / res_.sigma_px;
+    if (jacobians == nullptr || jacobians[0] == nullptr) {
+      double uv[2];
+      if (!camera_->project(Pc.data(), uv)) return false;  // behind the camera: Ceres rejects the step
+      residuals[0] = (res_.n.x() * (uv[0] - res_.q.x()) + res_.n.y() * (uv[1] - res_.q.y())) / res_.sigma_px;
+      return true;
+    }
+    using Jet3 = ceres::Jet<double, 3>;
+    Jet3 Pj[3], uvj[2];
+    for (int k = 0; k < 3; ++k) Pj[k] = Jet3(Pc[k], k);
+    if (!camera_->project(Pj, uvj)) return false;
+    residuals[0] = (res_.n.x() * (uvj[0].a - res_.q.x()) + res_.n.y() * (uvj[1].a - res_.q.y())) / res_.sigma_px;
+    // d r / d Pc = n^T J_pi / sigma.
+    const Eigen::RowVector3d g = (res_.n.x() * uvj[0].v + res_.n.y() * uvj[1].v).transpose() * inv_sigma;
+    const Eigen::Vector3d v(x[0], x[1], x[2]), P = res_.P;
+    const double w = x[3];
+    // d (q * P) / d v = -2w [P]x + 2 ((v.P) I + v P^T - 2 P v^T);  d (q * P) / d w = 2 v x P.
+    Eigen::Matrix3d dv = 2.0 * (v.dot(P) * Eigen::Matrix3d::Identity() + v * P.transpose() - 2.0 * P * v.transpose());
+    dv -= 2.0 * w * skew(P);
+    const Eigen::RowVector3d jv = g * dv;
+    double* J = jacobians[0];
+    J[0] = jv[0];
+    J[1] = jv[1];
+    J[2] = jv[2];
+    J[3] = g.dot(2.0 * v.cross(P));
+    J[4] = g[0];
+    J[5] = g[1];
+    J[6] = g[2];
     return true;
   }
 
-  LineResidual res;
-  const CameraModel* camera;
+ private:
+  LineResidual res_;
+  const CameraModel* camera_;
 };
 
 // (c - c_prior) / sigma, c = -R^T t the camera's position in the LiDAR frame: the translation
@@ -105,7 +137,7 @@ SolverResult solvePose(const std::vector<LineResidual>& residuals, const std::ve
   for (const auto& r : residuals) {
     if (r.camera < 0 || static_cast<std::size_t>(r.camera) >= cameras.size()) throw Error("solver: residual camera index out of range");
     if (!(r.sigma_px > 0.0)) throw Error("solver: residual sigma must be > 0");
-    auto* cost = new ceres::AutoDiffCostFunction<LineCost, 1, 7>(new LineCost(r, &cameras[static_cast<std::size_t>(r.camera)]));
+    auto* cost = new LineCost(r, &cameras[static_cast<std::size_t>(r.camera)]);
     problem.AddResidualBlock(cost, loss.get(), x);
   }
   if (prior_position && options.translation_prior_m > 0.0) {
