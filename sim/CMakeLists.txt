@@ -7,6 +7,6 @@ add_library(mfcalib::sim ALIAS mfcalib_sim)
 target_include_directories(mfcalib_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mfcalib_sim
   PUBLIC mfcalib::core
-  PRIVATE embree TBB::tbb OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE embree TBB::tbb nlohmann_json::nlohmann_json yaml-cpp
           TinyGLTF::TinyGLTF)
 mfcalib_set_warnings(mfcalib_sim)

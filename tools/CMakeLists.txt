@@ -47,7 +47,7 @@ if(SQLite3_FOUND)
   target_include_directories(mfcalib_import PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(mfcalib_import
     PUBLIC mfcalib::core SQLite::SQLite3
-    PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json yaml-cpp)
+    PRIVATE opencv_core opencv_imgproc nlohmann_json::nlohmann_json yaml-cpp)
   target_include_directories(mfcalib_import SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   if(TARGET mfcalib::rosbag_storage)
     target_link_libraries(mfcalib_import PRIVATE mfcalib::rosbag_storage)

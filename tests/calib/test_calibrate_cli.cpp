@@ -218,3 +218,26 @@ TEST_F(CalibrateCli, TheVerdictProfileIsChosenFromTheCaptureAndCanBeForced) {
   EXPECT_EQ(k["options"]["fine"]["min_matches"].get<int>(), 100);
   EXPECT_EQ(k["options"]["verdict"]["max_rms_residual_px"].get<double>(), 3.5);
 }
+
+// A calibration of a capture with a plain PNG (8-bit RGB, what the simulator writes) decodes it
+// with core's own decoder and never loads the image-codec module (OpenImageIO and OpenCV's
+// imgcodecs, about 260 shared libraries and 0.3 s of start-up); the pictures do load it.
+TEST_F(CalibrateCli, ACalibrationWithoutPicturesLoadsNoImageCodecLibrary) {
+  const fs::path cap = makeCapture("nocodecs", {});
+  for (const bool pictures : {false, true}) {
+    const fs::path trace = kWork / (pictures ? "ld-pictures.txt" : "ld-nopictures.txt");
+    fs::remove(trace);
+    ::setenv("LD_DEBUG", "files", 1);
+    ::setenv("LD_DEBUG_OUTPUT", trace.c_str(), 1);
+    const CliRun r = calibrate(cap, "", pictures);
+    ::unsetenv("LD_DEBUG");
+    ::unsetenv("LD_DEBUG_OUTPUT");
+    ASSERT_TRUE(r.code == 0 || r.code == 3) << r.output;
+    std::string loaded;  // the dynamic loader writes LD_DEBUG_OUTPUT.<pid>
+    for (const auto& e : fs::directory_iterator(kWork))
+      if (e.path().filename().string().rfind(trace.filename().string(), 0) == 0) loaded += readText(e.path());
+    ASSERT_FALSE(loaded.empty()) << "no loader trace in " << kWork;
+    EXPECT_EQ(contains(loaded, "libmfcalib_codecs.so"), pictures) << (pictures ? "pictures" : "no pictures");
+    EXPECT_EQ(contains(loaded, "libOpenImageIO"), pictures) << (pictures ? "pictures" : "no pictures");
+  }
+}

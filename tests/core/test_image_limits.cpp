@@ -7,7 +7,9 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/image_io.hpp"
@@ -167,4 +169,63 @@ TEST_F(ImageLimitsTest, LoadCaptureDecodesTheImageSoThatInfoRefusesDamagedPixels
   expectOneLineError(dir_ / "short.png", "truncated PNG", [&](const fs::path&) {
     return loadCapture(readCaptureManifest(dir_));
   });
+}
+
+namespace {
+
+// Filters one row as the PNG specification (section 9) defines: what an encoder stores.
+std::string filterRow(int type, const std::vector<std::uint8_t>& cur, const std::vector<std::uint8_t>* prev, int bpp) {
+  std::string out(1, static_cast<char>(type));
+  for (std::size_t i = 0; i < cur.size(); ++i) {
+    const int a = i >= std::size_t(bpp) ? cur[i - bpp] : 0, b = prev ? (*prev)[i] : 0;
+    const int c = (prev && i >= std::size_t(bpp)) ? (*prev)[i - bpp] : 0;
+    int pred = 0;
+    if (type == 1) pred = a;
+    if (type == 2) pred = b;
+    if (type == 3) pred = (a + b) / 2;
+    if (type == 4) {
+      const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+      pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+    }
+    out += static_cast<char>((cur[i] - pred) & 0xFF);
+  }
+  return out;
+}
+
+}  // namespace
+
+// Plain PNGs (8-bit grey or RGB, not interlaced) are decoded by core itself: every row filter of
+// the specification undone exactly, on random pixels (which exercise every Paeth branch).
+TEST_F(ImageLimitsTest, EveryRowFilterOfAPlainPngIsUndoneExactly) {
+  std::mt19937 rng(7);
+  for (const int colour : {0, 2}) {
+    const int bpp = colour == 2 ? 3 : 1;
+    const std::uint32_t w = 13, h = 16;
+    std::vector<std::vector<std::uint8_t>> img(h, std::vector<std::uint8_t>(w * bpp));
+    std::string raw;
+    for (std::uint32_t y = 0; y < h; ++y) {
+      for (auto& v : img[y]) v = static_cast<std::uint8_t>(rng() & 0xFF);
+      raw += filterRow(static_cast<int>(y % 5), img[y], y ? &img[y - 1] : nullptr, bpp);
+    }
+    const fs::path f = write("filters.png", png(w, h, 8, colour, 0, raw));
+    const Image8 im = readImage8(f);
+    ASSERT_EQ(im.width, static_cast<int>(w));
+    ASSERT_EQ(im.height, static_cast<int>(h));
+    ASSERT_EQ(im.channels, bpp);
+    for (std::uint32_t y = 0; y < h; ++y)
+      for (std::uint32_t i = 0; i < w * bpp; ++i)
+        ASSERT_EQ(im.data[y * w * bpp + i], img[y][i]) << "colour " << colour << ", row " << y << " (filter " << y % 5
+                                                       << "), byte " << i;
+    const ImageInfo info = readImageInfo(f);
+    EXPECT_EQ(info.channels, bpp);
+    EXPECT_EQ(info.bits_per_channel, 8);
+    EXPECT_EQ(info.format, "png");
+  }
+}
+
+TEST_F(ImageLimitsTest, AnUnknownRowFilterIsACorruptPng) {
+  std::string raw = rows(16, 4, 8);
+  raw[17] = '\x05';  // the second row's filter byte: types are 0-4
+  const fs::path f = write("filter5.png", png(16, 4, 8, 0, 0, raw));
+  expectOneLineError(f, "corrupt PNG: row 1 has the unknown filter type 5", [](const fs::path& p) { return readImage8(p); });
 }

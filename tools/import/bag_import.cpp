@@ -3,8 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include "mfcalib/core/image_io.hpp"
 
 #include "import/bag.hpp"
 #include "import/camera_import.hpp"
@@ -85,11 +84,14 @@ double secondsOf(std::int64_t ns) { return 1e-9 * static_cast<double>(ns); }
 
 // A compressed frame's size, from the file itself (the message does not state it).
 void imageFileSize(const ImageMessage& m, const fs::path& bag, const std::string& topic, int* width, int* height) {
-  const cv::Mat bytes(1, static_cast<int>(m.file_bytes.size()), CV_8U, const_cast<std::uint8_t*>(m.file_bytes.data()));
-  const cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  if (img.empty()) throw Error(bag, "topic " + topic + ": the CompressedImage's " + m.file_extension + " file does not decode");
-  *width = img.cols;
-  *height = img.rows;
+  DecodedImage img;
+  try {
+    img = decodeImageBytes(m.file_bytes.data(), m.file_bytes.size());
+  } catch (const Error&) {
+    throw Error(bag, "topic " + topic + ": the CompressedImage's " + m.file_extension + " file does not decode");
+  }
+  *width = img.width;
+  *height = img.height;
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mfcalib/core/atomic_file.hpp"
@@ -19,9 +18,13 @@ namespace {
 // A frame as floating-point RGB/grey (values in the image's own units: 0-255 or 0-65535).
 cv::Mat toFloat(const ImageMessage& m, const fs::path& bag, const std::string& topic, int* bits) {
   if (m.compressed()) {
-    const cv::Mat bytes(1, static_cast<int>(m.file_bytes.size()), CV_8U, const_cast<std::uint8_t*>(m.file_bytes.data()));
-    cv::Mat img = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-    if (img.empty()) throw Error(bag, "topic " + topic + ": a CompressedImage does not decode");
+    DecodedImage d;
+    try {
+      d = decodeImageBytes(m.file_bytes.data(), m.file_bytes.size());
+    } catch (const Error&) {
+      throw Error(bag, "topic " + topic + ": a CompressedImage does not decode");
+    }
+    cv::Mat img = cv::Mat(d.height, d.width, CV_MAKETYPE(d.bits == 16 ? CV_16U : CV_8U, d.channels), d.data.data()).clone();
     if (img.channels() == 3) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
     if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2RGB);
     *bits = img.depth() == CV_16U ? 16 : 8;

@@ -1,10 +1,9 @@
 #include "mfcalib/core/image_io.hpp"
 
-#include <OpenImageIO/imageio.h>
-
 #include <cmath>
 
 #include "mfcalib/core/atomic_file.hpp"
+#include "image/codecs_api.hpp"
 #include "image/internal.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/text_limits.hpp"
@@ -12,7 +11,7 @@
 namespace mfcalib {
 
 namespace fs = std::filesystem;
-namespace OIIO = OIIO_NAMESPACE;
+using detail::PngData;
 
 namespace {
 
@@ -31,11 +30,6 @@ constexpr double kMaxSamplesPerFileByte = 32.0;
 
 std::string dims(int w, int h, int c) { return std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(c); }
 
-std::string firstLine(const std::string& s) {
-  std::string line = s.substr(0, s.find('\n'));
-  return line.empty() ? std::string("unknown reason") : line;
-}
-
 // Before any pixel is decoded (or, for PNG, inflated): the declared size against the limits above.
 void checkDeclaredSize(const fs::path& file, int width, int height, int channels, double file_bytes) {
   if (width <= 0 || height <= 0 || channels <= 0) throw Error(file, "image has no pixels");
@@ -48,28 +42,37 @@ void checkDeclaredSize(const fs::path& file, int width, int height, int channels
                           " bytes of file: refused as a decompression bomb (no camera image compresses this well)");
 }
 
-std::unique_ptr<OIIO::ImageInput> openImage(const fs::path& file) {
-  // Only regular files: a FIFO would hang OIIO's open, /dev/zero would be read without end.
+// Before a codec sees the file: only regular files (a FIFO would hang a codec's open, /dev/zero
+// would be read without end), not empty, and a PNG's structure checked by us first (else libpng
+// prints to stderr). Returns the file's size; `png` gets a PNG's header and inflated data.
+double checkFile(const fs::path& file, PngData* png, bool* is_png) {
   const double file_bytes = static_cast<double>(regularFileSize(file, "an image file"));
   if (file_bytes == 0) throw Error(file, "image file is empty");
-  if (detail::hasPngSignature(file)) {  // checked by us first, else libpng prints to stderr
+  *is_png = detail::hasPngSignature(file);
+  if (*is_png) {
     int w = 0, h = 0, c = 0;
     if (detail::pngHeader(file, &w, &h, &c)) checkDeclaredSize(file, w, h, c, file_bytes);
-    detail::checkPngStructure(file, kMaxImagePixels);
+    detail::checkPngStructure(file, kMaxImagePixels, png);
   }
-  auto in = OIIO::ImageInput::open(file.string());
-  if (!in) throw Error(file, "image does not decode (" + firstLine(OIIO::geterror()) + ")");
-  const auto& spec = in->spec();
-  checkDeclaredSize(file, spec.width, spec.height, spec.nchannels, file_bytes);
-  return in;
+  return file_bytes;
 }
 
-template <typename T>
-void readPixels(const fs::path& file, OIIO::ImageInput& in, OIIO::TypeDesc type, std::vector<T>* out) {
-  const auto& spec = in.spec();
-  out->resize(static_cast<size_t>(spec.width) * spec.height * spec.nchannels);
-  if (!in.read_image(0, 0, 0, spec.nchannels, type, out->data()))
-    throw Error(file, "image is truncated or corrupt (" + firstLine(in.geterror()) + ")");
+detail::SizeCheck declaredSizeCheck(const fs::path& file, double file_bytes) {
+  return [file, file_bytes](int w, int h, int c) -> std::string {
+    try {
+      checkDeclaredSize(file, w, h, c, file_bytes);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+}
+
+// A codec's error: the message as it stands when it already names the file (it came from our own
+// checks), else prefixed with the file.
+[[noreturn]] void codecError(const fs::path& file, const std::string& why) {
+  if (why.rfind(file.string() + ":", 0) == 0) throw Error(why);
+  throw Error(file, why);
 }
 
 // A writer that cannot write (a full disk) does not always say so: read the file back before it
@@ -82,65 +85,67 @@ void verifyWritten(const fs::path& file, const fs::path& tmp, int width, int hei
       detail::checkPngStructure(tmp, kMaxImagePixels);
       return;
     }
-    auto in = OIIO::ImageInput::open(tmp.string());
-    if (!in) throw Error(tmp, "does not decode (" + firstLine(OIIO::geterror()) + ")");
-    const auto& spec = in->spec();
-    if (spec.width != width || spec.height != height || spec.nchannels != channels)
-      throw Error(tmp, "reads back as " + dims(spec.width, spec.height, spec.nchannels));
-    std::vector<float> pixels;
-    readPixels(tmp, *in, OIIO::TypeDesc::FLOAT, &pixels);
+    ImageF back;
+    const std::string why = detail::codecs().read_imagef(tmp.string(), [](int, int, int) { return std::string(); }, &back);
+    if (!why.empty()) codecError(tmp, why);
+    if (back.width != width || back.height != height || back.channels != channels)
+      throw Error(tmp, "reads back as " + dims(back.width, back.height, back.channels));
   } catch (const Error& e) {
     throw Error(file, std::string("cannot write image: what was written does not read back (disk full?): ") + e.what());
   }
 }
 
-void writeWithOiio(const fs::path& file, int width, int height, int channels, OIIO::TypeDesc type,
-                   const void* data, int png_compression_level = -1) {
+void writeWithCodec(const fs::path& file, int width, int height, int channels, detail::PixelType type, const void* data,
+                    int png_compression_level = -1) {
+  const detail::CodecsApi& codecs = detail::codecs();
   writeFileAtomic(file, [&](const fs::path& tmp) {
-    // By file name: OIIO looks the writer up by extension without the dot (".png" is not found).
-    auto out = OIIO::ImageOutput::create(file.filename().string());
-    if (!out) throw Error(file, "no image writer for extension '" + file.extension().string() + "'");
-    OIIO::ImageSpec spec(width, height, channels, type);
-    if (png_compression_level >= 0) spec.attribute("png:compressionLevel", png_compression_level);
-    // OpenEXR's writer stamps the write time (capDate) when DateTime is not set: same inputs must
-    // give the same bytes, so it is set, empty.
-    spec.attribute("DateTime", "");
-    if (!out->open(tmp.string(), spec) || !out->write_image(type, data) || !out->close())
-      throw Error(file, "cannot write image (" + firstLine(out->geterror()) + ")");
-    out.reset();
+    const std::string why =
+        codecs.write(file.filename().string(), tmp.string(), width, height, channels, type, data, png_compression_level);
+    if (!why.empty()) codecError(file, why);
     verifyWritten(file, tmp, width, height, channels);
   });
 }
 
 ImageInfo readInfo(const fs::path& file) {
-  auto in = openImage(file);
-  const auto& spec = in->spec();
+  PngData png;
+  bool is_png = false;
+  checkFile(file, &png, &is_png);
   ImageInfo info;
-  info.width = spec.width;
-  info.height = spec.height;
-  info.channels = spec.nchannels;
-  info.bits_per_channel = static_cast<int>(spec.format.size() * 8);
-  info.format = in->format_name();
+  if (is_png && detail::isPlainPng(png)) {
+    info.width = png.width;
+    info.height = png.height;
+    info.channels = png.colour_type == 2 ? 3 : 1;
+    info.bits_per_channel = 8;
+    info.format = "png";
+    return info;
+  }
+  const std::string why = detail::codecs().read_info(file.string(), &info);
+  if (!why.empty()) codecError(file, why);
+  checkDeclaredSize(file, info.width, info.height, info.channels, static_cast<double>(regularFileSize(file, "an image file")));
   return info;
 }
 
 Image8 readAs8(const fs::path& file) {
-  auto in = openImage(file);
+  PngData png;
+  bool is_png = false;
+  const double file_bytes = checkFile(file, &png, &is_png);
   Image8 img;
-  img.width = in->spec().width;
-  img.height = in->spec().height;
-  img.channels = in->spec().nchannels;
-  readPixels(file, *in, OIIO::TypeDesc::UINT8, &img.data);
+  if (is_png && detail::isPlainPng(png)) {
+    detail::decodePlainPng(file, png, &img);
+    return img;
+  }
+  png = PngData();  // the codec decodes it again: do not hold the inflated copy meanwhile
+  const std::string why = detail::codecs().read_image8(file.string(), declaredSizeCheck(file, file_bytes), &img);
+  if (!why.empty()) codecError(file, why);
   return img;
 }
 
 ImageF readAsF(const fs::path& file) {
-  auto in = openImage(file);
+  bool is_png = false;
+  const double file_bytes = checkFile(file, nullptr, &is_png);
   ImageF img;
-  img.width = in->spec().width;
-  img.height = in->spec().height;
-  img.channels = in->spec().nchannels;
-  readPixels(file, *in, OIIO::TypeDesc::FLOAT, &img.data);
+  const std::string why = detail::codecs().read_imagef(file.string(), declaredSizeCheck(file, file_bytes), &img);
+  if (!why.empty()) codecError(file, why);
   return img;
 }
 
@@ -162,20 +167,37 @@ void writeImage8(const fs::path& file, const Image8& image, int png_compression_
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
     throw Error(file, "image buffer size does not match its dimensions");
   if (png_compression_level > 9) throw Error(file, "PNG compression level must be at most 9");
-  writeWithOiio(file, image.width, image.height, image.channels, OIIO::TypeDesc::UINT8, image.data.data(),
+  writeWithCodec(file, image.width, image.height, image.channels, detail::PixelType::kUint8, image.data.data(),
                 png_compression_level);
 }
 
 void writeImage16(const fs::path& file, int width, int height, int channels, const std::vector<std::uint16_t>& data) {
   if (data.size() != static_cast<size_t>(width) * height * channels)
     throw Error(file, "image buffer size does not match its dimensions");
-  writeWithOiio(file, width, height, channels, OIIO::TypeDesc::UINT16, data.data());
+  writeWithCodec(file, width, height, channels, detail::PixelType::kUint16, data.data());
 }
 
 void writeImageF(const fs::path& file, const ImageF& image) {
   if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
     throw Error(file, "image buffer size does not match its dimensions");
-  writeWithOiio(file, image.width, image.height, image.channels, OIIO::TypeDesc::FLOAT, image.data.data());
+  writeWithCodec(file, image.width, image.height, image.channels, detail::PixelType::kFloat, image.data.data());
+}
+
+std::vector<unsigned char> encodePng(const std::string& name, const Image8& image, int png_compression_level) {
+  if (image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
+    throw Error(name + ": image buffer size does not match its dimensions");
+  std::vector<unsigned char> out;
+  const std::string why = detail::codecs().encode_png(name, image.width, image.height, image.channels, image.data.data(),
+                                                      png_compression_level, &out);
+  if (!why.empty()) throw Error(name + ": " + why);
+  return out;
+}
+
+DecodedImage decodeImageBytes(const std::uint8_t* bytes, std::size_t size) {
+  DecodedImage out;
+  const std::string why = detail::codecs().decode_bytes(bytes, size, &out);
+  if (!why.empty()) throw Error(why);
+  return out;
 }
 
 Image8 toGrey(const Image8& image) {

@@ -82,8 +82,9 @@ std::uint64_t expectedImageBytes(const Ihdr& h) {
   return total;
 }
 
-// Inflates the concatenated IDAT data, counting the output without keeping it.
-void checkImageData(const std::filesystem::path& file, const std::vector<unsigned char>& idat, std::uint64_t expected) {
+// Inflates the concatenated IDAT data, counting the output (and keeping it in `keep` if given).
+void checkImageData(const std::filesystem::path& file, const std::vector<unsigned char>& idat, std::uint64_t expected,
+                    std::vector<unsigned char>* keep) {
   z_stream z{};
   if (inflateInit(&z) != Z_OK) throw Error(file, "cannot check the PNG data (zlib)");
   std::vector<unsigned char> scratch(1u << 16);
@@ -95,7 +96,9 @@ void checkImageData(const std::filesystem::path& file, const std::vector<unsigne
     z.next_out = scratch.data();
     z.avail_out = static_cast<uInt>(scratch.size());
     rc = inflate(&z, Z_NO_FLUSH);
-    produced += scratch.size() - z.avail_out;
+    const std::size_t got = scratch.size() - z.avail_out;
+    if (keep && produced + got <= expected) keep->insert(keep->end(), scratch.data(), scratch.data() + got);
+    produced += got;
     if (produced > expected) break;
     if (rc == Z_BUF_ERROR && z.avail_in == 0) break;  // the input ended inside the stream
   }
@@ -133,7 +136,7 @@ bool pngHeader(const std::filesystem::path& file, int* width, int* height, int* 
   return true;
 }
 
-void checkPngStructure(const std::filesystem::path& file, double max_pixels) {
+void checkPngStructure(const std::filesystem::path& file, double max_pixels, PngData* keep) {
   const std::string bytes = readBoundedText(file, "a PNG image", std::size_t{1} << 31);
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t size = bytes.size();
@@ -180,7 +183,17 @@ void checkPngStructure(const std::filesystem::path& file, double max_pixels) {
     ++index;
   }
   if (idat.empty()) throw Error(file, "corrupt PNG: no image data (IDAT chunk)");
-  checkImageData(file, idat, expectedImageBytes(ihdr));
+  const std::uint64_t expected = expectedImageBytes(ihdr);
+  if (keep) {
+    keep->width = static_cast<int>(ihdr.width);
+    keep->height = static_cast<int>(ihdr.height);
+    keep->bit_depth = ihdr.bit_depth;
+    keep->colour_type = ihdr.colour_type;
+    keep->interlace = ihdr.interlace;
+    keep->inflated.clear();
+    keep->inflated.reserve(static_cast<std::size_t>(expected));
+  }
+  checkImageData(file, idat, expected, keep ? &keep->inflated : nullptr);
 }
 
 }  // namespace mfcalib::detail

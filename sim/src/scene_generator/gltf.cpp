@@ -5,10 +5,9 @@
 // UVs) and one for indices; every texture is a PNG in its own buffer view (mimeType image/png), so
 // the .glb is self-contained. One node per mesh (object ids follow), and the rig as a parent node
 // "rig" (the LiDAR's pose) with children "lidar" (identity) and "camera" (a glTF perspective camera:
-// looks down -z, y up). PNGs are encoded in memory with OpenImageIO at a fixed compression level,
-// and nothing time- or host-dependent is written, so equal options give equal bytes.
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+// looks down -z, y up). PNGs are encoded in memory with OpenImageIO (core's encodePng) at a fixed
+// compression level, and nothing time- or host-dependent is written, so equal options give equal
+// bytes.
 #include <tiny_gltf.h>
 
 #include <cmath>
@@ -17,24 +16,18 @@
 
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/image_io.hpp"
 #include "scene_generator/internal.hpp"
 
 namespace mfcalib::sim {
 namespace {
 
 std::vector<unsigned char> encodePng(const GenTexture& t) {
-  std::vector<unsigned char> out;
-  OIIO::Filesystem::IOVecOutput proxy(out);
-  OIIO::ImageSpec spec(t.image.width, t.image.height, t.image.channels, OIIO::TypeDesc::UINT8);
-  void* ptr = &proxy;
-  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &ptr);
-  spec.attribute("png:compressionLevel", 9);
-  const std::string name = t.name + ".png";
-  auto writer = OIIO::ImageOutput::create(name);
-  if (!writer || !writer->open(name, spec) || !writer->write_image(OIIO::TypeDesc::UINT8, t.image.data.data()) ||
-      !writer->close())
-    throw Error("scene generator: cannot encode texture '" + t.name + "' as PNG");
-  return out;
+  try {
+    return mfcalib::encodePng(t.name + ".png", t.image, 9);
+  } catch (const Error& e) {
+    throw Error("scene generator: cannot encode texture '" + t.name + "' as PNG (" + e.what() + ")");
+  }
 }
 
 class GlbWriter {

@@ -1,6 +1,9 @@
 #pragma once
-// Image files through OpenImageIO (PNG, JPEG, TIFF, EXR, ...). Kept in core so every component
-// reads images the same way and a file that does not decode gets the same one-line message.
+// Image files (PNG, JPEG, TIFF, EXR, ...). Kept in core so every component reads images the same
+// way and a file that does not decode gets the same one-line message. 8-bit grey and RGB PNGs (what
+// the simulator writes and most cameras export) are decoded by core itself; everything else goes
+// through OpenImageIO (and OpenCV's imdecode for images held in memory) in a module core loads on
+// first use (src/image/codecs_api.hpp says why).
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -48,6 +51,21 @@ void writeImage16(const std::filesystem::path& file, int width, int height, int 
                   const std::vector<std::uint16_t>& data);
 /// Float EXR/TIFF.
 void writeImageF(const std::filesystem::path& file, const ImageF& image);
+
+/// A PNG file in memory (8-bit); `png_compression_level` as for writeImage8.
+std::vector<unsigned char> encodePng(const std::string& name, const Image8& image, int png_compression_level);
+
+/// An image file held in memory (a ROS CompressedImage), decoded as OpenCV's
+/// imdecode(IMREAD_UNCHANGED) does: 8 or 16 bits per channel, colour in B G R (A) order.
+struct DecodedImage {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  int bits = 8;                    ///< 8 or 16 (then two bytes per sample, native order)
+  std::vector<std::uint8_t> data;  ///< row-major, channels interleaved
+};
+/// Throws mfcalib::Error("image does not decode") when it cannot.
+DecodedImage decodeImageBytes(const std::uint8_t* bytes, std::size_t size);
 
 /// Grey conversion (Rec. 601 luma) of an 8-bit image; returns the input when it is already grey.
 Image8 toGrey(const Image8& image);
