@@ -125,3 +125,24 @@ TEST(PopulationCli, ReportShardsAndAMemberAlone) {
   EXPECT_NE(mfcalib::readText(dir / "tuning" / "report.md").find("## Population (tuning seeds)"), std::string::npos);
   fs::remove_all(dir);
 }
+
+// A capture folder given to `validate` is recorded with its own LiDAR model (its manifest's), not
+// the plan's --lidar-model (avia by default), which says only what to simulate.
+TEST(PopulationCli, ACaptureFolderIsRecordedWithItsOwnLidarModel) {
+  const fs::path dir = tempDir("validate_capture_folder");
+  const fs::path cap = dir / "spin16-street";
+  const CliRun sim = runCli("simulate " + std::string(MFCALIB_SOURCE_DIR) + "/scenes/street.glb -q -o '" + cap.string() +
+                                "' --lidar spin16 --time 0.1 --sub-rays 4 --edge-sub-rays 4 --width 320 --height 256 --spp 1",
+                            dir);
+  ASSERT_EQ(sim.code, 0) << sim.err;
+  const CliRun r = runCli("validate '" + cap.string() + "' --trials 2 -q -o '" + (dir / "out").string() + "'", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(dir / "out" / "trials.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++lines;
+    EXPECT_EQ(nlohmann::json::parse(line).at("lidar_model"), "spin16") << line;
+  }
+  EXPECT_EQ(lines, 2);
+  fs::remove_all(dir);
+}

@@ -10,6 +10,7 @@
 #include "command.hpp"
 #include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
+#include "mfcalib/core/capture.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/text_limits.hpp"
 #include "scenes_dir.hpp"
@@ -111,6 +112,11 @@ int runValidate(ValidateFlags& f, const mfcalib::cli::CommonFlags& common) {
   cli::rethrowAsUsage([&] { setupPopulation(f); });
   plan.scenes = !f.scenes.empty() ? f.scenes : plan.population.active() ? std::vector<std::string>{} : bundledScenes(ro.scenes_dir);
   plan.lidar_models = f.models;
+  for (const auto& scene : plan.scenes)  // a capture folder's trials carry its own LiDAR model
+    if (fs::is_directory(scene) && fs::exists(fs::path(scene) / "capture.yaml")) {
+      const std::string model = readCaptureManifest(fs::path(scene)).lidar_model;
+      if (!model.empty()) plan.capture_lidar_models[scene] = model;
+    }
   plan.configs = f.configs;
   if (!f.config.empty()) plan.calibrator_config = readBoundedText(f.config, "a calibrator configuration");
   if (!plan.calibrator_config.empty()) {

@@ -96,10 +96,17 @@ void addPopulation(std::vector<TrialSpec>& out, const ValidationPlan& plan) {
   }
 }
 
+// A capture folder's trials carry its own LiDAR model (once), a scene's every planned model.
+std::vector<std::string> modelsOf(const ValidationPlan& plan, const std::string& scene) {
+  const auto it = plan.capture_lidar_models.find(scene);
+  if (it != plan.capture_lidar_models.end()) return {it->second};
+  return plan.lidar_models;
+}
+
 void addStudy(std::vector<TrialSpec>& out, const ValidationPlan& plan, const std::string& study,
               const std::vector<Step>& steps, const std::vector<std::string>& configs) {
   for (const auto& scene : plan.scenes)
-    for (const auto& model : plan.lidar_models)
+    for (const auto& model : modelsOf(plan, scene))
       for (size_t k = 0; k < steps.size(); ++k)
         for (const auto& config : configs)
           for (int t = 0; t < plan.trials; ++t) {

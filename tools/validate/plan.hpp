@@ -3,6 +3,7 @@
 // expandPlan() turns it into a deterministic list of trials; shards take every n-th trial, so
 // `--shard i/n` jobs plus `merge` reproduce a single run exactly.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +27,9 @@ ConfigSpec parseConfig(const std::string& name);
 struct ValidationPlan {
   std::vector<std::string> scenes;              ///< bundled scene names or capture folders (may be empty with a population)
   std::vector<std::string> lidar_models{"avia"};
+  /// Scenes that are capture folders -> the LiDAR model their manifest names: such a scene's trials
+  /// carry that model, not `lidar_models` (which says what to simulate).
+  std::map<std::string, std::string> capture_lidar_models;
   std::vector<std::string> configs{"all"};      ///< the main table's configurations
   int trials = 10;                              ///< starts per (scene, configuration)
   double perturb_deg = 5.0;                     ///< exact initial rotation error, degrees

@@ -108,6 +108,7 @@ std::string planToJson(const ValidationPlan& p) {
             {"max_rotation_deg", p.max_rotation_deg},
             {"max_translation_cm", p.max_translation_cm}};
   if (!p.calibrator_config.empty()) j["calibrator_config"] = p.calibrator_config;
+  if (!p.capture_lidar_models.empty()) j["capture_lidar_models"] = p.capture_lidar_models;
   if (p.population.active()) j["population"] = populationToJson(p.population);
   return j.dump(2) + "\n";
 }
@@ -118,6 +119,8 @@ ValidationPlan planFromJson(const std::string& text, const std::string& source) 
     ValidationPlan p;
     p.scenes = j.at("scenes").get<std::vector<std::string>>();
     p.lidar_models = j.at("lidar_models").get<std::vector<std::string>>();
+    if (j.contains("capture_lidar_models"))
+      p.capture_lidar_models = j.at("capture_lidar_models").get<std::map<std::string, std::string>>();
     p.configs = j.at("configs").get<std::vector<std::string>>();
     p.trials = j.at("trials").get<int>();
     p.perturb_deg = j.at("perturb_deg").get<double>();
