@@ -3,7 +3,10 @@
 #include <fstream>
 
 #include <tbb/global_control.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+#include <tbb/task_arena.h>
 
 #include <chrono>
 #include <cstdio>
@@ -91,14 +94,38 @@ std::string readSmallFile(const fs::path& file) {
 
 }  // namespace
 
-fs::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
-                       const RunnerOptions& o) {
-  const fs::path file = resolveScene(scene, o.scenes_dir);
+namespace {
+
+// The cache folder a scene's capture is simulated into (the scene itself for a capture folder).
+fs::path sceneCaptureDir(const fs::path& file, const std::string& scene, const std::string& model, double integration_s,
+                         const RunnerOptions& o) {
   if (file.empty()) return fs::path(scene);  // an existing capture folder
   char name[256];
   std::snprintf(name, sizeof(name), "%s-%s-%gs-%s", file.stem().string().c_str(), model.c_str(), integration_s,
                 o.sim.tag().c_str());
-  const fs::path dir = o.cache_dir / name;
+  return o.cache_dir / name;
+}
+
+// A population member's cache folder: its parameters and the simulation settings, hashed.
+fs::path memberCaptureDir(const sim::PopulationMember& m, const RunnerOptions& o) {
+  const std::string text = m.toJson() + "|" + std::to_string(o.sim.sub_rays) + "|edge" +
+                           std::to_string(o.sim.edge_sub_rays) + "|" + std::to_string(o.sim.samples_per_pixel) + "|" +
+                           o.sim.tag();
+  std::uint32_t h = 2166136261u;  // FNV-1a, as SimSettings::tag
+  for (unsigned char c : text) h = (h ^ c) * 16777619u;
+  char name[256];
+  std::snprintf(name, sizeof(name), "pop-%s-%llu-%s-%08x", m.scene.kind.c_str(), static_cast<unsigned long long>(m.seed),
+                m.lidar_model.c_str(), h);
+  return o.cache_dir / name;
+}
+
+}  // namespace
+
+fs::path ensureCapture(const std::string& scene, const std::string& model, double integration_s,
+                       const RunnerOptions& o) {
+  const fs::path file = resolveScene(scene, o.scenes_dir);
+  if (file.empty()) return fs::path(scene);  // an existing capture folder
+  const fs::path dir = sceneCaptureDir(file, scene, model, integration_s, o);
   const std::string fingerprint = sceneFingerprint(file);
   // The folder is written whole (simulateCapture), so capture.yaml means a complete capture; it is
   // reused only when it was simulated from the same scene bytes.
@@ -129,15 +156,8 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
 }
 
 fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions& o) {
-  const std::string text = m.toJson() + "|" + std::to_string(o.sim.sub_rays) + "|edge" +
-                           std::to_string(o.sim.edge_sub_rays) + "|" + std::to_string(o.sim.samples_per_pixel) + "|" +
-                           o.sim.tag();
-  std::uint32_t h = 2166136261u;  // FNV-1a, as SimSettings::tag
-  for (unsigned char c : text) h = (h ^ c) * 16777619u;
-  char name[256];
-  std::snprintf(name, sizeof(name), "pop-%s-%llu-%s-%08x", m.scene.kind.c_str(), static_cast<unsigned long long>(m.seed),
-                m.lidar_model.c_str(), h);
-  const fs::path dir = o.cache_dir / name;
+  const fs::path dir = memberCaptureDir(m, o);
+  const std::string name = dir.filename().string();
   if (fs::exists(dir / "capture.yaml")) {
     if (o.progress) o.progress("reusing capture " + dir.string());
     return dir;
@@ -149,7 +169,7 @@ fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions
                   m.integration_time_s);
     o.progress(line);
   }
-  const fs::path glb = o.cache_dir / (std::string(name) + ".glb");
+  const fs::path glb = o.cache_dir / (name + ".glb");
   sim::writeSceneGlb(sim::generateMember(m), glb);
   sim::SimulateOptions base;
   base.lidar.sub_rays = o.sim.sub_rays;
@@ -191,50 +211,39 @@ struct Prepared {
   std::string error;  ///< non-empty when the capture could not be prepared
 };
 
-// The capture folder of every trial (simulated or reused once per scene, model and time), each
-// prepared once into `prepared`; a capture that fails is a Prepared with the error, keyed "!KEY".
-std::vector<std::string> prepareCaptures(const std::vector<TrialSpec>& trials, const ValidationPlan& plan,
-                                         const RunnerOptions& o, std::map<std::string, Prepared>* prepared_out) {
-  std::map<std::string, Prepared>& prepared = *prepared_out;
-  std::map<std::string, std::string> dir_of;  // (scene, model, time) -> capture folder, resolved once
-  std::vector<std::string> capture_of(trials.size());
-  for (size_t i = 0; i < trials.size(); ++i) {
-    const auto& t = trials[i];
-    const std::string key = t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);
-    const auto known = dir_of.find(key);
-    if (known != dir_of.end()) {
-      capture_of[i] = known->second;
-      continue;
-    }
-    std::string dir;
-    try {
-      dir = t.study == kPopulationStudy
-                ? ensureMemberCapture(sim::drawMember(plan.population.options, t.member_seed), o).string()
-                : ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
-    } catch (const Error& e) {
-      dir = "!" + key;
-      prepared[dir].error = e.what();
-    }
-    dir_of[key] = dir;
-    capture_of[i] = dir;
-    if (prepared.count(dir)) continue;
-    Prepared& p = prepared[dir];
-    try {
-      Capture capture = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o.pipeline));
-      if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
-      p.T_gt = capture.ground_truth->T_camera_lidar;
-      const Image8 image = readImage8(capture.manifest.resolve(capture.manifest.image));
-      std::vector<std::string> warnings;
-      std::vector<calib::StageTiming> timings;
-      if (o.progress) o.progress("extracting edges of " + dir);
-      p.views.push_back(calib::prepareView(capture, image, o.pipeline, &warnings, &timings));
-      p.profile = calib::chooseVerdictProfile(std::vector<const Capture*>{&capture}, o.pipeline.verdict_profile,
-                                              o.pipeline.lidar_edges.spherical.image.ring_field);
-    } catch (const Error& e) {
-      p.error = e.what();
-    }
+// The folder a trial's capture lives in, known before it is simulated: trials that share it share
+// one simulation and one preparation.
+std::string plannedCaptureDir(const TrialSpec& t, const ValidationPlan& plan, const RunnerOptions& o) {
+  try {
+    if (t.study == kPopulationStudy) return memberCaptureDir(sim::drawMember(plan.population.options, t.member_seed), o).string();
+    return sceneCaptureDir(resolveScene(t.scene, o.scenes_dir), t.scene, t.lidar_model, t.integration_s, o).string();
+  } catch (const Error&) {
+    return "!" + t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);  // fails again, with its error, below
   }
-  return capture_of;
+}
+
+// Simulates (or reuses) a trial's capture and prepares it (edges, verdict profile); a capture that
+// fails is a Prepared with the error.
+Prepared prepareCapture(const TrialSpec& t, const ValidationPlan& plan, const RunnerOptions& o) {
+  Prepared p;
+  try {
+    const std::string dir = t.study == kPopulationStudy
+                                ? ensureMemberCapture(sim::drawMember(plan.population.options, t.member_seed), o).string()
+                                : ensureCapture(t.scene, t.lidar_model, t.integration_s, o).string();
+    Capture capture = loadCapture(readCaptureManifest(dir), calib::pipelineLoadOptions(o.pipeline));
+    if (!capture.ground_truth) throw Error(fs::path(dir), "capture has no ground truth: it cannot be validated");
+    p.T_gt = capture.ground_truth->T_camera_lidar;
+    const Image8 image = readImage8(capture.manifest.resolve(capture.manifest.image));
+    std::vector<std::string> warnings;
+    std::vector<calib::StageTiming> timings;
+    if (o.progress) o.progress("extracting edges of " + dir);
+    p.views.push_back(calib::prepareView(capture, image, o.pipeline, &warnings, &timings));
+    p.profile = calib::chooseVerdictProfile(std::vector<const Capture*>{&capture}, o.pipeline.verdict_profile,
+                                            o.pipeline.lidar_edges.spherical.image.ring_field);
+  } catch (const Error& e) {
+    p.error = e.what();
+  }
+  return p;
 }
 
 }  // namespace
@@ -245,12 +254,8 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
   std::unique_ptr<tbb::global_control> limit;
   if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
 
-  // 1. Captures: simulate or reuse, then prepare (edges), one after the other (each is parallel inside).
-  std::map<std::string, Prepared> prepared;  // key: capture folder
-  const std::vector<std::string> capture_of = prepareCaptures(trials, plan, o, &prepared);
-
-  // 2. Trials, in parallel; each writes only its own record. Studies share trials (the main table's
-  //    "all" runs are also the beam study's "all" runs): each distinct trial runs once and is copied.
+  // Studies share trials (the main table's "all" runs are also the beam study's "all" runs): each
+  // distinct trial runs once and is copied.
   std::vector<size_t> first_of(trials.size()), unique;
   {
     std::map<std::string, size_t> seen;
@@ -262,14 +267,34 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
       if (inserted) unique.push_back(i);
     }
   }
-  std::vector<TrialRecord> records(trials.size());
+  // The distinct trials grouped by capture folder, in the order of their first trial.
+  std::vector<std::vector<size_t>> groups;
+  {
+    std::map<std::string, size_t> group_of;
+    for (const size_t i : unique) {
+      const auto [it, inserted] = group_of.emplace(plannedCaptureDir(trials[i], plan, o), groups.size());
+      if (inserted) groups.emplace_back();
+      groups[it->second].push_back(i);
+    }
+  }
   std::mutex progress_mutex;
+  RunnerOptions lo = o;  // progress lines from captures prepared side by side, one at a time
+  if (o.progress)
+    lo.progress = [&](const std::string& line) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      o.progress(line);
+    };
+
+  // Each capture is simulated (or reused) and prepared, then its trials run; captures run side by
+  // side, so one capture's serial stretches (writing its files, image edges) overlap another's
+  // parallel ones instead of idling a core. Isolated: a thread waiting inside a capture's parallel
+  // loops takes only that capture's work, so no more captures are in flight than threads. Every
+  // record depends on its capture and start alone, not on the schedule.
+  std::vector<TrialRecord> records(trials.size());
   size_t done = 0;
-  tbb::parallel_for(size_t(0), unique.size(), [&](size_t u) {
-    const size_t i = unique[u];
+  const auto runOne = [&](size_t i, const Prepared& p) {
     TrialRecord& r = records[i];
     r.spec = trials[i];
-    const Prepared& p = prepared.at(capture_of[i]);
     const auto start = std::chrono::steady_clock::now();
     if (!p.error.empty()) {
       r.reason = p.error;
@@ -334,7 +359,17 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
                     r.converged ? "converged" : r.calibrator_converged ? "ACCEPTED beyond the bounds" : (r.ran ? "NOT converged" : "error"), r.rotation_deg, r.translation_cm);
       o.progress(line);
     }
-  });
+  };
+  tbb::parallel_for(
+      tbb::blocked_range<size_t>(0, groups.size(), 1),
+      [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t g = range.begin(); g != range.end(); ++g)
+          tbb::this_task_arena::isolate([&] {
+            const Prepared p = prepareCapture(trials[groups[g].front()], plan, lo);
+            tbb::parallel_for(size_t(0), groups[g].size(), [&](size_t k) { runOne(groups[g][k], p); });
+          });
+      },
+      tbb::simple_partitioner());
   for (size_t i = 0; i < trials.size(); ++i)
     if (first_of[i] != i) {
       records[i] = records[first_of[i]];
