@@ -146,3 +146,22 @@ TEST(PopulationCli, ACaptureFolderIsRecordedWithItsOwnLidarModel) {
   EXPECT_EQ(lines, 2);
   fs::remove_all(dir);
 }
+
+// Two scene files of one name in different folders would share a cache folder (named by the
+// file's stem), and one would be judged on the other's capture: refused before anything runs.
+TEST(PopulationCli, TwoScenesOfOneFileNameAreRefused) {
+  const fs::path dir = tempDir("validate_same_stem");
+  for (const char* sub : {"a", "b"}) {
+    fs::create_directories(dir / sub);
+    fs::copy_file(fs::path(MFCALIB_SOURCE_DIR) / "scenes" / "street.glb", dir / sub / "street.glb",
+                  fs::copy_options::overwrite_existing);
+  }
+  const CliRun r = runCli("validate '" + (dir / "a" / "street.glb").string() + "' '" + (dir / "b" / "street.glb").string() +
+                              "' --trials 1 --time 0.1 -q -o '" + (dir / "out").string() + "'",
+                          dir);
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("would share the cache folder"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "trials.jsonl"));
+  fs::remove_all(dir);
+}

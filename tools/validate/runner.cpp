@@ -271,8 +271,16 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
   std::vector<std::vector<size_t>> groups;
   {
     std::map<std::string, size_t> group_of;
+    std::map<std::string, std::string> scene_of;  // folder -> the scene simulated into it
     for (const size_t i : unique) {
-      const auto [it, inserted] = group_of.emplace(plannedCaptureDir(trials[i], plan, o), groups.size());
+      const std::string dir = plannedCaptureDir(trials[i], plan, o);
+      // Two scene files of one name in different folders would share a cache folder (it is named
+      // by the file's stem): one would be judged on the other's capture.
+      const auto [known, first] = scene_of.emplace(dir, trials[i].scene);
+      if (!first && known->second != trials[i].scene && trials[i].study != kPopulationStudy)
+        throw Error("validation: the scenes " + known->second + " and " + trials[i].scene + " would share the cache folder " +
+                    dir + " (same file name): rename one");
+      const auto [it, inserted] = group_of.emplace(dir, groups.size());
       if (inserted) groups.emplace_back();
       groups[it->second].push_back(i);
     }
