@@ -3,13 +3,20 @@ include(GoogleTest)
 # Tests that need the shared real captures find them through MFCALIB_SHARED_DIR and skip when absent.
 set(MFCALIB_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding shared/data/real")
 
+# GoogleTest's main, then the process's temporary folders removed (support/test_main.cpp).
+add_library(mfcalib_test_main STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/support/process_temp.cpp)
+target_include_directories(mfcalib_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mfcalib_test_main PUBLIC GTest::gtest)
+mfcalib_set_warnings(mfcalib_test_main)
+
 function(mfcalib_add_tests area)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/test_*.cpp)
   foreach(src ${sources})
     get_filename_component(name ${src} NAME_WE)
     set(target ${area}_${name})
     add_executable(${target} ${src})
-    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest mfcalib_test_main)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE
       MFCALIB_SHARED_DIR="${MFCALIB_SHARED_DIR}"
