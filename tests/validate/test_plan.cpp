@@ -1,5 +1,6 @@
 // Sweep expansion, sharding, record round trips and the Table-1 aggregation.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -102,7 +103,8 @@ TEST(Records, JsonAndCsvRoundTrip) {
   r.delta = {0.01, -0.02, 0.003, 0.1, -0.2, 0.3};
   r.edge_points = {100, 200, 300};
   r.reason = "converged: pose change \"below\" threshold";
-  const auto dir = std::filesystem::temp_directory_path() / "mfcalib_test_records";
+  // Of this process (parallel runs stay apart; the tests' main removes it at exit).
+  const auto dir = std::filesystem::temp_directory_path() / ("mfcalib_test_records_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream out(dir / "t.jsonl");
