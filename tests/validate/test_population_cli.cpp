@@ -163,5 +163,12 @@ TEST(PopulationCli, TwoScenesOfOneFileNameAreRefused) {
   EXPECT_NE(r.err.find("would share the cache folder"), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out" / "trials.jsonl"));
+  // One scene named twice (its bundled name and its path) is one capture, not a clash.
+  const CliRun same = runCli("validate street '" + std::string(MFCALIB_SOURCE_DIR) + "/scenes/street.glb' --trials 1 --time 0.1 " +
+                                 "--sub-rays 4 --edge-sub-rays 4 --width 320 --height 256 --spp 1 -q -o '" +
+                                 (dir / "same").string() + "'",
+                             dir);
+  EXPECT_EQ(same.code, 0) << same.err;
+  EXPECT_TRUE(fs::exists(dir / "same" / "trials.jsonl")) << same.err;
   fs::remove_all(dir);
 }

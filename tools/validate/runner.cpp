@@ -211,14 +211,23 @@ struct Prepared {
   std::string error;  ///< non-empty when the capture could not be prepared
 };
 
-// The folder a trial's capture lives in, known before it is simulated: trials that share it share
-// one simulation and one preparation.
-std::string plannedCaptureDir(const TrialSpec& t, const ValidationPlan& plan, const RunnerOptions& o) {
+// The folder a trial's capture lives in, known before it is simulated (trials that share it share
+// one simulation and one preparation), and what it is simulated from (the scene file, the member,
+// the capture folder itself).
+struct PlannedCapture {
+  std::string dir, source;
+};
+PlannedCapture plannedCapture(const TrialSpec& t, const ValidationPlan& plan, const RunnerOptions& o) {
   try {
-    if (t.study == kPopulationStudy) return memberCaptureDir(sim::drawMember(plan.population.options, t.member_seed), o).string();
-    return sceneCaptureDir(resolveScene(t.scene, o.scenes_dir), t.scene, t.lidar_model, t.integration_s, o).string();
+    if (t.study == kPopulationStudy)
+      return {memberCaptureDir(sim::drawMember(plan.population.options, t.member_seed), o).string(), t.scene};
+    const fs::path file = resolveScene(t.scene, o.scenes_dir);
+    std::error_code ec;
+    const fs::path source = file.empty() ? fs::path(t.scene) : fs::weakly_canonical(file, ec);
+    return {sceneCaptureDir(file, t.scene, t.lidar_model, t.integration_s, o).string(), ec ? file.string() : source.string()};
   } catch (const Error&) {
-    return "!" + t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);  // fails again, with its error, below
+    const std::string key = "!" + t.scene + "|" + t.lidar_model + "|" + std::to_string(t.integration_s);
+    return {key, key};  // fails again, with its error, below
   }
 }
 
@@ -271,16 +280,16 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
   std::vector<std::vector<size_t>> groups;
   {
     std::map<std::string, size_t> group_of;
-    std::map<std::string, std::string> scene_of;  // folder -> the scene simulated into it
+    std::map<std::string, std::string> source_of;  // folder -> what is simulated into it
     for (const size_t i : unique) {
-      const std::string dir = plannedCaptureDir(trials[i], plan, o);
+      const PlannedCapture c = plannedCapture(trials[i], plan, o);
       // Two scene files of one name in different folders would share a cache folder (it is named
       // by the file's stem): one would be judged on the other's capture.
-      const auto [known, first] = scene_of.emplace(dir, trials[i].scene);
-      if (!first && known->second != trials[i].scene && trials[i].study != kPopulationStudy)
-        throw Error("validation: the scenes " + known->second + " and " + trials[i].scene + " would share the cache folder " +
-                    dir + " (same file name): rename one");
-      const auto [it, inserted] = group_of.emplace(dir, groups.size());
+      const auto [known, first] = source_of.emplace(c.dir, c.source);
+      if (!first && known->second != c.source)
+        throw Error("validation: the scenes " + known->second + " and " + c.source + " would share the cache folder " + c.dir +
+                    " (same file name): rename one");
+      const auto [it, inserted] = group_of.emplace(c.dir, groups.size());
       if (inserted) groups.emplace_back();
       groups[it->second].push_back(i);
     }

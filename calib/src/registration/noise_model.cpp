@@ -25,12 +25,14 @@ Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& P, double range_sigm
          d * d * bearing_sigma_rad * bearing_sigma_rad * (Eigen::Matrix3d::Identity() - ww);
 }
 
-bool projectionJacobian(const CameraModel& camera, const Eigen::Vector3d& P, Eigen::Matrix<double, 2, 3>* J) {
+bool projectionJacobian(const CameraModel& camera, const Eigen::Vector3d& P, Eigen::Matrix<double, 2, 3>* J,
+                        Eigen::Vector2d* uv_out) {
   using Jet = ceres::Jet<double, 3>;
   Jet Pj[3], uv[2];
   for (int k = 0; k < 3; ++k) Pj[k] = Jet(P[k], k);
   if (!camera.project(Pj, uv)) return false;
   for (int r = 0; r < 2; ++r) (*J).row(r) = uv[r].v.transpose();
+  if (uv_out) *uv_out = Eigen::Vector2d(uv[0].a, uv[1].a);  // the same values as project<double>'s
   return true;
 }
 

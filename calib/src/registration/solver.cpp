@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/calib/registration/noise_model.hpp"
 #include "mfcalib/calib/registration/se3_manifold.hpp"
 
 namespace mfcalib::calib {
@@ -42,10 +43,9 @@ namespace {
 
 // z_i / sigma_i with z_i of Eq. (9); P is already bias-corrected (P_i - E_i). The Jacobian is
 // written out rather than differentiated by Ceres' Jets over all 7 parameters: the projection's
-// 2x3 Jacobian comes from Jets of 3 (projectionJacobian), the rest is the chain rule through
-// Eigen's q * P = P + 2w (v x P) + 2 v x (v x P), which is what the automatic derivative of the same
-// expression computed (same values up to rounding, a fifth of the arithmetic). The residual
-// itself is computed exactly as before.
+// 2x3 Jacobian from projectionJacobian (Jets of 3), the rest the chain rule through Eigen's
+// q * P = P + 2w (v x P) + 2 v x (v x P), the values automatic differentiation of the same
+// expression gave up to rounding (open: 3.08 -> 2.78 s, docs/performance.md).
 class LineCost final : public ceres::SizedCostFunction<1, 7> {
  public:
   LineCost(const LineResidual& r, const CameraModel* cam) : res_(r), camera_(cam) {}
@@ -54,20 +54,15 @@ class LineCost final : public ceres::SizedCostFunction<1, 7> {
     const double* x = parameters[0];
     const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
     const Eigen::Vector3d Pc = q * res_.P + Eigen::Vector3d(x[4], x[5], x[6]);
-    const double inv_sigma = 1.0 / res_.sigma_px;
-    if (jacobians == nullptr || jacobians[0] == nullptr) {
-      double uv[2];
-      if (!camera_->project(Pc.data(), uv)) return false;  // behind the camera: Ceres rejects the step
-      residuals[0] = (res_.n.x() * (uv[0] - res_.q.x()) + res_.n.y() * (uv[1] - res_.q.y())) / res_.sigma_px;
-      return true;
-    }
-    using Jet3 = ceres::Jet<double, 3>;
-    Jet3 Pj[3], uvj[2];
-    for (int k = 0; k < 3; ++k) Pj[k] = Jet3(Pc[k], k);
-    if (!camera_->project(Pj, uvj)) return false;
-    residuals[0] = (res_.n.x() * (uvj[0].a - res_.q.x()) + res_.n.y() * (uvj[1].a - res_.q.y())) / res_.sigma_px;
+    const bool jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    Eigen::Vector2d uv;
+    Eigen::Matrix<double, 2, 3> Jp;
+    // Behind the camera: Ceres rejects the step.
+    if (jacobian ? !projectionJacobian(*camera_, Pc, &Jp, &uv) : !camera_->project(Pc.data(), uv.data())) return false;
+    residuals[0] = (res_.n.x() * (uv.x() - res_.q.x()) + res_.n.y() * (uv.y() - res_.q.y())) / res_.sigma_px;
+    if (!jacobian) return true;
     // d r / d Pc = n^T J_pi / sigma.
-    const Eigen::RowVector3d g = (res_.n.x() * uvj[0].v + res_.n.y() * uvj[1].v).transpose() * inv_sigma;
+    const Eigen::RowVector3d g = (res_.n.x() * Jp.row(0) + res_.n.y() * Jp.row(1)) * (1.0 / res_.sigma_px);
     const Eigen::Vector3d v(x[0], x[1], x[2]), P = res_.P;
     const double w = x[3];
     // d (q * P) / d v = -2w [P]x + 2 ((v.P) I + v P^T - 2 P v^T);  d (q * P) / d w = 2 v x P.

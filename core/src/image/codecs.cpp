@@ -49,7 +49,7 @@ const CodecsApi* load() {
       const char* why = dlerror();
       throw Error(p, std::string("cannot load the image-codec module (") + (why ? why : "unknown reason") + ")");
     }
-    auto entry = reinterpret_cast<MfcalibCodecsEntry>(dlsym(handle, "mfcalib_codecs_api"));
+    auto entry = reinterpret_cast<CodecsEntry>(dlsym(handle, "mfcalib_codecs_api"));
     const CodecsApi* api = entry ? entry() : nullptr;
     if (!api || api->abi_version != kCodecsAbiVersion)
       throw Error(p, "is not the image-codec module of this build (rebuild, or set MFCALIB_CODECS_MODULE)");

@@ -42,12 +42,10 @@ struct CodecsApi {
 
 constexpr int kCodecsAbiVersion = 1;
 
+/// The module's one exported symbol, extern "C" `mfcalib_codecs_api`, has this type.
+using CodecsEntry = const CodecsApi* (*)();
+
 /// The module, loaded on first use; throws mfcalib::Error naming the module when it cannot be.
 const CodecsApi& codecs();
 
 }  // namespace mfcalib::detail
-
-extern "C" {
-/// The module's one exported symbol.
-using MfcalibCodecsEntry = const mfcalib::detail::CodecsApi* (*)();
-}

@@ -11,7 +11,7 @@
 namespace mfcalib {
 
 namespace fs = std::filesystem;
-using detail::PngData;
+using detail::PngHeader;
 
 namespace {
 
@@ -44,15 +44,16 @@ void checkDeclaredSize(const fs::path& file, int width, int height, int channels
 
 // Before a codec sees the file: only regular files (a FIFO would hang a codec's open, /dev/zero
 // would be read without end), not empty, and a PNG's structure checked by us first (else libpng
-// prints to stderr). Returns the file's size; `png` gets a PNG's header and inflated data.
-double checkFile(const fs::path& file, PngData* png, bool* is_png) {
+// prints to stderr). Returns the file's size; a PNG's header goes to `png` (`png_data`: its
+// inflated data too).
+double checkFile(const fs::path& file, bool* is_png, PngHeader* png = nullptr, std::vector<unsigned char>* png_data = nullptr) {
   const double file_bytes = static_cast<double>(regularFileSize(file, "an image file"));
   if (file_bytes == 0) throw Error(file, "image file is empty");
   *is_png = detail::hasPngSignature(file);
   if (*is_png) {
     int w = 0, h = 0, c = 0;
     if (detail::pngHeader(file, &w, &h, &c)) checkDeclaredSize(file, w, h, c, file_bytes);
-    detail::checkPngStructure(file, kMaxImagePixels, png);
+    detail::checkPngStructure(file, kMaxImagePixels, png, png_data);
   }
   return file_bytes;
 }
@@ -107,9 +108,9 @@ void writeWithCodec(const fs::path& file, int width, int height, int channels, d
 }
 
 ImageInfo readInfo(const fs::path& file) {
-  PngData png;
+  PngHeader png;
   bool is_png = false;
-  checkFile(file, &png, &is_png);
+  const double file_bytes = checkFile(file, &is_png, &png);
   ImageInfo info;
   if (is_png && detail::isPlainPng(png)) {
     info.width = png.width;
@@ -121,20 +122,21 @@ ImageInfo readInfo(const fs::path& file) {
   }
   const std::string why = detail::codecs().read_info(file.string(), &info);
   if (!why.empty()) codecError(file, why);
-  checkDeclaredSize(file, info.width, info.height, info.channels, static_cast<double>(regularFileSize(file, "an image file")));
+  checkDeclaredSize(file, info.width, info.height, info.channels, file_bytes);
   return info;
 }
 
 Image8 readAs8(const fs::path& file) {
-  PngData png;
+  PngHeader png;
+  std::vector<unsigned char> inflated;
   bool is_png = false;
-  const double file_bytes = checkFile(file, &png, &is_png);
+  const double file_bytes = checkFile(file, &is_png, &png, &inflated);
   Image8 img;
   if (is_png && detail::isPlainPng(png)) {
-    detail::decodePlainPng(file, png, &img);
+    detail::decodePlainPng(file, png, inflated, &img);
     return img;
   }
-  png = PngData();  // the codec decodes it again: do not hold the inflated copy meanwhile
+  std::vector<unsigned char>().swap(inflated);  // the codec decodes it again: do not hold this copy meanwhile
   const std::string why = detail::codecs().read_image8(file.string(), declaredSizeCheck(file, file_bytes), &img);
   if (!why.empty()) codecError(file, why);
   return img;
@@ -142,7 +144,7 @@ Image8 readAs8(const fs::path& file) {
 
 ImageF readAsF(const fs::path& file) {
   bool is_png = false;
-  const double file_bytes = checkFile(file, nullptr, &is_png);
+  const double file_bytes = checkFile(file, &is_png);
   ImageF img;
   const std::string why = detail::codecs().read_imagef(file.string(), declaredSizeCheck(file, file_bytes), &img);
   if (!why.empty()) codecError(file, why);

@@ -136,7 +136,8 @@ bool pngHeader(const std::filesystem::path& file, int* width, int* height, int* 
   return true;
 }
 
-void checkPngStructure(const std::filesystem::path& file, double max_pixels, PngData* keep) {
+void checkPngStructure(const std::filesystem::path& file, double max_pixels, PngHeader* header,
+                       std::vector<unsigned char>* inflated) {
   const std::string bytes = readBoundedText(file, "a PNG image", std::size_t{1} << 31);
   const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
   const std::size_t size = bytes.size();
@@ -184,16 +185,12 @@ void checkPngStructure(const std::filesystem::path& file, double max_pixels, Png
   }
   if (idat.empty()) throw Error(file, "corrupt PNG: no image data (IDAT chunk)");
   const std::uint64_t expected = expectedImageBytes(ihdr);
-  if (keep) {
-    keep->width = static_cast<int>(ihdr.width);
-    keep->height = static_cast<int>(ihdr.height);
-    keep->bit_depth = ihdr.bit_depth;
-    keep->colour_type = ihdr.colour_type;
-    keep->interlace = ihdr.interlace;
-    keep->inflated.clear();
-    keep->inflated.reserve(static_cast<std::size_t>(expected));
+  if (header) *header = {static_cast<int>(ihdr.width), static_cast<int>(ihdr.height), ihdr.bit_depth, ihdr.colour_type, ihdr.interlace};
+  if (inflated) {
+    inflated->clear();
+    inflated->reserve(static_cast<std::size_t>(expected));
   }
-  checkImageData(file, idat, expected, keep ? &keep->inflated : nullptr);
+  checkImageData(file, idat, expected, inflated);
 }
 
 }  // namespace mfcalib::detail

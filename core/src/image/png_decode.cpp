@@ -24,20 +24,21 @@ inline int paeth(int a, int b, int c) {
 
 }  // namespace
 
-bool isPlainPng(const PngData& png) {
+bool isPlainPng(const PngHeader& png) {
   return png.bit_depth == 8 && (png.colour_type == 0 || png.colour_type == 2) && png.interlace == 0;
 }
 
-void decodePlainPng(const std::filesystem::path& file, const PngData& png, Image8* out) {
+void decodePlainPng(const std::filesystem::path& file, const PngHeader& png, const std::vector<unsigned char>& inflated,
+                    Image8* out) {
   const int bpp = png.colour_type == 2 ? 3 : 1;  // bytes per pixel
   const std::size_t row = static_cast<std::size_t>(png.width) * bpp;
   const std::size_t rows = static_cast<std::size_t>(png.height);
-  if (png.inflated.size() != rows * (row + 1)) throw Error(file, "corrupt PNG: the image data has the wrong size");
+  if (inflated.size() != rows * (row + 1)) throw Error(file, "corrupt PNG: the image data has the wrong size");
   out->width = png.width;
   out->height = png.height;
   out->channels = bpp;
   out->data.resize(rows * row);
-  const unsigned char* src = png.inflated.data();
+  const unsigned char* src = inflated.data();
   std::uint8_t* prev = nullptr;  // the row above, already unfiltered (none for the first row)
   for (std::size_t y = 0; y < rows; ++y, src += row + 1) {
     std::uint8_t* cur = out->data.data() + y * row;

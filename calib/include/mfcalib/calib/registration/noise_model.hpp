@@ -30,9 +30,10 @@ struct NoiseModelOptions {
 /// The 3x3 covariance (m^2, LiDAR frame) of a point at P_lidar.
 Eigen::Matrix3d lidarPointCovariance(const Eigen::Vector3d& P_lidar, double range_sigma_m, double bearing_sigma_rad);
 
-/// 2x3 Jacobian of the camera projection at P_camera (autodiff through CameraModel::project<T>).
-/// Returns false when the point does not project.
-bool projectionJacobian(const CameraModel& camera, const Eigen::Vector3d& P_camera, Eigen::Matrix<double, 2, 3>* J);
+/// 2x3 Jacobian of the camera projection at P_camera (autodiff through CameraModel::project<T>),
+/// and with `uv` the projection itself. Returns false when the point does not project.
+bool projectionJacobian(const CameraModel& camera, const Eigen::Vector3d& P_camera, Eigen::Matrix<double, 2, 3>* J,
+                        Eigen::Vector2d* uv = nullptr);
 
 /// sigma_i (pixels) of the residual n^T (pi(T P) - q): sqrt(n^T J R Sigma_L R^T J^T n + pixel_sigma^2).
 /// `range_sigma_m` is the resolved value (not the option's -1 sentinel).
