@@ -149,3 +149,32 @@ TEST(RunChoice, ARivalOnlyRunNeverWinsButStillMakesTheResultAmbiguous) {
   runs[1].final_cost = 0.1 * 100.0;
   EXPECT_EQ(chooseRun(runs, o).best, 0u);
 }
+
+TEST(RunChoice, TheRuleIsAppliedAgainAtTheRefinedPoseWithTheFitTheOtherRunsShare) {
+  const RunChoiceOptions o;
+  // Before the refinement the chosen run and a rival that fits as well lie 0.2 deg / 2 cm apart:
+  // one pose, not rivals.
+  std::vector<FineOutcome> runs{run(0.0, 0.0, 0.85, 0.105), run(0.2, 2.0, 0.85, 0.104)};
+  EXPECT_TRUE(chooseRun(runs, o).ambiguity.empty());
+  const RunFit before = fitOf(runs[0]);
+  EXPECT_DOUBLE_EQ(before.match_fraction, 0.85);
+  EXPECT_DOUBLE_EQ(before.cost_per_residual, 0.105);
+  // The refinement, on more points, moves the result 2 cm the other way and reports its own fit
+  // on those points (fewer matched, a looser cost): the rival now lies 4 cm from the result.
+  runs[0] = run(0.0, -2.0, 0.72, 0.215);
+  const std::string m = rivalMessage(runs, 0, o, &before);
+  EXPECT_NE(m.find("two alignments fit about equally well: 85% and 85%"), std::string::npos) << m;
+  EXPECT_NE(m.find("4 cm apart"), std::string::npos) << m;
+  // The spread reports the same run, compared with the same fit.
+  const RivalSpread s = equallyGoodSpread(runs, 0, o, &before);
+  EXPECT_EQ(s.runs, 1);
+  EXPECT_NEAR(s.translation_cm.x(), 4.0, 1e-9);
+  // Compared with the refined run's own fit on other points, a run fitting clearly worse than the
+  // chosen one did would count as about as good: the fit of the shared points is what decides.
+  std::vector<FineOutcome> worse{run(0.0, -2.0, 0.72, 0.215), run(0.6, 5.0, 0.74, 0.30)};
+  EXPECT_FALSE(rivalMessage(worse, 0, o).empty());
+  EXPECT_TRUE(rivalMessage(worse, 0, o, &before).empty());
+  EXPECT_EQ(equallyGoodSpread(worse, 0, o, &before).runs, 0);
+  // Out of range: nothing.
+  EXPECT_TRUE(rivalMessage(runs, 5, o).empty());
+}

@@ -6,6 +6,13 @@
 #include "mfcalib/core/error.hpp"
 
 namespace mfcalib::calib {
+namespace {
+
+/// Residuals a re-solve keeps at least, and the run at least per group: a 6-parameter pose from
+/// fewer is dominated by which few matches remain, not by the region left out.
+constexpr std::size_t kMinResidualsPerSolve = 20;
+
+}  // namespace
 
 void JackknifeOptions::check() const {
   if (groups < 0 || groups > 32 || !(cell_px > 0.0)) throw Error("jackknife: groups must be in [0, 32] and cell_px > 0");
@@ -15,7 +22,7 @@ JackknifeResult regionJackknife(const std::vector<LineResidual>& residuals, cons
                                 const Isometry3d& T_final, const SolverOptions& solver, const JackknifeOptions& o) {
   JackknifeResult out;
   const int G = o.groups;
-  if (G < 2 || residuals.size() < static_cast<std::size_t>(20 * G) || !(o.cell_px > 0.0)) return out;
+  if (G < 2 || residuals.size() < kMinResidualsPerSolve * static_cast<std::size_t>(G) || !(o.cell_px > 0.0)) return out;
   // Cells are dealt to groups along a diagonal pattern ((cx + 2 cy) mod G), so every group samples
   // the whole image rather than one quadrant, and neighbouring cells fall into different groups.
   std::vector<int> group(residuals.size());
@@ -32,7 +39,7 @@ JackknifeResult regionJackknife(const std::vector<LineResidual>& residuals, cons
   for (int g = 0; g < G; ++g) {
     // A group that is empty leaves nothing out; one that holds (nearly) every match leaves too few
     // to solve with (a mid40's matches all in one cell's diagonal threw "no residuals" here).
-    if (count[static_cast<std::size_t>(g)] == 0 || residuals.size() - count[static_cast<std::size_t>(g)] < 20) continue;
+    if (count[static_cast<std::size_t>(g)] == 0 || residuals.size() - count[static_cast<std::size_t>(g)] < kMinResidualsPerSolve) continue;
     subset.clear();
     for (std::size_t i = 0; i < residuals.size(); ++i)
       if (group[i] != g) subset.push_back(residuals[i]);

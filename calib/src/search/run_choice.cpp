@@ -23,11 +23,13 @@ double costPerResidual(const FineOutcome& f) {
                              : f.final_cost / static_cast<double>(f.residuals.size());
 }
 
+RunFit fitOf(const FineOutcome& f) { return {f.match_fraction, costPerResidual(f)}; }
+
 /// The ambiguity rule's "about as well": matched fraction within ambiguity_margin of `best`'s and
 /// robust cost per residual within ambiguity_cost_ratio of it.
-bool fitsAboutAsWell(const FineOutcome& run, const FineOutcome& best, const RunChoiceOptions& o) {
+bool fitsAboutAsWell(const FineOutcome& run, const RunFit& best, const RunChoiceOptions& o) {
   return run.match_fraction >= best.match_fraction - o.ambiguity_margin &&
-         costPerResidual(run) <= o.ambiguity_cost_ratio * costPerResidual(best);
+         costPerResidual(run) <= o.ambiguity_cost_ratio * best.cost_per_residual;
 }
 
 std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
@@ -73,34 +75,43 @@ RunChoice chooseRun(const std::vector<FineOutcome>& runs, const RunChoiceOptions
         runs[k].match_fraction >= most - o.ambiguity_margin &&
         costPerResidual(runs[k]) * o.ambiguity_cost_ratio < costPerResidual(runs[c.best]))
       c.best = k;
-  const FineOutcome& fo = runs[c.best];
+  c.ambiguity = rivalMessage(runs, c.best, o);
+  return c;
+}
+
+std::string rivalMessage(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o,
+                         const RunFit* fit) {
+  if (best >= runs.size()) return "";
+  const FineOutcome& fo = runs[best];
+  const RunFit ref = fit ? *fit : fitOf(fo);
   // A rival need not have settled: a run stopped by fine.max_iterations, or still cycling, at a
   // distinct pose that fits about as well is a pose the data cannot tell from the result, as
   // equallyGoodSpread reports it (with settled rivals only, one road-b start, single-sweep
   // profile, said "converged" 0.62 deg / 22.8 cm off the reference while unsettled runs that fit
   // as well lay 11.7 cm from it).
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == c.best || runs[k].failure != FailureReason::kNone) continue;
+    if (k == best || runs[k].failure != FailureReason::kNone) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
-    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], fo, o)) {
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], ref, o)) {
       std::ostringstream s;
       s.precision(3);
-      s << "two alignments fit about equally well: " << 100.0 * fo.match_fraction << "% and " << 100.0 * runs[k].match_fraction
+      s << "two alignments fit about equally well: " << 100.0 * ref.match_fraction << "% and " << 100.0 * runs[k].match_fraction
         << "% of the visible edge points matched, " << dr << " deg / " << dt << " cm apart, robust cost per residual "
-        << costPerResidual(fo) << " and " << costPerResidual(runs[k]);
-      c.ambiguity = s.str();
-      break;
+        << ref.cost_per_residual << " and " << costPerResidual(runs[k]);
+      return s.str();
     }
   }
-  return c;
+  return "";
 }
 
-RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o) {
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o,
+                              const RunFit* fit) {
   RivalSpread s;
   if (best >= runs.size()) return s;
   const FineOutcome& fo = runs[best];
+  const RunFit ref = fit ? *fit : fitOf(fo);
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(runs[k], fo, o)) continue;
+    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(runs[k], ref, o)) continue;
     ++s.runs;
     s.rotation_deg = std::max(s.rotation_deg, rotationErrorDeg(runs[k].T, fo.T));
     // T_camera_lidar's translation is in the camera frame: its difference is per camera axis.

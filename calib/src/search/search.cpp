@@ -209,9 +209,21 @@ SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, c
   // (run_choice.hpp); the first one when all stopped early.
   const RunChoice choice = chooseRun(runs.list, ctx.options.choice);
   SearchOutcome out;
+  std::string ambiguity = choice.ambiguity;
+  // The chosen run's fit on the points every run was matched with: the refined run's, on every
+  // point, is not comparable with the others'.
+  const RunFit fit = choice.any_ok ? fitOf(runs.list[choice.best]) : RunFit{};
   if (refine_with && runs.list[choice.best].failure == FailureReason::kNone && runs.list[choice.best].settled())
     out.judged_with_all = refine(ctx, *refine_with, runs, choice.best, &out);
-  out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice);
+  // The result is the refined pose: a run that fits about as well may lie beyond the ambiguity
+  // distances from it though it lay within them from the pose the refinement started at (a tuning
+  // member's open-lot Avia capture was accepted 0.78 deg / 13 cm off while runs that fit about as
+  // well lay 0.52 and 1.46 deg from it). So the rule is applied again at the refined pose.
+  if (out.judged_with_all && ambiguity.empty()) {
+    ambiguity = rivalMessage(runs.list, choice.best, ctx.options.choice, &fit);
+    if (!ambiguity.empty()) ambiguity += " (from the refined result)";
+  }
+  out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice, choice.any_ok ? &fit : nullptr);
   out.runs = static_cast<int>(runs.list.size());
   out.chosen = static_cast<int>(choice.best);
   // The runs overlap: their thread-seconds of matching and solving share the search's wall time.
@@ -223,7 +235,7 @@ SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, c
     out.failure = {out.run.failure, out.run.reason};
     return out;
   }
-  judgeChosen(ctx, out.judged_with_all ? *refine_with : pts, choice.ambiguity, out);
+  judgeChosen(ctx, out.judged_with_all ? *refine_with : pts, ambiguity, out);
   return out;
 }
 

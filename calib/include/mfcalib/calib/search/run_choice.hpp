@@ -57,7 +57,25 @@ double pairedMatchZ(const FineOutcome& a, const FineOutcome& b);
 /// Robust cost per residual of a run's last round (infinity without residuals).
 double costPerResidual(const FineOutcome& f);
 
+/// How well a run fits, the two numbers the ambiguity rule compares.
+struct RunFit {
+  double match_fraction = 0.0;
+  double cost_per_residual = 0.0;
+};
+RunFit fitOf(const FineOutcome& f);
+
 RunChoice chooseRun(const std::vector<FineOutcome>& runs, const RunChoiceOptions& o);
+
+/// The ambiguity rule on its own: the message naming the first run without a hard failure, settled
+/// or not, that fits about as well as `best` (matched fraction within ambiguity_margin, robust cost
+/// per residual within ambiguity_cost_ratio) at least ambiguity_rotation_deg or
+/// ambiguity_translation_cm from it; empty when there is none. chooseRun applies it to the chosen
+/// run, and the search again once the refinement with the held-back points has moved that run
+/// (search.cpp): the distances from the refined pose, the fit compared with `fit`, the chosen
+/// run's before the refinement, which the other runs' fits share their points with (nullptr:
+/// runs[best]'s own).
+std::string rivalMessage(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o,
+                         const RunFit* fit = nullptr);
 
 /// How far the other runs that fit about as well as `best` lie from it: no hard failure, settled or
 /// not, matched fraction within ambiguity_margin of the best's and robust cost per residual within
@@ -70,6 +88,8 @@ struct RivalSpread {
   double rotation_deg = 0.0;                                      ///< the largest rotation from the best
   Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();       ///< largest |difference| per camera axis
 };
-RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o);
+/// `fit`: what "about as well" compares with, as for rivalMessage (nullptr: runs[best]'s own fit).
+RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t best, const RunChoiceOptions& o,
+                              const RunFit* fit = nullptr);
 
 }  // namespace mfcalib::calib
