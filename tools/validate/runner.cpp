@@ -350,9 +350,9 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
         }
         fillErrors(T0, res.T_camera_lidar, p.T_gt, &r);
         for (int a = 0; a < 3; ++a) {
-          r.sigma[static_cast<std::size_t>(a)] = res.reported_sigma_rotation_deg[a];
-          r.sigma[static_cast<std::size_t>(3 + a)] = res.reported_sigma_translation_cm[a];
           const auto u = static_cast<std::size_t>(a);
+          r.sigma[u] = res.reported_sigma_rotation_deg[a];
+          r.sigma[u + 3] = res.reported_sigma_translation_cm[a];
           r.sigma_hessian[u] = res.sigma_rotation_deg[a];
           r.sigma_hessian[u + 3] = res.sigma_translation_cm[a];
           r.sigma_jackknife[u] = res.jackknife_sigma_rotation_deg[a];

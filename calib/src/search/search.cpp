@@ -212,18 +212,19 @@ SearchOutcome searchPose(const SearchContext& ctx, const CoarseResult& coarse, c
   std::string ambiguity = choice.ambiguity;
   // The chosen run's fit on the points every run was matched with: the refined run's, on every
   // point, is not comparable with the others'.
-  const RunFit fit = choice.any_ok ? fitOf(runs.list[choice.best]) : RunFit{};
+  const RunFit fit = fitOf(runs.list[choice.best]);
   if (refine_with && runs.list[choice.best].failure == FailureReason::kNone && runs.list[choice.best].settled())
     out.judged_with_all = refine(ctx, *refine_with, runs, choice.best, &out);
   // The result is the refined pose: a run that fits about as well may lie beyond the ambiguity
-  // distances from it though it lay within them from the pose the refinement started at (a tuning
-  // member's open-lot Avia capture was accepted 0.78 deg / 13 cm off while runs that fit about as
-  // well lay 0.52 and 1.46 deg from it). So the rule is applied again at the refined pose.
+  // distances from it though it lay within them from the pose the refinement started at (tuning
+  // member 6, an open-lot Avia capture, was accepted 0.78 deg / 13 cm off on its second start while
+  // a run that fits as well lay 0.19 deg / 3.5 cm from the refined result). So the rule is applied
+  // again at the refined pose (tests/validate/test_known_cases.cpp).
   if (out.judged_with_all && ambiguity.empty()) {
     ambiguity = rivalMessage(runs.list, choice.best, ctx.options.choice, &fit);
     if (!ambiguity.empty()) ambiguity += " (from the refined result)";
   }
-  out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice, choice.any_ok ? &fit : nullptr);
+  out.spread = equallyGoodSpread(runs.list, choice.best, ctx.options.choice, &fit);
   out.runs = static_cast<int>(runs.list.size());
   out.chosen = static_cast<int>(choice.best);
   // The runs overlap: their thread-seconds of matching and solving share the search's wall time.

@@ -1,0 +1,54 @@
+// Known hard captures from the tuning seeds, held to what the calibrator must say on them.
+//
+// Tuning member 6 (an open-lot scene, Livox Avia, 30 s; docs/validation.md, "What the development
+// runs show") leads the search to a pose 0.78 deg / 13 cm off that its data fit better than the
+// truth. On its second start the refinement with the held-back edges moves the chosen run so that a
+// run fitting as well lies 0.19 deg / 3.5 cm from the result, beyond the ambiguity distances: the
+// rule applied at the refined pose (search.cpp) refuses it, where it was accepted when the rule
+// was applied only before the refinement. Its first start is still accepted at the same wrong pose
+// (a known false accept, not asserted here). Measured: `mfcalib validate --population 1
+// --population-seeds 6-6 --tuning-run --trials 2 --sub-rays 16 --edge-sub-rays 64 --spp 2`, about
+// 20 s on 2 cores with the simulation.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "validate/runner.hpp"
+
+using namespace mfcalib;
+using namespace mfcalib::validate;
+namespace fs = std::filesystem;
+
+TEST(KnownCases, TuningMemberSixsSecondStartIsNotAcceptedAtItsWrongPose) {
+  ValidationPlan plan;
+  plan.trials = 2;
+  plan.perturb_deg = 5.0;
+  plan.perturb_cm = 10.0;
+  PopulationPlan& p = plan.population;
+  p.members = 1;
+  p.seed_first = p.seed_last = 6;
+  p.tuning = true;
+  p.sim_flags = " --sub-rays 16 --edge-sub-rays 64 --spp 2";
+  RunnerOptions o;
+  o.cache_dir = fs::temp_directory_path() / ("mfcalib_known_cases_" + std::to_string(::getpid()));
+  o.sim.sub_rays = 16;
+  o.sim.edge_sub_rays = 64;
+  o.sim.samples_per_pixel = 2;
+  const auto records = runTrials(expandPlan(plan), plan, o);
+  std::error_code ec;
+  fs::remove_all(o.cache_dir, ec);
+
+  ASSERT_EQ(records.size(), 2u);
+  for (const TrialRecord& r : records) ASSERT_TRUE(r.ran) << r.reason;
+  const TrialRecord& second = records[1];
+  ASSERT_EQ(second.spec.trial, 1);
+  // The premise: this start ends at the wrong pose (if it stops doing so, the case has changed).
+  EXPECT_GT(second.translation_cm, 5.0) << "member 6's second start now ends " << second.rotation_deg << " deg / "
+                                        << second.translation_cm << " cm off: this test's premise no longer holds";
+  EXPECT_FALSE(second.calibrator_converged && !second.converged)
+      << "false accept: member 6's second start accepted " << second.rotation_deg << " deg / " << second.translation_cm
+      << " cm off: " << second.reason;
+  EXPECT_NE(second.reason.find("two alignments fit about equally well"), std::string::npos) << second.reason;
+}
