@@ -42,6 +42,12 @@ endif()
 if(TARGET mfcalib_benchmark)
   # `mfcalib bench` in a small configuration: its figures exist and are sane, never a time bound.
   mfcalib_add_tests(bench mfcalib::core nlohmann_json::nlohmann_json)
+  # bench_edge_bias (a stand-alone diagnostic) checked on a thin-beam capture whose edges it must
+  # find unbiased.
+  if(TARGET bench_edge_bias AND TARGET bench_test_edge_bias)
+    target_compile_definitions(bench_test_edge_bias PRIVATE MFCALIB_BENCH_EDGE_BIAS="$<TARGET_FILE:bench_edge_bias>")
+    add_dependencies(bench_test_edge_bias bench_edge_bias)
+  endif()
 endif()
 
 # Bags written by the tests themselves (docs/ros-bags.md). ROS 1 bags are written with

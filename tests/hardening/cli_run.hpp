@@ -76,12 +76,12 @@ inline std::vector<std::string> splitArgs(const std::string& line) {
   return args;
 }
 
-/// `mfcalib ARGS` under the limits, stdout and stderr into files next to `log_stem`.
-inline CliResult runMfcalib(const std::vector<std::string>& args, const std::filesystem::path& log_stem,
-                            const RunLimits& limits = {}) {
+/// `PROGRAM ARGS` under the limits, stdout and stderr into files next to `log_stem`.
+inline CliResult runProgram(const std::string& program, const std::vector<std::string>& args,
+                            const std::filesystem::path& log_stem, const RunLimits& limits = {}) {
   CliResult r;
   const std::string out = log_stem.string() + ".out", err = log_stem.string() + ".err";
-  std::vector<std::string> argv_s = {mfcalibBinary()};
+  std::vector<std::string> argv_s = {program};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : argv_s) argv.push_back(a.data());
@@ -127,6 +127,12 @@ inline CliResult runMfcalib(const std::vector<std::string>& args, const std::fil
   r.out = readText(out);
   r.err = readText(err);
   return r;
+}
+
+/// `mfcalib ARGS` under the limits.
+inline CliResult runMfcalib(const std::vector<std::string>& args, const std::filesystem::path& log_stem,
+                            const RunLimits& limits = {}) {
+  return runProgram(mfcalibBinary(), args, log_stem, limits);
 }
 
 /// The same with the arguments as one line (splitArgs).

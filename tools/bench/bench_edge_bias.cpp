@@ -11,7 +11,10 @@
 // Gauss-Newton step from the truth with the residuals there, -H^-1 sum g_i z_i, of all matches and
 // of each type's alone (the pose error those residuals would cause, camera axes).
 //   bench_edge_bias CAPTURE_DIR [max_distance_px=4]
-// Environment: EDGE_BIAS_CSV=FILE writes every match at the truth; IMAGE_EDGES_CSV=FILE every image edge.
+// Environment: EDGE_BIAS_CSV=FILE writes every match at the truth; IMAGE_EDGES_CSV=FILE every image edge;
+// EDGE_BIAS_MIN_CONTRAST=C leaves out the matches whose image shows less than C grey levels across
+// the LiDAR edge's projection (whether a floor on the image contrast would remove a pull).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -54,6 +57,20 @@ int main(int argc, char** argv) {
       }
       writeTextAtomic(dump, csv);
     }
+    // Grey level (mean of the colour channels) at the nearest pixel.
+    auto grey = [&](Eigen::Vector2d p) {
+      const int x = std::clamp(static_cast<int>(std::lround(p.x())), 0, image.width - 1);
+      const int y = std::clamp(static_cast<int>(std::lround(p.y())), 0, image.height - 1);
+      double g = 0.0;
+      for (int c = 0; c < std::min(3, image.channels); ++c) g += image.at(x, y, c);
+      return g / std::min(3, image.channels);
+    };
+    // The image's contrast across a line through uv with normal n: 3 px to either side.
+    auto contrastAt = [&](const Eigen::Vector2d& uv, const Eigen::Vector2d& n) {
+      return std::abs(grey(uv + 3.0 * n) - grey(uv - 3.0 * n));
+    };
+    const char* min_contrast_env = std::getenv("EDGE_BIAS_MIN_CONTRAST");
+    const double min_contrast = min_contrast_env ? std::atof(min_contrast_env) : 0.0;
     for (int corrected = 0; corrected < 2; ++corrected) {
       BeamCorrectionOptions bo = po.calibrator.beam;
       bo.enabled = corrected == 1;
@@ -69,12 +86,19 @@ int main(int argc, char** argv) {
         pts.push_back(m);
         outward.push_back(p.outward);
       }
-      const MatchResult mr = matchEdges(pts, v.camera, v.image_edges, T, max_d, po.calibrator.matcher);
+      MatchResult mr = matchEdges(pts, v.camera, v.image_edges, T, max_d, po.calibrator.matcher);
+      if (min_contrast > 0.0) {
+        mr.matches.erase(std::remove_if(mr.matches.begin(), mr.matches.end(), [&](const EdgeMatch& m) {
+          return contrastAt(v.camera.project(T * pts[static_cast<std::size_t>(m.point)].P), m.n) < min_contrast;
+        }), mr.matches.end());
+      }
       if (const char* dump = std::getenv("EDGE_BIAS_CSV"); dump && corrected == 0) {
         // Every match at the truth, for plotting: type, projected u v, line normal, signed distance, range.
         // bias_mm: the beam model's E_i (toward the image line's side it falls on, signed along the
         // projected outward direction; 0 for other types), what the correction would move the point by.
-        std::string csv = "type,u,v,nx,ny,d,range,outward_px,bias_px,fg_intensity,bg_intensity,bg_range\n";
+        // contrast: the image's contrast across the point's own projection (does the image show an
+        // edge where the LiDAR edge is?); line_contrast: across the matched image line.
+        std::string csv = "type,u,v,nx,ny,d,range,outward_px,bias_px,fg_intensity,bg_intensity,bg_range,contrast,line_contrast\n";
         BeamCorrectionOptions on = po.calibrator.beam;
         on.enabled = true;
         char line[256];
@@ -89,9 +113,11 @@ int main(int argc, char** argv) {
             const Eigen::Vector2d b = v.camera.project(T * (mp.P - inflationBias(lp, v.beam, on))) - uv;
             bias_px = b.dot(o.normalized());  // where the correction moves it, along outward (px)
           }
-          std::snprintf(line, sizeof line, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.1f,%.1f,%.3f\n", static_cast<int>(m.type),
+          const double contrast = contrastAt(uv, m.n);
+          const double line_contrast = contrastAt(uv - m.distance_px * m.n, m.n);  // the foot on the line
+          std::snprintf(line, sizeof line, "%d,%.2f,%.2f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.1f,%.1f,%.3f,%.1f,%.1f\n", static_cast<int>(m.type),
                         uv.x(), uv.y(), m.n.x(), m.n.y(), m.distance_px, mp.P.norm(), out_px, bias_px, lp.fg_intensity,
-                        lp.bg_intensity, lp.bg_range);
+                        lp.bg_intensity, lp.bg_range, contrast, line_contrast);
           csv += line;
         }
         writeTextAtomic(dump, csv);
@@ -138,6 +164,10 @@ int main(int argc, char** argv) {
         SolverOptions so;
         so.loss = RobustLoss::kNone;
         const std::vector<TangentRow> rows = tangentRows(res, {v.camera}, T, so);
+        if (rows.empty()) {
+          std::printf("pull at the ground truth: no matches, no pull\n");
+          continue;
+        }
         const std::vector<double> z = lineResiduals(res, {v.camera}, T);
         const Matrix6d Hi = inverseTangentHessian(hessianOfRows(rows), 0.0);
         std::printf("pull at the ground truth (one Gauss-Newton step, rotation deg / translation cm, camera x y z):\n");
