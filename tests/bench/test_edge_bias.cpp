@@ -98,12 +98,13 @@ TEST(EdgeBiasTool, AThinBeamCapturesEdgesLieOnTheImageEdgesAtTheTruth) {
     EXPECT_LT(std::abs(line.shift_x), bound) << type << "\n" << r.out;
     EXPECT_LT(std::abs(line.shift_y), bound) << type << "\n" << r.out;
   }
-  // The pull of all matches together: one Gauss-Newton step from the truth.
+  // The pull of all matches together: one Gauss-Newton step from the truth (measured: at most
+  // 0.024 deg and 0.08 cm on any axis).
   std::smatch m;
   const std::regex all(R"(\n\s+all\s+rotation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+)\s+translation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+))");
   ASSERT_TRUE(std::regex_search(r.out, m, all)) << r.out;
   for (int i = 1; i <= 3; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.05) << "rotation (deg)\n" << r.out;
-  for (int i = 4; i <= 6; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.5) << "translation (cm)\n" << r.out;
+  for (int i = 4; i <= 6; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.25) << "translation (cm)\n" << r.out;
 }
 
 TEST(EdgeBiasTool, ItsCsvHoldsEveryMatchWithTheImageContrastAcrossIt) {
@@ -127,11 +128,12 @@ TEST(EdgeBiasTool, ItsCsvHoldsEveryMatchWithTheImageContrastAcrossIt) {
       EXPECT_GE(f[c], 0.0) << line;
       EXPECT_LE(f[c], 255.0) << line;
     }
-    // A LiDAR edge at the truth lies on an image edge: its projection shows a contrast.
+    // A LiDAR edge at the truth lies on an image edge: its projection shows a contrast (measured:
+    // 97 % of the matches at 5 grey levels or more).
     if (f[12] >= 5.0) ++with_contrast;
   }
   EXPECT_EQ(rows, printed) << "one row per match of the uncorrected section";
-  EXPECT_GT(with_contrast, rows * 3 / 4) << with_contrast << " of " << rows;
+  EXPECT_GT(with_contrast, rows * 9 / 10) << with_contrast << " of " << rows;
 }
 
 TEST(EdgeBiasTool, AContrastFloorAboveEveryContrastLeavesNoMatchAndSaysThereIsNoPull) {
