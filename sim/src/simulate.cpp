@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -217,6 +218,25 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
   // capture or the new one, never the new cloud beside the old image and ground truth. The points
   // stream into its cloud.pcd as the pulses are simulated (lidar_sink.hpp), in pulse order.
   writeFolderAtomic(o.output_dir, "capture.yaml", [&](const std::filesystem::path& dir) {
+    // The camera first, its files written while the LiDAR runs: encoding them (PNG, EXR, and the
+    // image-codec module's first load) is serial, and would otherwise leave a core idle after the
+    // LiDAR. The LiDAR's points depend on (seed, pulse) only, so sharing the cores changes nothing.
+    CameraRenderResult render;
+    std::future<void> camera_files;
+    if (o.camera.enabled) {
+      progress("camera", 0.0);
+      render = renderCamera(scene, res.camera, rig.T_world_camera, o.render);
+      res.camera_rays = render.primary_rays + render.shadow_rays;
+      res.camera_seconds = render.ray_table_seconds + render.render_seconds;
+      progress("camera", 1.0);
+      camera_files = std::async(std::launch::async, [&render, &dir, &o] {
+        CameraRenderFiles files;
+        files.image8 = dir / "image.png";
+        files.depth = dir / "depth.exr";
+        if (o.write_object_id) files.object_id = dir / "object_id.exr";
+        writeCameraRender(render, files);
+      });
+    }
     LidarSimResult lidar;
     std::vector<Eigen::Vector3f> top_xyz;
     std::vector<std::uint8_t> top_labels;
@@ -247,26 +267,12 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
     res.lidar_rays_per_second = lidar.rays_per_second;
     res.lidar_pulses_per_second = lidar.pulses_per_second;
 
-    CameraRenderResult render;
-    if (o.camera.enabled) {
-      progress("camera", 0.0);
-      render = renderCamera(scene, res.camera, rig.T_world_camera, o.render);
-      res.camera_rays = render.primary_rays + render.shadow_rays;
-      res.camera_seconds = render.ray_table_seconds + render.render_seconds;
-      progress("camera", 1.0);
-    }
 
     progress("write", 0.0);
     const auto t_write = Clock::now();
     writeImage8(dir / "top_view.png", renderTopView(top_xyz, top_labels));
     progress("write", 0.5);
-    if (o.camera.enabled) {
-      CameraRenderFiles files;
-      files.image8 = dir / "image.png";
-      files.depth = dir / "depth.exr";
-      if (o.write_object_id) files.object_id = dir / "object_id.exr";
-      writeCameraRender(render, files);
-    }
+    if (camera_files.valid()) camera_files.get();  // rethrows the writer's error
     writeCameraYaml(dir / "camera.yaml", res.camera);
     Extrinsic gt;
     gt.T_camera_lidar = res.T_camera_lidar;

@@ -1,7 +1,9 @@
-// The simulator's two-lane (SSE2) evaluations give the bits of their scalar definitions, so that a
+// The simulator's packed (SSE2) evaluations give the bits of their scalar definitions, so that a
 // capture does not depend on how its arithmetic is grouped: the waveform's exponentials
-// (sim/src/lidar/echo_math.hpp, private to the simulator, included here by path) and the sub-ray
-// directions of BeamSampler::directions against d + tan(a_v) v + tan(a_h) h, normalised.
+// (sim/src/lidar/echo_math.hpp, private to the simulator, included here by path), the sub-ray
+// directions of BeamSampler::directions against d + tan(a_v) v + tan(a_h) h, normalised, the
+// packet's unit directions and normals (sim/src/scene/unit_lanes.hpp) against Eigen's, and the
+// texture filter on linear texels against the one through the sRGB table.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +12,8 @@
 #include <vector>
 
 #include "../sim/src/lidar/echo_math.hpp"
+#include "../sim/src/scene/internal.hpp"
+#include "../sim/src/scene/unit_lanes.hpp"
 #include "mfcalib/core/lidar_model.hpp"
 #include "mfcalib/sim/beam.hpp"
 
@@ -19,6 +23,7 @@ using namespace mfcalib::sim;
 namespace {
 
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 /// The arguments the echo evaluates: 0, tiny, the unimodal range, the far tail, past 700, NaN.
 std::vector<double> arguments() {
@@ -97,6 +102,74 @@ TEST(SimdPaths, SubRayDirectionsAreTheScalarExpression) {
           ASSERT_TRUE(sameBits(got[c], expected[c])) << "n " << n << " pulse " << pulse << " sub-ray " << i;
         ASSERT_EQ(weights[static_cast<std::size_t>(i)], offs[static_cast<std::size_t>(i)].weight);
       }
+    }
+  }
+}
+
+TEST(SimdPaths, InterleavedPolynomialsGiveTheScalarBits) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(-1.1, 1.1);
+  for (int degree = 0; degree <= detail::kMaxDegree; ++degree) {
+    for (int i = 0; i < 200; ++i) {
+      double a[8];
+      for (double& x : a) x = unit(rng);
+      detail::Pair in[4], out[4];
+      for (int l = 0; l < 4; ++l) in[l] = detail::makePair(a[2 * l], a[2 * l + 1]);
+      detail::expNegPolyN(in, degree, out);
+      for (int l = 0; l < 4; ++l) {
+        ASSERT_TRUE(sameBits(detail::lowOf(out[l]), detail::expNegPoly(a[2 * l], degree))) << degree;
+        ASSERT_TRUE(sameBits(detail::highOf(out[l]), detail::expNegPoly(a[2 * l + 1], degree))) << degree;
+      }
+    }
+  }
+}
+
+TEST(SimdPaths, PacketUnitVectorsAreEigens) {
+  std::mt19937_64 rng(13);
+  std::normal_distribution<float> normal;
+  std::uniform_real_distribution<float> exponent(-20.0f, 20.0f);
+  int checked = 0;
+  for (int packet = 0; packet < 2000; ++packet) {
+    alignas(16) float x[16], y[16], z[16], n2[16];
+    Eigen::Vector3f v[16];
+    for (int k = 0; k < 16; ++k) {
+      // Unit-ish directions (the simulator's) and vectors of any scale (Embree's normals).
+      const float scale = packet % 2 == 0 ? 1.0f : std::pow(2.0f, exponent(rng));
+      v[k] = Eigen::Vector3f(normal(rng), normal(rng), normal(rng)) * scale;
+      if (k == 5) v[k] = Eigen::Vector3f::Zero();
+      x[k] = v[k].x();
+      y[k] = v[k].y();
+      z[k] = v[k].z();
+    }
+    detail::normaliseLanes(x, y, z, n2);
+    for (int k = 0; k < 16; ++k) {
+      ASSERT_TRUE(sameBits(n2[k], v[k].squaredNorm())) << packet << " " << k;
+      if (!(n2[k] > 0.0f) || !std::isfinite(n2[k])) continue;
+      const Eigen::Vector3f unit = v[k] / std::sqrt(v[k].squaredNorm());
+      ASSERT_TRUE(sameBits(x[k], unit.x()) && sameBits(y[k], unit.y()) && sameBits(z[k], unit.z()))
+          << packet << " " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 25000);
+}
+
+TEST(SimdPaths, LinearTexelFilterIsTheSrgbTables) {
+  detail::Texture t;
+  t.width = 5;
+  t.height = 3;
+  std::mt19937_64 rng(17);
+  for (int i = 0; i < t.width * t.height * 4; ++i) t.rgba.push_back(static_cast<std::uint8_t>(rng() & 255u));
+  detail::Texture packed = t;
+  packed.linear = detail::linearTexels(t);
+  ASSERT_EQ(packed.linear.size(), static_cast<std::size_t>(4 * t.width * t.height));
+  std::uniform_real_distribution<float> uv(-2.5f, 2.5f);
+  for (detail::Wrap wrap : {detail::Wrap::kRepeat, detail::Wrap::kClamp, detail::Wrap::kMirror}) {
+    t.wrap_s = t.wrap_t = packed.wrap_s = packed.wrap_t = wrap;
+    for (int i = 0; i < 5000; ++i) {
+      const Eigen::Vector2f at(uv(rng), uv(rng));
+      const Eigen::Vector3f a = detail::sampleTexture(t, at), b = detail::sampleTexture(packed, at);
+      for (int c = 0; c < 3; ++c) ASSERT_TRUE(sameBits(a[c], b[c])) << at.transpose() << " channel " << c;
     }
   }
 }

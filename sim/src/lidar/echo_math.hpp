@@ -55,12 +55,22 @@ inline double expNeg(double a) {
 
 #if defined(__SSE2__)
 
+/// kTaylor's coefficients, each twice: one aligned load gives a pair of them (no broadcast per step).
+struct CoefficientPairs {
+  alignas(16) double c[kMaxDegree + 1][2];
+  constexpr CoefficientPairs() : c() {
+    for (int j = 0; j <= kMaxDegree; ++j) c[j][0] = c[j][1] = kTaylor.c[j];
+  }
+};
+inline constexpr CoefficientPairs kTaylorPairs;
+
 /// expNegPoly of two arguments.
 inline __m128d expNegPoly2(__m128d a, int degree) {
-  __m128d p = _mm_set1_pd(kTaylor.c[degree]);
-  for (int j = degree - 1; j >= 0; --j) p = _mm_add_pd(_mm_mul_pd(p, a), _mm_set1_pd(kTaylor.c[j]));
+  __m128d p = _mm_load_pd(kTaylorPairs.c[degree]);
+  for (int j = degree - 1; j >= 0; --j) p = _mm_add_pd(_mm_mul_pd(p, a), _mm_load_pd(kTaylorPairs.c[j]));
   return p;
 }
+
 
 /// expNeg of two arguments.
 inline __m128d expNeg2(__m128d a) {
@@ -86,6 +96,8 @@ inline Pair makePair(double lo, double hi) { return _mm_set_pd(hi, lo); }
 inline void storePair(double* p, Pair v) { _mm_storeu_pd(p, v); }
 inline Pair mulPair(Pair a, Pair b) { return _mm_mul_pd(a, b); }
 inline Pair subPair(Pair a, Pair b) { return _mm_sub_pd(a, b); }
+inline Pair addPair(Pair a, Pair b) { return _mm_add_pd(a, b); }
+inline Pair coefficientPair(int j) { return _mm_load_pd(kTaylorPairs.c[j]); }
 inline double lowOf(Pair v) { return _mm_cvtsd_f64(v); }
 inline double highOf(Pair v) { return _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)); }
 
@@ -104,9 +116,23 @@ inline void storePair(double* p, Pair v) {
 }
 inline Pair mulPair(Pair a, Pair b) { return {{a.v[0] * b.v[0], a.v[1] * b.v[1]}}; }
 inline Pair subPair(Pair a, Pair b) { return {{a.v[0] - b.v[0], a.v[1] - b.v[1]}}; }
+inline Pair addPair(Pair a, Pair b) { return {{a.v[0] + b.v[0], a.v[1] + b.v[1]}}; }
+inline Pair coefficientPair(int j) { return {{kTaylor.c[j], kTaylor.c[j]}}; }
 inline double lowOf(Pair v) { return v.v[0]; }
 inline double highOf(Pair v) { return v.v[1]; }
 
 #endif
+
+/// expNegPoly2 of N pairs, their Horner chains interleaved: one chain is latency-bound (each step
+/// waits for the last one's product and sum), N of them keep the multipliers busy. The same
+/// operations lane by lane, so the same bits.
+template <int N>
+inline void expNegPolyN(const Pair (&a)[N], int degree, Pair (&out)[N]) {
+  for (int l = 0; l < N; ++l) out[l] = coefficientPair(degree);
+  for (int j = degree - 1; j >= 0; --j) {
+    const Pair c = coefficientPair(j);
+    for (int l = 0; l < N; ++l) out[l] = addPair(mulPair(out[l], a[l]), c);
+  }
+}
 
 }  // namespace mfcalib::sim::detail

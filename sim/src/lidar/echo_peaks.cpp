@@ -98,6 +98,18 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
       storePair(gr + 2, gr23);
       storePair(gl, gl01);
       storePair(gl + 2, gl23);
+      if (lanes == kLanes) {
+        // The common case, unrolled: the same additions in the same order.
+        out[i0[0] + j] += gr[0];
+        out[i0[0] - j] += gl[0];
+        out[i0[1] + j] += gr[1];
+        out[i0[1] - j] += gl[1];
+        out[i0[2] + j] += gr[2];
+        out[i0[2] - j] += gl[2];
+        out[i0[3] + j] += gr[3];
+        out[i0[3] - j] += gl[3];
+        continue;
+      }
       for (int l = 0; l < lanes; ++l) {
         out[i0[l] + j] += gr[l];
         out[i0[l] - j] += gl[l];
@@ -135,6 +147,21 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   const int degree = a_max <= 1.1 ? degreeFor(a_max) : -1;
   const Pair inv2 = makePair(inv_two_s2, inv_two_s2);
   int j2 = 0;
+  if (degree >= 0) {
+    // Eight returns a step: four Horner chains in flight (expNegPolyN).
+    for (; j2 + 7 < m; j2 += 8) {
+      Pair a[4], g[4];
+      for (int l = 0; l < 4; ++l) {
+        const Pair ul = loadPair(u + j2 + 2 * l);
+        a[l] = mulPair(mulPair(ul, ul), inv2);
+      }
+      expNegPolyN(a, degree, g);
+      for (int l = 0; l < 4; ++l) {
+        const int k = j2 + 2 * l;
+        storePair(G + k, mulPair(makePair(r[index[k]].energy, r[index[k + 1]].energy), g[l]));
+      }
+    }
+  }
   for (; j2 + 1 < m; j2 += 2) {
     const Pair uj = loadPair(u + j2);
     const Pair a = mulPair(mulPair(uj, uj), inv2);
@@ -148,11 +175,30 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   double t = 0.0;
   const double t_lo = (lo - anchor) / s2, t_hi = (hi - anchor) / s2;
   const double x = u_max * std::max(std::abs(t_lo), std::abs(t_hi));  // bound on |u_k t|
-  const int terms = std::max(2, degreeFor(x));
+  const int x_degree = degreeFor(x);
+  const int terms = std::max(2, x_degree);
   if (!at_anchor && m > 0) {
-    // M_q = sum_j G_j u_j^q, summed in j's order; the powers of two returns at a time.
+    // M_q = sum_j G_j u_j^q, summed in j's order; the powers of eight returns at a time (four
+    // chains of products in flight, each M_q loaded and stored once per eight returns), then two,
+    // then one.
     double M[kMaxDegree + 3] = {};
     int j = 0;
+    for (; j + 7 < m; j += 8) {
+      Pair p[4], uj[4];
+      for (int l = 0; l < 4; ++l) {
+        p[l] = loadPair(G + j + 2 * l);
+        uj[l] = loadPair(u + j + 2 * l);
+      }
+      for (int q = 0; q <= terms + 1; ++q) {
+        double sum = M[q];
+        for (int l = 0; l < 4; ++l) {
+          sum += lowOf(p[l]);
+          sum += highOf(p[l]);
+          p[l] = mulPair(p[l], uj[l]);
+        }
+        M[q] = sum;
+      }
+    }
     for (; j + 1 < m; j += 2) {
       Pair p = loadPair(G + j);
       const Pair uj = loadPair(u + j);
@@ -196,7 +242,7 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   // The amplitude and the dominant return, from G_k exp(u_k t).
   double w = 0.0, best = -1.0;
   int dominant = 0;
-  const int edegree = std::min(kMaxDegree, degreeFor(x));
+  const int edegree = std::min(kMaxDegree, x_degree);
   const auto add = [&](double c, int j) {
     w += c;
     if (c > best) {
@@ -207,6 +253,16 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   int j = 0;
   if (t != 0.0) {
     const Pair minus_t = makePair(-t, -t);  // -u t = u (-t), exactly
+    for (; j + 7 < m; j += 8) {
+      Pair a[4], e[4];
+      for (int l = 0; l < 4; ++l) a[l] = mulPair(loadPair(u + j + 2 * l), minus_t);
+      expNegPolyN(a, edegree, e);
+      for (int l = 0; l < 4; ++l) {
+        const Pair c = mulPair(loadPair(G + j + 2 * l), e[l]);
+        add(lowOf(c), j + 2 * l);
+        add(highOf(c), j + 2 * l + 1);
+      }
+    }
     for (; j + 1 < m; j += 2) {
       const Pair c = mulPair(loadPair(G + j), expNegPoly2(mulPair(loadPair(u + j), minus_t), edegree));
       add(lowOf(c), j);

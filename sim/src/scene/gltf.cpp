@@ -162,6 +162,11 @@ class Loader {
         texel_copies_ += static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
       }
       tex.mean_luminance = meanLuminance(tex);
+      const std::size_t n_texels = static_cast<std::size_t>(tex.width) * static_cast<std::size_t>(tex.height);
+      if (n_texels <= kMaxLinearTexels - linear_texels_) {
+        tex.linear = linearTexels(tex);
+        linear_texels_ += n_texels;
+      }
       out_.textures.push_back(std::move(tex));
     }
     for (const tinygltf::Material& gm : model_.materials) {
@@ -516,7 +521,7 @@ class Loader {
   uint32_t default_material_ = 0;
   size_t skipped_primitives_ = 0;
   size_t triangle_budget_ = kMinTriangleBudget, emitted_triangles_ = 0, with_area_ = 0;
-  size_t texel_budget_ = kMinTexelBudget, texel_copies_ = 0;
+  size_t texel_budget_ = kMinTexelBudget, texel_copies_ = 0, linear_texels_ = 0;
   std::vector<bool> visiting_;
   std::vector<Eigen::Matrix4d> lidar_nodes_;
   std::vector<std::pair<Eigen::Matrix4d, int>> camera_nodes_, glcamera_nodes_;

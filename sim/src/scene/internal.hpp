@@ -31,7 +31,13 @@ struct Texture {
   Wrap wrap_t = Wrap::kRepeat;
   std::string name;
   float mean_luminance = 0.0f;  ///< mean linear luminance of the texels (meanLuminance), set on load
+  /// The texels in linear RGB, four floats each (the fourth 0), for sampleTexture's packed filter;
+  /// empty: it converts rgba through the sRGB table (the same values, more instructions).
+  std::vector<float> linear;
 };
+
+/// Texels of all textures given a linear table, at most (16 MB of floats a million texels).
+constexpr std::size_t kMaxLinearTexels = std::size_t{4} << 20;
 
 struct Material {
   std::string name;
@@ -118,6 +124,8 @@ Eigen::Vector3f sampleTexture(const Texture& texture, const Eigen::Vector2f& uv)
 /// Mean Rec. 709 luminance of the texture's texels in linear RGB: the level lidar_reflectivity
 /// refers to (a texel's reflectivity is lidar_reflectivity x its luminance / this mean).
 float meanLuminance(const Texture& texture);
+/// Texture::linear for this texture's rgba.
+std::vector<float> linearTexels(const Texture& texture);
 
 }  // namespace mfcalib::sim::detail
 

@@ -6,6 +6,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
 
 #include "scene/internal.hpp"
 
@@ -72,6 +77,15 @@ float meanLuminance(const Texture& tex) {
   return n > 0 ? static_cast<float>(sum / static_cast<double>(n)) : 0.0f;
 }
 
+std::vector<float> linearTexels(const Texture& tex) {
+  const auto& lut = srgbTable();
+  const size_t n = static_cast<size_t>(tex.width) * static_cast<size_t>(tex.height);
+  std::vector<float> out(4 * n, 0.0f);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t c = 0; c < 3; ++c) out[4 * i + c] = lut[tex.rgba[4 * i + c]];
+  return out;
+}
+
 float srgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
@@ -89,6 +103,22 @@ Eigen::Vector3f sampleTexture(const Texture& tex, const Eigen::Vector2f& uv) {
   texelPair(x0, tex.width, tex.wrap_s, xs);
   texelPair(y0, tex.height, tex.wrap_t, ys);
   const float wx[2] = {1.0f - ax, ax}, wy[2] = {1.0f - ay, ay};
+#if defined(__SSE2__)
+  if (!tex.linear.empty()) {
+    // The loop below, four lanes at a time: the same products and sums in the same order.
+    __m128 acc = _mm_setzero_ps();
+    for (int j = 0; j < 2; ++j) {
+      const size_t row = static_cast<size_t>(ys[j]) * static_cast<size_t>(tex.width);
+      for (int i = 0; i < 2; ++i) {
+        const __m128 texel = _mm_loadu_ps(&tex.linear[(row + static_cast<size_t>(xs[i])) * 4]);
+        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(wx[i] * wy[j]), texel));
+      }
+    }
+    alignas(16) float v[4];
+    _mm_store_ps(v, acc);
+    return {v[0], v[1], v[2]};
+  }
+#endif
   Eigen::Vector3f c = Eigen::Vector3f::Zero();
   for (int j = 0; j < 2; ++j) {
     const size_t row = static_cast<size_t>(ys[j]) * static_cast<size_t>(tex.width);

@@ -11,6 +11,7 @@
 #include "mfcalib/core/text_limits.hpp"
 #include "scene/embree_rays.hpp"
 #include "scene/internal.hpp"
+#include "scene/unit_lanes.hpp"
 
 namespace mfcalib::sim {
 namespace {
@@ -66,23 +67,28 @@ void buildBvh(const fs::path& file, const detail::SceneData& d, RTCDevice* devic
   rtcSetDeviceErrorFunction(*device, nullptr, nullptr);
 }
 
-/// Normalised direction (metres along it = Embree's t); false for a ray Embree must not see: a zero
-/// or non-finite direction, a non-finite origin, or a NaN or empty [tnear, tfar] interval.
+/// Can Embree see the ray whose direction's squared norm is n2? Not with a zero or non-finite
+/// direction, a non-finite origin, or a NaN or empty [tnear, tfar] interval.
+inline bool traceableRay(const Ray& r, float n2) {
+  if (!(n2 > 0.0f) || !std::isfinite(n2)) return false;
+  return r.origin.allFinite() && r.tnear >= 0.0f && r.tnear <= r.tfar;
+}
+
+/// Normalised direction (metres along it = Embree's t); false for a ray Embree must not see.
 inline bool traceableDirection(const Ray& r, Eigen::Vector3f* d) {
   const float n2 = r.direction.squaredNorm();
-  if (!(n2 > 0.0f) || !std::isfinite(n2)) return false;
-  if (!r.origin.allFinite() || !(r.tnear >= 0.0f) || !(r.tnear <= r.tfar)) return false;
+  if (!traceableRay(r, n2)) return false;
   *d = r.direction / std::sqrt(n2);
   return true;
 }
 
-inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
-                      float ngy, float ngz, float u, float v, unsigned prim, Hit* h) {
+/// The hit's fields, given its geometric normal's squared norm n2 and the normal divided by sqrt(n2)
+/// (ux, uy, uz): the unit normal facing the ray (-dir for a degenerate one), uv, ids.
+inline void finishHitUnit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float n2, float ux,
+                          float uy, float uz, float u, float v, unsigned prim, Hit* h) {
   h->hit = true;
   h->distance = tfar;
-  Eigen::Vector3f n(ngx, ngy, ngz);
-  const float len = n.norm();
-  n = len > 0.0f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(-dir);
+  Eigen::Vector3f n = n2 > 0.0f ? Eigen::Vector3f(ux, uy, uz) : Eigen::Vector3f(-dir);
   if (n.dot(dir) > 0.0f) n = -n;
   h->normal = n;
   const unsigned* t = &d.indices[3 * static_cast<size_t>(prim)];
@@ -90,6 +96,12 @@ inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, fl
   h->object_id = d.tri_object[prim];
   h->material_id = d.tri_material[prim];
   h->primitive_id = prim;
+}
+
+inline void finishHit(const detail::SceneData& d, const Eigen::Vector3f& dir, float tfar, float ngx,
+                      float ngy, float ngz, float u, float v, unsigned prim, Hit* h) {
+  const float n2 = Eigen::Vector3f(ngx, ngy, ngz).squaredNorm(), len = std::sqrt(n2);
+  finishHitUnit(d, dir, tfar, n2, ngx / len, ngy / len, ngz / len, u, v, prim, h);
 }
 
 }  // namespace
@@ -149,24 +161,39 @@ void Scene::intersect(const Ray* rays, Hit* hits, std::size_t count) const {
   alignas(64) RTCRayHit16 rh;
   alignas(64) int valid[kPacket];
   Eigen::Vector3f dirs[kPacket];
+  alignas(16) float x[kPacket], y[kPacket], z[kPacket], n2[kPacket];
   while (i + kMinPacket <= count) {
     const size_t n = std::min(kPacket, count - i);
+    // traceableDirection's unit vectors, four lanes at a time (unit_lanes.hpp: the same bits).
+    for (size_t k = 0; k < kPacket; ++k) {
+      const Eigen::Vector3f& v = k < n ? rays[i + k].direction : Eigen::Vector3f::UnitX();
+      x[k] = v.x();
+      y[k] = v.y();
+      z[k] = v.z();
+    }
+    detail::normaliseLanes(x, y, z, n2);
     for (size_t k = 0; k < kPacket; ++k) {
       valid[k] = 0;
       if (k < n) hits[i + k] = Hit{};
       detail::clearHit(rh.hit, k);
-      if (k >= n || !traceableDirection(rays[i + k], &dirs[k])) {
+      if (k >= n || !traceableRay(rays[i + k], n2[k])) {
         detail::deactivateLane(rh.ray, k);
         continue;
       }
       valid[k] = -1;
+      dirs[k] = Eigen::Vector3f(x[k], y[k], z[k]);
       detail::packRay(rh.ray, k, rays[i + k], dirs[k]);
     }
     rtcIntersect16(valid, impl_->scene, &ctx, &rh);
+    // finishHit's unit normals, four lanes at a time.
+    std::copy_n(rh.hit.Ng_x, kPacket, x);
+    std::copy_n(rh.hit.Ng_y, kPacket, y);
+    std::copy_n(rh.hit.Ng_z, kPacket, z);
+    detail::normaliseLanes(x, y, z, n2);
     for (size_t k = 0; k < n; ++k) {
       if (valid[k] == 0 || rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
-      finishHit(d, dirs[k], rh.ray.tfar[k], rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k], rh.hit.u[k],
-                rh.hit.v[k], rh.hit.primID[k], &hits[i + k]);
+      finishHitUnit(d, dirs[k], rh.ray.tfar[k], n2[k], x[k], y[k], z[k], rh.hit.u[k], rh.hit.v[k],
+                    rh.hit.primID[k], &hits[i + k]);
     }
     i += n;
   }
