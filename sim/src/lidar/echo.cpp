@@ -28,23 +28,24 @@ void clusterEchoes(const SubRayReturn* r, int n, double lo, double hi, double si
   const double span = hi - lo;
   // The waveform never exceeds the cluster's energy (each return's Gaussian peaks at its energy):
   // a cluster below the threshold has no echo, and its peaks need not be found.
-  double energy = 0.0;
-  for (int k = 0; k < n; ++k) energy += r[k].energy;
+  // With the energy-weighted range sum beside it (the narrow clusters' start): two independent
+  // chains of additions in one pass.
+  double energy = 0.0, er = 0.0;
+  for (int k = 0; k < n; ++k) {
+    energy += r[k].energy;
+    er += r[k].energy * r[k].range;
+  }
   const double threshold = o.detection_threshold * (1.0 - 1e-9);
   if (energy < threshold) return;
   if (span < sigma) {
     // Nearly coincident returns (span < 0.05 sigma): the peak is taken at the energy-weighted mean
     // (to O(span^2 / sigma)). Up to a sigma apart, equal-width Gaussians sum to a unimodal waveform
     // (two of them stay unimodal up to 2 sigma apart) whose peak is found by Newton from that mean.
-    double er = 0.0;
-    for (int k = 0; k < n; ++k) er += r[k].energy * r[k].range;
     out->push_back(peakNear(r, n, er / energy, lo, hi, sigma, span < 0.05 * sigma, moments));
     return;
   }
   if (span <= 2.0 * sigma) {
     // One peak (logConcavePeak): the one local maximum the samples below would find.
-    double er = 0.0;
-    for (int k = 0; k < n; ++k) er += r[k].energy * r[k].range;
     out->push_back(logConcavePeak(r, n, er / energy, lo, hi, sigma));
     return;
   }

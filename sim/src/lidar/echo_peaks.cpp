@@ -41,7 +41,9 @@ int degreeFor(double a_max) {
 /// time: their recurrences are independent chains of products, which the processor overlaps (two
 /// lanes a product). w has a margin of `reach` samples on each side, so that the four lanes run as
 /// far as the longest of them without a test per sample: what a lane adds beyond [-1, m] falls in
-/// the margin, and every sample inside receives the same terms in the same order.
+/// the margin, and every sample inside receives the same terms in the same order. The right-hand
+/// chains stop where the farthest of them leaves [-1, m], the left-hand ones likewise: beyond,
+/// every one of their terms would fall in the margin.
 const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double step, int m, double sigma,
                              std::vector<double>* w) {
   const double inv_two_s2 = 0.5 / (sigma * sigma);
@@ -55,7 +57,7 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
     const int lanes = std::min(kLanes, n - k0);
     int i0[kLanes] = {};
     double g0[kLanes] = {}, qr[kLanes] = {}, ql[kLanes] = {};
-    int steps = 0;
+    int steps_r = 0, steps_l = 0;
     // The exponents of each lane's Gaussian at its nearest sample and of its first ratios (unused
     // lanes: 0), then their exponentials two at a time.
     double ag[kLanes] = {}, ar[kLanes] = {}, al[kLanes] = {};
@@ -70,7 +72,8 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
       al[l] = (-2.0 * u0 * step + step * step) * inv_two_s2;
       const int right = std::min(m, i0[l] + reach) - i0[l];
       const int left = i0[l] - std::max(-1, i0[l] - reach);
-      steps = std::max({steps, right, left});
+      steps_r = std::max(steps_r, right);
+      steps_l = std::max(steps_l, left);
     }
     for (int l = 0; l < kLanes; l += 2) {
       storePair(g0 + l, expNeg2(loadPair(ag + l)));
@@ -85,7 +88,9 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
     Pair gr01 = loadPair(g0), gr23 = loadPair(g0 + 2), gl01 = gr01, gl23 = gr23;
     Pair qr01 = loadPair(qr), qr23 = loadPair(qr + 2), ql01 = loadPair(ql), ql23 = loadPair(ql + 2);
     double gr[kLanes], gl[kLanes];
-    for (int j = 1; j <= steps; ++j) {
+    const int both = std::min(steps_r, steps_l);
+    int j = 1;
+    for (; j <= both; ++j) {
       gr01 = mulPair(gr01, qr01);
       gr23 = mulPair(gr23, qr23);
       qr01 = mulPair(qr01, cc);
@@ -114,6 +119,25 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
         out[i0[l] + j] += gr[l];
         out[i0[l] - j] += gl[l];
       }
+    }
+    // One side only (the other's terms would all fall in the margin from here on).
+    for (; j <= steps_r; ++j) {
+      gr01 = mulPair(gr01, qr01);
+      gr23 = mulPair(gr23, qr23);
+      qr01 = mulPair(qr01, cc);
+      qr23 = mulPair(qr23, cc);
+      storePair(gr, gr01);
+      storePair(gr + 2, gr23);
+      for (int l = 0; l < lanes; ++l) out[i0[l] + j] += gr[l];
+    }
+    for (; j <= steps_l; ++j) {
+      gl01 = mulPair(gl01, ql01);
+      gl23 = mulPair(gl23, ql23);
+      ql01 = mulPair(ql01, cc);
+      ql23 = mulPair(ql23, cc);
+      storePair(gl, gl01);
+      storePair(gl + 2, gl23);
+      for (int l = 0; l < lanes; ++l) out[i0[l] - j] += gl[l];
     }
   }
   return out;
