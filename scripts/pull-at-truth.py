@@ -2,7 +2,7 @@
 """The edges' pull at the true extrinsic of every Livox member of a population run, beside what the
 calibrator made of the member's starts (docs/validation.md, "Where the Livox runs fall short").
 
-Usage: scripts/pull-at-truth.py OUT CACHE [--min-contrast C]
+Usage: scripts/pull-at-truth.py OUT CACHE [--min-contrast C] [--correction off]
   OUT    a `mfcalib validate --population ...` output folder (its trials.jsonl)
   CACHE  the folder its captures were simulated into (--cache)
 Runs build/tools/bench_edge_bias on each Livox member's capture (about 10 s each) and prints:
@@ -13,7 +13,9 @@ Runs build/tools/bench_edge_bias on each Livox member's capture (about 10 s each
   - per LiDAR model: the median pull, the median of each edge type's pull alone (cm), and the
     median share of the image height the middle 90 % of the matches span (the v column);
   - with --min-contrast C: the same pull with the matches under C grey levels of image contrast
-    left out (EDGE_BIAS_MIN_CONTRAST), and how many members it brings within 0.1 deg / 1 cm.
+    left out (EDGE_BIAS_MIN_CONTRAST), and how many members it brings within 0.1 deg / 1 cm;
+  - with --correction off: every pull of the matches without the beam correction
+    (EDGE_BIAS_PULL=off), for captures whose edges are not inflated (a thin beam: --sub-rays 1).
 """
 import glob
 import json
@@ -30,7 +32,7 @@ TYPES = ("depth_continuous", "depth_discontinuous", "intensity")
 
 
 def pull_line(out, name):
-    """(rotation deg, translation cm) norms of the pull line `name` of the ON section, or None."""
+    """(rotation deg, translation cm) norms of the pull line `name`, or None."""
     m = re.search(r"\n\s+" + name + r"\s+rotation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+)\s+translation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+)", out)
     if not m:
         return None
@@ -66,6 +68,13 @@ def main():
         i = args.index("--min-contrast")
         min_contrast = args[i + 1]
         del args[i:i + 2]
+    base_env = {}
+    if "--correction" in args:
+        i = args.index("--correction")
+        if i + 1 >= len(args) or args[i + 1] != "off":
+            sys.exit("pull-at-truth.py: --correction takes 'off'")
+        base_env["EDGE_BIAS_PULL"] = "off"
+        del args[i:i + 2]
     if len(args) != 2:
         sys.exit(__doc__)
     out_dir, cache = args
@@ -85,8 +94,9 @@ def main():
             if len(found) != 1:
                 sys.exit(f"pull-at-truth.py: {cache}: {len(found)} capture folders for member {seed} ({model})")
             csv_path = os.path.join(tmp, "matches.csv")
-            text = run_tool(found[0], {"EDGE_BIAS_CSV": csv_path})
-            floor = pull_line(run_tool(found[0], {"EDGE_BIAS_MIN_CONTRAST": min_contrast}), "all") if min_contrast else None
+            text = run_tool(found[0], dict(base_env, EDGE_BIAS_CSV=csv_path))
+            floor = (pull_line(run_tool(found[0], dict(base_env, EDGE_BIAS_MIN_CONTRAST=min_contrast)), "all")
+                     if min_contrast else None)
             rows.append({"seed": seed, "model": model, "runs": runs, "all": pull_line(text, "all"),
                          "types": {t: pull_line(text, t) for t in TYPES}, "band": band(csv_path, found[0]),
                          "floor": floor})
@@ -103,8 +113,8 @@ def main():
               f"{sum(len(r['runs']) for r in group)} runs within target")
     print("\n| model | members | pull median, cm | " + " | ".join(TYPES) + " | matches' span of the image height |")
     print("|---|---:|---:|" + "---:|" * len(TYPES) + "---:|")
-    for model in sorted({r["model"] for r in rows}):
-        g = [r for r in rows if r["model"] == model]
+    for model in sorted({r["model"] for r in rows}) + ["all"]:
+        g = [r for r in rows if model in ("all", r["model"])]
         med = lambda xs: f"{statistics.median(xs):.2f}" if xs else "-"
         cells = [med([r["types"][t][1] for r in g if r["types"][t]]) for t in TYPES]
         print(f"| {model} | {len(g)} | {med([r['all'][1] for r in g if r['all']])} | " + " | ".join(cells) +

@@ -107,6 +107,28 @@ TEST(EdgeBiasTool, AThinBeamCapturesEdgesLieOnTheImageEdgesAtTheTruth) {
   for (int i = 4; i <= 6; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.25) << "translation (cm)\n" << r.out;
 }
 
+TEST(EdgeBiasTool, WithThePullOffItPullsWithTheUncorrectedMatches) {
+  // A thin beam's depth jumps are not inflated: its capture calibrates with the correction off,
+  // and EDGE_BIAS_PULL=off gives the pull of those matches.
+  const CliResult on = runTool({thinBeamCapture().string()});
+  const CliResult off = runTool({thinBeamCapture().string()}, "EDGE_BIAS_PULL", "off");
+  ASSERT_EQ(on.code, 0) << on.err;
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_EQ(on.out.find("pull at the ground truth, beam correction off"), std::string::npos) << on.out;
+  ASSERT_NE(off.out.find("pull at the ground truth, beam correction off"), std::string::npos) << off.out;
+  const std::regex dd(R"(\n\s+depth_discontinuous\s+rotation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+)\s+translation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+))");
+  std::smatch a, b;
+  ASSERT_TRUE(std::regex_search(on.out, a, dd)) << on.out;
+  ASSERT_TRUE(std::regex_search(off.out, b, dd)) << off.out;
+  EXPECT_NE(a.str(0), b.str(0)) << "the correction moves the depth jumps' points, so their pull differs";
+  // Measured on this capture: at most 0.027 deg and 0.17 cm on any axis, all matches together.
+  const std::regex all(R"(\n\s+all\s+rotation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+)\s+translation ([-+\d.]+) ([-+\d.]+) ([-+\d.]+))");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(off.out, m, all)) << off.out;
+  for (int i = 1; i <= 3; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.05) << "rotation (deg)\n" << off.out;
+  for (int i = 4; i <= 6; ++i) EXPECT_LT(std::abs(std::stod(m[i])), 0.25) << "translation (cm)\n" << off.out;
+}
+
 TEST(EdgeBiasTool, ItsCsvHoldsEveryMatchWithTheImageContrastAcrossIt) {
   const fs::path csv = scratchRoot() / "matches.csv";
   const CliResult r = runTool({thinBeamCapture().string()}, "EDGE_BIAS_CSV", csv.string());

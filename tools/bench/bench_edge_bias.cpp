@@ -13,7 +13,8 @@
 //   bench_edge_bias CAPTURE_DIR [max_distance_px=4]
 // Environment: EDGE_BIAS_CSV=FILE writes every match at the truth; IMAGE_EDGES_CSV=FILE every image edge;
 // EDGE_BIAS_MIN_CONTRAST=C leaves out the matches whose image shows less than C grey levels across
-// the LiDAR edge's projection (whether a floor on the image contrast would remove a pull).
+// the LiDAR edge's projection (whether a floor on the image contrast would remove a pull);
+// EDGE_BIAS_PULL=off prints the pull of the uncorrected matches instead (a thin-beam capture).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -69,6 +70,10 @@ int main(int argc, char** argv) {
     auto contrastAt = [&](const Eigen::Vector2d& uv, const Eigen::Vector2d& n) {
       return std::abs(grey(uv + 3.0 * n) - grey(uv - 3.0 * n));
     };
+    // EDGE_BIAS_PULL=off: the pull of the uncorrected matches (a thin-beam capture, whose edges are
+    // not inflated, calibrates with the correction off).
+    const char* pull_env = std::getenv("EDGE_BIAS_PULL");
+    const int pull_section = pull_env != nullptr && std::string(pull_env) == "off" ? 0 : 1;
     const char* min_contrast_env = std::getenv("EDGE_BIAS_MIN_CONTRAST");
     const double min_contrast = min_contrast_env ? std::atof(min_contrast_env) : 0.0;
     for (int corrected = 0; corrected < 2; ++corrected) {
@@ -150,7 +155,7 @@ int main(int argc, char** argv) {
         if (n_out > 0) std::printf("  outward %+.3f px (%.0f%% beyond)", out_sum / n_out, 100.0 * beyond / n_out);
         std::printf("\n");
       }
-      if (corrected == 1) {
+      if (corrected == pull_section) {
         std::vector<LineResidual> res;
         std::vector<EdgeType> types;
         for (const EdgeMatch& m : mr.matches) {
@@ -170,7 +175,8 @@ int main(int argc, char** argv) {
         }
         const std::vector<double> z = lineResiduals(res, {v.camera}, T);
         const Matrix6d Hi = inverseTangentHessian(hessianOfRows(rows), 0.0);
-        std::printf("pull at the ground truth (one Gauss-Newton step, rotation deg / translation cm, camera x y z):\n");
+        std::printf("pull at the ground truth%s (one Gauss-Newton step, rotation deg / translation cm, camera x y z):\n",
+                    corrected ? "" : ", beam correction off");
         for (int t = -1; t < kNumEdgeTypes; ++t) {
           Vector6d g = Vector6d::Zero();
           for (std::size_t i = 0; i < rows.size(); ++i)
