@@ -32,6 +32,20 @@ int degreeFor(double a_max) {
   return kMaxDegree;
 }
 
+/// One side's recurrence of four lanes (g <- g q, q <- q c), two lanes a product.
+struct SideChain {
+  Pair g01, g23, q01, q23;
+  /// The next sample's four terms into g[0..3].
+  void step(Pair cc, double* g) {
+    g01 = mulPair(g01, q01);
+    g23 = mulPair(g23, q23);
+    q01 = mulPair(q01, cc);
+    q23 = mulPair(q23, cc);
+    storePair(g, g01);
+    storePair(g + 2, g23);
+  }
+};
+
 }  // namespace
 
 /// Samples of the waveform at lo + i step, i in [-1, m] (the returned pointer's index i), by the
@@ -85,24 +99,14 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
       if (l < lanes) out[i0[l]] += g0[l];
     }
     // Unused lanes start at 0: their products stay 0 and are never added.
-    Pair gr01 = loadPair(g0), gr23 = loadPair(g0 + 2), gl01 = gr01, gl23 = gr23;
-    Pair qr01 = loadPair(qr), qr23 = loadPair(qr + 2), ql01 = loadPair(ql), ql23 = loadPair(ql + 2);
+    SideChain right{loadPair(g0), loadPair(g0 + 2), loadPair(qr), loadPair(qr + 2)};
+    SideChain left{right.g01, right.g23, loadPair(ql), loadPair(ql + 2)};
     double gr[kLanes], gl[kLanes];
     const int both = std::min(steps_r, steps_l);
     int j = 1;
     for (; j <= both; ++j) {
-      gr01 = mulPair(gr01, qr01);
-      gr23 = mulPair(gr23, qr23);
-      qr01 = mulPair(qr01, cc);
-      qr23 = mulPair(qr23, cc);
-      gl01 = mulPair(gl01, ql01);
-      gl23 = mulPair(gl23, ql23);
-      ql01 = mulPair(ql01, cc);
-      ql23 = mulPair(ql23, cc);
-      storePair(gr, gr01);
-      storePair(gr + 2, gr23);
-      storePair(gl, gl01);
-      storePair(gl + 2, gl23);
+      right.step(cc, gr);
+      left.step(cc, gl);
       if (lanes == kLanes) {
         // The common case, unrolled: the same additions in the same order.
         out[i0[0] + j] += gr[0];
@@ -122,21 +126,11 @@ const double* sampleWaveform(const SubRayReturn* r, int n, double lo, double ste
     }
     // One side only (the other's terms would all fall in the margin from here on).
     for (; j <= steps_r; ++j) {
-      gr01 = mulPair(gr01, qr01);
-      gr23 = mulPair(gr23, qr23);
-      qr01 = mulPair(qr01, cc);
-      qr23 = mulPair(qr23, cc);
-      storePair(gr, gr01);
-      storePair(gr + 2, gr23);
+      right.step(cc, gr);
       for (int l = 0; l < lanes; ++l) out[i0[l] + j] += gr[l];
     }
     for (; j <= steps_l; ++j) {
-      gl01 = mulPair(gl01, ql01);
-      gl23 = mulPair(gl23, ql23);
-      ql01 = mulPair(ql01, cc);
-      ql23 = mulPair(ql23, cc);
-      storePair(gl, gl01);
-      storePair(gl + 2, gl23);
+      left.step(cc, gl);
       for (int l = 0; l < lanes; ++l) out[i0[l] - j] += gl[l];
     }
   }
