@@ -267,7 +267,6 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
     res.lidar_rays_per_second = lidar.rays_per_second;
     res.lidar_pulses_per_second = lidar.pulses_per_second;
 
-
     progress("write", 0.0);
     const auto t_write = Clock::now();
     writeImage8(dir / "top_view.png", renderTopView(top_xyz, top_labels));

@@ -71,7 +71,6 @@ inline __m128d expNegPoly2(__m128d a, int degree) {
   return p;
 }
 
-
 /// expNeg of two arguments.
 inline __m128d expNeg2(__m128d a) {
   // Lanes with a >= 700 or NaN are computed on 0 and zeroed at the end (the single version's 0).

@@ -36,7 +36,7 @@ struct Texture {
   std::vector<float> linear;
 };
 
-/// Texels of all textures given a linear table, at most (16 MB of floats a million texels).
+/// At most this many texels of a scene's textures get a linear table (16 bytes a texel: 64 MB).
 constexpr std::size_t kMaxLinearTexels = std::size_t{4} << 20;
 
 struct Material {

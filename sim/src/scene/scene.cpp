@@ -19,6 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr size_t kPacket = 16;
+static_assert(kPacket == detail::kLanes16, "normaliseLanes works on whole packets");
 /// Below this many rays a packet is not worth it (rtcIntersect1 per ray).
 constexpr size_t kMinPacket = 4;
 

@@ -1,8 +1,8 @@
 #pragma once
 // Private: the unit vectors of a packet's 16 lanes (Scene::intersect, scene.cpp), four lanes at a
 // time. Every ray's direction and every hit's geometric normal is normalised: a square root and
-// three divisions each, which one lane at a time keep the divider busy for about a third of the
-// front end's time. The packed instructions (sqrtps, divps, mulps, addps) round each lane exactly
+// three divisions each, which four lanes share one packed instruction for. The packed instructions
+// (sqrtps, divps, mulps, addps) round each lane exactly
 // as their scalar forms do, and the sums are taken in Eigen's order for a 3-vector's squaredNorm
 // (x^2 + (y^2 + z^2)), so every lane gets the bits the scalar code gives
 // (tests/sim/test_simd_paths.cpp compares them).
