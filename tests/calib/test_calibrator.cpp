@@ -266,3 +266,41 @@ TEST(Calibrator, ReportedSigmaAddsTheJackknifeTheEdgeBiasAndTheLeverArm) {
   ASSERT_FALSE(d.converged);
   EXPECT_EQ(d.reported_sigma_translation_cm.norm(), 0.0);
 }
+
+// A pose that explains under a quarter of the LiDAR edges in view is refused as poor_fit whatever
+// its 1-sigma (verdict.min_match_fraction): here the image shows two of the five boxes, and the
+// LiDAR sees the other three twice more beside themselves, so most of its edges have nothing to
+// match at the truth. With the floor off the same run converges at the truth: the two boxes alone
+// determine the pose.
+TEST(Calibrator, APoseThatExplainsFewOfTheEdgesInViewIsAPoorFit) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<synth::Segment> all = synth::boxScene();
+  std::vector<synth::Segment> lidar_only;
+  const std::vector<synth::Segment> seen(all.begin(), all.begin() + 12);  // the first two boxes
+  // The other three boxes, seen by the LiDAR only, twice more beside themselves.
+  for (const Eigen::Vector3d shift : {Eigen::Vector3d(1.0, 0.4, 0.3), Eigen::Vector3d(2.0, -0.4, -0.3)})
+    for (auto it = all.begin() + 12; it != all.end(); ++it) {
+      synth::Segment s = *it;
+      s.a += shift;
+      s.b += shift;
+      lidar_only.push_back(s);
+    }
+  std::vector<synth::Segment> lidar = all;
+  lidar.insert(lidar.end(), lidar_only.begin(), lidar_only.end());
+  CalibrationView v = synth::makeView(lidar, 23);
+  v.image_edges = synth::renderEdges(seen, v.camera, T_true);
+  const Isometry3d start = applyPerturbation(T_true, makePerturbation(0.5, 0.01, 3));
+  CalibratorOptions o = fastOptions();
+  ASSERT_EQ(o.verdict.min_match_fraction, 0.25);
+  const CalibrationResult r = calibrate({v}, start, o);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.failure, FailureReason::kPoorFit) << r.reason;
+  EXPECT_NE(r.reason.find("of the LiDAR edge points in view match"), std::string::npos) << r.reason;
+  o.verdict.min_match_fraction = 0.0;
+  const CalibrationResult off = calibrate({v}, start, o);
+  EXPECT_TRUE(off.converged) << off.reason;
+  EXPECT_LT(off.match_fraction, 0.25);
+  const PoseError e = poseError(off.T_camera_lidar, T_true);
+  EXPECT_LT(e.rotation_deg, 0.1);
+  EXPECT_LT(e.translation_cm, 1.0);
+}

@@ -92,10 +92,14 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   CalibratorOptions o;
   applySingleSweepProfile(&o);
   EXPECT_EQ(o.fine.min_matches, 40u);
-  EXPECT_EQ(o.verdict.weak_sigma_translation_cm, 2.0);
+  EXPECT_EQ(o.verdict.weak_sigma_translation_cm, CalibratorOptions{}.verdict.weak_sigma_translation_cm);
   EXPECT_EQ(o.choice.ambiguity_rotation_deg, 0.5);
   EXPECT_EQ(o.choice.ambiguity_translation_cm, 10.0);
-  EXPECT_EQ(o.verdict.max_sigma_translation_cm, CalibratorOptions{}.verdict.max_sigma_translation_cm);
+  // A sweep's 1-sigma bounds: a fifth of its false-accept bound (1 deg / 20 cm).
+  EXPECT_EQ(o.verdict.max_sigma_rotation_deg, 0.2);
+  EXPECT_EQ(o.verdict.max_sigma_translation_cm, 4.0);
+  EXPECT_EQ(o.verdict.min_match_fraction, CalibratorOptions{}.verdict.min_match_fraction);
+  EXPECT_NO_THROW(o.verdict.check());
   EXPECT_EQ(o.verdict.edge_bias.region_shift_px, 1.5);
   EXPECT_EQ(o.verdict.edge_bias.type_shift_px, CalibratorOptions{}.verdict.edge_bias.type_shift_px);
   // A sweep's search stays within half the accumulated profile's divergence bounds.
@@ -110,6 +114,10 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   applySingleSweepProfile(&set);
   EXPECT_EQ(set.verdict.min_match_fraction, 0.35);
   EXPECT_EQ(set.verdict.weak_sigma_translation_cm, 1.5);
+  // A weak bound the configuration sets was set against the default bounds: they stay.
+  EXPECT_EQ(set.verdict.max_sigma_translation_cm, CalibratorOptions{}.verdict.max_sigma_translation_cm);
+  EXPECT_EQ(set.verdict.max_sigma_rotation_deg, CalibratorOptions{}.verdict.max_sigma_rotation_deg);
+  EXPECT_NO_THROW(set.verdict.check());
   EXPECT_EQ(set.fine.max_jump_translation_cm, 45.0);
   EXPECT_EQ(set.fine.max_jump_rotation_deg, 15.0);
   EXPECT_EQ(set.fine.min_matches, 40u);
@@ -119,12 +127,12 @@ TEST(SweepProfile, ApplyingAProfileIsTheSingleSweepValuesOrNothing) {
   CalibratorOptions accumulated, single, alone;
   applyVerdictProfile(VerdictProfile::kAccumulated, &accumulated);
   EXPECT_EQ(accumulated.fine.min_matches, CalibratorOptions{}.fine.min_matches);
-  EXPECT_EQ(accumulated.verdict.weak_sigma_translation_cm, CalibratorOptions{}.verdict.weak_sigma_translation_cm);
+  EXPECT_EQ(accumulated.verdict.max_sigma_translation_cm, CalibratorOptions{}.verdict.max_sigma_translation_cm);
   EXPECT_EQ(accumulated.verdict.edge_bias.region_shift_px, CalibratorOptions{}.verdict.edge_bias.region_shift_px);
   applyVerdictProfile(VerdictProfile::kSingleSweep, &single);
   applySingleSweepProfile(&alone);
   EXPECT_EQ(single.fine.min_matches, alone.fine.min_matches);
-  EXPECT_EQ(single.verdict.weak_sigma_translation_cm, alone.verdict.weak_sigma_translation_cm);
+  EXPECT_EQ(single.verdict.max_sigma_translation_cm, alone.verdict.max_sigma_translation_cm);
   EXPECT_EQ(single.verdict.edge_bias.region_shift_px, alone.verdict.edge_bias.region_shift_px);
   EXPECT_EQ(single.choice.ambiguity_translation_cm, alone.choice.ambiguity_translation_cm);
   EXPECT_EQ(single.fine.min_matches, 40u);

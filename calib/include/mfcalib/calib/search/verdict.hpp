@@ -23,12 +23,11 @@ struct VerdictOptions {
   /// (the single_sweep verdict profile sets 2: search/sweep_profile.hpp).
   double weak_sigma_translation_cm = 0.0;
   double max_rms_residual_px = 3.0;
-  /// Off by default: on the scene populations it refused correct results (vegetation: LiDAR edges of
-  /// leaves the image does not resolve, 37-39 % matched at 0.03 deg / 0.3 cm) and no false accept
-  /// anywhere measured (populations, bundled scenes from 10 deg / 30 cm, real captures) needed it:
-  /// the 1-sigma bounds, the jackknife and the ambiguity rule refuse those poses
-  /// (docs/validation.md, rules on and off).
-  double min_match_fraction = 0.0;
+  /// A pose that explains under a quarter of the edges in view is not held by the data, whatever
+  /// its 1-sigma: one sweep of road-a, judged with the single-sweep bounds, was accepted 3.7 deg /
+  /// 24 cm off its reference at 17-20 % matched with a 1-sigma of 0.07 deg / 3 cm. Right poses
+  /// match more (37-39 % where vegetation gives LiDAR edges the image does not resolve).
+  double min_match_fraction = 0.25;
   double independence_cell_px = 4.0;
   /// The search around a pose near the bounds was cut off by them (its probes and other starts
   /// cross them and stop), so nothing checked that a better pose lies beyond (basin sweep: a
