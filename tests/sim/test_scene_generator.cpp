@@ -1,6 +1,7 @@
 // Scene generator: determinism and size of the bundled scenes, the rig, loading through sim::Scene,
 // the edge analysis on a hand-built scene with known answers, and the edge mix each kind claims.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -88,7 +89,8 @@ TEST(SceneGenerator, RigIsAnAviaBesideACamera) {
 }
 
 TEST(SceneGenerator, EveryKindLoadsThroughTheSimulatorWithTheSameRig) {
-  const fs::path dir = fs::path(testing::TempDir()) / "scenegen_load";
+  // Named for this process: support/test_main.cpp removes it at exit.
+  const fs::path dir = fs::temp_directory_path() / ("mfcalib_scenegen_load_" + std::to_string(::getpid()));
   for (const SceneKindInfo& k : sceneKinds()) {
     const std::string kind = k.name;
     SCOPED_TRACE(kind);
@@ -115,7 +117,7 @@ TEST(SceneGenerator, WallReflectivityMatchesTheTargetThroughTheTexture) {
   // degenerate: the wall material targets 0.6 mean reflectivity through a noisy plaster texture.
   SceneGeneratorOptions o;
   o.kind = "degenerate";
-  const fs::path file = fs::path(testing::TempDir()) / "scenegen_refl" / "wall.glb";
+  const fs::path file = fs::temp_directory_path() / ("mfcalib_scenegen_refl_" + std::to_string(::getpid())) / "wall.glb";
   const GeneratedScene g = generateScene(o);
   writeSceneGlb(g, file);
   const Scene scene = Scene::load(file);
