@@ -19,8 +19,9 @@ namespace mfcalib::calib {
 struct VerdictOptions {
   double max_sigma_rotation_deg = 0.1;
   double max_sigma_translation_cm = 1.0;
-  /// For single sweeps of a spinning LiDAR, whose forward translation one sweep barely observes
-  /// (the single_sweep verdict profile sets 2: search/sweep_profile.hpp).
+  /// A tier above max_sigma_translation_cm for a translation one capture barely observes. Nothing
+  /// sets it by default: the single_sweep profile raises the bounds themselves instead, and leaves
+  /// them at these defaults when a configuration sets this (search/sweep_profile.hpp).
   double weak_sigma_translation_cm = 0.0;
   double max_rms_residual_px = 3.0;
   /// A pose that explains under a quarter of the edges in view is not held by the data, whatever
