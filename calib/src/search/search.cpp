@@ -154,6 +154,7 @@ bool refine(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>
   const PoseDelta shift = poseDelta(refined.T, chosen.T);
   out->refine_shift_rotation_deg = shift.rotation_deg;
   out->refine_shift_translation_cm = shift.translation_cm;
+  out->refine_shift_tangent = boxminus(chosen.T, refined.T);
   refined.start = chosen.start;
   refined.iterations += chosen.iterations;
   refined.solver_iterations += chosen.solver_iterations;
@@ -177,7 +178,8 @@ void judgeChosen(const SearchContext& ctx, const std::vector<std::vector<MatchPo
       covariance_jackknife = jk.covariance;
     }
   }
-  out.verdict = judge(VerdictInput{ctx.views, judged, fo, covariance_jackknife}, o.verdict, o.solver);
+  const Vector6d refine_shift = out.judged_with_all ? out.refine_shift_tangent : Vector6d::Zero();
+  out.verdict = judge(VerdictInput{ctx.views, judged, fo, covariance_jackknife, refine_shift}, o.verdict, o.solver);
   out.covariance_s = secondsSince(t);
   out.failure = out.verdict->failure;
   if (!out.failure.ok()) return;

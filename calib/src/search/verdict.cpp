@@ -156,17 +156,29 @@ void poseCovariance(const VerdictInput& in, const VerdictOptions& o, const Solve
   tangentSigma(v.covariance, &v.sigma_rotation_deg, &v.sigma_translation_cm);
 }
 
-// Step 3: the direction least determined (Hessian + jackknife, scaled by the bounds so one
+// How much the answer depends on which of the data it is solved from: the region jackknife's spread
+// and the held-back refinement's shift (VerdictOptions::count_refine_shift).
+Matrix6d dataSplit(const VerdictInput& in, const VerdictOptions& o) {
+  if (!o.count_refine_shift) return in.covariance_jackknife;
+  return in.covariance_jackknife + in.refine_shift * in.refine_shift.transpose();
+}
+
+// Step 3: the direction least determined (Hessian + jackknife + refinement shift, scaled by the bounds so one
 // eigen-decomposition tests every direction, mixed ones included), and the directions over the
 // bounds that may pass as weakly determined: mostly translation, the rotation moving with them
 // within its bound, the translation's 1-sigma under the weak bound. Returns whether all of them do.
 bool worstDirections(const VerdictInput& in, const VerdictOptions& o, VerdictResult& v, std::vector<WeakDirection>* weak) {
   Vector6d scale;
   scale << Eigen::Vector3d::Constant(180.0 / M_PI / o.max_sigma_rotation_deg), Eigen::Vector3d::Constant(100.0 / o.max_sigma_translation_cm);
-  const Matrix6d S = scale.asDiagonal() * (v.covariance + in.covariance_jackknife) * scale.asDiagonal();
+  const Matrix6d S = scale.asDiagonal() * (v.covariance + dataSplit(in, o)) * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (S + S.transpose()));
   v.worst_direction_ratio = std::sqrt(std::max(0.0, es.eigenvalues()(5)));
   v.worst_direction = es.eigenvectors().col(5);
+  if (v.worst_direction_ratio > 1.0 && o.count_refine_shift && in.refine_shift != Vector6d::Zero()) {
+    const Matrix6d S0 = scale.asDiagonal() * (v.covariance + in.covariance_jackknife) * scale.asDiagonal();
+    const double without = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Matrix6d>(0.5 * (S0 + S0.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(5)));
+    v.subsets_disagree = without <= 1.0;
+  }
   bool all_weak = o.weak_sigma_translation_cm > 0.0;
   for (int k = 5; k >= 0 && all_weak; --k) {
     const double ratio = std::sqrt(std::max(0.0, es.eigenvalues()(k)));
@@ -210,13 +222,21 @@ VerdictResult judge(const VerdictInput& in, const VerdictOptions& o, const Solve
   poseCovariance(in, o, solver, cameras, res.cells, v);
   std::vector<WeakDirection> weak;
   const bool all_weak = worstDirections(in, o, v, &weak);
-  perAxisSigma(v.covariance + in.covariance_jackknife + v.covariance_edge_bias, in.run.T, &v.reported_sigma_rotation_deg,
+  perAxisSigma(v.covariance + dataSplit(in, o) + v.covariance_edge_bias, in.run.T, &v.reported_sigma_rotation_deg,
                &v.reported_sigma_translation_cm);
 
   // Step 4: the decision, the strictest refusal first.
   const FineOutcome& run = in.run;
   if (v.worst_direction_ratio > 1.0 && !all_weak) {
     v.failure = unconstrained(v, o);
+    if (v.subsets_disagree) {
+      // Say what is over the bounds: the data hold the pose, but not all of them at the same one.
+      const Vector6d d = in.refine_shift;
+      v.failure.why = "the held-back edges move the pose " + fmt(d.head<3>().norm() * 180.0 / M_PI) + " deg / " +
+                      fmt(100.0 * d.tail<3>().norm()) + " cm from where the other edges hold it, " +
+                      fmt(v.worst_direction_ratio) + "x the bounds (" + fmt(o.max_sigma_rotation_deg) + " deg / " +
+                      fmt(o.max_sigma_translation_cm) + " cm) with the Hessian and the jackknife: the data disagree on the pose";
+    }
   } else if (v.match_fraction < o.min_match_fraction) {
     v.failure = {FailureReason::kPoorFit, "only " + fmt(100.0 * v.match_fraction, 3) + "% of the LiDAR edge points in view match an image edge (need " +
                                               fmt(100.0 * o.min_match_fraction, 3) + "%): the pose may have locked onto the wrong edges"};

@@ -39,6 +39,9 @@ struct SearchOutcome {
   /// camera frame: rotation deg, translation cm); zero without a refinement.
   Eigen::Vector3d refine_shift_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d refine_shift_translation_cm = Eigen::Vector3d::Zero();
+  /// The same shift as the Eq. (7) tangent at the refined pose (chosen boxminus refined): what the
+  /// verdict counts (VerdictOptions::count_refine_shift).
+  Vector6d refine_shift_tangent = Vector6d::Zero();
   int runs = 0;               ///< fine-stage runs made (starts, probes, hypotheses)
   int chosen = 0;             ///< index of the chosen one (0: the coarse stage's best)
   RivalSpread spread;         ///< the other runs that fit about as well

@@ -40,6 +40,12 @@ struct VerdictOptions {
   /// determine (Hessian + jackknife): a shift every edge of a scene may share is no reason to call
   /// the data unable to hold the pose, it is a limit on how close the answer can be.
   EdgeBiasOptions edge_bias;
+  /// The refinement with the held-back points moved the pose by d: count d d^T with the jackknife,
+  /// as what the data's two subsets disagree by. A pose the held-back edges pull several of its
+  /// 1-sigmas away is not one the data hold (population runs: three accepted 13-30 cm off whose
+  /// refinement moved them 0.24 deg or 3.4-4.8 cm, against a Hessian + jackknife 1-sigma of
+  /// 0.02 deg / 0.2-0.5 cm).
+  bool count_refine_shift = true;
   void check() const;
   SigmaBounds sigmaBounds() const { return {max_sigma_rotation_deg, max_sigma_translation_cm}; }
   template <class V>
@@ -55,6 +61,8 @@ struct VerdictOptions {
              "matches in one image cell share their kappa neighbours: counted once for the covariance (0: every match)");
     v.option("search_margin_fraction", search_margin_fraction, "",
              "a result farther from the guess than this fraction of fine.max_jump_* is refused as diverged (1: off)");
+    v.option("count_refine_shift", count_refine_shift, "",
+             "add the held-back refinement's shift d as d d^T to the covariance the bounds judge (false: ignore it)");
     v.group("edge_bias", edge_bias, "systematic edge shifts: the part of the pose's uncertainty the Hessian cannot see");
   }
 };
@@ -73,6 +81,9 @@ struct VerdictInput {
   const std::vector<std::vector<MatchPoint>>& points;
   const FineOutcome& run;
   const Matrix6d& covariance_jackknife;  ///< zero when the jackknife did not run
+  /// The held-back refinement's shift d (the pose before it boxminus after, the same tangent):
+  /// counted as d d^T. Zero without a refinement.
+  const Vector6d& refine_shift;
 };
 
 struct VerdictResult {
@@ -83,13 +94,19 @@ struct VerdictResult {
   double covariance_inflation = 1.0;  ///< matches / independent image cells
   Matrix6d covariance = Matrix6d::Zero();
   Matrix6d covariance_edge_bias = Matrix6d::Zero();  ///< edge_bias.hpp, same tangent
-  /// The 1-sigma a result reports (perAxisSigma of all three covariances).
+  /// The 1-sigma a result reports (perAxisSigma of the Hessian's, the jackknife's, the refinement
+  /// shift's and the edge-bias covariance).
   Eigen::Vector3d reported_sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d reported_sigma_translation_cm = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_rotation_deg = Eigen::Vector3d::Zero();
   Eigen::Vector3d sigma_translation_cm = Eigen::Vector3d::Zero();
   double worst_direction_ratio = 0.0;
   Vector6d worst_direction = Vector6d::Zero();
+  /// Unconstrained only because of the held-back refinement's shift (count_refine_shift): the
+  /// data's two subsets disagree (the failure says so). The calibrator still searches once more
+  /// with every point from the start: there the held-back edges may be the ones that hold the pose
+  /// (a tuning street member whose primary edges ended 0.7 deg / 5 cm off, refined to the truth).
+  bool subsets_disagree = false;
   std::vector<WeakDirection> weakly_determined;  ///< only when it converged with weak directions
   Failure failure;  ///< kNone: converged (why: the sentence that says how)
 };
