@@ -9,6 +9,7 @@
 
 #include "mfcalib/calib/registration/noise_model.hpp"
 #include "mfcalib/core/error.hpp"
+#include "mfcalib/core/metrics.hpp"
 
 namespace mfcalib::calib {
 
@@ -231,9 +232,9 @@ VerdictResult judge(const VerdictInput& in, const VerdictOptions& o, const Solve
     v.failure = unconstrained(v, o);
     if (v.subsets_disagree) {
       // Say what is over the bounds: the data hold the pose, but not all of them at the same one.
-      const Vector6d d = in.refine_shift;
-      v.failure.why = "the held-back edges move the pose " + fmt(d.head<3>().norm() * 180.0 / M_PI) + " deg / " +
-                      fmt(100.0 * d.tail<3>().norm()) + " cm from where the other edges hold it, " +
+      const Isometry3d before = boxplus(in.run.T, in.refine_shift);
+      v.failure.why = "the held-back edges move the pose " + fmt(rotationErrorDeg(before, in.run.T)) + " deg / " +
+                      fmt(translationErrorCm(before, in.run.T)) + " cm from where the other edges hold it, " +
                       fmt(v.worst_direction_ratio) + "x the bounds (" + fmt(o.max_sigma_rotation_deg) + " deg / " +
                       fmt(o.max_sigma_translation_cm) + " cm) with the Hessian and the jackknife: the data disagree on the pose";
     }
