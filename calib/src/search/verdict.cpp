@@ -177,8 +177,8 @@ bool worstDirections(const VerdictInput& in, const VerdictOptions& o, VerdictRes
   v.worst_direction = es.eigenvectors().col(5);
   if (v.worst_direction_ratio > 1.0 && o.count_refine_shift && in.refine_shift != Vector6d::Zero()) {
     const Matrix6d S0 = scale.asDiagonal() * (v.covariance + in.covariance_jackknife) * scale.asDiagonal();
-    const double without = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Matrix6d>(0.5 * (S0 + S0.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(5)));
-    v.subsets_disagree = without <= 1.0;
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> es0(0.5 * (S0 + S0.transpose()), Eigen::EigenvaluesOnly);
+    v.subsets_disagree = std::sqrt(std::max(0.0, es0.eigenvalues()(5))) <= 1.0;
   }
   bool all_weak = o.weak_sigma_translation_cm > 0.0;
   for (int k = 5; k >= 0 && all_weak; --k) {

@@ -35,16 +35,16 @@ struct VerdictOptions {
   /// corridor start 15 deg / 30 cm off was accepted 0.41 deg / 6.9 cm from the truth, 14.6 deg
   /// from the guess, with all four probes and two starts stopped at the bounds).
   double search_margin_fraction = 0.8;
-  /// The systematic part of the uncertainty (edge_bias.hpp): added to the Hessian's and the
-  /// jackknife's covariance in the 1-sigma the result reports. The bounds above judge what the data
-  /// determine (Hessian + jackknife): a shift every edge of a scene may share is no reason to call
-  /// the data unable to hold the pose, it is a limit on how close the answer can be.
+  /// The systematic part of the uncertainty (edge_bias.hpp): added to the other covariances in the
+  /// 1-sigma the result reports. The bounds above judge what the data determine (Hessian, jackknife
+  /// and the refinement's shift): a shift every edge of a scene may share is no reason to call the
+  /// data unable to hold the pose, it is a limit on how close the answer can be.
   EdgeBiasOptions edge_bias;
   /// The refinement with the held-back points moved the pose by d: count d d^T with the jackknife,
   /// as what the data's two subsets disagree by. A pose the held-back edges pull several of its
-  /// 1-sigmas away is not one the data hold (population runs: three accepted 13-30 cm off whose
-  /// refinement moved them 0.24 deg or 3.4-4.8 cm, against a Hessian + jackknife 1-sigma of
-  /// 0.02 deg / 0.2-0.5 cm).
+  /// 1-sigmas away is not one the data hold (development populations: three runs accepted 13-30 cm
+  /// off whose refinement had moved them 0.25 deg or 3.4-4.8 cm, against a Hessian + jackknife
+  /// 1-sigma of 0.03 deg / 0.2-0.5 cm; docs/calibrator.md).
   bool count_refine_shift = true;
   void check() const;
   SigmaBounds sigmaBounds() const { return {max_sigma_rotation_deg, max_sigma_translation_cm}; }
