@@ -2,11 +2,11 @@
 //
 // Tuning member 6 (an open-lot scene, Livox Avia, 30 s; docs/validation.md, "What the development
 // runs show") leads the search to a pose 0.78 deg / 13 cm off that its data fit better than the
-// truth. On its second start the refinement with the held-back edges moves the chosen run so that a
-// run fitting as well lies 0.19 deg / 3.5 cm from the result, beyond the ambiguity distances: the
-// rule applied at the refined pose (search.cpp) refuses it, where it was accepted when the rule
-// was applied only before the refinement. Its first start is still accepted at the same wrong pose
-// (a known false accept, not asserted here). Measured: `mfcalib validate --population 1
+// truth. On both starts the refinement with the held-back edges (the ground's intensity edges)
+// moves the chosen run about 3.4 cm along camera y, and the verdict counts that shift
+// (verdict.count_refine_shift): the data disagree on the pose, and neither start is accepted.
+// Before the shift counted, the first start was accepted there and the second was refused only by
+// the ambiguity rule applied at the refined pose. Measured: `mfcalib validate --population 1
 // --population-seeds 6-6 --tuning-run --trials 2 --sub-rays 16 --edge-sub-rays 64 --spp 2`, about
 // 20 s on 2 cores with the simulation.
 #include <gtest/gtest.h>
@@ -21,7 +21,7 @@ using namespace mfcalib;
 using namespace mfcalib::validate;
 namespace fs = std::filesystem;
 
-TEST(KnownCases, TuningMemberSixsSecondStartIsNotAcceptedAtItsWrongPose) {
+TEST(KnownCases, TuningMemberSixIsNotAcceptedAtItsWrongPose) {
   ValidationPlan plan;
   plan.trials = 2;
   plan.perturb_deg = 5.0;
@@ -41,14 +41,14 @@ TEST(KnownCases, TuningMemberSixsSecondStartIsNotAcceptedAtItsWrongPose) {
   fs::remove_all(o.cache_dir, ec);
 
   ASSERT_EQ(records.size(), 2u);
-  for (const TrialRecord& r : records) ASSERT_TRUE(r.ran) << r.reason;
-  const TrialRecord& second = records[1];
-  ASSERT_EQ(second.spec.trial, 1);
-  // The premise: this start ends at the wrong pose (if it stops doing so, the case has changed).
-  EXPECT_GT(second.translation_cm, 5.0) << "member 6's second start now ends " << second.rotation_deg << " deg / "
-                                        << second.translation_cm << " cm off: this test's premise no longer holds";
-  EXPECT_FALSE(second.calibrator_converged && !second.converged)
-      << "false accept: member 6's second start accepted " << second.rotation_deg << " deg / " << second.translation_cm
-      << " cm off: " << second.reason;
-  EXPECT_NE(second.reason.find("two alignments fit about equally well"), std::string::npos) << second.reason;
+  for (const TrialRecord& r : records) {
+    ASSERT_TRUE(r.ran) << r.reason;
+    // The premise: this start ends at the wrong pose (if it stops doing so, the case has changed).
+    EXPECT_GT(r.translation_cm, 5.0) << "member 6's start " << r.spec.trial << " now ends " << r.rotation_deg << " deg / "
+                                     << r.translation_cm << " cm off: this test's premise no longer holds";
+    EXPECT_FALSE(r.calibrator_converged && !r.converged)
+        << "false accept: member 6's start " << r.spec.trial << " accepted " << r.rotation_deg << " deg / " << r.translation_cm
+        << " cm off: " << r.reason;
+    EXPECT_NE(r.reason.find("the held-back edges move the pose"), std::string::npos) << r.reason;
+  }
 }
