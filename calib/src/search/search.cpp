@@ -178,8 +178,8 @@ void judgeChosen(const SearchContext& ctx, const std::vector<std::vector<MatchPo
       covariance_jackknife = jk.covariance;
     }
   }
-  const Vector6d refine_shift = out.judged_with_all ? out.refine_shift_tangent : Vector6d::Zero();
-  out.verdict = judge(VerdictInput{ctx.views, judged, fo, covariance_jackknife, refine_shift}, o.verdict, o.solver);
+  // refine_shift_tangent stays zero unless the refinement replaced the chosen run.
+  out.verdict = judge(VerdictInput{ctx.views, judged, fo, covariance_jackknife, out.refine_shift_tangent}, o.verdict, o.solver);
   out.covariance_s = secondsSince(t);
   out.failure = out.verdict->failure;
   if (!out.failure.ok()) return;

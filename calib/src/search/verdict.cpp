@@ -168,16 +168,19 @@ Matrix6d dataSplit(const VerdictInput& in, const VerdictOptions& o) {
 // eigen-decomposition tests every direction, mixed ones included), and the directions over the
 // bounds that may pass as weakly determined: mostly translation, the rotation moving with them
 // within its bound, the translation's 1-sigma under the weak bound. Returns whether all of them do.
-bool worstDirections(const VerdictInput& in, const VerdictOptions& o, VerdictResult& v, std::vector<WeakDirection>* weak) {
+bool worstDirections(const VerdictInput& in, const VerdictOptions& o, const Matrix6d& split, VerdictResult& v,
+                     std::vector<WeakDirection>* weak) {
   Vector6d scale;
   scale << Eigen::Vector3d::Constant(180.0 / M_PI / o.max_sigma_rotation_deg), Eigen::Vector3d::Constant(100.0 / o.max_sigma_translation_cm);
-  const Matrix6d S = scale.asDiagonal() * (v.covariance + dataSplit(in, o)) * scale.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<Matrix6d> es(0.5 * (S + S.transpose()));
+  const auto scaled = [&](const Matrix6d& C) -> Matrix6d {
+    const Matrix6d S = scale.asDiagonal() * C * scale.asDiagonal();
+    return 0.5 * (S + S.transpose());
+  };
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(scaled(v.covariance + split));
   v.worst_direction_ratio = std::sqrt(std::max(0.0, es.eigenvalues()(5)));
   v.worst_direction = es.eigenvectors().col(5);
-  if (v.worst_direction_ratio > 1.0 && o.count_refine_shift && in.refine_shift != Vector6d::Zero()) {
-    const Matrix6d S0 = scale.asDiagonal() * (v.covariance + in.covariance_jackknife) * scale.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Matrix6d> es0(0.5 * (S0 + S0.transpose()), Eigen::EigenvaluesOnly);
+  if (v.worst_direction_ratio > 1.0 && o.count_refine_shift && !in.refine_shift.isZero(0.0)) {
+    const Eigen::SelfAdjointEigenSolver<Matrix6d> es0(scaled(v.covariance + in.covariance_jackknife), Eigen::EigenvaluesOnly);
     v.subsets_disagree = std::sqrt(std::max(0.0, es0.eigenvalues()(5))) <= 1.0;
   }
   bool all_weak = o.weak_sigma_translation_cm > 0.0;
@@ -222,8 +225,9 @@ VerdictResult judge(const VerdictInput& in, const VerdictOptions& o, const Solve
   const ResidualSummary res = summarizeResiduals(in, o, cameras, v);
   poseCovariance(in, o, solver, cameras, res.cells, v);
   std::vector<WeakDirection> weak;
-  const bool all_weak = worstDirections(in, o, v, &weak);
-  perAxisSigma(v.covariance + dataSplit(in, o) + v.covariance_edge_bias, in.run.T, &v.reported_sigma_rotation_deg,
+  const Matrix6d split = dataSplit(in, o);
+  const bool all_weak = worstDirections(in, o, split, v, &weak);
+  perAxisSigma(v.covariance + split + v.covariance_edge_bias, in.run.T, &v.reported_sigma_rotation_deg,
                &v.reported_sigma_translation_cm);
 
   // Step 4: the decision, the strictest refusal first.
