@@ -35,7 +35,7 @@ if(TARGET mfcalib_calib)
   mfcalib_add_tests(calib mfcalib::calib ${OpenCV_LIBS})
 endif()
 if(TARGET mfcalib_sim AND TARGET mfcalib_calib)
-  mfcalib_add_tests(validate mfcalib::validate mfcalib::sim mfcalib::calib)
+  mfcalib_add_tests(validate mfcalib::validate mfcalib::sim mfcalib::calib TBB::tbb)
   # Bad-input corpus, determinism, hopeless cases, atomic outputs (docs/reliability.md).
   mfcalib_add_tests(hardening mfcalib::sim mfcalib::calib TBB::tbb ${OpenCV_LIBS})
 endif()

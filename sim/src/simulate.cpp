@@ -64,6 +64,7 @@ nlohmann::json configJson(const SimulateOptions& o, const LidarModel& m, const C
                 {"edge_sub_rays", l.edge_sub_rays},
                 {"edge_rim_share", l.edge_rim_share},
                 {"edge_settle_tolerance", l.edge_settle_tolerance},
+                {"edge_refinement", edgeRefinementName(l.edge_refinement)},
                 {"rotate_beam_per_pulse", l.rotate_beam_per_pulse},
                 {"return_mode", returnModeName(l.return_mode)},
                 {"range_sigma_m", lidar.range_sigma_m},
@@ -172,6 +173,7 @@ std::string SimulateResult::toJson() const {
   j["rays_traced"] = rays_traced;
   j["pulses_refined"] = pulses_refined;
   j["pulses_refined_settled"] = pulses_refined_settled;
+  j["edge_rays_traced"] = edge_rays_traced;
   j["lidar_seconds"] = lidar_seconds;
   j["lidar_stage_thread_seconds"] = {{"pattern", lidar_stages.pattern}, {"beam", lidar_stages.beam},
                                      {"trace", lidar_stages.trace},     {"echo", lidar_stages.echo},
@@ -263,6 +265,7 @@ SimulateResult simulateUnguarded(const SimulateOptions& o) {
     res.rays_traced = lidar.rays_traced;
     res.pulses_refined = lidar.pulses_refined;
     res.pulses_refined_settled = lidar.pulses_refined_settled;
+    res.edge_rays_traced = lidar.edge_rays_traced;
     res.lidar_seconds = lidar.wall_s;
     res.lidar_rays_per_second = lidar.rays_per_second;
     res.lidar_pulses_per_second = lidar.pulses_per_second;

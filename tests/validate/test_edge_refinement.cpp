@@ -4,8 +4,11 @@
 // the clipped footprint's edge; refined, the simulator meets the calibrator's model.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "sim/analytic_caster.hpp"
 #include "mfcalib/calib/registration/beam_correction.hpp"
@@ -40,7 +43,8 @@ struct SweepResult {
 
 SweepResult sweep(const AnalyticCaster& caster, const Eigen::Vector3d& edge, const Eigen::Vector3d& outward, double from,
                   double to, double step, int per_step, int sub_rays, int edge_sub_rays,
-                  double edge_rim_share = LidarSimOptions{}.edge_rim_share) {
+                  double edge_rim_share = LidarSimOptions{}.edge_rim_share,
+                  EdgeRefinement refinement = LidarSimOptions{}.edge_refinement) {
   const LidarModel& m = lidarModel("avia");
   const double sigma = m.beam.sigmaVerticalRad();
   std::vector<double> offsets;
@@ -51,6 +55,7 @@ SweepResult sweep(const AnalyticCaster& caster, const Eigen::Vector3d& edge, con
   o.sub_rays = sub_rays;
   o.edge_sub_rays = edge_sub_rays;
   o.edge_rim_share = edge_rim_share;
+  o.edge_refinement = refinement;
   const LidarSimResult r = simulateLidar(caster, m, pattern, Isometry3d::Identity(), o);
   std::vector<int> fg(offsets.size(), 0);
   const auto* object = r.cloud.field("object");
@@ -98,21 +103,24 @@ TEST(EdgeRefinement, AGrazingLidsPulsesAreTheFinelySampledOnes) {
   const Eigen::Vector3d up = (Eigen::Vector3d::UnitZ() - edge.z() * edge).normalized();
   const int per_step = 200;
   const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 0);
-  const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256);
-  const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256, 0.0);
+  const double rim = LidarSimOptions{}.edge_rim_share;
+  const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256, rim, EdgeRefinement::kFull);
+  const SweepResult local = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256, rim, EdgeRefinement::kLocal);
+  const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 32, 256, 0.0, EdgeRefinement::kFull);
   const SweepResult everywhere = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 256, 0);
   const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.1, per_step, 512, 0);
-  std::printf("grazing lid: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 at the edge (%.3f with equal "
-              "sub-rays), %.3f at 256 and %.3f at 512 on every pulse\n",
-              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas,
+  std::printf("grazing lid: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 at the edge (%.3f locally, %.3f "
+              "with equal sub-rays), %.3f at 256 and %.3f at 512 on every pulse\n",
+              coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas, local.expected_inflation_sigmas,
               refined_equal.expected_inflation_sigmas, everywhere.expected_inflation_sigmas,
               fine.expected_inflation_sigmas);
   // Every pulse that reports the lid straddles its silhouette (the probe rays lie on the footprint's
   // rim): refined with equal sub-rays, it is the 256-sub-ray pulse exactly (same sampler, same rotation).
   EXPECT_GT(refined.refined, refined.pulses * 8 / 10);
   EXPECT_NEAR(refined_equal.expected_inflation_sigmas, everywhere.expected_inflation_sigmas, 1e-9);
-  // The finer samplings agree, the default rim-weighted refinement too (the printed line).
+  // The finer samplings agree, the rim-weighted refinement too, whole or local (the printed line).
   EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.05 * fine.expected_inflation_sigmas);
+  EXPECT_NEAR(local.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.05 * fine.expected_inflation_sigmas);
 }
 
 TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
@@ -129,8 +137,10 @@ TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
     caster.rects = {wall(c.range, c.reflectivity, 1, -1, true)};
     const Eigen::Vector3d edge = Eigen::Vector3d::UnitX(), up = Eigen::Vector3d::UnitZ();
     const SweepResult coarse = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 0);
-    const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256);
-    const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256, 0.0);
+    const double rim = LidarSimOptions{}.edge_rim_share;
+    const SweepResult refined = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256, rim, EdgeRefinement::kFull);
+    const SweepResult local = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256, rim, EdgeRefinement::kLocal);
+    const SweepResult refined_equal = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 32, 256, 0.0, EdgeRefinement::kFull);
     const SweepResult fine = sweep(caster, edge, up, 1.0, 4.0, 0.05, 200, 1024, 0);
     calib::EdgeSurfaces s;
     s.fg_reflectivity = c.reflectivity;
@@ -139,14 +149,19 @@ TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
     const double sigma_m = c.range * std::tan(m.beam.sigmaVerticalRad());
     const double model =
         calib::predictedInflation(c.range, up, edge, m.beam, calib::BeamCorrectionOptions{}, s) / sigma_m;
-    std::printf("sky-backed plate %.1f at %.0f m: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 (%.3f with "
-                "equal sub-rays), %.3f at 1024; model %.3f\n",
+    std::printf("sky-backed plate %.1f at %.0f m: E[e] %.3f sigma at 32 sub-rays, %.3f refined to 256 (%.3f locally, "
+                "%.3f with equal sub-rays), %.3f at 1024; model %.3f\n",
                 c.reflectivity, c.range, coarse.expected_inflation_sigmas, refined.expected_inflation_sigmas,
-                refined_equal.expected_inflation_sigmas, fine.expected_inflation_sigmas, model);
+                local.expected_inflation_sigmas, refined_equal.expected_inflation_sigmas, fine.expected_inflation_sigmas,
+                model);
     // 32 equal sub-rays end the plate where the last of them leaves it, well inside the clip.
     EXPECT_LT(coarse.expected_inflation_sigmas, 0.85 * fine.expected_inflation_sigmas);
     EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas,
                 0.02 * fine.expected_inflation_sigmas);
+    // Local refinement traces the rim's sub-rays only in the cells beside the plate's edge: a tail
+    // sub-ray of an untraced cell beyond it is lost, so it may end the plate a little sooner.
+    EXPECT_NEAR(local.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.03 * fine.expected_inflation_sigmas);
+    EXPECT_LE(local.expected_inflation_sigmas, refined.expected_inflation_sigmas + 0.01);
     EXPECT_NEAR(model, refined.expected_inflation_sigmas, 0.04 * refined.expected_inflation_sigmas);
     EXPECT_LT(model, m.beam.tail_sigmas);
   }
@@ -155,12 +170,16 @@ TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
 namespace {
 
 /// 0.25 s of the Avia's own pattern (60,000 pulses) with the given settling tolerance.
-LidarSimResult scan(const AnalyticCaster& caster, double settle_tolerance) {
+LidarSimResult scan(const AnalyticCaster& caster, double settle_tolerance,
+                    EdgeRefinement refinement = EdgeRefinement::kFull, int threads = 0) {
   const LidarModel& m = lidarModel("avia");
   const auto pattern = ScanPattern::create(m);
   LidarSimOptions o;
   o.integration_time_s = 0.25;
   o.edge_settle_tolerance = settle_tolerance;
+  o.edge_refinement = refinement;
+  std::optional<tbb::global_control> limit;
+  if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   o.pulses_per_task = 512;
   return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
 }
@@ -221,6 +240,65 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
         << pointLabelName(l);
 }
 
+TEST(EdgeRefinement, LocalRefinementTracesTheCellsAnEdgeCrossesAndKeepsTheEchoes) {
+  // The scene above: a bright board before a dark wall 0.3 m behind it (bleeding) and a grey panel
+  // at 4 m (inflation), 0.25 s of the Avia's pattern, refined whole and locally.
+  AnalyticCaster caster;
+  caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
+  const LidarSimResult full = scan(caster, 0.0, EdgeRefinement::kFull);
+  const LidarSimResult local = scan(caster, 0.0, EdgeRefinement::kLocal);
+  // The same pulses are refined (the straddle test is the first pass's); each traces the edge
+  // sub-rays of its mixed cells only, well under half of them here.
+  ASSERT_GT(full.pulses_refined, full.pulses / 100);
+  EXPECT_EQ(local.pulses_refined, full.pulses_refined);
+  EXPECT_EQ(local.rays_traced, local.pulses * 41 + local.edge_rays_traced);
+  EXPECT_GT(local.edge_rays_traced, local.pulses_refined * 256 / 10);
+  EXPECT_LT(local.edge_rays_traced, local.pulses_refined * 256 / 2);
+  // Pulse by pulse: the unrefined ones are identical; the refined ones report the same surface at
+  // nearly the same range.
+  ASSERT_EQ(local.cloud.size(), full.pulses);
+  ASSERT_EQ(full.cloud.size(), full.pulses);
+  std::size_t identical = 0, same_object = 0;
+  double worst = 0.0, sum = 0.0;
+  const auto* obj_l = local.cloud.field("object");
+  const auto* obj_f = full.cloud.field("object");
+  for (std::size_t i = 0; i < full.cloud.size(); ++i) {
+    const double d = (local.cloud.points[i] - full.cloud.points[i]).norm();
+    identical += d == 0.0 && local.cloud.intensity[i] == full.cloud.intensity[i];
+    same_object += obj_l->values[i] == obj_f->values[i];
+    worst = std::max(worst, d);
+    sum += d;
+  }
+  std::printf("local refinement: %llu edge sub-rays of %llu (%.1f %%) for %llu refined pulses; %zu of %zu points "
+              "identical, %zu the same object, range change mean %.3f mm, worst %.1f mm; labels (true, inflation, "
+              "bleeding, erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
+              static_cast<unsigned long long>(local.edge_rays_traced),
+              static_cast<unsigned long long>(full.pulses_refined * 256),
+              100.0 * static_cast<double>(local.edge_rays_traced) / static_cast<double>(full.pulses_refined * 256),
+              static_cast<unsigned long long>(local.pulses_refined), identical, full.cloud.size(), same_object,
+              1e3 * sum / full.cloud.size(), 1e3 * worst, static_cast<unsigned long long>(full.label_counts[0]),
+              static_cast<unsigned long long>(full.label_counts[1]), static_cast<unsigned long long>(full.label_counts[2]),
+              static_cast<unsigned long long>(full.label_counts[3]), static_cast<unsigned long long>(local.label_counts[0]),
+              static_cast<unsigned long long>(local.label_counts[1]),
+              static_cast<unsigned long long>(local.label_counts[2]),
+              static_cast<unsigned long long>(local.label_counts[3]));
+  EXPECT_GE(identical, full.cloud.size() - full.pulses_refined);
+  EXPECT_GE(same_object, full.cloud.size() - full.pulses_refined / 50);
+  EXPECT_LT(sum / full.cloud.size(), 1e-3);
+  EXPECT_LT(worst, 0.1);
+  for (int l = 0; l < 4; ++l)
+    EXPECT_NEAR(static_cast<double>(local.label_counts[l]), static_cast<double>(full.label_counts[l]),
+                5.0 + 0.05 * static_cast<double>(full.label_counts[l]))
+        << pointLabelName(l);
+  // Every choice depends on the pulse alone: one thread gives the same cloud.
+  const LidarSimResult one = scan(caster, 0.0, EdgeRefinement::kLocal, 1);
+  ASSERT_EQ(one.cloud.size(), local.cloud.size());
+  for (std::size_t i = 0; i < one.cloud.size(); ++i) {
+    ASSERT_EQ(one.cloud.points[i], local.cloud.points[i]) << "point " << i;
+    ASSERT_EQ(one.cloud.intensity[i], local.cloud.intensity[i]) << "point " << i;
+  }
+}
+
 TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
   LidarSimOptions o;
   o.edge_sub_rays = -1;
@@ -235,4 +313,13 @@ TEST(EdgeRefinement, RefusesAnEdgeSubRayCountOutOfRange) {
   EXPECT_THROW(o.check(), Error);
   o.edge_settle_tolerance = 0.0;
   EXPECT_NO_THROW(o.check());
+  // Settling orders the whole set's sub-rays; local refinement traces cells of it.
+  o.edge_settle_tolerance = 0.03;
+  o.edge_refinement = EdgeRefinement::kLocal;
+  EXPECT_THROW(o.check(), Error);
+  o.edge_refinement = EdgeRefinement::kFull;
+  EXPECT_NO_THROW(o.check());
+  EXPECT_EQ(parseEdgeRefinement("local"), EdgeRefinement::kLocal);
+  EXPECT_EQ(parseEdgeRefinement("full"), EdgeRefinement::kFull);
+  EXPECT_THROW(parseEdgeRefinement("half"), Error);
 }

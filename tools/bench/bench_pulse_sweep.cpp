@@ -10,6 +10,7 @@
 //
 //   bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] [lidar_model=avia]
 //                     [sub_rays=32] [edge_sub_rays=256] [edge_rim_share=0.5]
+//                     [edge_refinement=local|full (the simulator's default)]
 //
 // X Y Z: a point on the foreground near the edge, LiDAR frame (m; the beam study's per-sample CSV
 // gives inflation points, whose direction lies just beyond an edge: step back inside with OX OY OZ).
@@ -37,7 +38,8 @@ int main(int argc, char** argv) {
   using namespace mfcalib;
   if (argc < 8) {
     std::cerr << "usage: bench_pulse_sweep SCENE.glb X Y Z OX OY OZ [pulses_per_step=400] [step_sigmas=0.1] "
-                 "[lidar_model=avia] [sub_rays=32] [edge_sub_rays=256] [edge_rim_share=0.5]\n";
+                 "[lidar_model=avia] [sub_rays=32] [edge_sub_rays=256] [edge_rim_share=0.5] "
+                 "[edge_refinement=local|full]\n";
     return 2;
   }
   try {
@@ -50,6 +52,8 @@ int main(int argc, char** argv) {
     // The simulator's edge refinement (lidar_sim.hpp): pulses across the edge get this many sub-rays.
     const int edge_sub_rays = argc > 12 ? std::atoi(argv[12]) : sim::LidarSimOptions{}.edge_sub_rays;
     const double edge_rim_share = argc > 13 ? std::atof(argv[13]) : sim::LidarSimOptions{}.edge_rim_share;
+    const sim::EdgeRefinement refinement =
+        argc > 14 ? sim::parseEdgeRefinement(argv[14]) : sim::LidarSimOptions{}.edge_refinement;
     if (!(P.norm() > 0.1) || !(O.norm() > 0.0) || per_step < 1 || !(step > 0.0))
       throw Error("bench_pulse_sweep: the point must be over 0.1 m away, the outward direction non-zero, "
                   "pulses_per_step >= 1 and step_sigmas > 0");
@@ -107,6 +111,7 @@ int main(int argc, char** argv) {
     so.sub_rays = sub_rays;
     so.edge_sub_rays = edge_sub_rays;
     so.edge_rim_share = edge_rim_share;
+    so.edge_refinement = refinement;
     const sim::LidarSimResult r = sim::simulateLidar(caster, model, pattern, T, so);
     const PointField* object = r.cloud.field("object");
     const PointField* time = r.cloud.field("time");

@@ -59,6 +59,7 @@ std::string reportJson(const BenchReport& r) {
            {"points", s.points},
            {"pulses_refined", s.pulses_refined},
            {"pulses_refined_settled", s.pulses_refined_settled},
+           {"edge_rays_traced", s.edge_rays_traced},
            {"lidar_wall_seconds", s.lidar_wall_s},
            {"pulses_per_second", s.pulses_per_second},
            {"rays_per_second", s.rays_per_second},

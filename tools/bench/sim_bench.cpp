@@ -45,6 +45,7 @@ SceneBench benchScene(const std::filesystem::path& file, const BenchOptions& o, 
   b.points = r.points;
   b.pulses_refined = r.pulses_refined;
   b.pulses_refined_settled = r.pulses_refined_settled;
+  b.edge_rays_traced = r.edge_rays_traced;
   b.lidar_wall_s = r.lidar_seconds;
   b.pulses_per_second = r.lidar_pulses_per_second;
   b.rays_per_second = r.lidar_rays_per_second;

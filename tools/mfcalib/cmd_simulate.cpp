@@ -97,10 +97,12 @@ void printSummary(const mfcalib::sim::SimulateResult& r) {
               static_cast<unsigned long long>(l[1]), static_cast<unsigned long long>(l[2]),
               static_cast<unsigned long long>(l[3]));
   if (r.pulses_refined > 0)
-    std::printf("edge refinement: %llu pulses (%.1f%%) traced again with more sub-rays, %llu of them settled early\n",
+    std::printf("edge refinement: %llu pulses (%.1f%%) traced again with more sub-rays, %llu of them settled early, "
+                "%llu edge sub-rays traced locally\n",
               static_cast<unsigned long long>(r.pulses_refined),
               r.pulses > 0 ? 100.0 * static_cast<double>(r.pulses_refined) / static_cast<double>(r.pulses) : 0.0,
-              static_cast<unsigned long long>(r.pulses_refined_settled));
+              static_cast<unsigned long long>(r.pulses_refined_settled),
+              static_cast<unsigned long long>(r.edge_rays_traced));
   std::printf("lidar %.2f s (%.2f M rays/s, %.0f k pulses/s), camera %.2f s, load %.2f s, write %.2f s, wall %.2f s\n",
               r.lidar_seconds, r.lidar_rays_per_second / 1e6, r.lidar_pulses_per_second / 1e3, r.camera_seconds,
               r.load_seconds, r.write_seconds, r.wall_seconds);
@@ -126,6 +128,14 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
                  "A refined pulse stops when its echoes change less than this (amplitude fraction; range in pulse "
                  "range sigmas); 0: all edge sub-rays")
       ->capture_default_str();
+  sub.add_option("--edge-refinement", o.lidar.edge_refinement,
+                 "local: a pulse across an edge traces the edge sub-rays of the cells the edge may cross; full: all")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, mfcalib::sim::EdgeRefinement>{{"local", mfcalib::sim::EdgeRefinement::kLocal},
+                                                              {"full", mfcalib::sim::EdgeRefinement::kFull}})
+                     .description(""))
+      ->type_name("local|full")
+      ->default_str(mfcalib::sim::edgeRefinementName(o.lidar.edge_refinement));
   sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
   sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")
       ->capture_default_str();

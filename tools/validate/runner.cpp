@@ -40,7 +40,9 @@ std::string SimSettings::tag() const {
   const std::string text = std::string(kSimulatorRevision) + "|" + std::to_string(sub_rays) + "|edge" +
                            std::to_string(edge_sub_rays) + "|" + std::to_string(camera_width) + "x" +
                            std::to_string(camera_height) + "|" + std::to_string(samples_per_pixel) + "|" + distortion +
-                           "|" + std::to_string(seed);
+                           "|" + std::to_string(seed) +
+                           // Local refinement makes other captures; full keeps the tags it always had.
+                           (edge_refinement == sim::EdgeRefinement::kLocal ? "|local" : "");
   std::uint32_t h = 2166136261u;  // FNV-1a, 32 bits is plenty for a folder name
   for (unsigned char c : text) h = (h ^ c) * 16777619u;
   char buf[16];
@@ -144,6 +146,7 @@ fs::path ensureCapture(const std::string& scene, const std::string& model, doubl
   so.lidar.integration_time_s = integration_s;
   so.lidar.sub_rays = o.sim.sub_rays;
   so.lidar.edge_sub_rays = o.sim.edge_sub_rays;
+  so.lidar.edge_refinement = o.sim.edge_refinement;
   so.lidar.seed = o.sim.seed;
   so.camera.width = o.sim.camera_width;
   so.camera.height = o.sim.camera_height;
@@ -174,6 +177,7 @@ fs::path ensureMemberCapture(const sim::PopulationMember& m, const RunnerOptions
   sim::SimulateOptions base;
   base.lidar.sub_rays = o.sim.sub_rays;
   base.lidar.edge_sub_rays = o.sim.edge_sub_rays;
+  base.lidar.edge_refinement = o.sim.edge_refinement;
   base.render.samples_per_pixel = o.sim.samples_per_pixel;
   sim::SimulateOptions so = sim::simulateOptionsFor(m, base);
   so.scene = glb;

@@ -12,12 +12,15 @@
 #include "validate/plan.hpp"
 #include "validate/trial.hpp"
 
+#include "mfcalib/sim/lidar_sim.hpp"
+
 namespace mfcalib::validate {
 
 /// How captures are simulated (the same for every scene of a run).
 struct SimSettings {
   int sub_rays = 32;                ///< per LiDAR pulse
   int edge_sub_rays = 256;          ///< per pulse across an edge (lidar_sim.hpp); 0 = no refinement
+  sim::EdgeRefinement edge_refinement = sim::LidarSimOptions{}.edge_refinement;  ///< which of them it traces
   int camera_width = 1280, camera_height = 1024;
   int samples_per_pixel = 4;        ///< camera supersampling
   std::string distortion = "plumb_bob";

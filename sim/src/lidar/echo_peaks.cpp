@@ -263,8 +263,9 @@ Echo peakNear(const SubRayReturn* r, int n, double anchor, double lo, double hi,
   const int edegree = std::min(kMaxDegree, x_degree);
   const auto add = [&](double c, int j) {
     w += c;
-    if (c > best) {
-      best = c;
+    const double per_sub_ray = c * r[index[j]].dominance;
+    if (per_sub_ray > best) {
+      best = per_sub_ray;
       dominant = index[j];
     }
   };
@@ -335,8 +336,9 @@ Echo logConcavePeak(const SubRayReturn* r, int n, double mean, double lo, double
   int dominant = 0;
   const auto add = [&](double c, int k) {
     w += c;
-    if (c > best) {
-      best = c;
+    const double per_sub_ray = c * r[k].dominance;
+    if (per_sub_ray > best) {
+      best = per_sub_ray;
       dominant = k;
     }
   };

@@ -78,7 +78,7 @@ EmbreeProbeResult probeEmbree(const Scene& scene, const LidarModel& model, const
   detail::LidarScratch s;
   detail::prepareScratch(c, s);
   EmbreeProbeResult r;
-  std::uint64_t blocked = 0;
+  std::uint64_t blocked = 0, edge_rays = 0;
   for (std::uint64_t b = 0; b < blocks; ++b) {
     const std::uint64_t start = sim.first_pulse + (total - block) * b / std::max<std::uint64_t>(1, blocks - 1);
     for (std::uint64_t first = start; first < start + block; first += 16) {
@@ -100,16 +100,25 @@ EmbreeProbeResult probeEmbree(const Scene& scene, const LidarModel& model, const
         if (!detail::straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], s.hits[static_cast<std::size_t>(k)],
                                    s.rays.data() + base, s.hits.data() + base, stride))
           continue;
-        const int n_edge = detail::edgeRays(c, pulses[k], indices[k], s);
+        int n_edge = 0;
+        if (c.local) {
+          n_edge = detail::localEdgeSelection(c, indices[k], s.rays[static_cast<std::size_t>(k)],
+                                              s.hits[static_cast<std::size_t>(k)], s.rays.data() + base,
+                                              s.hits.data() + base, s);
+          detail::localEdgeRays(c, pulses[k], indices[k], n_edge, s);
+        } else {
+          n_edge = detail::edgeRays(c, pulses[k], indices[k], s);
+        }
         group_begin.push_back(rays.size());
         rays.insert(rays.end(), s.edge_rays.begin(), s.edge_rays.begin() + n_edge);
+        edge_rays += static_cast<std::uint64_t>(n_edge);
         ++r.pulses_refined;
       }
     }
   }
   group_begin.push_back(rays.size());
   r.rays = rays.size();
-  r.first_pass_rays = r.rays - r.pulses_refined * static_cast<std::uint64_t>(c.refine ? c.edge_sampler.size() : 0);
+  r.first_pass_rays = r.rays - edge_rays;
   // The threads the parallel loops below may use: the arena's, or fewer under a global_control.
   r.threads = static_cast<int>(std::min<std::size_t>(
       static_cast<std::size_t>(tbb::this_task_arena::max_concurrency()),

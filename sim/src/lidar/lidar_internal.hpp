@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "lidar/edge_cells.hpp"
 #include "lidar/edge_schedule.hpp"
 #include "mfcalib/sim/beam.hpp"
 #include "mfcalib/sim/echo.hpp"
@@ -42,6 +43,11 @@ struct LidarContext {
   EdgeSchedule edge_schedule{};
   bool adaptive = false;
   double settle_range_m = 0.0, settle_amplitude = 0.0;
+  /// Local refinement (edge_refinement kLocal): the first pass's cells over the edge sub-rays, and
+  /// the probes' unit offsets on the clip ellipse (footprint sigmas, vertical and horizontal).
+  bool local = false;
+  EdgeCells edge_cells{};
+  double probe_unit_v[kProbes] = {}, probe_unit_h[kProbes] = {};
   /// A ray from the LiDAR along LiDAR-frame direction d.
   Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
 };
@@ -81,6 +87,10 @@ struct LidarScratch {
   std::vector<Eigen::Vector3d> edge_dirs;
   std::vector<double> edge_weights;
   std::vector<double> edge_x;         // per edge slot: reflectivity x cos(incidence) (or x retro_gain)
+  std::vector<int> edge_which;        // local refinement: the edge sampler indices traced
+  std::vector<char> cell_mixed;       // and which cells they fill
+  std::vector<float> first_rho;       // the first pass's reflectivities
+  std::unique_ptr<bool[]> first_retro;
   std::vector<Echo> prev_echoes;      // the previous checkpoint's echoes
   std::vector<float> rho;             // one pulse's reflectivities, per sub-ray
   std::unique_ptr<bool[]> retro;      // and whether each is retroreflective
@@ -94,9 +104,10 @@ struct LidarScratch {
 struct TaskOutput {
   std::vector<LidarPoint> points;
   std::uint64_t pulses = 0, blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0, settled = 0;
+  std::uint64_t edge_rays = 0;  // edge sub-rays traced by local refinement
   void clear() {
     points.clear();
-    pulses = blocked = no_echo = multi_echo = rays = refined = settled = 0;
+    pulses = blocked = no_echo = multi_echo = rays = refined = settled = edge_rays = 0;
   }
 };
 
@@ -132,6 +143,20 @@ void emitPoints(const LidarContext& c, std::uint64_t index, const PulseDirection
 /// settled (or all of them), leaving the echoes in s.echoes and their returns in s.returns.
 void refinePulse(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, const Hit& central,
                  const Hit* first_hits, int n_first, StageClock& clock, LidarScratch& s, TaskOutput& out);
+
+/// Local refinement's choice for a pulse whose first pass straddles an edge: the cells where it
+/// disagrees into s.cell_mixed and their edge sub-rays (sampler indices, cell after cell) into
+/// s.edge_which. Returns how many.
+int localEdgeSelection(const LidarContext& c, std::uint64_t index, const Ray& central_ray, const Hit& central,
+                       const Ray* first_rays, const Hit* first_hits, LidarScratch& s);
+/// The rays of the first m of s.edge_which into s.edge_rays.
+void localEdgeRays(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, int m, LidarScratch& s);
+/// Local edge refinement of one pulse whose first pass straddles an edge (edge_cells.hpp): traces
+/// the edge sub-rays of the cells where its first pass (first_rays / first_hits: the sub-rays,
+/// then the probes) disagrees, leaving the echoes in s.echoes and their returns in s.returns.
+void refinePulseLocal(const LidarContext& c, const PulseDirection& pulse, std::uint64_t index, const Ray& central_ray,
+                      const Hit& central, const Ray* first_rays, const Hit* first_hits, StageClock& clock,
+                      LidarScratch& s, TaskOutput& out);
 
 /// Pulses [begin, end): packets of 16 pulses, central rays first, then each pulse's sub-rays.
 void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, LidarScratch& s, TaskOutput& out);

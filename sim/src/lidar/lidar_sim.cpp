@@ -31,6 +31,14 @@ std::string pointLabelName(int label) {
   return "unknown";
 }
 
+std::string edgeRefinementName(EdgeRefinement r) { return r == EdgeRefinement::kLocal ? "local" : "full"; }
+
+EdgeRefinement parseEdgeRefinement(const std::string& name) {
+  if (name == "local") return EdgeRefinement::kLocal;
+  if (name == "full") return EdgeRefinement::kFull;
+  throw Error("lidar: edge refinement must be local or full, not '" + name + "'");
+}
+
 void LidarSimOptions::check() const {
   if (!(integration_time_s >= 0.0) || !std::isfinite(integration_time_s))
     throw Error("lidar: integration_time_s must be finite and >= 0");
@@ -39,6 +47,8 @@ void LidarSimOptions::check() const {
   if (!(edge_rim_share >= 0.0 && edge_rim_share <= 0.9)) throw Error("lidar: edge_rim_share must be in [0, 0.9]");
   if (!(edge_settle_tolerance >= 0.0 && edge_settle_tolerance <= 1.0))
     throw Error("lidar: edge_settle_tolerance must be in [0, 1]");
+  if (edge_settle_tolerance > 0.0 && edge_refinement != EdgeRefinement::kFull)
+    throw Error("lidar: edge_settle_tolerance applies to edge_refinement full only");
   if (!std::isfinite(range_sigma_m)) throw Error("lidar: range_sigma_m must be finite");
   if (!(retro_gain >= 1.0)) throw Error("lidar: retro_gain must be >= 1");
   if (!(label_tolerance_m > 0.0)) throw Error("lidar: label_tolerance_m must be positive");
@@ -118,7 +128,11 @@ LidarContext makeLidarContext(const RayCaster& caster, const LidarModel& model, 
       const double phi = 2.0 * M_PI * j / kProbes;
       c.probe_tan_v[j] = std::tan(probe_sigmas * c.sigma_v * std::cos(phi));
       c.probe_tan_h[j] = std::tan(probe_sigmas * c.sigma_h * std::sin(phi));
+      c.probe_unit_v[j] = probe_sigmas * std::cos(phi);
+      c.probe_unit_h[j] = probe_sigmas * std::sin(phi);
     }
+    c.local = options.edge_refinement == EdgeRefinement::kLocal;
+    if (c.local) c.edge_cells = detail::EdgeCells(c.sampler, c.edge_sampler);
   }
   return c;
 }
@@ -182,6 +196,7 @@ LidarSimResult simulateLidar(const RayCaster& caster, const LidarModel& model, c
             result.rays_traced += o->rays;
             result.pulses_refined += o->refined;
             result.pulses_refined_settled += o->settled;
+            result.edge_rays_traced += o->edge_rays;
             for (const LidarPoint& p : o->points) ++result.label_counts[p.label];
             done += o->pulses;
             pool.release(o);

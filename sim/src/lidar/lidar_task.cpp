@@ -154,6 +154,12 @@ void prepareScratch(const LidarContext& c, LidarScratch& s) {
   s.rho.resize(most);
   s.retro = std::make_unique<bool[]>(most);
   s.returns.reserve(most);
+  if (c.local) {
+    s.edge_which.resize(n_edge);
+    s.cell_mixed.resize(static_cast<std::size_t>(n_sub));
+    s.first_rho.resize(static_cast<std::size_t>(n_sub));
+    s.first_retro = std::make_unique<bool[]>(static_cast<std::size_t>(n_sub));
+  }
 }
 
 int groupPulses(const LidarContext& c, std::uint64_t first, std::uint64_t last, PulseDirection* pulses,
@@ -219,6 +225,12 @@ void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, Lida
       if (c.refine && straddlesEdge(c, s.rays[static_cast<std::size_t>(k)], central, s.rays.data() + base,
                                     s.hits.data() + base, stride)) {
         clock.lap(&s.nanos.echo);
+        if (c.local) {
+          refinePulseLocal(c, pulses[k], indices[k], s.rays[static_cast<std::size_t>(k)], central,
+                           s.rays.data() + base, s.hits.data() + base, clock, s, out);
+          emitPoints(c, indices[k], pulses[k], central, s, out);
+          continue;
+        }
         if (c.adaptive) {
           refinePulse(c, pulses[k], indices[k], central, s.hits.data() + base, stride, clock, s, out);
           emitPoints(c, indices[k], pulses[k], central, s, out);

@@ -55,6 +55,9 @@ class BeamSampler {
   /// beam's orientation about d. Falls back to the x axis as "up" when d is parallel to z.
   void axes(const Eigen::Vector3d& d, Eigen::Vector3d* vertical, Eigen::Vector3d* horizontal) const;
 
+  /// The pulse's rotation of the spiral (cos, sin of its angle; 1, 0 when it does not turn).
+  void rotation(std::uint64_t seed, std::uint64_t pulse_index, double* c, double* s) const;
+
   /// Sub-ray unit directions and weights for central direction d (LiDAR frame).
   void directions(const Eigen::Vector3d& d, std::uint64_t seed, std::uint64_t pulse_index,
                   Eigen::Vector3d* dirs, double* weights) const;
@@ -71,8 +74,6 @@ class BeamSampler {
   double sigma_v_ = 0.0, sigma_h_ = 0.0, cos_o_ = 1.0, sin_o_ = 0.0;
   int rim_begin_ = 0;
 
-  /// The pulse's rotation of the spiral (cos, sin).
-  void rotation(std::uint64_t seed, std::uint64_t pulse_index, double* c, double* s) const;
   /// Unit directions of the rotated, scaled offsets offs[0..count) about d (axes v, h).
   static void directionsFromOffsets(const Eigen::Vector3d& d, const Eigen::Vector3d& v, const Eigen::Vector3d& h,
                                     const SubRayOffset* offs, std::size_t count, Eigen::Vector3d* dirs);

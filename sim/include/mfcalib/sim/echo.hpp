@@ -34,12 +34,16 @@ struct SubRayReturn {
   double energy = 0.0;
   std::uint32_t object_id = 0;
   int sub_ray = 0;  ///< index within the pulse
+  /// 1 / the sub-rays of the pulse's sampling this return stands for (local edge refinement: a
+  /// first-pass sub-ray for its whole cell). The echo's object is the sub-ray contributing most
+  /// per sub-ray, so one return standing for eight does not outweigh the eight it is compared with.
+  float dominance = 1.0f;
 };
 
 struct Echo {
   double range = 0.0;      ///< peak position, metres (noise-free)
   double amplitude = 0.0;  ///< peak height of the waveform (energy units)
-  std::uint32_t object_id = 0;  ///< object of the sub-ray contributing most to the peak
+  std::uint32_t object_id = 0;  ///< object of the sub-ray contributing most to the peak (per sub-ray)
   int dominant_sub_ray = -1;
 };
 

@@ -2,7 +2,8 @@
 // Embree alone on the simulator's own rays: the hardware limit the LiDAR simulator is measured
 // against (docs/performance.md). The rays are those simulateLidar traces for blocks of consecutive
 // pulses spread evenly over the integration time: central rays, sub-rays and probes in its layout
-// and packets, and for the pulses its straddle test refines, their edge sub-rays as one batch
+// and packets, and for the pulses its straddle test refines, the edge sub-rays it traces for them
+// (all of them, or with local refinement those of the cells the edge may cross) as one batch
 // each. They are packed once, then traced again and again as
 //   - single rays (rtcIntersect1), every thread;
 //   - 16-wide packets (rtcIntersect16), and 8-wide ones, every thread;

@@ -60,6 +60,15 @@ namespace mfcalib::sim {
 enum PointLabel : int { kLabelTrue = 0, kLabelInflation = 1, kLabelBleeding = 2, kLabelErosion = 3 };
 std::string pointLabelName(int label);  ///< "true", "inflation", "bleeding", "erosion"
 
+/// How a pulse across an edge is traced again (see above and docs/simulator.md).
+enum class EdgeRefinement {
+  kFull,   ///< all edge_sub_rays over the whole footprint
+  kLocal,  ///< the edge sub-rays of the first pass's cells an edge may cross (edge_cells.hpp)
+};
+
+std::string edgeRefinementName(EdgeRefinement r);     ///< "full", "local"
+EdgeRefinement parseEdgeRefinement(const std::string& name);  ///< throws mfcalib::Error
+
 struct LidarSimOptions {
   double integration_time_s = 10.0;   ///< seconds of scanning (pulses = floor(time x rate))
   std::uint64_t first_pulse = 0;      ///< index of the first pulse (continue a capture)
@@ -73,6 +82,7 @@ struct LidarSimOptions {
   /// the captures of the full refinement; 0.03 is the setting measured (docs/simulator.md), off by
   /// default because it moves Table 1's corridor and facade cells by more than 10 %.
   double edge_settle_tolerance = 0.0;
+  EdgeRefinement edge_refinement = EdgeRefinement::kFull;
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
@@ -124,6 +134,7 @@ struct LidarSimResult {
   std::uint64_t rays_traced = 0;     ///< central rays + sub-rays
   std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays
   std::uint64_t pulses_refined_settled = 0;  ///< of those, settled before tracing all of them
+  std::uint64_t edge_rays_traced = 0;  ///< edge sub-rays traced by local refinement (its share: / refined / edge_sub_rays)
   std::array<std::uint64_t, 4> label_counts{};  ///< by PointLabel
   double detection_threshold = 0.0;  ///< the threshold used
   double range_sigma_m = 0.0;        ///< the noise used
