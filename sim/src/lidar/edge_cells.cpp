@@ -37,11 +37,14 @@ EdgeCells::EdgeCells(const BeamSampler& first, const BeamSampler& edge) {
   });
   std::vector<std::vector<int>> members(static_cast<std::size_t>(n));
   weight_.assign(static_cast<std::size_t>(n), 0.0);
+  extent_.assign(static_cast<std::size_t>(n), 0.0);
   for (int k = 0; k < m; ++k) {
     int cell = 0;
     nearest(edge.unitOffset(k), 1, &cell);
-    members[static_cast<std::size_t>(cell)].push_back(k);
-    weight_[static_cast<std::size_t>(cell)] += edge.weight(k);
+    const auto u = static_cast<std::size_t>(cell);
+    members[u].push_back(k);
+    weight_[u] += edge.weight(k);
+    extent_[u] = std::max(extent_[u], (edge.unitOffset(k) - sites_[u]).norm());
   }
   member_begin_.push_back(0);
   for (const std::vector<int>& v : members) {
@@ -159,11 +162,11 @@ void refinePulseLocal(const LidarContext& c, const PulseDirection& pulse, std::u
   }
   c.caster.reflectivities(first_hits, static_cast<std::size_t>(n), s.first_rho.data(), s.first_retro.get());
   s.returns.clear();
-  const auto add = [&](const Hit& h, double weight, double x, int sub_ray, float dominance) {
+  const auto add = [&](const Hit& h, double weight, double x, int sub_ray, float dominance, float slack) {
     if (!h.hit || !(h.distance > 0.0f)) return;
     const double r = h.distance;
     const double e = weight * x / (r * r);
-    if (e > 0.0) s.returns.push_back(SubRayReturn{r, e, h.object_id, sub_ray, dominance});
+    if (e > 0.0) s.returns.push_back(SubRayReturn{r, e, h.object_id, sub_ray, dominance, slack});
   };
   int j = 0;
   for (int i = 0; i < n; ++i) {
@@ -171,18 +174,24 @@ void refinePulseLocal(const LidarContext& c, const PulseDirection& pulse, std::u
       for (int t = 0; t < cells.memberCount(i); ++t, ++j) {
         const int k = s.edge_which[static_cast<std::size_t>(j)];
         add(s.edge_hits[static_cast<std::size_t>(j)], c.edge_sampler.weight(k), s.edge_x[static_cast<std::size_t>(j)], k,
-            1.0f);
+            1.0f, 0.0f);
       }
       continue;
     }
     const Hit& h = first_hits[i];
     const double rho = s.first_rho[static_cast<std::size_t>(i)];
-    const double x = s.first_retro[static_cast<std::size_t>(i)] ? rho * c.options.retro_gain
-                                                                 : rho * std::abs(h.normal.dot(first_rays[i].direction));
+    const double cos_i = std::abs(h.normal.dot(first_rays[i].direction));
+    const double x = s.first_retro[static_cast<std::size_t>(i)] ? rho * c.options.retro_gain : rho * cos_i;
+    // Its members' ranges reach r sigma extent tan(incidence) from its own on the cell's plane (the
+    // labels' allowance; incidence capped as theirs is, lidar_task.cpp).
+    const double c_i = std::clamp(cos_i, 1e-3, 1.0);
+    const double tan_i = std::min(std::sqrt(1.0 - c_i * c_i) / c_i, 10.0);
+    const auto slack = static_cast<float>(h.distance * c.beam_sigma_max * cells.extent(i) * tan_i);
     // The cell's members are the edge sampler's indices; the first-pass sub-ray standing for them
     // is named by its first member.
     const int members = cells.memberCount(i);
-    add(h, cells.weight(i), x, members > 0 ? cells.members(i)[0] : 0, members > 1 ? 1.0f / static_cast<float>(members) : 1.0f);
+    add(h, cells.weight(i), x, members > 0 ? cells.members(i)[0] : 0, members > 1 ? 1.0f / static_cast<float>(members) : 1.0f,
+        slack);
   }
   detectEchoes(s.returns, c.echo, &s.echoes);
 }

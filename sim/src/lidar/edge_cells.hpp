@@ -32,6 +32,8 @@ class EdgeCells {
   int memberCount(int i) const {
     return member_begin_[static_cast<std::size_t>(i) + 1] - member_begin_[static_cast<std::size_t>(i)];
   }
+  /// How far cell i's members lie from its first-pass sub-ray, footprint sigmas (the largest).
+  double extent(int i) const { return extent_[static_cast<std::size_t>(i)]; }
   /// The energy of cell i: the sum of its members' weights (the cells' sum to 1).
   double weight(int i) const { return weight_[static_cast<std::size_t>(i)]; }
   /// The pairs of neighbouring first-pass sub-rays (i < j), each once.
@@ -46,7 +48,7 @@ class EdgeCells {
   std::vector<int> by_radius_;          // site indices, the outermost first (nearest()'s search order)
   std::vector<int> member_begin_, members_, inner_;
   std::vector<std::pair<int, int>> pairs_;
-  std::vector<double> weight_;
+  std::vector<double> weight_, extent_;
 };
 
 }  // namespace mfcalib::sim::detail

@@ -22,10 +22,11 @@ int labelFor(const LidarContext& c, double echo_range, const Hit& central, const
     const double tol_c = tol + 3.0 * rc * c.beam_sigma_max * tan_i;
     if (std::abs(echo_range - rc) <= tol_c) return kLabelTrue;
   }
-  // The nearest sub-ray hit in range decides which surface the echo belongs to.
+  // The nearest sub-ray hit in range decides which surface the echo belongs to (a return standing
+  // for several sub-rays, local refinement's, reaches as far as their ranges do).
   double best = std::numeric_limits<double>::infinity(), best_range = 0.0;
   for (const SubRayReturn& r : returns) {
-    const double d = std::abs(r.range - echo_range);
+    const double d = std::abs(r.range - echo_range) - static_cast<double>(r.range_slack_m);
     if (d < best) {
       best = d;
       best_range = r.range;

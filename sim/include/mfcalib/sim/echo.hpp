@@ -38,6 +38,9 @@ struct SubRayReturn {
   /// first-pass sub-ray for its whole cell). The echo's object is the sub-ray contributing most
   /// per sub-ray, so one return standing for eight does not outweigh the eight it is compared with.
   float dominance = 1.0f;
+  /// How far the ranges of the sub-rays it stands for reach from its own, metres (0: itself only):
+  /// the labels match an echo to a surface within this much more (lidar_sim.hpp).
+  float range_slack_m = 0.0f;
 };
 
 struct Echo {
