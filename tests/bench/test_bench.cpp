@@ -77,9 +77,12 @@ TEST(Bench, RawEmbreeAndTheSimulatorOnTheSameScene) {
                         "packet8_rays_per_second", "scene_intersect_rays_per_second"})
     expectPositive(e, k);
   // The probe traces the simulator's rays: per pulse the central ray, 32 sub-rays and 8 probes,
-  // and 256 edge sub-rays for the pulses it refines (about a tenth in lab, as the simulator does).
+  // and for the pulses it refines (about a tenth in lab, as the simulator does) the edge sub-rays
+  // of the cells their edge may cross (local refinement, the default: a part of the 256).
   EXPECT_EQ(e["first_pass_rays"].get<double>(), e["pulses"].get<double>() * (1 + 32 + 8));
-  EXPECT_EQ(e["rays"].get<double>(), e["first_pass_rays"].get<double>() + 256 * e["pulses_refined"].get<double>());
+  const double edge_rays = e["rays"].get<double>() - e["first_pass_rays"].get<double>();
+  EXPECT_GT(edge_rays, 16 * e["pulses_refined"].get<double>());
+  EXPECT_LT(edge_rays, 256 * e["pulses_refined"].get<double>());
   const double refined = e["pulses_refined"].get<double>() / e["pulses"].get<double>();
   EXPECT_GT(refined, 0.02);
   EXPECT_LT(refined, 0.3);
@@ -92,6 +95,8 @@ TEST(Bench, RawEmbreeAndTheSimulatorOnTheSameScene) {
     expectPositive(m, k);
   EXPECT_EQ(m["pulses"].get<double>(), 240000.0);  // 1 s of Avia
   EXPECT_GT(m["rays"].get<double>(), 33.0 * m["pulses"].get<double>());  // refinement adds rays
+  EXPECT_GT(m["edge_rays_traced"].get<double>(), 16 * m["pulses_refined"].get<double>());
+  EXPECT_LT(m["edge_rays_traced"].get<double>(), 256 * m["pulses_refined"].get<double>());
   const double fraction = m["fraction_of_packet_rate"].get<double>();
   EXPECT_GT(fraction, 0.0);
   EXPECT_LE(fraction, 1.5);

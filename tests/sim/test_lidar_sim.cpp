@@ -207,6 +207,7 @@ LidarSimResult planeRun(const RayCaster& caster, int threads, std::uint64_t seed
   o.seed = seed;
   o.pulses_per_task = 512;
   o.edge_settle_tolerance = settle_tolerance;
+  if (settle_tolerance > 0.0) o.edge_refinement = EdgeRefinement::kFull;  // settling orders the whole set
   return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
 }
 
@@ -277,6 +278,18 @@ TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
   std::size_t differ = 0;
   for (std::size_t i = 0; i < std::min(a.cloud.size(), c.cloud.size()); ++i) differ += a.cloud.points[i] != c.cloud.points[i];
   EXPECT_GT(differ, a.cloud.size() / 2);
+  // Local refinement (the default), every field: its cells and stand-ins depend on the pulse alone.
+  const LidarSimResult la = planeRun(caster, 1, 5), lb = planeRun(caster, 2, 5);
+  ASSERT_GT(la.edge_rays_traced, 0u);
+  EXPECT_EQ(la.edge_rays_traced, lb.edge_rays_traced);
+  EXPECT_EQ(la.label_counts, lb.label_counts);
+  ASSERT_EQ(la.cloud.size(), lb.cloud.size());
+  for (std::size_t f = 0; f < la.cloud.fields.size(); ++f)
+    for (std::size_t i = 0; i < la.cloud.fields[f].values.size(); ++i) {
+      const double va = la.cloud.fields[f].values[i], vb = lb.cloud.fields[f].values[i];
+      if (!(std::isnan(va) && std::isnan(vb))) ASSERT_EQ(va, vb) << la.cloud.fields[f].name << " " << i;
+    }
+  for (std::size_t i = 0; i < la.cloud.size(); ++i) ASSERT_EQ(la.cloud.points[i], lb.cloud.points[i]) << i;
 }
 
 TEST(EmbreeScene, AgreesWithTheAnalyticPlane) {

@@ -6,9 +6,11 @@
 // moves the chosen run about 3.4 cm along camera y, and the verdict counts that shift
 // (verdict.count_refine_shift): the data disagree on the pose, and neither start is accepted.
 // Before the shift counted, the first start was accepted there and the second was refused only by
-// the ambiguity rule applied at the refined pose. Measured: `mfcalib validate --population 1
-// --population-seeds 6-6 --tuning-run --trials 2 --sub-rays 16 --edge-sub-rays 64 --spp 2`, about
-// 20 s on 2 cores with the simulation.
+// the ambiguity rule applied at the refined pose. The case is this capture: simulated with the full
+// edge refinement, as it was found (with local refinement, the default, both starts end 0.16 deg /
+// 2.1 cm off and are refused as unconstrained). Measured: `mfcalib validate --population 1
+// --population-seeds 6-6 --tuning-run --trials 2 --sub-rays 16 --edge-sub-rays 64 --spp 2
+// --edge-refinement full`, about 20 s on 2 cores with the simulation.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -30,12 +32,13 @@ TEST(KnownCases, TuningMemberSixIsNotAcceptedAtItsWrongPose) {
   p.members = 1;
   p.seed_first = p.seed_last = 6;
   p.tuning = true;
-  p.sim_flags = " --sub-rays 16 --edge-sub-rays 64 --spp 2";
+  p.sim_flags = " --sub-rays 16 --edge-sub-rays 64 --spp 2 --edge-refinement full";
   RunnerOptions o;
   o.cache_dir = fs::temp_directory_path() / ("mfcalib_known_cases_" + std::to_string(::getpid()));
   o.sim.sub_rays = 16;
   o.sim.edge_sub_rays = 64;
   o.sim.samples_per_pixel = 2;
+  o.sim.edge_refinement = sim::EdgeRefinement::kFull;
   const auto records = runTrials(expandPlan(plan), plan, o);
   std::error_code ec;
   fs::remove_all(o.cache_dir, ec);

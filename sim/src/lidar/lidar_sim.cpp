@@ -48,7 +48,7 @@ void LidarSimOptions::check() const {
   if (!(edge_settle_tolerance >= 0.0 && edge_settle_tolerance <= 1.0))
     throw Error("lidar: edge_settle_tolerance must be in [0, 1]");
   if (edge_settle_tolerance > 0.0 && edge_refinement != EdgeRefinement::kFull)
-    throw Error("lidar: edge_settle_tolerance applies to edge_refinement full only");
+    throw Error("lidar: edge_settle_tolerance applies to the full edge refinement only (--edge-refinement full)");
   if (!std::isfinite(range_sigma_m)) throw Error("lidar: range_sigma_m must be finite");
   if (!(retro_gain >= 1.0)) throw Error("lidar: retro_gain must be >= 1");
   if (!(label_tolerance_m > 0.0)) throw Error("lidar: label_tolerance_m must be positive");

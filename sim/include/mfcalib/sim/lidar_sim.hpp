@@ -78,11 +78,12 @@ struct LidarSimOptions {
   /// A refined pulse stops tracing edge sub-rays once its echoes are settled (see above): at a
   /// checkpoint (32, 64, 128, ... sub-rays) they agree with the previous one's in count and objects,
   /// ranges within this fraction of the pulse's range sigma (echo.hpp; Avia 0.255 m) and amplitudes
-  /// within this fraction of their own. 0 (default): every refined pulse traces all edge_sub_rays,
-  /// the captures of the full refinement; 0.03 is the setting measured (docs/simulator.md), off by
-  /// default because it moves Table 1's corridor and facade cells by more than 10 %.
+  /// within this fraction of their own (edge_refinement full only). 0 (default): every refined
+  /// pulse traces all its edge sub-rays; 0.03 is the setting measured (docs/simulator.md).
   double edge_settle_tolerance = 0.0;
-  EdgeRefinement edge_refinement = EdgeRefinement::kFull;
+  /// Which edge sub-rays a refined pulse traces (see above): local (default) those of the cells
+  /// the edge may cross, full all of them (the reference; edge_settle_tolerance needs it).
+  EdgeRefinement edge_refinement = EdgeRefinement::kLocal;
   bool rotate_beam_per_pulse = true;
   ReturnMode return_mode = ReturnMode::kStrongest;
   double range_sigma_m = -1.0;        ///< 1-sigma range noise, metres; < 0: the model's
