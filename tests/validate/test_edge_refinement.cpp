@@ -184,6 +184,40 @@ LidarSimResult scan(const AnalyticCaster& caster, double settle_tolerance,
   return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
 }
 
+/// Point by point against the full refinement's cloud (one point per pulse).
+struct CloudDiff {
+  std::size_t identical = 0, same_object = 0;  ///< same position and intensity; same object
+  double worst = 0.0, sum = 0.0;               ///< point displacement, metres
+};
+CloudDiff compareClouds(const LidarSimResult& full, const LidarSimResult& other) {
+  CloudDiff c;
+  const auto* obj_o = other.cloud.field("object");
+  const auto* obj_f = full.cloud.field("object");
+  for (std::size_t i = 0; i < full.cloud.size(); ++i) {
+    const double d = (other.cloud.points[i] - full.cloud.points[i]).norm();
+    c.identical += d == 0.0 && other.cloud.intensity[i] == full.cloud.intensity[i];
+    c.same_object += obj_o->values[i] == obj_f->values[i];
+    c.worst = std::max(c.worst, d);
+    c.sum += d;
+  }
+  return c;
+}
+
+/// `other` keeps the full refinement's echoes: at most `changed` points differ, all but 2 % of the
+/// refined pulses name the same object, the points move 1 mm on average and 10 cm at most, and each
+/// label's count stays within 5 % (and 5).
+void expectCloseToFull(const LidarSimResult& full, const LidarSimResult& other, const CloudDiff& d,
+                       std::uint64_t changed) {
+  EXPECT_GE(d.identical, full.cloud.size() - changed);
+  EXPECT_GE(d.same_object, full.cloud.size() - full.pulses_refined / 50);
+  EXPECT_LT(d.sum / full.cloud.size(), 1e-3);
+  EXPECT_LT(d.worst, 0.1);
+  for (int l = 0; l < 4; ++l)
+    EXPECT_NEAR(static_cast<double>(other.label_counts[l]), static_cast<double>(full.label_counts[l]),
+                5.0 + 0.05 * static_cast<double>(full.label_counts[l]))
+        << pointLabelName(l);
+}
+
 }  // namespace
 
 TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
@@ -206,17 +240,7 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
   // at nearly the same range.
   ASSERT_EQ(adaptive.cloud.size(), full.pulses);
   ASSERT_EQ(full.cloud.size(), full.pulses);
-  std::size_t identical = 0, same_object = 0;
-  double worst = 0.0, sum = 0.0;
-  const auto* obj_a = adaptive.cloud.field("object");
-  const auto* obj_f = full.cloud.field("object");
-  for (std::size_t i = 0; i < full.cloud.size(); ++i) {
-    const double d = (adaptive.cloud.points[i] - full.cloud.points[i]).norm();
-    identical += d == 0.0 && adaptive.cloud.intensity[i] == full.cloud.intensity[i];
-    same_object += obj_a->values[i] == obj_f->values[i];
-    worst = std::max(worst, d);
-    sum += d;
-  }
+  const auto [identical, same_object, worst, sum] = compareClouds(full, adaptive);
   std::printf("settling: %llu of %llu refined pulses settled early, rays %llu -> %llu; %zu of %zu points identical, "
               "%zu the same object, range change mean %.2f mm, worst %.1f mm; labels (true, inflation, bleeding, "
               "erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
@@ -230,14 +254,7 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
               static_cast<unsigned long long>(adaptive.label_counts[1]),
               static_cast<unsigned long long>(adaptive.label_counts[2]),
               static_cast<unsigned long long>(adaptive.label_counts[3]));
-  EXPECT_GE(identical, full.cloud.size() - adaptive.pulses_refined_settled);
-  EXPECT_GE(same_object, full.cloud.size() - full.pulses_refined / 50);
-  EXPECT_LT(sum / full.cloud.size(), 1e-3);
-  EXPECT_LT(worst, 0.1);
-  for (int l = 0; l < 4; ++l)
-    EXPECT_NEAR(static_cast<double>(adaptive.label_counts[l]), static_cast<double>(full.label_counts[l]),
-                5.0 + 0.05 * static_cast<double>(full.label_counts[l]))
-        << pointLabelName(l);
+  expectCloseToFull(full, adaptive, {identical, same_object, worst, sum}, adaptive.pulses_refined_settled);
 }
 
 TEST(EdgeRefinement, LocalRefinementTracesTheCellsAnEdgeCrossesAndKeepsTheEchoes) {
@@ -258,17 +275,7 @@ TEST(EdgeRefinement, LocalRefinementTracesTheCellsAnEdgeCrossesAndKeepsTheEchoes
   // nearly the same range.
   ASSERT_EQ(local.cloud.size(), full.pulses);
   ASSERT_EQ(full.cloud.size(), full.pulses);
-  std::size_t identical = 0, same_object = 0;
-  double worst = 0.0, sum = 0.0;
-  const auto* obj_l = local.cloud.field("object");
-  const auto* obj_f = full.cloud.field("object");
-  for (std::size_t i = 0; i < full.cloud.size(); ++i) {
-    const double d = (local.cloud.points[i] - full.cloud.points[i]).norm();
-    identical += d == 0.0 && local.cloud.intensity[i] == full.cloud.intensity[i];
-    same_object += obj_l->values[i] == obj_f->values[i];
-    worst = std::max(worst, d);
-    sum += d;
-  }
+  const auto [identical, same_object, worst, sum] = compareClouds(full, local);
   std::printf("local refinement: %llu edge sub-rays of %llu (%.1f %%) for %llu refined pulses; %zu of %zu points "
               "identical, %zu the same object, range change mean %.3f mm, worst %.1f mm; labels (true, inflation, "
               "bleeding, erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
@@ -282,14 +289,7 @@ TEST(EdgeRefinement, LocalRefinementTracesTheCellsAnEdgeCrossesAndKeepsTheEchoes
               static_cast<unsigned long long>(local.label_counts[1]),
               static_cast<unsigned long long>(local.label_counts[2]),
               static_cast<unsigned long long>(local.label_counts[3]));
-  EXPECT_GE(identical, full.cloud.size() - full.pulses_refined);
-  EXPECT_GE(same_object, full.cloud.size() - full.pulses_refined / 50);
-  EXPECT_LT(sum / full.cloud.size(), 1e-3);
-  EXPECT_LT(worst, 0.1);
-  for (int l = 0; l < 4; ++l)
-    EXPECT_NEAR(static_cast<double>(local.label_counts[l]), static_cast<double>(full.label_counts[l]),
-                5.0 + 0.05 * static_cast<double>(full.label_counts[l]))
-        << pointLabelName(l);
+  expectCloseToFull(full, local, {identical, same_object, worst, sum}, full.pulses_refined);
   // Every choice depends on the pulse alone: one thread gives the same cloud.
   const LidarSimResult one = scan(caster, 0.0, EdgeRefinement::kLocal, 1);
   ASSERT_EQ(one.cloud.size(), local.cloud.size());

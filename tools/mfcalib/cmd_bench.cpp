@@ -11,6 +11,7 @@
 
 #include "bench/benchmark.hpp"
 #include "command.hpp"
+#include "edge_refinement_flag.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "scenes_dir.hpp"
@@ -52,14 +53,7 @@ mfcalib::cli::RunFn setupBench(CLI::App& sub, const mfcalib::cli::CommonFlags& c
   sub.add_option("--edge-settle-tolerance", o.lidar.edge_settle_tolerance,
                  "Refinement stops when the echoes change less than this (0: all edge sub-rays)")
       ->capture_default_str();
-  sub.add_option("--edge-refinement", o.lidar.edge_refinement,
-                 "local: a pulse across an edge traces the edge sub-rays of the cells the edge may cross; full: all")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, mfcalib::sim::EdgeRefinement>{{"local", mfcalib::sim::EdgeRefinement::kLocal},
-                                                              {"full", mfcalib::sim::EdgeRefinement::kFull}})
-                     .description(""))
-      ->type_name("local|full")
-      ->default_str(mfcalib::sim::edgeRefinementName(o.lidar.edge_refinement));
+  mfcalib::cli::addEdgeRefinementFlag(sub, o.lidar.edge_refinement);
   sub.add_flag("--no-camera", f->no_camera, "LiDAR only: no camera image");
   sub.add_option("--width", o.width, "Image width, pixels")->capture_default_str();
   sub.add_option("--height", o.height, "Image height, pixels")->capture_default_str();

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "command.hpp"
+#include "edge_refinement_flag.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/lidar_model.hpp"
@@ -128,14 +129,7 @@ mfcalib::cli::RunFn setupSimulate(CLI::App& sub, const mfcalib::cli::CommonFlags
                  "A refined pulse stops when its echoes change less than this (amplitude fraction; range in pulse "
                  "range sigmas); 0: all edge sub-rays")
       ->capture_default_str();
-  sub.add_option("--edge-refinement", o.lidar.edge_refinement,
-                 "local: a pulse across an edge traces the edge sub-rays of the cells the edge may cross; full: all")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, mfcalib::sim::EdgeRefinement>{{"local", mfcalib::sim::EdgeRefinement::kLocal},
-                                                              {"full", mfcalib::sim::EdgeRefinement::kFull}})
-                     .description(""))
-      ->type_name("local|full")
-      ->default_str(mfcalib::sim::edgeRefinementName(o.lidar.edge_refinement));
+  mfcalib::cli::addEdgeRefinementFlag(sub, o.lidar.edge_refinement);
   sub.add_option("--return-mode", f->return_mode, "strongest | first | dual")->capture_default_str();
   sub.add_option("--range-noise", o.lidar.range_sigma_m, "Range noise 1-sigma, metres (< 0: the model's)")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "command.hpp"
+#include "edge_refinement_flag.hpp"
 #include "mfcalib/calib/io/config.hpp"
 #include "mfcalib/core/atomic_file.hpp"
 #include "mfcalib/core/capture.hpp"
@@ -181,14 +182,7 @@ mfcalib::cli::RunFn setupValidate(CLI::App& sub, const mfcalib::cli::CommonFlags
   sub.add_option("--sub-rays", f->sim.sub_rays, "Sub-rays per LiDAR pulse")->capture_default_str();
   sub.add_option("--edge-sub-rays", f->sim.edge_sub_rays, "Sub-rays of a pulse across an edge (<= --sub-rays: no refinement)")
       ->capture_default_str();
-  sub.add_option("--edge-refinement", f->sim.edge_refinement,
-                 "local: a pulse across an edge traces the edge sub-rays of the cells the edge may cross; full: all")
-      ->transform(CLI::CheckedTransformer(
-          std::map<std::string, mfcalib::sim::EdgeRefinement>{{"local", mfcalib::sim::EdgeRefinement::kLocal},
-                                                              {"full", mfcalib::sim::EdgeRefinement::kFull}})
-                     .description(""))
-      ->type_name("local|full")
-      ->default_str(mfcalib::sim::edgeRefinementName(f->sim.edge_refinement));
+  mfcalib::cli::addEdgeRefinementFlag(sub, f->sim.edge_refinement);
   sub.add_option("--spp", f->sim.samples_per_pixel, "Camera samples per pixel")->capture_default_str();
   sub.add_option("--width", f->sim.camera_width, "Camera width, pixels")->capture_default_str();
   sub.add_option("--height", f->sim.camera_height, "Camera height, pixels")->capture_default_str();
