@@ -253,15 +253,12 @@ TEST(Plane, MeanRangeErrorWithinNoiseAndSpreadAsConfigured) {
   }
 }
 
-TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
-  AnalyticCaster caster;
-  caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
-  // With the settling refinement on: a refined pulse's stopping point depends on (seed, pulse) only.
-  const LidarSimResult a = planeRun(caster, 1, 5, 0.03), b = planeRun(caster, 2, 5, 0.03), c = planeRun(caster, 2, 6, 0.03);
-  ASSERT_EQ(a.cloud.size(), b.cloud.size());
-  ASSERT_GT(a.label_counts[kLabelBleeding] + a.label_counts[kLabelInflation], 0u);
-  ASSERT_GT(a.pulses_refined_settled, 0u);  // refined pulses stop when settled, alike on any thread count
+namespace {
+
+/// The same labels, points, intensities and every field, bit for bit (NaN matching NaN).
+void expectIdenticalClouds(const LidarSimResult& a, const LidarSimResult& b) {
   EXPECT_EQ(a.label_counts, b.label_counts);
+  ASSERT_EQ(a.cloud.size(), b.cloud.size());
   for (std::size_t i = 0; i < a.cloud.size(); ++i) {
     ASSERT_EQ(a.cloud.points[i], b.cloud.points[i]) << i;
     ASSERT_EQ(a.cloud.intensity[i], b.cloud.intensity[i]) << i;
@@ -271,9 +268,22 @@ TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
     const auto& vb = b.cloud.fields[f].values;
     for (std::size_t i = 0; i < va.size(); ++i)
       if (!(std::isnan(va[i]) && std::isnan(vb[i]))) {
-        ASSERT_EQ(va[i], vb[i]) << a.cloud.fields[f].name;
+        ASSERT_EQ(va[i], vb[i]) << a.cloud.fields[f].name << " " << i;
       }
   }
+}
+
+}  // namespace
+
+TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
+  AnalyticCaster caster;
+  caster.rects = {wall(6.0, 0.9f, 1, -1, true), wall(6.3, 0.2f, 2), wall(4.0, 0.6f, 3, 1, false)};
+  // With the settling refinement on: a refined pulse's stopping point depends on (seed, pulse) only.
+  const LidarSimResult a = planeRun(caster, 1, 5, 0.03), b = planeRun(caster, 2, 5, 0.03), c = planeRun(caster, 2, 6, 0.03);
+  ASSERT_EQ(a.cloud.size(), b.cloud.size());
+  ASSERT_GT(a.label_counts[kLabelBleeding] + a.label_counts[kLabelInflation], 0u);
+  ASSERT_GT(a.pulses_refined_settled, 0u);  // refined pulses stop when settled, alike on any thread count
+  expectIdenticalClouds(a, b);
   // Another seed: other noise.
   std::size_t differ = 0;
   for (std::size_t i = 0; i < std::min(a.cloud.size(), c.cloud.size()); ++i) differ += a.cloud.points[i] != c.cloud.points[i];
@@ -282,14 +292,7 @@ TEST(Determinism, OneAndTwoThreadsGiveTheIdenticalCloud) {
   const LidarSimResult la = planeRun(caster, 1, 5), lb = planeRun(caster, 2, 5);
   ASSERT_GT(la.edge_rays_traced, 0u);
   EXPECT_EQ(la.edge_rays_traced, lb.edge_rays_traced);
-  EXPECT_EQ(la.label_counts, lb.label_counts);
-  ASSERT_EQ(la.cloud.size(), lb.cloud.size());
-  for (std::size_t f = 0; f < la.cloud.fields.size(); ++f)
-    for (std::size_t i = 0; i < la.cloud.fields[f].values.size(); ++i) {
-      const double va = la.cloud.fields[f].values[i], vb = lb.cloud.fields[f].values[i];
-      if (!(std::isnan(va) && std::isnan(vb))) ASSERT_EQ(va, vb) << la.cloud.fields[f].name << " " << i;
-    }
-  for (std::size_t i = 0; i < la.cloud.size(); ++i) ASSERT_EQ(la.cloud.points[i], lb.cloud.points[i]) << i;
+  expectIdenticalClouds(la, lb);
 }
 
 TEST(EmbreeScene, AgreesWithTheAnalyticPlane) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <string>
 
 #include "sim/analytic_caster.hpp"
 #include "mfcalib/calib/registration/beam_correction.hpp"
@@ -158,10 +159,8 @@ TEST(EdgeRefinement, ABrightPlateAgainstTheSkyReachesTheModelsInflation) {
     EXPECT_LT(coarse.expected_inflation_sigmas, 0.85 * fine.expected_inflation_sigmas);
     EXPECT_NEAR(refined.expected_inflation_sigmas, fine.expected_inflation_sigmas,
                 0.02 * fine.expected_inflation_sigmas);
-    // Local refinement traces the rim's sub-rays only in the cells beside the plate's edge: a tail
-    // sub-ray of an untraced cell beyond it is lost, so it may end the plate a little sooner.
-    EXPECT_NEAR(local.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.03 * fine.expected_inflation_sigmas);
-    EXPECT_LE(local.expected_inflation_sigmas, refined.expected_inflation_sigmas + 0.01);
+    // Local refinement, held to the same bar.
+    EXPECT_NEAR(local.expected_inflation_sigmas, fine.expected_inflation_sigmas, 0.02 * fine.expected_inflation_sigmas);
     EXPECT_NEAR(model, refined.expected_inflation_sigmas, 0.04 * refined.expected_inflation_sigmas);
     EXPECT_LT(model, m.beam.tail_sigmas);
   }
@@ -182,6 +181,15 @@ LidarSimResult scan(const AnalyticCaster& caster, double settle_tolerance,
   if (threads > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   o.pulses_per_task = 512;
   return simulateLidar(caster, m, *pattern, Isometry3d::Identity(), o);
+}
+
+/// "true inflation bleeding erosion" counts, for the printed lines.
+std::string labelText(const LidarSimResult& r) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%llu %llu %llu %llu", static_cast<unsigned long long>(r.label_counts[0]),
+                static_cast<unsigned long long>(r.label_counts[1]), static_cast<unsigned long long>(r.label_counts[2]),
+                static_cast<unsigned long long>(r.label_counts[3]));
+  return buf;
 }
 
 /// Point by point against the full refinement's cloud (one point per pulse).
@@ -229,12 +237,14 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
   // Off: every refined pulse traces all 256 (central ray, 32 sub-rays and 8 probes first).
   ASSERT_GT(full.pulses_refined, full.pulses / 100);
   EXPECT_EQ(full.pulses_refined_settled, 0u);
-  EXPECT_EQ(full.rays_traced, full.pulses * 41 + full.pulses_refined * 256);
+  EXPECT_EQ(full.edge_rays_traced, full.pulses_refined * 256);
+  EXPECT_EQ(full.rays_traced, full.pulses * 41 + full.edge_rays_traced);
   // On: the same pulses refined, most of them settled after 64 or 128 sub-rays.
   EXPECT_EQ(adaptive.pulses_refined, full.pulses_refined);
   EXPECT_GT(adaptive.pulses_refined_settled, adaptive.pulses_refined / 2);
   EXPECT_LT(adaptive.rays_traced, full.rays_traced - adaptive.pulses_refined_settled * 128);
   EXPECT_GE(adaptive.rays_traced, full.rays_traced - adaptive.pulses_refined_settled * 192);
+  EXPECT_EQ(adaptive.rays_traced, adaptive.pulses * 41 + adaptive.edge_rays_traced);
   // Pulse by pulse (one point each: strongest return, every pulse hits a surface): the pulses that
   // did not settle are the full refinement's bit for bit; the settled ones report the same surface
   // at nearly the same range.
@@ -243,17 +253,12 @@ TEST(EdgeRefinement, SettledPulsesStopEarlyAndTheOthersAreTheFullRefinement) {
   const auto [identical, same_object, worst, sum] = compareClouds(full, adaptive);
   std::printf("settling: %llu of %llu refined pulses settled early, rays %llu -> %llu; %zu of %zu points identical, "
               "%zu the same object, range change mean %.2f mm, worst %.1f mm; labels (true, inflation, bleeding, "
-              "erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
+              "erosion) %s -> %s\n",
               static_cast<unsigned long long>(adaptive.pulses_refined_settled),
               static_cast<unsigned long long>(adaptive.pulses_refined),
               static_cast<unsigned long long>(full.rays_traced), static_cast<unsigned long long>(adaptive.rays_traced),
               identical, full.cloud.size(), same_object, 1e3 * sum / full.cloud.size(), 1e3 * worst,
-              static_cast<unsigned long long>(full.label_counts[0]), static_cast<unsigned long long>(full.label_counts[1]),
-              static_cast<unsigned long long>(full.label_counts[2]), static_cast<unsigned long long>(full.label_counts[3]),
-              static_cast<unsigned long long>(adaptive.label_counts[0]),
-              static_cast<unsigned long long>(adaptive.label_counts[1]),
-              static_cast<unsigned long long>(adaptive.label_counts[2]),
-              static_cast<unsigned long long>(adaptive.label_counts[3]));
+              labelText(full).c_str(), labelText(adaptive).c_str());
   expectCloseToFull(full, adaptive, {identical, same_object, worst, sum}, adaptive.pulses_refined_settled);
 }
 
@@ -278,17 +283,12 @@ TEST(EdgeRefinement, LocalRefinementTracesTheCellsAnEdgeCrossesAndKeepsTheEchoes
   const auto [identical, same_object, worst, sum] = compareClouds(full, local);
   std::printf("local refinement: %llu edge sub-rays of %llu (%.1f %%) for %llu refined pulses; %zu of %zu points "
               "identical, %zu the same object, range change mean %.3f mm, worst %.1f mm; labels (true, inflation, "
-              "bleeding, erosion) %llu %llu %llu %llu -> %llu %llu %llu %llu\n",
+              "bleeding, erosion) %s -> %s\n",
               static_cast<unsigned long long>(local.edge_rays_traced),
               static_cast<unsigned long long>(full.pulses_refined * 256),
               100.0 * static_cast<double>(local.edge_rays_traced) / static_cast<double>(full.pulses_refined * 256),
               static_cast<unsigned long long>(local.pulses_refined), identical, full.cloud.size(), same_object,
-              1e3 * sum / full.cloud.size(), 1e3 * worst, static_cast<unsigned long long>(full.label_counts[0]),
-              static_cast<unsigned long long>(full.label_counts[1]), static_cast<unsigned long long>(full.label_counts[2]),
-              static_cast<unsigned long long>(full.label_counts[3]), static_cast<unsigned long long>(local.label_counts[0]),
-              static_cast<unsigned long long>(local.label_counts[1]),
-              static_cast<unsigned long long>(local.label_counts[2]),
-              static_cast<unsigned long long>(local.label_counts[3]));
+              1e3 * sum / full.cloud.size(), 1e3 * worst, labelText(full).c_str(), labelText(local).c_str());
   expectCloseToFull(full, local, {identical, same_object, worst, sum}, full.pulses_refined);
   // Every choice depends on the pulse alone: one thread gives the same cloud.
   const LidarSimResult one = scan(caster, 0.0, EdgeRefinement::kLocal, 1);

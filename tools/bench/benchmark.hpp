@@ -52,7 +52,7 @@ struct SceneBench {
   double probe_drift = 0.0;               ///< raw_after / raw packet16 rate (1: a steady machine)
   std::uint64_t pulses = 0, rays = 0, points = 0, pulses_refined = 0;
   std::uint64_t pulses_refined_settled = 0;  ///< of those, settled before all edge sub-rays
-  std::uint64_t edge_rays_traced = 0;  ///< edge sub-rays traced by local refinement
+  std::uint64_t edge_rays_traced = 0;  ///< of rays, the refined pulses' edge sub-rays
   double lidar_wall_s = 0.0, pulses_per_second = 0.0, rays_per_second = 0.0;
   double fraction_of_packet_rate = 0.0;  ///< rays_per_second / packet16_rays_per_second
   /// Rays per thread-second of the trace stage times the threads: Scene::intersect inside the

@@ -99,7 +99,7 @@ void printSummary(const mfcalib::sim::SimulateResult& r) {
               static_cast<unsigned long long>(l[3]));
   if (r.pulses_refined > 0)
     std::printf("edge refinement: %llu pulses (%.1f%%) traced again with more sub-rays, %llu of them settled early, "
-                "%llu edge sub-rays traced locally\n",
+                "%llu edge sub-rays traced\n",
               static_cast<unsigned long long>(r.pulses_refined),
               r.pulses > 0 ? 100.0 * static_cast<double>(r.pulses_refined) / static_cast<double>(r.pulses) : 0.0,
               static_cast<unsigned long long>(r.pulses_refined_settled),

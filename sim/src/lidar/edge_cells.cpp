@@ -160,7 +160,8 @@ void refinePulseLocal(const LidarContext& c, const PulseDirection& pulse, std::u
     const double cos_i = std::abs(s.edge_hits[u].normal.dot(s.edge_rays[u].direction));
     s.edge_x[u] = s.retro[u] ? s.rho[u] * c.options.retro_gain : s.rho[u] * cos_i;
   }
-  c.caster.reflectivities(first_hits, static_cast<std::size_t>(n), s.first_rho.data(), s.first_retro.get());
+  // The edge sub-rays' reflectivities are in edge_x: the buffers take the first pass's.
+  c.caster.reflectivities(first_hits, static_cast<std::size_t>(n), s.rho.data(), s.retro.get());
   s.returns.clear();
   const auto add = [&](const Hit& h, double weight, double x, int sub_ray, float dominance, float slack) {
     if (!h.hit || !(h.distance > 0.0f)) return;
@@ -179,14 +180,12 @@ void refinePulseLocal(const LidarContext& c, const PulseDirection& pulse, std::u
       continue;
     }
     const Hit& h = first_hits[i];
-    const double rho = s.first_rho[static_cast<std::size_t>(i)];
+    const double rho = s.rho[static_cast<std::size_t>(i)];
     const double cos_i = std::abs(h.normal.dot(first_rays[i].direction));
-    const double x = s.first_retro[static_cast<std::size_t>(i)] ? rho * c.options.retro_gain : rho * cos_i;
+    const double x = s.retro[static_cast<std::size_t>(i)] ? rho * c.options.retro_gain : rho * cos_i;
     // Its members' ranges reach r sigma extent tan(incidence) from its own on the cell's plane (the
-    // labels' allowance; incidence capped as theirs is, lidar_task.cpp).
-    const double c_i = std::clamp(cos_i, 1e-3, 1.0);
-    const double tan_i = std::min(std::sqrt(1.0 - c_i * c_i) / c_i, 10.0);
-    const auto slack = static_cast<float>(h.distance * c.beam_sigma_max * cells.extent(i) * tan_i);
+    // labels' allowance, lidar_task.cpp).
+    const auto slack = static_cast<float>(h.distance * c.beam_sigma_max * cells.extent(i) * footprintTan(cos_i));
     // The cell's members are the edge sampler's indices; the first-pass sub-ray standing for them
     // is named by its first member.
     const int members = cells.memberCount(i);

@@ -150,6 +150,7 @@ void refinePulse(const LidarContext& c, const PulseDirection& pulse, std::uint64
     c.caster.intersect(s.edge_rays.data() + traced, s.edge_hits.data() + traced, static_cast<std::size_t>(batch));
     clock.lap(&s.nanos.trace);
     out.rays += static_cast<std::uint64_t>(batch);
+    out.edge_rays += static_cast<std::uint64_t>(batch);
     c.caster.reflectivities(s.edge_hits.data() + traced, static_cast<std::size_t>(batch), s.rho.data() + traced,
                             s.retro.get() + traced);
     for (int j = traced; j < m; ++j) {

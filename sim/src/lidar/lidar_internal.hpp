@@ -2,7 +2,9 @@
 // Private to the LiDAR simulator (lidar_sim.hpp): what a worker needs for a run, its reusable
 // scratch, and one task (a block of consecutive pulses) from the pattern to the points.
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -52,6 +54,13 @@ struct LidarContext {
   Ray ray(const Eigen::Vector3d& d) const { return Ray{origin, R_world_lidar * d.cast<float>(), 0.0f, tfar}; }
 };
 
+/// tan(incidence) from |cos(incidence)|, capped at 10 (84 deg): how far a footprint's ranges spread
+/// on a tilted surface per unit of its angular size (the labels' allowances).
+inline double footprintTan(double cos_incidence) {
+  const double c = std::clamp(cos_incidence, 1e-3, 1.0);
+  return std::min(std::sqrt(1.0 - c * c) / c, 10.0);
+}
+
 /// Thread-seconds per stage, as nanoseconds (summed per worker, then over workers).
 struct StageNanos {
   std::int64_t pattern = 0, beam = 0, trace = 0, echo = 0;
@@ -88,9 +97,7 @@ struct LidarScratch {
   std::vector<double> edge_weights;
   std::vector<double> edge_x;         // per edge slot: reflectivity x cos(incidence) (or x retro_gain)
   std::vector<int> edge_which;        // local refinement: the edge sampler indices traced
-  std::vector<char> cell_mixed;       // and which cells they fill
-  std::vector<float> first_rho;       // the first pass's reflectivities
-  std::unique_ptr<bool[]> first_retro;
+  std::vector<char> cell_mixed;       // local refinement: which first-pass cells are traced again
   std::vector<Echo> prev_echoes;      // the previous checkpoint's echoes
   std::vector<float> rho;             // one pulse's reflectivities, per sub-ray
   std::unique_ptr<bool[]> retro;      // and whether each is retroreflective
@@ -104,7 +111,7 @@ struct LidarScratch {
 struct TaskOutput {
   std::vector<LidarPoint> points;
   std::uint64_t pulses = 0, blocked = 0, no_echo = 0, multi_echo = 0, rays = 0, refined = 0, settled = 0;
-  std::uint64_t edge_rays = 0;  // edge sub-rays traced by local refinement
+  std::uint64_t edge_rays = 0;  // edge sub-rays traced (of `rays`)
   void clear() {
     points.clear();
     pulses = blocked = no_echo = multi_echo = rays = refined = settled = edge_rays = 0;

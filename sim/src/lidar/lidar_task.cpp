@@ -17,9 +17,8 @@ int labelFor(const LidarContext& c, double echo_range, const Hit& central, const
   double rc = std::numeric_limits<double>::infinity();
   if (central.hit) {
     rc = central.distance;
-    const double cos_i = std::clamp(static_cast<double>(std::abs(central.normal.dot(central_dir))), 1e-3, 1.0);
-    const double tan_i = std::min(std::sqrt(1.0 - cos_i * cos_i) / cos_i, 10.0);
-    const double tol_c = tol + 3.0 * rc * c.beam_sigma_max * tan_i;
+    const double tol_c =
+        tol + 3.0 * rc * c.beam_sigma_max * footprintTan(std::abs(central.normal.dot(central_dir)));
     if (std::abs(echo_range - rc) <= tol_c) return kLabelTrue;
   }
   // The nearest sub-ray hit in range decides which surface the echo belongs to (a return standing
@@ -158,8 +157,6 @@ void prepareScratch(const LidarContext& c, LidarScratch& s) {
   if (c.local) {
     s.edge_which.resize(n_edge);
     s.cell_mixed.resize(static_cast<std::size_t>(n_sub));
-    s.first_rho.resize(static_cast<std::size_t>(n_sub));
-    s.first_retro = std::make_unique<bool[]>(static_cast<std::size_t>(n_sub));
   }
 }
 
@@ -242,6 +239,7 @@ void runTask(const LidarContext& c, std::uint64_t begin, std::uint64_t end, Lida
         c.caster.intersect(s.edge_rays.data(), s.edge_hits.data(), static_cast<std::size_t>(n_edge));
         clock.lap(&s.nanos.trace);
         out.rays += static_cast<std::uint64_t>(n_edge);
+        out.edge_rays += static_cast<std::uint64_t>(n_edge);
         ++out.refined;
         processPulse(c, indices[k], pulses[k], central, s.edge_rays.data(), s.edge_hits.data(), s.edge_weights.data(),
                      n_edge, s, out);

@@ -135,7 +135,7 @@ struct LidarSimResult {
   std::uint64_t rays_traced = 0;     ///< central rays + sub-rays
   std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays
   std::uint64_t pulses_refined_settled = 0;  ///< of those, settled before tracing all of them
-  std::uint64_t edge_rays_traced = 0;  ///< edge sub-rays traced by local refinement (its share: / refined / edge_sub_rays)
+  std::uint64_t edge_rays_traced = 0;  ///< of rays_traced, the refined pulses' edge sub-rays (all of them, settled or local: fewer)
   std::array<std::uint64_t, 4> label_counts{};  ///< by PointLabel
   double detection_threshold = 0.0;  ///< the threshold used
   double range_sigma_m = 0.0;        ///< the noise used

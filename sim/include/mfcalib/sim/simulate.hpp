@@ -65,7 +65,7 @@ struct SimulateResult {
   std::uint64_t pulses = 0, pulses_no_echo = 0, rays_traced = 0;
   std::uint64_t pulses_refined = 0;  ///< traced again with edge_sub_rays (lidar_sim.hpp)
   std::uint64_t pulses_refined_settled = 0;  ///< of those, settled before all edge_sub_rays
-  std::uint64_t edge_rays_traced = 0;  ///< edge sub-rays traced by local refinement (lidar_sim.hpp)
+  std::uint64_t edge_rays_traced = 0;  ///< of rays_traced, the refined pulses' edge sub-rays (lidar_sim.hpp)
   double lidar_seconds = 0.0, lidar_rays_per_second = 0.0, lidar_pulses_per_second = 0.0;
   LidarStageSeconds lidar_stages;  ///< thread-seconds per stage of the LiDAR (write: streaming cloud.pcd)
   // Camera
