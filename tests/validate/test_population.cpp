@@ -171,6 +171,10 @@ TEST(PopulationPlanTest, MemberFieldsSurviveTheRecordFormats) {
   r.equally_good_rotation_deg = 0.516;
   r.equally_good_translation_cm = {0.074, 6.299, 0.777};
   r.refine_shift = {0.187, 0.021, -0.016, -0.329, 3.422, 0.693};
+  r.match_fraction = 0.62;
+  r.residual_variance = 2.75;
+  r.rms_px = 1.37;
+  r.warnings = {"the pose was found only with the coarse stage widened", "a, \"quoted\" one"};
   const TrialRecord back = fromJsonLine(toJsonLine(r), "x", 1);
   EXPECT_EQ(back.spec.kind, "lot");
   EXPECT_EQ(back.spec.member_seed, r.spec.member_seed);
@@ -178,6 +182,10 @@ TEST(PopulationPlanTest, MemberFieldsSurviveTheRecordFormats) {
   EXPECT_EQ(back.equally_good_rotation_deg, 0.516);
   EXPECT_EQ(back.equally_good_translation_cm, r.equally_good_translation_cm);
   EXPECT_EQ(back.refine_shift, r.refine_shift);
+  EXPECT_EQ(back.match_fraction, 0.62);
+  EXPECT_EQ(back.residual_variance, 2.75);
+  EXPECT_EQ(back.rms_px, 1.37);
+  EXPECT_EQ(back.warnings, r.warnings);
   EXPECT_NE(toCsvRow(r).find(",lot,18446744073709551557,"), std::string::npos) << toCsvRow(r);
 }
 

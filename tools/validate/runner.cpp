@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -365,6 +366,16 @@ std::vector<TrialRecord> runTrials(const std::vector<TrialSpec>& trials, const V
           r.sigma_edge_bias[u + 3] = res.edge_bias_sigma_translation_cm[a];
         }
         r.worst_direction_ratio = res.worst_direction_ratio;
+        r.match_fraction = res.match_fraction;
+        r.residual_variance = res.residual_variance;
+        double sq = 0.0;
+        std::size_t n = 0;
+        for (const auto& t : res.per_type) {
+          sq += t.residual_rms_px * t.residual_rms_px * static_cast<double>(t.matches);
+          n += t.matches;
+        }
+        r.rms_px = n ? std::sqrt(sq / static_cast<double>(n)) : 0.0;
+        r.warnings = res.warnings;
         const ErrorBounds bounds = convergedBounds(plan, r.spec);
         r.converged = res.converged && r.rotation_deg <= bounds.rotation_deg && r.translation_cm <= bounds.translation_cm;
       } catch (const Error& e) {

@@ -99,6 +99,10 @@ std::string toJsonLine(const TrialRecord& r) {
             {"equally_good_rotation_deg", r.equally_good_rotation_deg},
             {"equally_good_translation_cm", r.equally_good_translation_cm},
             {"refine_shift", r.refine_shift},
+            {"match_fraction", r.match_fraction},
+            {"residual_variance", r.residual_variance},
+            {"rms_px", r.rms_px},
+            {"warnings", r.warnings},
             {"time_s", r.time_s}};
   if (!s.kind.empty()) {
     j["kind"] = s.kind;
@@ -145,6 +149,10 @@ TrialRecord fromJsonLine(const std::string& line, const std::filesystem::path& f
     if (j.contains("equally_good_translation_cm"))
       r.equally_good_translation_cm = j.at("equally_good_translation_cm").get<std::array<double, 3>>();
     if (j.contains("refine_shift")) r.refine_shift = j.at("refine_shift").get<std::array<double, 6>>();
+    r.match_fraction = j.value("match_fraction", 0.0);
+    r.residual_variance = j.value("residual_variance", 0.0);
+    r.rms_px = j.value("rms_px", 0.0);
+    if (j.contains("warnings")) r.warnings = j.at("warnings").get<std::vector<std::string>>();
     r.time_s = j.at("time_s").get<double>();
     s.kind = j.value("kind", std::string());
     s.member_seed = j.value("member_seed", std::uint64_t{0});

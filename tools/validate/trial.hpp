@@ -64,6 +64,13 @@ struct TrialRecord {
   std::array<double, 3> equally_good_translation_cm{};
   /// CalibrationResult::refine_shift_*: rx ry rz (deg), tx ty tz (cm); zero without a refinement.
   std::array<double, 6> refine_shift{};
+  /// The fit at the result (CalibrationResult::match_fraction, residual_variance, and the RMS of
+  /// all final residuals in px) and the result's warnings (a second, widened search, a search with
+  /// every point, ...): what a rule on the fit's quality or on the retries would be judged by.
+  double match_fraction = 0;
+  double residual_variance = 0;
+  double rms_px = 0;
+  std::vector<std::string> warnings;
   double time_s = 0;
 };
 
