@@ -9,6 +9,7 @@
 
 #include "common/option_json.hpp"
 #include "common/timing.hpp"
+#include "mfcalib/calib/search/attempt_choice.hpp"
 #include "mfcalib/calib/search/search.hpp"
 #include "mfcalib/core/error.hpp"
 #include "mfcalib/core/metrics.hpp"
@@ -247,6 +248,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
   struct Tried {
     Attempt attempt;
     bool searched = false;  // false: nothing projected at the guess (attempt.coarse says how little)
+    bool capped = false;    // a coarse stage of it stopped at its translation cap
     std::string warning;
   };
   const SearchContext ctx{views, cameras, T_initial, o, progress, sel.held_back};
@@ -262,6 +264,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
       return out;
     }
     out.searched = true;
+    out.capped = coarseAtTranslationCap(first.coarse, T_initial, oc.coarse.max_translation_m);
     report(progress, progress::CoarseFinished{first.coarse.initial_score, first.coarse.final_score, first.coarse.evaluations,
                                               first.coarse.points_used, rotationErrorDeg(first.coarse.T_camera_lidar, T_initial),
                                               translationErrorCm(first.coarse.T_camera_lidar, T_initial)});
@@ -277,6 +280,7 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
     second.coarse = coarseStage(views, sel.all, T_initial, oc);
     second.coarse_s = secondsSince(tc);
     timings.push_back({"coarse", second.coarse_s});
+    out.capped = out.capped || coarseAtTranslationCap(second.coarse, T_initial, oc.coarse.max_translation_m);
     second.search = searchPose(ctx, second.coarse, sel.all, nullptr);
     addSearchTimings(second, &timings);
     if (second.search.failure.ok()) {
@@ -297,27 +301,46 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
                                                    " of " + std::to_string(tried.attempt.coarse.points_used) +
                                                    " sampled LiDAR edge points project into the image: check the initial extrinsic"});
   // A refused search once more with the coarse stage widened (coarse.fallback_*): a guess 10 deg /
-  // 30 cm off lies beyond the grid and the translation cap. Taken only if it passes the same
-  // verdict; the first refusal stands otherwise.
+  // 30 cm off lies beyond the grid and the translation cap; its result is taken if it passes.
+  // Also an accepted one whose coarse stage stopped at its cap (coarse.widen_when_capped): that
+  // region cut the search off, so the two results are compared on every point
+  // (search/attempt_choice.hpp): the better fit stands, two that fit about as well are ambiguous.
   const double wide_deg = o.coarse.fallback_rotation_range_deg, wide_m = o.coarse.fallback_max_translation_m;
-  if (!tried.attempt.search.failure.ok() && o.coarse.enabled && wide_deg > 0.0 &&
-      (wide_deg > o.coarse.rotation_range_deg || wide_m > o.coarse.max_translation_m)) {
+  const bool first_ok = tried.attempt.search.failure.ok();
+  const bool widen = o.coarse.enabled && wide_deg > 0.0 && (wide_deg > o.coarse.rotation_range_deg || wide_m > o.coarse.max_translation_m);
+  if (widen && (!first_ok || (o.coarse.widen_when_capped && tried.capped))) {
     CalibratorOptions wide = o;
     wide.coarse.rotation_range_deg = std::max(wide_deg, o.coarse.rotation_range_deg);
     wide.coarse.max_translation_m = std::max(wide_m, o.coarse.max_translation_m);
-    report(progress, progress::WideSearchStarted{failureReasonName(tried.attempt.search.failure.reason),
-                                                 wide.coarse.rotation_range_deg, wide.coarse.max_translation_m});
+    std::ostringstream cap;
+    cap << "the coarse stage stopped at its " << 100.0 * o.coarse.max_translation_m << " cm translation cap";
+    report(progress, progress::WideSearchStarted{first_ok ? cap.str() : failureReasonName(tried.attempt.search.failure.reason),
+                                                 wide.coarse.rotation_range_deg, wide.coarse.max_translation_m, first_ok});
     Tried w = tryFromGuess(wide);
-    if (w.searched && w.attempt.search.failure.ok()) {
+    const bool second_ok = w.searched && w.attempt.search.failure.ok();
+    const auto takeWidened = [&](const std::string& instead) {
       if (!w.warning.empty()) warnings.push_back(w.warning);
       std::ostringstream s;
       s << "the pose was found only with the coarse stage widened to +-" << wide.coarse.rotation_range_deg << " deg / "
-        << 100.0 * wide.coarse.max_translation_m << " cm (from the guess: " << tried.attempt.search.failure.why << ")";
+        << 100.0 * wide.coarse.max_translation_m << " cm (from the guess: " << instead << ")";
       warnings.push_back(s.str());
       return finish(nullptr, &w.attempt, w.attempt.search.failure);
+    };
+    // After a refusal, the refused pose is not weighed against the widened result: on tuning
+    // seeds 1-40 that made one correct far start ambiguous and prevented no false accept (CHANGELOG).
+    if (!first_ok && second_ok) return takeWidened(tried.attempt.search.failure.why);
+    if (first_ok && w.searched) {
+      const AttemptComparison cmp = compareAttempts(ctx, sel.all, tried.attempt.search, w.attempt.search, second_ok);
+      if (cmp.pick == AttemptPick::kAmbiguous) {
+        if (!tried.warning.empty()) warnings.push_back(tried.warning);
+        return finish(nullptr, &tried.attempt, {FailureReason::kAmbiguous, cmp.why});
+      }
+      if (cmp.pick == AttemptPick::kSecond) return takeWidened(cmp.why);
     }
-    report(progress, progress::WideSearchFailed{w.searched ? w.attempt.search.failure.why
-                                                           : std::string("no LiDAR edge point projects into the image")});
+    if (!second_ok)
+      report(progress, progress::WideSearchFailed{w.searched ? w.attempt.search.failure.why
+                                                             : std::string("no LiDAR edge point projects into the image"),
+                                                  first_ok});
   }
   if (!tried.warning.empty()) warnings.push_back(tried.warning);
   return finish(nullptr, &tried.attempt, tried.attempt.search.failure);

@@ -93,10 +93,13 @@ struct Describe {
   }
   void operator()(const SecondSearchFailed& e) { s << "with them: " << e.why; }
   void operator()(const WideSearchStarted& e) {
-    s << "refused (" << e.failure << "): searching again with the coarse stage widened to +-" << e.rotation_range_deg
-      << " deg / " << 100.0 * e.max_translation_m << " cm";
+    s << (e.accepted ? "accepted, but " : "refused (") << e.failure << (e.accepted ? "" : ")")
+      << ": searching again with the coarse stage widened to +-" << e.rotation_range_deg << " deg / "
+      << 100.0 * e.max_translation_m << " cm" << (e.accepted ? " to compare" : "");
   }
-  void operator()(const WideSearchFailed& e) { s << "widened: " << e.why; }
+  void operator()(const WideSearchFailed& e) {
+    s << "widened: " << e.why << (e.first_accepted ? "; the accepted result stands" : "");
+  }
 };
 
 }  // namespace

@@ -104,14 +104,17 @@ struct SearchRepeated {
 struct SecondSearchFailed {
   std::string why;
 };
-/// The search was refused (`failure`: its name): once more with the coarse stage widened.
+/// The search was refused (`failure`: its name), or accepted with its coarse stage at its
+/// translation cap (`accepted`, `failure` says so): once more with the coarse stage widened.
 struct WideSearchStarted {
   std::string failure;
   double rotation_range_deg = 0.0, max_translation_m = 0.0;
+  bool accepted = false;
 };
-/// The widened search was refused too (`why`): the first result stands.
+/// The widened search was refused (`why`): the first result stands (accepted or refused).
 struct WideSearchFailed {
   std::string why;
+  bool first_accepted = false;
 };
 
 }  // namespace progress

@@ -48,6 +48,11 @@ struct CoarseOptions {
   /// changes only runs that were refused.
   double fallback_rotation_range_deg = 12.0;
   double fallback_max_translation_m = 0.4;
+  /// Also run the widened search after an accepted one whose coarse stage stopped at its
+  /// translation cap (its region cut it off), and keep the better fit of the two, or refuse as
+  /// ambiguous when they fit about as well (search/attempt_choice.hpp). Starts 5 deg / 10 cm off
+  /// never reach the cap on the populations measured, so they are unaffected.
+  bool widen_when_capped = true;
   void check() const;
   template <class V>
   void visit(V& v) {
@@ -73,6 +78,8 @@ struct CoarseOptions {
     v.option("fallback_rotation_range_deg", fallback_rotation_range_deg, "deg",
              "a refused search runs once more with the rotation grid this wide (0: no second try)");
     v.option("fallback_max_translation_m", fallback_max_translation_m, "m", "and the translation cap this far");
+    v.option("widen_when_capped", widen_when_capped, "",
+             "also run the widened search when an accepted search's coarse stage stopped at max_translation_m, and keep the better fit");
   }
 };
 
