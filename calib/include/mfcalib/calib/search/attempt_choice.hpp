@@ -9,9 +9,9 @@
 // Why the widened search also runs after an accepted search whose coarse stage stopped at its
 // translation cap (coarse.widen_when_capped): that coarse stage was cut off by its own region, as a
 // fine stage at the divergence bounds is (verdict.search_margin_fraction). On tuning seeds 41-140
-// from 10 deg / 30 cm, 61 of 88 Livox coarse stages stopped there (none from 5 deg / 10 cm), and
-// three false accepts 0.35-6.2 deg / 8.9-52 cm off came from such searches, each fitting worse
-// than the truth the same member's other start found (docs/calibrator.md, "A second, wider try").
+// from 10 deg / 30 cm, 61 of 88 Livox coarse stages stopped there (none from 5 deg / 10 cm); a
+// beam Horizon start accepted so 6.2 deg / 52 cm off at 44 % matched is replaced by the widened
+// search's truth at 58 % (docs/calibrator.md, "A second, wider try"; docs/validation.md).
 #include <string>
 #include <vector>
 
