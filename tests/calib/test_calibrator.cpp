@@ -124,6 +124,37 @@ TEST(Calibrator, ARefusedSearchTriesOnceMoreWithAWiderCoarseStage) {
   EXPECT_EQ(widened_good, 0);
 }
 
+// An accepted search whose coarse stage stopped at its translation cap (a guess 30 cm off) runs
+// the widened search too and compares the two (coarse.widen_when_capped, search/attempt_choice.hpp);
+// off, the accepted result is returned as it was.
+TEST(Calibrator, AnAcceptedSearchCutOffByItsCoarseCapIsComparedWithTheWidenedOne) {
+  const Isometry3d T_true = synth::testExtrinsic();
+  const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
+  const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(10.0, 0.30, 3));
+  const auto run = [&](const CalibratorOptions& o, int* compared) {
+    *compared = 0;
+    return calibrate(views, T0, o, [&](const ProgressEvent& e) {
+      if (const auto* w = std::get_if<progress::WideSearchStarted>(&e); w && w->accepted) {
+        ++*compared;
+        EXPECT_NE(w->reason.find("translation cap"), std::string::npos) << w->reason;
+      }
+    });
+  };
+  int compared = 0;
+  const CalibrationResult on = run(fastOptions(), &compared);
+  EXPECT_EQ(compared, 1);
+  ASSERT_TRUE(on.converged) << on.reason;
+  EXPECT_LT(rotationErrorDeg(on.T_camera_lidar, T_true), 0.1);
+  EXPECT_LT(translationErrorCm(on.T_camera_lidar, T_true), 1.0);
+  CalibratorOptions off = fastOptions();
+  off.coarse.widen_when_capped = false;
+  const CalibrationResult first = run(off, &compared);
+  EXPECT_EQ(compared, 0);
+  ASSERT_TRUE(first.converged) << first.reason;
+  // The two searches agree here, so the result is the first search's, bit for bit.
+  EXPECT_TRUE(first.T_camera_lidar.matrix() == on.T_camera_lidar.matrix());
+}
+
 TEST(Calibrator, JointCalibrationOfTwoCaptures) {
   const Isometry3d T_true = synth::testExtrinsic();
   // Each capture alone is degenerate (parallel lines), the two orientations together are not.

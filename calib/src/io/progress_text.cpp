@@ -93,7 +93,7 @@ struct Describe {
   }
   void operator()(const SecondSearchFailed& e) { s << "with them: " << e.why; }
   void operator()(const WideSearchStarted& e) {
-    s << (e.accepted ? "accepted, but " : "refused (") << e.failure << (e.accepted ? "" : ")")
+    s << (e.accepted ? "accepted, but " : "refused (") << e.reason << (e.accepted ? "" : ")")
       << ": searching again with the coarse stage widened to +-" << e.rotation_range_deg << " deg / "
       << 100.0 * e.max_translation_m << " cm" << (e.accepted ? " to compare" : "");
   }

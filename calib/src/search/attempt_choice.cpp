@@ -11,6 +11,10 @@ bool coarseAtTranslationCap(const CoarseResult& coarse, const Isometry3d& T_init
   return translationErrorCm(coarse.T_camera_lidar, T_initial) >= 100.0 * max_translation_m - 0.5;
 }
 
+namespace {
+
+// How a pose fits `points` at the final match distance: one round of the fine stage from it
+// (match, solve), as the run choice measures a run (fitOf); unusable when it found too few matches.
 PoseFit fitAtPose(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& points, const Isometry3d& T) {
   const CalibratorOptions& o = ctx.options;
   FineStageOptions one = o.fine;
@@ -24,19 +28,12 @@ PoseFit fitAtPose(const SearchContext& ctx, const std::vector<std::vector<MatchP
   return out;
 }
 
-namespace {
-
 // The run choice's preference (chooseRun): more of the visible points matched, or about as many
 // with a clearly tighter fit.
 bool clearlyBetter(const RunFit& a, const RunFit& b, const RunChoiceOptions& o) {
   if (a.match_fraction > b.match_fraction + o.ambiguity_margin) return true;
   return a.match_fraction >= b.match_fraction - o.ambiguity_margin &&
          a.cost_per_residual * o.ambiguity_cost_ratio < b.cost_per_residual;
-}
-
-bool aboutAsWell(const RunFit& a, const RunFit& ref, const RunChoiceOptions& o) {
-  return a.match_fraction >= ref.match_fraction - o.ambiguity_margin &&
-         a.cost_per_residual <= o.ambiguity_cost_ratio * ref.cost_per_residual;
 }
 
 std::string describe(const char* what, const AttemptComparison& c) {
@@ -57,7 +54,7 @@ AttemptPick pickAttempt(const PoseFit& first, const PoseFit& second, bool second
   if (!first.usable || !second.usable) return AttemptPick::kFirst;  // the other pose explains too little to rival
   const RunFit& a = first.fit;
   const RunFit& b = second.fit;
-  if (!second_ok) return aboutAsWell(b, a, o) ? AttemptPick::kAmbiguous : AttemptPick::kFirst;
+  if (!second_ok) return fitsAboutAsWell(b, a, o) ? AttemptPick::kAmbiguous : AttemptPick::kFirst;
   if (clearlyBetter(b, a, o)) return AttemptPick::kSecond;
   return clearlyBetter(a, b, o) ? AttemptPick::kFirst : AttemptPick::kAmbiguous;
 }

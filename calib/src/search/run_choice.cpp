@@ -25,11 +25,9 @@ double costPerResidual(const FineOutcome& f) {
 
 RunFit fitOf(const FineOutcome& f) { return {f.match_fraction, costPerResidual(f)}; }
 
-/// The ambiguity rule's "about as well": matched fraction within ambiguity_margin of `best`'s and
-/// robust cost per residual within ambiguity_cost_ratio of it.
-bool fitsAboutAsWell(const FineOutcome& run, const RunFit& best, const RunChoiceOptions& o) {
-  return run.match_fraction >= best.match_fraction - o.ambiguity_margin &&
-         costPerResidual(run) <= o.ambiguity_cost_ratio * best.cost_per_residual;
+bool fitsAboutAsWell(const RunFit& fit, const RunFit& ref, const RunChoiceOptions& o) {
+  return fit.match_fraction >= ref.match_fraction - o.ambiguity_margin &&
+         fit.cost_per_residual <= o.ambiguity_cost_ratio * ref.cost_per_residual;
 }
 
 std::size_t mostMatched(const std::vector<FineOutcome>& runs) {
@@ -92,7 +90,7 @@ std::string rivalMessage(const std::vector<FineOutcome>& runs, std::size_t best,
   for (std::size_t k = 0; k < runs.size(); ++k) {
     if (k == best || runs[k].failure != FailureReason::kNone) continue;
     const double dr = rotationErrorDeg(runs[k].T, fo.T), dt = translationErrorCm(runs[k].T, fo.T);
-    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(runs[k], ref, o)) {
+    if ((dr >= o.ambiguity_rotation_deg || dt >= o.ambiguity_translation_cm) && fitsAboutAsWell(fitOf(runs[k]), ref, o)) {
       std::ostringstream s;
       s.precision(3);
       s << "two alignments fit about equally well: " << 100.0 * ref.match_fraction << "% and " << 100.0 * runs[k].match_fraction
@@ -111,7 +109,7 @@ RivalSpread equallyGoodSpread(const std::vector<FineOutcome>& runs, std::size_t 
   const FineOutcome& fo = runs[best];
   const RunFit ref = fit ? *fit : fitOf(fo);
   for (std::size_t k = 0; k < runs.size(); ++k) {
-    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(runs[k], ref, o)) continue;
+    if (k == best || runs[k].failure != FailureReason::kNone || !fitsAboutAsWell(fitOf(runs[k]), ref, o)) continue;
     ++s.runs;
     s.rotation_deg = std::max(s.rotation_deg, rotationErrorDeg(runs[k].T, fo.T));
     // T_camera_lidar's translation is in the camera frame: its difference is per camera axis.

@@ -104,10 +104,10 @@ struct SearchRepeated {
 struct SecondSearchFailed {
   std::string why;
 };
-/// The search was refused (`failure`: its name), or accepted with its coarse stage at its
-/// translation cap (`accepted`, `failure` says so): once more with the coarse stage widened.
+/// The search was refused (`reason`: the failure's name), or accepted with its coarse stage at
+/// its translation cap (`accepted`; `reason` says so): once more with the coarse stage widened.
 struct WideSearchStarted {
-  std::string failure;
+  std::string reason;
   double rotation_range_deg = 0.0, max_translation_m = 0.0;
   bool accepted = false;
 };

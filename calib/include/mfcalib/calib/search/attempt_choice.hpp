@@ -24,14 +24,13 @@ namespace mfcalib::calib {
 /// The coarse stage's pose lies within half a centimetre of its translation cap from the guess.
 bool coarseAtTranslationCap(const CoarseResult& coarse, const Isometry3d& T_initial, double max_translation_m);
 
-/// How a pose fits `points` at the final match distance: one round of the fine stage from it
-/// (match, solve), its matched fraction and robust cost per residual (run_choice.hpp's RunFit).
+/// How a search's result fits every point at the final match distance (one round of the fine
+/// stage from it): its matched fraction and robust cost per residual (run_choice.hpp's RunFit).
 /// `usable` is false when the round found too few matches.
 struct PoseFit {
   bool usable = false;
   RunFit fit;
 };
-PoseFit fitAtPose(const SearchContext& ctx, const std::vector<std::vector<MatchPoint>>& points, const Isometry3d& T);
 
 enum class AttemptPick { kFirst, kSecond, kAmbiguous };
 

@@ -63,6 +63,9 @@ struct RunFit {
   double cost_per_residual = 0.0;
 };
 RunFit fitOf(const FineOutcome& f);
+/// The ambiguity rule's "about as well": `fit`'s matched fraction within ambiguity_margin of
+/// `ref`'s and its robust cost per residual within ambiguity_cost_ratio of it.
+bool fitsAboutAsWell(const RunFit& fit, const RunFit& ref, const RunChoiceOptions& o);
 
 RunChoice chooseRun(const std::vector<FineOutcome>& runs, const RunChoiceOptions& o);
 
