@@ -132,7 +132,9 @@ CalibrationView prepareView(const Capture& c, const Image8& image, const Pipelin
     if (dc.plane_pairs > 0)
       report(progress, progress::PlanePairsJudged{dc.plane_pairs, dc.pairs_curved, dc.pairs_edge_on,
                                                   options.lidar_edges.depth_continuous.flatness.min_width,
-                                                  options.lidar_edges.depth_continuous.min_apparent_width_deg});
+                                                  options.lidar_edges.depth_continuous.min_apparent_width_deg,
+                                                  dc.pairs_unrefitted,
+                                                  options.lidar_edges.depth_continuous.drop_unrefitted});
   }
 
 

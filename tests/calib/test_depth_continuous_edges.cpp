@@ -209,6 +209,59 @@ TEST(DepthContinuousEdges, EdgeOnTestKeepsRoomCorner) {
   EXPECT_GE(with.points.size(), 95 * without.points.size() / 100);
 }
 
+TEST(DepthContinuousEdges, JunctionWithAStripNarrowerThanTheMixingBandIsDropped) {
+  // A wall at x = 10.5 m rising from a ground strip only 35 cm deep (the rest of the ground hidden,
+  // as behind a nearer board), seen 7 deg below the horizon. Near their line a divergent footprint
+  // covers both planes; on the ground it stretches by 1 / sin 7 deg, so the band where the echo
+  // mixes them (the refit margin, 5.25 cm at 10.5 m, over sin 7 deg: 43 cm) is wider than the strip.
+  // Nothing of the ground is left beyond the band to refit it, so every point of the ground plane
+  // may be a mixed one (the scan here is clean; a simulated beam scene's strip tilted its plane by
+  // 4 deg and put the line 3 cm below the junction): the pair is dropped.
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const double wall_x = 10.5, ground_z = -1.3;
+  const std::vector<Rect> scene = {
+      {{wall_x - 0.175, 0.0, ground_z}, X, Y, 0.175, 2.0, 10.f},  // the strip, x in [10.15, 10.5]
+      {{wall_x, 0.0, 0.0}, Y, Z, 2.0, 1.3, 90.f},                // the wall, z in [-1.3, 1.3]
+  };
+  test::ScanSpec s;
+  s.az_min_deg = -10;
+  s.az_max_deg = 10;
+  s.el_min_deg = -8;
+  s.el_max_deg = -3;
+  s.step_deg = 0.02;
+  s.range_sigma = 0.005;
+  const PointCloud cloud = test::scan(scene, s);
+  auto onJunction = [&](const LidarEdgePoint& e) {
+    return std::abs(e.point.x() - wall_x) < 0.1 && std::abs(e.point.z() - ground_z) < 0.1;
+  };
+  DepthContinuousOptions keep;
+  keep.drop_unrefitted = false;
+  DepthContinuousOptions drop;
+  drop.drop_unrefitted = true;
+  const auto kept = extractDepthContinuousEdges(cloud, keep, 0.1, 0.0);
+  const auto dropped = extractDepthContinuousEdges(cloud, drop, 0.1, 0.0);
+  const auto count = [&](const DepthContinuousResult& res) {
+    return std::count_if(res.points.begin(), res.points.end(), onJunction);
+  };
+  EXPECT_GT(count(kept), 50) << "the scan should make the test bite: the junction is found unrefitted";
+  EXPECT_GT(kept.stats.pairs_unrefitted, 0u);
+  EXPECT_EQ(count(dropped), 0);
+  EXPECT_EQ(dropped.stats.pairs_unrefitted, kept.stats.pairs_unrefitted);
+}
+
+TEST(DepthContinuousEdges, RefitKeepsEveryRoomCornerLine) {
+  // The corner's planes extend far beyond the mixing band: every pair is refitted, none dropped.
+  const PointCloud cloud = cornerCloud();
+  DepthContinuousOptions keep;
+  keep.drop_unrefitted = false;
+  DepthContinuousOptions drop;
+  drop.drop_unrefitted = true;
+  const auto kept = extractDepthContinuousEdges(cloud, keep, 0.1, 0.0);
+  const auto dropped = extractDepthContinuousEdges(cloud, drop, 0.1, 0.0);
+  EXPECT_EQ(kept.stats.pairs_unrefitted, 0u);
+  EXPECT_EQ(dropped.points.size(), kept.points.size());
+}
+
 TEST(DepthContinuousEdges, DeterministicAndSubsampled) {
   const PointCloud cloud = cornerCloud();
   DepthContinuousOptions opt;

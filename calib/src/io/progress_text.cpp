@@ -49,7 +49,9 @@ struct Describe {
     s << "plane pairs: " << e.pairs << " in the angle range, " << e.curved
       << " dropped by the flatness test (a plane curved, or narrower than " << 100.0 * e.min_width_m
       << " cm beyond the beam's mixing band), " << e.edge_on << " with a face seen edge-on (spanning under "
-      << e.min_apparent_width_deg << " deg)";
+      << e.min_apparent_width_deg << " deg), " << e.unrefitted
+      << (e.unrefitted_dropped ? " dropped with a plane too narrow to refit beyond the beam's mixing band"
+                               : " with a plane too narrow to refit beyond the beam's mixing band (kept unrefitted)");
   }
   void operator()(const ImageEdgesFound& e) {
     s.precision(6);

@@ -194,6 +194,7 @@ DepthContinuousResult extractDepthContinuousEdges(const PointCloud& cloud,
     st.plane_pairs += o.pairs;
     st.pairs_curved += o.curved;
     st.pairs_edge_on += o.edge_on;
+    st.pairs_unrefitted += o.unrefitted;
     st.samples_tested += o.tested;
   }
   result.points = dropDuplicates(lines, std::max(0.6 * opt.sample_step, 0.5 * opt.plane.thickness));

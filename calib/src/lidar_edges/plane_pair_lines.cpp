@@ -75,10 +75,12 @@ Line intersectionLine(const VoxelPlane& pa, const VoxelPlane& pb) {
 // those points off either plane (by ~0.5 px in the image on a 30 s Avia capture, measured with
 // bench_edge_bias): refit each plane without that band. The footprint stretches by
 // 1 / cos(incidence) on each plane: a floor seen at grazing incidence is mixed with the wall it
-// meets over tens of centimetres. The refitted line replaces `line` only when the refitted planes
-// still meet within the angle range.
-Line refitAwayFromLine(const VoxelPoints& vp, const VoxelPlane& pa, const VoxelPlane& pb, const Line& line,
-                       const DepthContinuousOptions& opt, double cos_min, double cos_max, Scratch& s) {
+// meets over tens of centimetres. No line when either plane has too few points beyond the band or
+// the refitted planes no longer meet within the angle range: then every point of that plane may be
+// a mixed one (DepthContinuousOptions::drop_unrefitted says what the caller does with the pair).
+std::optional<Line> refitAwayFromLine(const VoxelPoints& vp, const VoxelPlane& pa, const VoxelPlane& pb,
+                                      const Line& line, const DepthContinuousOptions& opt, double cos_min,
+                                      double cos_max, Scratch& s) {
   const Eigen::Vector3d& dir = line.dir;
   const Eigen::Vector3d& x0 = line.x0;
   const double thick = opt.plane.thickness;
@@ -109,7 +111,7 @@ Line refitAwayFromLine(const VoxelPoints& vp, const VoxelPlane& pa, const VoxelP
     const double c2 = ra.normal.dot(rb.normal);
     if (c2 <= cos_min && c2 >= cos_max) return intersectionLine(ra, rb);
   }
-  return line;
+  return std::nullopt;
 }
 
 // Both planes must be seen flat. A plane too narrow to judge is dropped with its pair: narrow
@@ -259,7 +261,14 @@ void edgesOfVoxel(const VoxelPoints& vp, const std::vector<VoxelPlane>& pl, cons
       if (c > cos_min || c < cos_max) continue;
       ++out.pairs;
       Line line = intersectionLine(pl[a], pl[b]);
-      if (opt.refit_margin > 0.0) line = refitAwayFromLine(vp, pl[a], pl[b], line, opt, cos_min, cos_max, s);
+      if (opt.refit_margin > 0.0) {
+        if (const std::optional<Line> r = refitAwayFromLine(vp, pl[a], pl[b], line, opt, cos_min, cos_max, s)) {
+          line = *r;
+        } else {
+          ++out.unrefitted;
+          if (opt.drop_unrefitted) continue;
+        }
+      }
       if (opt.flat_test && !bothFlat(vp, pl, a, b, line, opt, s)) {
         ++out.curved;
         continue;

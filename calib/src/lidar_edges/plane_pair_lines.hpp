@@ -20,6 +20,7 @@ struct VoxelLineEdges {
   std::size_t tested = 0;    ///< samples tested for support
   std::size_t curved = 0;    ///< pairs dropped by the flatness test
   std::size_t edge_on = 0;   ///< pairs dropped with a face seen edge-on
+  std::size_t unrefitted = 0;  ///< pairs whose planes could not be refitted away from their line
 };
 
 /// Lines of plane pairs, sampled inside each voxel, kept where both planes support them.

@@ -45,6 +45,8 @@ struct LidarImageBuilt {
 struct PlanePairsJudged {
   std::size_t pairs = 0, curved = 0, edge_on = 0;
   double min_width_m = 0.0, min_apparent_width_deg = 0.0;
+  std::size_t unrefitted = 0;  ///< pairs whose planes could not be refitted away from their line
+  bool unrefitted_dropped = false;
 };
 struct ImageEdgesFound {
   std::size_t pixels = 0;

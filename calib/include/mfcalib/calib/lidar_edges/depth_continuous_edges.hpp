@@ -39,6 +39,11 @@ struct DepthContinuousOptions {
   /// wide footprint radius.
   double refit_margin = 0.03;
   double refit_margin_relative = 0.005;
+  /// A plane with too few points beyond that band (a floor strip between a nearer board and a wall,
+  /// seen at grazing incidence, where the footprint's mixing band is longer than the strip) may be
+  /// all mixed points, tilted toward the brighter plane: on a simulated beam scene its line sat 3 cm
+  /// below the junction (1.8 px). Such a pair's line is dropped, not kept unrefitted.
+  bool drop_unrefitted = true;
   /// A pole's or a bollard's curved side fits as a fan of narrow or bent planes whose
   /// intersections lie inside it, where the image has no edge (on the street scene they pulled the
   /// pose 0.4 deg / 6 cm off the truth); voxel_planes.hpp, flatAcrossLine.
@@ -67,6 +72,8 @@ struct DepthContinuousOptions {
              "each plane of a pair is refitted without the points this close to the line (0: no refit)");
     v.option("refit_margin_relative", refit_margin_relative, "",
              "or this fraction of the line's range, if larger");
+    v.option("drop_unrefitted", drop_unrefitted, "",
+             "drop a pair when either plane has too few points beyond the refit margin to be refitted");
     v.option("flat_test", flat_test, "", "each plane of a pair must be flat across the line over flatness.min_width beyond the margin");
     v.group("flatness", flatness, "the flatness test across an intersection line");
     v.option("min_apparent_width_deg", min_apparent_width_deg, "deg",
@@ -84,6 +91,7 @@ struct DepthContinuousStats {
   std::size_t plane_pairs = 0;      ///< pairs inside the angle range
   std::size_t pairs_curved = 0;     ///< of those, dropped as too narrow or curved (flat_test)
   std::size_t pairs_edge_on = 0;    ///< of those, dropped with a face seen edge-on (min_apparent_width_deg)
+  std::size_t pairs_unrefitted = 0; ///< of those, whose planes could not be refitted away from their line
   std::size_t samples_tested = 0;
   std::size_t samples_kept = 0;
   double voxelize_s = 0.0, planes_s = 0.0, edges_s = 0.0;  ///< wall time per stage
