@@ -187,14 +187,19 @@ TEST(DepthContinuousEdges, CreaseOfAFaceSeenEdgeOnIsDropped) {
   auto onCrease = [&](const LidarEdgePoint& e) {
     return std::hypot(e.point.x() - (cx - h), e.point.y() - (cy + h)) < 0.05;
   };
-  DepthContinuousOptions off;
+  // The edge-on side face is also too narrow to refit beyond the mixing band: the edge-on test is
+  // judged alone, with unrefitted pairs kept.
+  DepthContinuousOptions on;
+  on.drop_unrefitted = false;
+  DepthContinuousOptions off = on;
   off.min_apparent_width_deg = 0.0;
   const auto without = extractDepthContinuousEdges(cloud, off, 0.1, 0.0);
-  const auto with = extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0);
+  const auto with = extractDepthContinuousEdges(cloud, on, 0.1, 0.0);
   const auto count = [&](const DepthContinuousResult& res) {
     return std::count_if(res.points.begin(), res.points.end(), onCrease);
   };
   EXPECT_GT(count(without), 50) << "the scan should make the test bite: the crease is found without it";
+  EXPECT_EQ(count(extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0)), 0) << "the defaults drop it";
   EXPECT_EQ(count(with), 0);
   EXPECT_GT(with.stats.pairs_edge_on, 0u);
 }
