@@ -42,8 +42,10 @@ struct DepthContinuousOptions {
   /// A plane with too few points beyond that band (a floor strip between a nearer board and a wall,
   /// seen at grazing incidence, where the footprint's mixing band is longer than the strip) may be
   /// all mixed points, tilted toward the brighter plane: on a simulated beam scene its line sat 3 cm
-  /// below the junction (1.8 px). Such a pair's line is dropped, not kept unrefitted.
-  bool drop_unrefitted = true;
+  /// below the junction (1.8 px). On, such a pair's line is dropped instead of kept unrefitted. Off
+  /// by default: it pays on the tuning populations but not on a fresh one, and it costs the bundled
+  /// open scene's Table 1 cell 0.028 -> 0.040 deg (docs/validation.md, "Plane pairs too narrow to refit").
+  bool drop_unrefitted = false;
   /// A pole's or a bollard's curved side fits as a fan of narrow or bent planes whose
   /// intersections lie inside it, where the image has no edge (on the street scene they pulled the
   /// pose 0.4 deg / 6 cm off the truth); voxel_planes.hpp, flatAcrossLine.
