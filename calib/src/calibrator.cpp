@@ -336,6 +336,9 @@ CalibrationResult calibrate(const std::vector<CalibrationView>& views, const Iso
         return finish(nullptr, &tried.attempt, {FailureReason::kAmbiguous, cmp.why});
       }
       if (cmp.pick == AttemptPick::kSecond) return takeWidened(cmp.why);
+      if (second_ok)
+        report(progress, progress::WideSearchCompared{cmp.apart_deg, cmp.apart_cm, cmp.first.usable || cmp.second.usable,
+                                                      cmp.first.fit.match_fraction, cmp.second.fit.match_fraction});
     }
     if (!second_ok)
       report(progress, progress::WideSearchFailed{w.searched ? w.attempt.search.failure.why

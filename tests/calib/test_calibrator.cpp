@@ -3,6 +3,8 @@
 // unconstrained scene, the coarse stage, and honest failures.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "mfcalib/calib/calibrator.hpp"
 #include "mfcalib/calib/search/sweep_profile.hpp"
 #include "mfcalib/core/error.hpp"
@@ -131,18 +133,26 @@ TEST(Calibrator, AnAcceptedSearchCutOffByItsCoarseCapIsComparedWithTheWidenedOne
   const Isometry3d T_true = synth::testExtrinsic();
   const std::vector<CalibrationView> views{synth::makeView(synth::boxScene(), 11)};
   const Isometry3d T0 = applyPerturbation(T_true, makePerturbation(10.0, 0.30, 3));
+  int kept_first = 0;
   const auto run = [&](const CalibratorOptions& o, int* compared) {
     *compared = 0;
+    kept_first = 0;
     return calibrate(views, T0, o, [&](const ProgressEvent& e) {
       if (const auto* w = std::get_if<progress::WideSearchStarted>(&e); w && w->accepted) {
         ++*compared;
         EXPECT_NE(w->reason.find("translation cap"), std::string::npos) << w->reason;
       }
+      if (std::holds_alternative<progress::WideSearchCompared>(e)) ++kept_first;
     });
   };
   int compared = 0;
   const CalibrationResult on = run(fastOptions(), &compared);
   EXPECT_EQ(compared, 1);
+  // The comparison says what it decided: the widened pose taken (a warning) or the first kept (an event).
+  const bool took_widened = std::any_of(on.warnings.begin(), on.warnings.end(), [](const std::string& w) {
+    return w.find("coarse stage widened") != std::string::npos;
+  });
+  EXPECT_EQ(kept_first + (took_widened ? 1 : 0), 1);
   ASSERT_TRUE(on.converged) << on.reason;
   EXPECT_LT(rotationErrorDeg(on.T_camera_lidar, T_true), 0.1);
   EXPECT_LT(translationErrorCm(on.T_camera_lidar, T_true), 1.0);

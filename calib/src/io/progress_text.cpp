@@ -2,6 +2,7 @@
 #include "mfcalib/calib/io/progress_text.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace mfcalib::calib {
@@ -98,6 +99,17 @@ struct Describe {
     s << (e.accepted ? "accepted, but " : "refused (") << e.reason << (e.accepted ? "" : ")")
       << ": searching again with the coarse stage widened to +-" << e.rotation_range_deg << " deg / "
       << 100.0 * e.max_translation_m << " cm" << (e.accepted ? " to compare" : "");
+  }
+  void operator()(const WideSearchCompared& e) {
+    s << std::fixed << std::setprecision(3) << "widened: ";
+    if (e.fitted)
+      s << "its pose lies " << e.apart_deg << " deg / " << std::setprecision(2) << e.apart_cm
+        << " cm from the accepted one and matches " << std::setprecision(1) << 100.0 * e.second_fraction
+        << "% of the edge points against " << 100.0 * e.first_fraction << "%, not clearly better";
+    else
+      s << "it ends at the accepted pose (" << e.apart_deg << " deg / " << std::setprecision(2) << e.apart_cm << " cm apart)";
+    s << "; the accepted result stands";
+    s.unsetf(std::ios::floatfield);
   }
   void operator()(const WideSearchFailed& e) {
     s << "widened: " << e.why << (e.first_accepted ? "; the accepted result stands" : "");

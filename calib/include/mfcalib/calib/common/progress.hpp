@@ -113,6 +113,14 @@ struct WideSearchStarted {
   double rotation_range_deg = 0.0, max_translation_m = 0.0;
   bool accepted = false;
 };
+/// Both searches passed and the widened one does not fit clearly better: the first result stands.
+/// How far apart the two poses lie and how much of every point each matches (one fine-stage round
+/// from each at the final match distance, search/attempt_choice.hpp).
+struct WideSearchCompared {
+  double apart_deg = 0.0, apart_cm = 0.0;
+  bool fitted = false;  ///< false: the poses agree (within choice.ambiguity_*), nothing was refitted
+  double first_fraction = 0.0, second_fraction = 0.0;
+};
 /// The widened search was refused (`why`): the first result stands (accepted or refused).
 struct WideSearchFailed {
   std::string why;
@@ -125,7 +133,8 @@ using ProgressEvent =
     std::variant<progress::VerdictProfileChosen, progress::CaptureStarted, progress::LidarEdgesFound, progress::LidarImageBuilt, progress::PlanePairsJudged,
                  progress::ImageEdgesFound, progress::PointsSelected, progress::CoarseFinished, progress::RoundFinished,
                  progress::RunFinished, progress::RefineStarted, progress::RefineKept, progress::SearchRepeated,
-                 progress::SecondSearchFailed, progress::WideSearchStarted, progress::WideSearchFailed>;
+                 progress::SecondSearchFailed, progress::WideSearchStarted, progress::WideSearchCompared,
+                 progress::WideSearchFailed>;
 
 /// Receives the events of a run (may be empty: nobody listens).
 using ProgressFn = std::function<void(const ProgressEvent&)>;
