@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <utility>
 
 #include "calib/synthetic_scan.hpp"
 #include "mfcalib/calib/lidar_edges/depth_continuous_edges.hpp"
@@ -214,6 +215,15 @@ TEST(DepthContinuousEdges, EdgeOnTestKeepsRoomCorner) {
   EXPECT_GE(with.points.size(), 95 * without.points.size() / 100);
 }
 
+// The edges of `cloud` with unrefittable plane pairs kept (the default) and dropped.
+std::pair<DepthContinuousResult, DepthContinuousResult> unrefittedKeptAndDropped(const PointCloud& cloud) {
+  DepthContinuousOptions keep;
+  keep.drop_unrefitted = false;
+  DepthContinuousOptions drop = keep;
+  drop.drop_unrefitted = true;
+  return {extractDepthContinuousEdges(cloud, keep, 0.1, 0.0), extractDepthContinuousEdges(cloud, drop, 0.1, 0.0)};
+}
+
 TEST(DepthContinuousEdges, JunctionWithAStripNarrowerThanTheMixingBandIsDropped) {
   // A wall at x = 10.5 m rising from a ground strip only 35 cm deep (the rest of the ground hidden,
   // as behind a nearer board), seen 7 deg below the horizon. Near their line a divergent footprint
@@ -239,12 +249,7 @@ TEST(DepthContinuousEdges, JunctionWithAStripNarrowerThanTheMixingBandIsDropped)
   auto onJunction = [&](const LidarEdgePoint& e) {
     return std::abs(e.point.x() - wall_x) < 0.1 && std::abs(e.point.z() - ground_z) < 0.1;
   };
-  DepthContinuousOptions keep;
-  keep.drop_unrefitted = false;
-  DepthContinuousOptions drop;
-  drop.drop_unrefitted = true;
-  const auto kept = extractDepthContinuousEdges(cloud, keep, 0.1, 0.0);
-  const auto dropped = extractDepthContinuousEdges(cloud, drop, 0.1, 0.0);
+  const auto [kept, dropped] = unrefittedKeptAndDropped(cloud);
   const auto count = [&](const DepthContinuousResult& res) {
     return std::count_if(res.points.begin(), res.points.end(), onJunction);
   };
@@ -257,12 +262,7 @@ TEST(DepthContinuousEdges, JunctionWithAStripNarrowerThanTheMixingBandIsDropped)
 TEST(DepthContinuousEdges, RefitKeepsEveryRoomCornerLine) {
   // The corner's planes extend far beyond the mixing band: every pair is refitted, none dropped.
   const PointCloud cloud = cornerCloud();
-  DepthContinuousOptions keep;
-  keep.drop_unrefitted = false;
-  DepthContinuousOptions drop;
-  drop.drop_unrefitted = true;
-  const auto kept = extractDepthContinuousEdges(cloud, keep, 0.1, 0.0);
-  const auto dropped = extractDepthContinuousEdges(cloud, drop, 0.1, 0.0);
+  const auto [kept, dropped] = unrefittedKeptAndDropped(cloud);
   EXPECT_EQ(kept.stats.pairs_unrefitted, 0u);
   EXPECT_EQ(dropped.points.size(), kept.points.size());
 }
