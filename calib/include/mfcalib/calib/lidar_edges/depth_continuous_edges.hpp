@@ -43,7 +43,7 @@ struct DepthContinuousOptions {
   /// seen at grazing incidence, where the footprint's mixing band is longer than the strip) may be
   /// all mixed points, tilted toward the brighter plane: on a simulated beam scene its line sat 3 cm
   /// below the junction (1.8 px). On, such a pair's line is dropped instead of kept unrefitted. Off
-  /// by default: it pays on the tuning populations but not on a fresh one, and it costs the bundled
+  /// by default: it pays on the tuning populations but not on two fresh ones, and it costs the bundled
   /// open scene's Table 1 cell 0.028 -> 0.040 deg (docs/validation.md, "Plane pairs too narrow to refit").
   bool drop_unrefitted = false;
   /// A pole's or a bollard's curved side fits as a fan of narrow or bent planes whose
