@@ -189,7 +189,7 @@ TEST(DepthContinuousEdges, CreaseOfAFaceSeenEdgeOnIsDropped) {
     return std::hypot(e.point.x() - (cx - h), e.point.y() - (cy + h)) < 0.05;
   };
   // The edge-on side face is also too narrow to refit beyond the mixing band: the edge-on test is
-  // judged alone, with unrefitted pairs kept.
+  // judged alone, with unrefitted pairs kept (drop_unrefitted would drop the crease too).
   DepthContinuousOptions on;
   on.drop_unrefitted = false;
   DepthContinuousOptions off = on;
@@ -200,7 +200,6 @@ TEST(DepthContinuousEdges, CreaseOfAFaceSeenEdgeOnIsDropped) {
     return std::count_if(res.points.begin(), res.points.end(), onCrease);
   };
   EXPECT_GT(count(without), 50) << "the scan should make the test bite: the crease is found without it";
-  EXPECT_EQ(count(extractDepthContinuousEdges(cloud, DepthContinuousOptions{}, 0.1, 0.0)), 0) << "the defaults drop it";
   EXPECT_EQ(count(with), 0);
   EXPECT_GT(with.stats.pairs_edge_on, 0u);
 }

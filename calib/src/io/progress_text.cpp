@@ -109,7 +109,6 @@ struct Describe {
     else
       s << "it ends at the accepted pose (" << e.apart_deg << " deg / " << std::setprecision(2) << e.apart_cm << " cm apart)";
     s << "; the accepted result stands";
-    s.unsetf(std::ios::floatfield);
   }
   void operator()(const WideSearchFailed& e) {
     s << "widened: " << e.why << (e.first_accepted ? "; the accepted result stands" : "");
