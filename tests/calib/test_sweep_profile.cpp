@@ -95,9 +95,10 @@ TEST(SweepProfile, TheProfileChangesOnlyDefaults) {
   EXPECT_EQ(o.verdict.weak_sigma_translation_cm, CalibratorOptions{}.verdict.weak_sigma_translation_cm);
   EXPECT_EQ(o.choice.ambiguity_rotation_deg, 0.5);
   EXPECT_EQ(o.choice.ambiguity_translation_cm, 10.0);
-  // A sweep's 1-sigma bounds: a fifth of its false-accept bound (1 deg / 20 cm).
-  EXPECT_EQ(o.verdict.max_sigma_rotation_deg, 0.2);
-  EXPECT_EQ(o.verdict.max_sigma_translation_cm, 4.0);
+  // A sweep's 1-sigma bounds: half its within-target bound (0.5 deg / 10 cm), a quarter of its
+  // false-accept bound (1 deg / 20 cm).
+  EXPECT_EQ(o.verdict.max_sigma_rotation_deg, 0.25);
+  EXPECT_EQ(o.verdict.max_sigma_translation_cm, 5.0);
   EXPECT_EQ(o.verdict.min_match_fraction, CalibratorOptions{}.verdict.min_match_fraction);
   EXPECT_NO_THROW(o.verdict.check());
   EXPECT_EQ(o.verdict.edge_bias.region_shift_px, 1.5);

@@ -148,13 +148,14 @@ void applySingleSweepProfile(CalibratorOptions* o) {
   // Nor a second, widened coarse search (its translation cap would pass the bounds above).
   if (o->coarse.fallback_rotation_range_deg == d.coarse.fallback_rotation_range_deg) o->coarse.fallback_rotation_range_deg = 0.0;
   // A sweep is judged against its own bounds: within target at 0.5 deg / 10 cm, a false accept
-  // beyond 1 deg / 20 cm, so a 1-sigma up to a fifth of the latter (the default bounds asked
-  // 0.1 deg / 1 cm of one sweep and refused sweeps 0.1 deg / 0.5 cm off; at a quarter, a sparse
-  // low-texture sweep from 10 deg / 30 cm was accepted 3.7 deg off at 0.97 of the bounds). A weak
-  // bound the configuration sets keeps the default bounds it was set against.
+  // beyond 1 deg / 20 cm, so a 1-sigma up to half the former (2 sigma within target). The default
+  // bounds asked 0.1 deg / 1 cm of one sweep and refused sweeps 0.1 deg / 0.5 cm off; a fifth of
+  // the false-accept bound (0.2 deg / 4 cm) refused sweeps the quarter accepts within target, with
+  // no false accept from either start on the populations (docs/validation.md, "Single sweeps").
+  // A weak bound the configuration sets keeps the default bounds it was set against.
   const bool weak_set = o->verdict.weak_sigma_translation_cm != d.verdict.weak_sigma_translation_cm;
-  if (!weak_set && o->verdict.max_sigma_rotation_deg == d.verdict.max_sigma_rotation_deg) o->verdict.max_sigma_rotation_deg = 0.2;
-  if (!weak_set && o->verdict.max_sigma_translation_cm == d.verdict.max_sigma_translation_cm) o->verdict.max_sigma_translation_cm = 4.0;
+  if (!weak_set && o->verdict.max_sigma_rotation_deg == d.verdict.max_sigma_rotation_deg) o->verdict.max_sigma_rotation_deg = 0.25;
+  if (!weak_set && o->verdict.max_sigma_translation_cm == d.verdict.max_sigma_translation_cm) o->verdict.max_sigma_translation_cm = 5.0;
   // One sweep samples an edge only where a ring crosses it: a structure's edge points share the
   // rings' coarse vertical steps (development populations: within 2 sigma on every axis 6 of 10
   // accepted sweeps at 0.8 px, 10 of 10 at 1 px with the largest at 2.0 sigma, at 1.5 px 1.6).

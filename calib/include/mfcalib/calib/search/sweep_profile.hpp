@@ -12,9 +12,10 @@
 //                                                         (a sweep's run wandered 3.8 deg / 26 cm
 //                                                          to a pose it accepted under 30 / 60)
 //   coarse.fallback_rotation_range_deg 0                  (no second, widened coarse search)
-//   verdict.max_sigma_rotation_deg 0.2, verdict.max_sigma_translation_cm 4
-//                                                         (a fifth of a sweep's false-accept bound;
-//                                                          not when the configuration sets
+//   verdict.max_sigma_rotation_deg 0.25, verdict.max_sigma_translation_cm 5
+//                                                         (half a sweep's within-target bound, a
+//                                                          quarter of its false-accept bound; not
+//                                                          when the configuration sets
 //                                                          verdict.weak_sigma_translation_cm)
 //   choice.ambiguity_rotation_deg 0.5, choice.ambiguity_translation_cm 10
 //                                                         (runs that close are the spread, not rivals)
