@@ -207,7 +207,7 @@ TEST_F(CalibrateCli, TheVerdictProfileIsChosenFromTheCaptureAndCanBeForced) {
   EXPECT_EQ(j["verdict_profile"]["profile"], "single_sweep");
   EXPECT_EQ(j["verdict_profile"]["chosen"], "from the captures");
   EXPECT_EQ(j["options"]["fine"]["min_matches"].get<int>(), 40);
-  EXPECT_EQ(j["options"]["verdict"]["max_sigma_translation_cm"].get<double>(), 4.0);
+  EXPECT_EQ(j["options"]["verdict"]["max_sigma_translation_cm"].get<double>(), 5.0);
 
   writeTextAtomic(kWork / "strict.yaml", "verdict_profile: {choice: accumulated}\nverdict: {max_rms_residual_px: 3.5}\n");
   const CliRun s = calibrate(cap, "--config " + (kWork / "strict.yaml").string());
