@@ -6,6 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <random>
 
 #include "gltf_test_util.hpp"
 #include "mfcalib/sim/scene.hpp"
@@ -120,4 +124,77 @@ TEST(Reflectivity, GeneratedAsphaltReturnsWhatItsMaterialSays) {
     }
   ASSERT_GT(n, 2000);
   EXPECT_NEAR(sum / n, authored, 0.02 * authored);
+}
+
+// Scene::reflectivities filters a pulse's textured hits four at a time (material.cpp): each must
+// get the bits Scene::reflectivity gives it alone, whatever its neighbours in the batch (other
+// materials, other textures and wrap modes, a hit that missed, a NaN uv the batch hands back to
+// the hit-by-hit path, uv at and beyond the tiles' borders, -0).
+TEST(Reflectivity, BatchedLookupsGiveEachHitsOwnBits) {
+  const auto dir = mfcalib::test::testDir("reflectivity_batch");
+  GltfBuilder b;
+  const int repeat = b.addTexture(16, 16, asphaltTexels(), "", TINYGLTF_TEXTURE_WRAP_REPEAT);
+  std::vector<std::uint8_t> odd;
+  for (int i = 0; i < 5 * 3; ++i) odd.insert(odd.end(), {static_cast<std::uint8_t>(17 * i), 200, 30, 255});
+  const int mirror = b.addTexture(5, 3, odd, "", TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT);
+  const int clamp = b.addTexture(5, 3, odd, "", TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE);
+  tinygltf::Value::Object authored{{"lidar_reflectivity", tinygltf::Value(0.12)}};
+  tinygltf::Value::Object bright{{"lidar_reflectivity", tinygltf::Value(0.9)}};
+  const std::vector<int> materials = {b.addMaterial({1, 1, 1, 1}, repeat, authored),
+                                      b.addMaterial({0.7, 0.5, 0.3, 1}, repeat),
+                                      b.addMaterial({1, 1, 1, 1}, mirror, bright),
+                                      b.addMaterial({0.4, 0.9, 0.6, 1}, clamp),
+                                      b.addMaterial({0.2, 0.4, 0.6, 1})};
+  int k = 0;
+  for (int m : materials) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = 2.0 * k++;
+    b.addNode("q" + std::to_string(m), b.addMesh(quadMesh({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, m)), T);
+  }
+  b.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
+  b.write(dir / "b.glb");
+  const Scene s = Scene::load(dir / "b.glb");
+  // One hit on each quad, whose material the batch then keeps with other uvs.
+  std::vector<Hit> kinds;
+  for (int q = 0; q < static_cast<int>(materials.size()); ++q) {
+    Ray ray;
+    ray.origin = Eigen::Vector3f(2.0f * q + 0.5f, 0.5f, 1.0f);
+    ray.direction = Eigen::Vector3f(0, 0, -1);
+    Hit h;
+    s.intersect(&ray, &h, 1);
+    ASSERT_TRUE(h.hit);
+    kinds.push_back(h);
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> special = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f / 16, 1e-30f, -1e-30f, 0.9999999f, 3.0f, -7.25f,
+                                      1e6f, -1e6f, 1e9f, -3e38f, std::numeric_limits<float>::infinity(), nan};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> uv(-3.0f, 3.0f);
+  std::vector<Hit> batch;
+  for (int i = 0; i < 4000; ++i) {
+    Hit h = kinds[rng() % kinds.size()];
+    if (rng() % 29 == 0) h = Hit{};  // a sub-ray that missed
+    const bool edge = rng() % 4 == 0;
+    const float u = edge ? special[rng() % special.size()] : uv(rng);
+    const float v = edge ? special[rng() % special.size()] : uv(rng);
+    h.uv = Eigen::Vector2f(u, v);
+    batch.push_back(h);
+  }
+  std::vector<float> rho(batch.size());
+  std::unique_ptr<bool[]> retro(new bool[batch.size()]);
+  // Every length from 1 to 9 (partial groups of four at the end), then the whole batch.
+  for (std::size_t n = 1; n <= batch.size(); n = n < 9 ? n + 1 : batch.size()) {
+    s.reflectivities(batch.data(), n, rho.data(), retro.get());
+    for (std::size_t i = 0; i < n; ++i) {
+      const float alone = s.reflectivity(batch[i]);
+      if (std::isnan(alone)) {
+        EXPECT_TRUE(std::isnan(rho[i])) << i;
+      } else {
+        EXPECT_EQ(std::memcmp(&alone, &rho[i], sizeof(float)), 0)
+            << "hit " << i << " of " << n << ": uv " << batch[i].uv.transpose() << " material " << batch[i].material_id
+            << ": " << rho[i] << " batched, " << alone << " alone";
+      }
+    }
+    if (n == batch.size()) break;
+  }
 }

@@ -9,10 +9,11 @@
 #include <vector>
 
 #if defined(__SSE2__)
-#include <xmmintrin.h>
+#include <emmintrin.h>
 #endif
 
 #include "scene/internal.hpp"
+#include "scene/texture_filter.hpp"
 
 namespace mfcalib::sim {
 namespace detail {
@@ -26,43 +27,6 @@ const std::array<float, 256>& srgbTable() {
   }();
   return table;
 }
-
-/// Texel index for a continuous texel coordinate under a wrap mode.
-int wrapIndex(int i, int n, Wrap wrap) {
-  switch (wrap) {
-    case Wrap::kClamp: return std::clamp(i, 0, n - 1);
-    case Wrap::kMirror: {
-      const int period = 2 * n;
-      int m = i % period;
-      if (m < 0) m += period;
-      return m < n ? m : period - 1 - m;
-    }
-    case Wrap::kRepeat:
-    default: {
-      int m = i % n;
-      return m < 0 ? m + n : m;
-    }
-  }
-}
-
-/// The texel indices of i and i + 1 under a wrap mode: inside the texture (the common case) they
-/// are i and i + 1 whatever the mode; a repeating texture wraps i + 1 from i's index without a
-/// second division; the others take wrapIndex.
-inline void texelPair(int i, int n, Wrap wrap, int out[2]) {
-  if (i >= 0 && i + 1 < n) {
-    out[0] = i;
-    out[1] = i + 1;
-  } else if (wrap == Wrap::kRepeat) {
-    out[0] = wrapIndex(i, n, wrap);
-    out[1] = out[0] + 1 == n ? 0 : out[0] + 1;
-  } else {
-    out[0] = wrapIndex(i, n, wrap);
-    out[1] = wrapIndex(i + 1, n, wrap);
-  }
-}
-
-/// Rec. 709 luminance of linear RGB (the LiDAR sees brightness, not hue).
-float luminance(const Eigen::Vector3f& rgb) { return 0.2126f * rgb.x() + 0.7152f * rgb.y() + 0.0722f * rgb.z(); }
 
 }  // namespace
 
@@ -106,17 +70,8 @@ Eigen::Vector3f sampleTexture(const Texture& tex, const Eigen::Vector2f& uv) {
 #if defined(__SSE2__)
   if (!tex.linear.empty()) {
     // The loop below, four lanes at a time: the same products and sums in the same order.
-    __m128 acc = _mm_setzero_ps();
-    for (int j = 0; j < 2; ++j) {
-      const size_t row = static_cast<size_t>(ys[j]) * static_cast<size_t>(tex.width);
-      for (int i = 0; i < 2; ++i) {
-        const __m128 texel = _mm_loadu_ps(&tex.linear[(row + static_cast<size_t>(xs[i])) * 4]);
-        acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(wx[i] * wy[j]), texel));
-      }
-    }
-    alignas(16) float v[4];
-    _mm_store_ps(v, acc);
-    return {v[0], v[1], v[2]};
+    const float w[2][2] = {{wx[0] * wy[0], wx[1] * wy[0]}, {wx[0] * wy[1], wx[1] * wy[1]}};
+    return filterLinear(tex, xs, ys, w);
   }
 #endif
   Eigen::Vector3f c = Eigen::Vector3f::Zero();
@@ -184,6 +139,26 @@ void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool*
   // The last untextured material seen and its reflectivity: a pulse's sub-rays mostly end on one.
   std::uint32_t last = 0;
   float last_rho = -1.0f;
+#if defined(__SSE2__)
+  const detail::Texture* lane_tex[4];
+  const Eigen::Vector2f* lane_uv[4];
+  const Eigen::Vector4f* lane_base[4];
+  float lane_refl[4], lane_rho[4];
+  std::size_t lane_k[4];
+  int lanes = 0;
+  // The queued hits' reflectivities; a partial group, or one the lanes cannot take, hit by hit.
+  const auto flush = [&] {
+    if (lanes == 4 && detail::modulatedReflectivities4(lane_tex, lane_uv, lane_refl, lane_base, lane_rho)) {
+      for (int l = 0; l < 4; ++l) rho[lane_k[l]] = lane_rho[l];
+    } else {
+      for (int l = 0; l < lanes; ++l) {
+        const Hit& q = hits[lane_k[l]];
+        rho[lane_k[l]] = materialReflectivity(d, d.materials[q.material_id], q.uv);
+      }
+    }
+    lanes = 0;
+  };
+#endif
   for (std::size_t k = 0; k < count; ++k) {
     const Hit& h = hits[k];
     if (!h.hit) {
@@ -194,6 +169,19 @@ void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool*
     const detail::Material& m = d.materials[h.material_id];
     retro[k] = m.retroreflective;
     if (m.texture >= 0 && m.reflectivity_from_texture) {
+#if defined(__SSE2__)
+      const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
+      if ((m.lidar_reflectivity < 0.0f || t.mean_luminance > 1e-6f) && !t.linear.empty()) {
+        // Queued: four such hits are filtered together (modulatedReflectivities4).
+        lane_tex[lanes] = &t;
+        lane_uv[lanes] = &h.uv;
+        lane_refl[lanes] = m.lidar_reflectivity;
+        lane_base[lanes] = &m.base_color;
+        lane_k[lanes] = k;
+        if (++lanes == 4) flush();
+        continue;
+      }
+#endif
       rho[k] = materialReflectivity(d, m, h.uv);
       continue;
     }
@@ -203,6 +191,9 @@ void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool*
     }
     rho[k] = last_rho;
   }
+#if defined(__SSE2__)
+  flush();
+#endif
 }
 
 }  // namespace mfcalib::sim
