@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <random>
@@ -50,6 +51,20 @@ std::vector<float> sampleGrid(const Scene& s, float x0) {
   return r;
 }
 
+/// One unit quad at z = 0 per material, 2 m apart along x (material i's at x in [2 i, 2 i + 1]),
+/// with uv = (x - 2 i, y): one whole texture tile each; written to `file` and loaded.
+Scene quadRow(GltfBuilder& b, const std::vector<int>& materials, const std::filesystem::path& file) {
+  int k = 0;
+  for (int m : materials) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation().x() = 2.0 * k++;
+    b.addNode("q" + std::to_string(m), b.addMesh(quadMesh({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, m)), T);
+  }
+  b.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
+  b.write(file);
+  return Scene::load(file);
+}
+
 double mean(const std::vector<float>& v) {
   double sum = 0.0;
   for (float x : v) sum += x;
@@ -68,16 +83,7 @@ TEST(Reflectivity, AuthoredValueIsTheMeanOfATexturedMaterial) {
   const int m_authored = b.addMaterial({1, 1, 1, 1}, tex, authored);
   const int m_colour = b.addMaterial({1, 1, 1, 1}, tex);
   const int m_constant = b.addMaterial({1, 1, 1, 1}, tex, constant);
-  int k = 0;
-  for (int m : {m_authored, m_colour, m_constant}) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation().x() = 2.0 * k++;
-    // Unit quad at z = 0 with uv = (x, y): one whole texture tile.
-    b.addNode("q" + std::to_string(m), b.addMesh(quadMesh({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, m)), T);
-  }
-  b.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
-  b.write(dir / "r.glb");
-  const Scene s = Scene::load(dir / "r.glb");
+  const Scene s = quadRow(b, {m_authored, m_colour, m_constant}, dir / "r.glb");
 
   // Authored 0.12: the surface averages 12 %, and the texture still shows (the grains differ).
   const std::vector<float> a = sampleGrid(s, 0.0f);
@@ -145,15 +151,7 @@ TEST(Reflectivity, BatchedLookupsGiveEachHitsOwnBits) {
                                       b.addMaterial({1, 1, 1, 1}, mirror, bright),
                                       b.addMaterial({0.4, 0.9, 0.6, 1}, clamp),
                                       b.addMaterial({0.2, 0.4, 0.6, 1})};
-  int k = 0;
-  for (int m : materials) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation().x() = 2.0 * k++;
-    b.addNode("q" + std::to_string(m), b.addMesh(quadMesh({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, m)), T);
-  }
-  b.addRig(Eigen::Isometry3d::Identity(), Eigen::Isometry3d::Identity());
-  b.write(dir / "b.glb");
-  const Scene s = Scene::load(dir / "b.glb");
+  const Scene s = quadRow(b, materials, dir / "b.glb");
   // One hit on each quad, whose material the batch then keeps with other uvs.
   std::vector<Hit> kinds;
   for (int q = 0; q < static_cast<int>(materials.size()); ++q) {

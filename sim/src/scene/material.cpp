@@ -105,21 +105,13 @@ namespace {
 
 /// The reflectivity of material m at uv (Scene::reflectivity's definition).
 inline float materialReflectivity(const detail::SceneData& d, const detail::Material& m, const Eigen::Vector2f& uv) {
-  const bool use_texture = m.texture >= 0 && m.reflectivity_from_texture;
-  float r;
-  if (m.lidar_reflectivity >= 0.0f) {
-    // The material's mean reflectivity, modulated by the texel's luminance relative to the
-    // texture's mean (a black texture has nothing to modulate by: the mean is used as it is).
-    r = m.lidar_reflectivity;
-    if (use_texture) {
-      const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
-      if (t.mean_luminance > 1e-6f) r *= detail::luminance(detail::sampleTexture(t, uv)) / t.mean_luminance;
-    }
-  } else {
-    Eigen::Vector3f c = m.base_color.head<3>();
-    if (use_texture) c = c.cwiseProduct(detail::sampleTexture(d.textures[static_cast<size_t>(m.texture)], uv));
-    r = detail::luminance(c);
+  if (m.texture >= 0 && m.reflectivity_from_texture) {
+    const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
+    // A mean reflectivity over a black texture reads no sample.
+    const bool sampled = m.lidar_reflectivity < 0.0f || t.mean_luminance > 1e-6f;
+    return detail::texturedReflectivity(m, t, sampled ? detail::sampleTexture(t, uv) : Eigen::Vector3f::Zero());
   }
+  const float r = m.lidar_reflectivity >= 0.0f ? m.lidar_reflectivity : detail::luminance(m.base_color.head<3>());
   return std::clamp(r, 0.0f, 1.0f);
 }
 
@@ -141,21 +133,17 @@ void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool*
   float last_rho = -1.0f;
 #if defined(__SSE2__)
   const detail::Texture* lane_tex[4];
+  const detail::Material* lane_material[4];
   const Eigen::Vector2f* lane_uv[4];
-  const Eigen::Vector4f* lane_base[4];
-  float lane_refl[4], lane_rho[4];
+  Eigen::Vector3f lane_sample[4];
   std::size_t lane_k[4];
   int lanes = 0;
   // The queued hits' reflectivities; a partial group, or one the lanes cannot take, hit by hit.
   const auto flush = [&] {
-    if (lanes == 4 && detail::modulatedReflectivities4(lane_tex, lane_uv, lane_refl, lane_base, lane_rho)) {
-      for (int l = 0; l < 4; ++l) rho[lane_k[l]] = lane_rho[l];
-    } else {
-      for (int l = 0; l < lanes; ++l) {
-        const Hit& q = hits[lane_k[l]];
-        rho[lane_k[l]] = materialReflectivity(d, d.materials[q.material_id], q.uv);
-      }
-    }
+    const bool batched = lanes == 4 && detail::sampleTextures4(lane_tex, lane_uv, lane_sample);
+    for (int l = 0; l < lanes; ++l)
+      rho[lane_k[l]] = batched ? detail::texturedReflectivity(*lane_material[l], *lane_tex[l], lane_sample[l])
+                               : materialReflectivity(d, *lane_material[l], *lane_uv[l]);
     lanes = 0;
   };
 #endif
@@ -171,12 +159,11 @@ void Scene::reflectivities(const Hit* hits, std::size_t count, float* rho, bool*
     if (m.texture >= 0 && m.reflectivity_from_texture) {
 #if defined(__SSE2__)
       const detail::Texture& t = d.textures[static_cast<size_t>(m.texture)];
-      if ((m.lidar_reflectivity < 0.0f || t.mean_luminance > 1e-6f) && !t.linear.empty()) {
-        // Queued: four such hits are filtered together (modulatedReflectivities4).
+      if (!t.linear.empty()) {
+        // Queued: four such hits are looked up together (sampleTextures4).
         lane_tex[lanes] = &t;
+        lane_material[lanes] = &m;
         lane_uv[lanes] = &h.uv;
-        lane_refl[lanes] = m.lidar_reflectivity;
-        lane_base[lanes] = &m.base_color;
         lane_k[lanes] = k;
         if (++lanes == 4) flush();
         continue;

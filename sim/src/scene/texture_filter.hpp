@@ -1,7 +1,8 @@
 #pragma once
 // The bilinear texture filter's pieces shared by sampleTexture and the batched reflectivities
-// (material.cpp): texel indices under a wrap mode, the LiDAR's luminance, and the four-lane filter
-// of Scene::reflectivities, which gives each hit the bits sampleTexture's scalar code gives it.
+// (material.cpp): texel indices under a wrap mode, the LiDAR's luminance and reflectivity of a
+// textured material, and the four-lane lookups of Scene::reflectivities, which give each hit the
+// bits sampleTexture's scalar code gives it.
 #include <algorithm>
 #include <cstddef>
 
@@ -52,6 +53,21 @@ inline void texelPair(int i, int n, Wrap wrap, int out[2]) {
 /// Rec. 709 luminance of linear RGB (the LiDAR sees brightness, not hue).
 inline float luminance(const Eigen::Vector3f& rgb) { return 0.2126f * rgb.x() + 0.7152f * rgb.y() + 0.0722f * rgb.z(); }
 
+/// The LiDAR reflectivity of a textured material (reflectivity_from_texture) whose texture t reads
+/// `sample` (linear RGB) at the hit: the material's mean reflectivity modulated by the sample's
+/// luminance relative to the texture's mean (a black texture has nothing to modulate by: the mean
+/// as it is), or without a mean the luminance of the base colour times the sample; in [0, 1].
+inline float texturedReflectivity(const Material& m, const Texture& t, const Eigen::Vector3f& sample) {
+  float r;
+  if (m.lidar_reflectivity >= 0.0f) {
+    r = m.lidar_reflectivity;
+    if (t.mean_luminance > 1e-6f) r *= luminance(sample) / t.mean_luminance;
+  } else {
+    r = luminance(m.base_color.head<3>().cwiseProduct(sample));
+  }
+  return std::clamp(r, 0.0f, 1.0f);
+}
+
 #if defined(__SSE2__)
 /// The bilinear sum of the four linear texels (columns xs, rows ys) with weights w[j][i] = wx[i] *
 /// wy[j], from zero, in the order j = 0, 1 and i = 0, 1 (sampleTexture's).
@@ -85,14 +101,12 @@ inline __m128 clampLanes(__m128 v, __m128 lo, __m128 hi) {
   return _mm_or_ps(_mm_and_ps(below, lo), _mm_andnot_ps(below, upper));
 }
 
-/// Scene::reflectivities' textured materials four hits at a time: lidar_reflectivity x the texel
-/// luminance at uv over the texture's mean (refl < 0: the luminance of base x the texel), clamped
-/// to [0, 1], as materialReflectivity computes them, with sampleTexture's operations in
-/// its order (its coordinates, floors and weights four lanes at a time; each lane's filter as in
-/// sampleTexture). False, and nothing written, when a lane's coordinate is not finite or beyond
-/// +-2^30 texels: those lanes need sampleTexture's own conversions.
-inline bool modulatedReflectivities4(const Texture* const tex[4], const Eigen::Vector2f* const uv[4], const float refl[4],
-                              const Eigen::Vector4f* const base[4], float out[4]) {
+/// sampleTexture at four hits (texture tex[l] at uv[l]) into out[l], with its operations in its
+/// order: the coordinates, floors and weights four lanes at a time, each lane's texels as in
+/// sampleTexture (Scene::reflectivities' batched lookups). False, and nothing written, when a
+/// lane's coordinate is not finite or beyond +-2^30 texels: those lanes need sampleTexture's own
+/// conversions.
+inline bool sampleTextures4(const Texture* const tex[4], const Eigen::Vector2f* const uv[4], Eigen::Vector3f out[4]) {
   alignas(16) float us[4], vs[4], ws[4], hs[4];
   for (int l = 0; l < 4; ++l) {
     us[l] = uv[l]->x();
@@ -124,20 +138,11 @@ inline bool modulatedReflectivities4(const Texture* const tex[4], const Eigen::V
     texelPair(x0[l], t.width, t.wrap_s, xs);
     texelPair(y0[l], t.height, t.wrap_t, ys);
     const float w[2][2] = {{w00[l], w10[l]}, {w01[l], w11[l]}};  // [j][i] = wx[i] * wy[j]
-    const Eigen::Vector3f sample = filterLinear(t, xs, ys, w);
-    float r;
-    if (refl[l] >= 0.0f) {
-      r = refl[l];
-      r *= luminance(sample) / t.mean_luminance;
-    } else {
-      r = luminance(base[l]->head<3>().cwiseProduct(sample));
-    }
-    out[l] = std::clamp(r, 0.0f, 1.0f);
+    out[l] = filterLinear(t, xs, ys, w);
   }
   return true;
 }
 
 #endif
-
 
 }  // namespace mfcalib::sim::detail
